@@ -1,0 +1,5 @@
+add_executable(torsobench
+  main.cpp
+  cmd_inspect.cpp)
+target_link_libraries(torsobench PRIVATE torsobench::io CLI11::CLI11 fmt::fmt opencv_core)
+torsobench_warnings(torsobench)

@@ -1,0 +1,16 @@
+#pragma once
+
+// Each subcommand registers itself on the CLI11 app and runs as a thin shell over library calls.
+// Exit codes: 0 success, 1 the data has problems / the job failed, 2 usage errors (CLI11).
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace tb::app {
+
+// A registered subcommand: parse options into the returned state, then `run()`.
+using Runner = std::function<int()>;
+
+Runner add_inspect_command(CLI::App& app);
+
+}  // namespace tb::app

@@ -1,0 +1,41 @@
+#include <opencv2/core/utils/logger.hpp>
+
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  // Our loaders report bad images themselves, in one line each; silence OpenCV's own chatter.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+
+  CLI::App app{"torsobench: evaluation and benchmarking harness for rigid 3D torso reconstruction "
+               "from Kinect RGB-D recordings"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "torsobench 0.1.0");
+
+  std::map<const CLI::App*, tb::app::Runner> runners;
+  auto add = [&](tb::app::Runner (*make)(CLI::App&)) {
+    const std::size_t before = app.get_subcommands({}).size();
+    tb::app::Runner run = make(app);
+    runners[app.get_subcommands({}).at(before)] = std::move(run);
+  };
+  add(&tb::app::add_inspect_command);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  for (const auto& [sub, run] : runners) {
+    if (sub->parsed()) {
+      try {
+        return run();
+      } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return 1;
+      }
+    }
+  }
+  return 2;
+}

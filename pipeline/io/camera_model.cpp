@@ -1,0 +1,75 @@
+#include "pipeline/io/camera_model.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace tb::io {
+
+bool Intrinsics::has_distortion() const {
+  for (const double d : distortion) {
+    if (d != 0.0) return true;
+  }
+  return false;
+}
+
+CameraModel::CameraModel(const Intrinsics& intrinsics) : k_(intrinsics) {}
+
+Eigen::Vector2d CameraModel::distort(const Eigen::Vector2d& xy) const {
+  const auto& d = k_.distortion;
+  const double x = xy.x();
+  const double y = xy.y();
+  const double r2 = x * x + y * y;
+  const double radial = 1.0 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
+  const double xd = x * radial + 2.0 * d[2] * x * y + d[3] * (r2 + 2.0 * x * x);
+  const double yd = y * radial + d[2] * (r2 + 2.0 * y * y) + 2.0 * d[3] * x * y;
+  return {xd, yd};
+}
+
+Eigen::Vector2d CameraModel::undistort(const Eigen::Vector2d& xy_distorted) const {
+  if (!k_.has_distortion()) return xy_distorted;
+  // Gauss–Newton on distort(p) = target with a numerical Jacobian; starts at the target,
+  // which is close for the mild distortion of real lenses inside the image.
+  Eigen::Vector2d p = xy_distorted;
+  constexpr double h = 1e-7;
+  for (int it = 0; it < 30; ++it) {
+    const Eigen::Vector2d f = distort(p) - xy_distorted;
+    if (f.norm() < 1e-14) break;
+    Eigen::Matrix2d J;
+    J.col(0) = (distort(p + Eigen::Vector2d(h, 0)) - distort(p - Eigen::Vector2d(h, 0))) / (2 * h);
+    J.col(1) = (distort(p + Eigen::Vector2d(0, h)) - distort(p - Eigen::Vector2d(0, h))) / (2 * h);
+    const Eigen::Vector2d step = J.fullPivLu().solve(f);
+    if (!step.allFinite()) break;
+    p -= step;
+  }
+  return p;
+}
+
+Eigen::Vector2d CameraModel::project(const Eigen::Vector3d& p) const {
+  const Eigen::Vector2d xy = distort(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()));
+  return {k_.fx * xy.x() + k_.cx, k_.fy * xy.y() + k_.cy};
+}
+
+Eigen::Vector2d CameraModel::pixel_ray(double u, double v) const {
+  return undistort(Eigen::Vector2d((u - k_.cx) / k_.fx, (v - k_.cy) / k_.fy));
+}
+
+Eigen::Vector3d CameraModel::back_project(double u, double v, double z_mm) const {
+  const Eigen::Vector2d r = pixel_ray(u, v);
+  return {r.x() * z_mm, r.y() * z_mm, z_mm};
+}
+
+bool CameraModel::in_image(const Eigen::Vector2d& px) const {
+  return px.x() >= -0.5 && px.y() >= -0.5 && px.x() < k_.width - 0.5 && px.y() < k_.height - 0.5;
+}
+
+DepthRayTable::DepthRayTable(const CameraModel& camera)
+    : width_(camera.intrinsics().width), height_(camera.intrinsics().height) {
+  rays_.resize(static_cast<std::size_t>(width_) * height_);
+  for (int v = 0; v < height_; ++v) {
+    for (int u = 0; u < width_; ++u) {
+      rays_[static_cast<std::size_t>(v) * width_ + u] = camera.pixel_ray(u, v).cast<float>();
+    }
+  }
+}
+
+}  // namespace tb::io

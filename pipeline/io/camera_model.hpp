@@ -1,0 +1,67 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+namespace tb::io {
+
+// Pinhole intrinsics with Brown–Conrady distortion, OpenCV's order (k1, k2, p1, p2, k3).
+struct Intrinsics {
+  int width = 0;
+  int height = 0;
+  double fx = 0.0;
+  double fy = 0.0;
+  double cx = 0.0;
+  double cy = 0.0;
+  std::array<double, 5> distortion{};  // k1 k2 p1 p2 k3
+
+  bool has_distortion() const;
+};
+
+// A camera: x right, y down, z forward (OpenCV); points in millimetres.
+class CameraModel {
+ public:
+  explicit CameraModel(const Intrinsics& intrinsics);
+
+  const Intrinsics& intrinsics() const { return k_; }
+
+  // Normalised undistorted image coordinates -> normalised distorted ones.
+  Eigen::Vector2d distort(const Eigen::Vector2d& xy) const;
+  // Inverse of distort() by Gauss–Newton (exact to ~1e-12 inside the image for sane models).
+  Eigen::Vector2d undistort(const Eigen::Vector2d& xy_distorted) const;
+
+  // Camera-frame point -> pixel (u right, v down). Requires z > 0.
+  Eigen::Vector2d project(const Eigen::Vector3d& p) const;
+  // Pixel and depth along z (mm) -> camera-frame point (mm).
+  Eigen::Vector3d back_project(double u, double v, double z_mm) const;
+  // The normalised ray (x/z, y/z) of a pixel centre.
+  Eigen::Vector2d pixel_ray(double u, double v) const;
+
+  bool in_image(const Eigen::Vector2d& px) const;
+
+ private:
+  Intrinsics k_;
+};
+
+// Precomputed undistorted rays for every pixel of a depth camera: back-projection of a whole
+// depth map without repeating the iterative undistortion per frame.
+class DepthRayTable {
+ public:
+  explicit DepthRayTable(const CameraModel& camera);
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  // Point for pixel (u, v) at depth z_mm.
+  Eigen::Vector3f point(int u, int v, float z_mm) const {
+    const Eigen::Vector2f& r = rays_[static_cast<std::size_t>(v) * width_ + u];
+    return {r.x() * z_mm, r.y() * z_mm, z_mm};
+  }
+
+ private:
+  int width_;
+  int height_;
+  std::vector<Eigen::Vector2f> rays_;
+};
+
+}  // namespace tb::io

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs what is missing, then configures and builds torsobench in Release into build/.
+# Used by run.sh and test.sh; safe to call on its own. BUILD_DIR overrides the folder.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${BUILD_DIR:-$root/build}"
+
+"$root/scripts/install-deps.sh"
+
+generator=()
+if command -v ninja >/dev/null 2>&1 && [ ! -f "$build_dir/Makefile" ]; then generator=(-G Ninja); fi
+cmake -S "$root" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build_dir" --parallel "$(nproc)"

@@ -1,0 +1,29 @@
+include(GoogleTest)
+
+add_library(tb_test_support STATIC support/fixture_dataset.cpp)
+target_include_directories(tb_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tb_test_support PUBLIC torsobench::io PRIVATE opencv_imgproc)
+torsobench_warnings(tb_test_support)
+
+add_executable(make_fixture_dataset support/make_fixture_dataset.cpp)
+target_link_libraries(make_fixture_dataset PRIVATE tb_test_support)
+
+# One test executable per library folder keeps link times short and failures easy to place.
+function(torsobench_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE tb_test_support GTest::gtest_main)
+  torsobench_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+torsobench_test(test_io
+  io/test_camera_model.cpp
+  io/test_roundtrip.cpp
+  io/test_errors.cpp)
+target_link_libraries(test_io PRIVATE opencv_imgcodecs opencv_imgproc)
+target_compile_definitions(test_io PRIVATE TORSOBENCH_CLI="$<TARGET_FILE:torsobench>")
+add_dependencies(test_io torsobench)
+
+if(TORSOBENCH_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,5 @@
+find_package(benchmark REQUIRED)
+
+add_executable(bench_io bench_io.cpp)
+target_link_libraries(bench_io PRIVATE tb_test_support benchmark::benchmark)
+torsobench_warnings(bench_io)

@@ -1,0 +1,260 @@
+// Every kind of damage the loaders must recognise: each is reported as one line that names the
+// file and the problem, inspection collects it without stopping, and the CLI exits 1 (not a crash).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <regex>
+
+#include "pipeline/io/calibration.hpp"
+#include "pipeline/io/dataset.hpp"
+#include "pipeline/io/errors.hpp"
+#include "pipeline/io/inspect.hpp"
+#include "pipeline/io/patient.hpp"
+#include "pipeline/io/ply.hpp"
+#include "pipeline/io/transform_io.hpp"
+#include "tests/support/fixture_dataset.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace tb::io {
+namespace {
+
+namespace fs = std::filesystem;
+using tb::testing::TempDir;
+
+struct Damage {
+  std::string name;
+  std::function<fs::path(const PatientPaths&)> apply;  // returns the file that must be named
+  std::string expected;                                // a fragment of the problem text
+};
+
+void PrintTo(const Damage& d, std::ostream* os) { *os << d.name; }
+
+fs::path first_file(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  return files.at(0);
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_all(const fs::path& p, const std::string& s) {
+  std::ofstream(p, std::ios::binary | std::ios::trunc) << s;
+}
+
+void replace_in_file(const fs::path& p, const std::string& from, const std::string& to) {
+  std::string s = read_all(p);
+  const auto at = s.find(from);
+  ASSERT_NE(at, std::string::npos) << from << " not in " << p;
+  s.replace(at, from.size(), to);
+  write_all(p, s);
+}
+
+std::vector<Damage> damages() {
+  return {
+      {"missing_file", [](const PatientPaths& p) { fs::remove(p.calibration_yaml); return p.calibration_yaml; },
+       "file is missing"},
+      {"missing_folder", [](const PatientPaths& p) { fs::remove_all(p.color_dir); return p.color_dir; },
+       "folder is missing"},
+      {"truncated_image",
+       [](const PatientPaths& p) {
+         const fs::path f = first_file(p.depth_dir);
+         const std::string s = read_all(f);
+         write_all(f, s.substr(0, s.size() / 2));
+         return f;
+       },
+       "truncated"},
+      {"corrupt_image",
+       [](const PatientPaths& p) {
+         const fs::path f = first_file(p.color_dir);
+         write_all(f, "this is not an image at all");
+         return f;
+       },
+       "not a PNG or JPEG"},
+      {"depth_not_16bit",
+       [](const PatientPaths& p) {
+         const fs::path f = first_file(p.depth_dir);
+         cv::imwrite(f.string(), cv::Mat(480, 640, CV_8UC1, cv::Scalar(90)));
+         return f;
+       },
+       "16-bit"},
+      {"frame_size",
+       [](const PatientPaths& p) {
+         const fs::path f = first_file(p.depth_dir);
+         cv::imwrite(f.string(), cv::Mat(240, 320, CV_16UC1, cv::Scalar(900)));
+         return f;
+       },
+       "expected 640x480"},
+      {"duplicate_id",
+       [](const PatientPaths& p) {
+         // id 2 like the fixture's "002"; names are scanned sorted, so this one is the second
+         const fs::path f = p.depth_dir / "2_99999.png";
+         fs::copy_file(first_file(p.depth_dir), f);
+         return f;
+       },
+       "duplicate frame id 2"},
+      {"non_numeric_id",
+       [](const PatientPaths& p) {
+         const fs::path f = p.depth_dir / "00x1_1500.png";
+         fs::copy_file(first_file(p.depth_dir), f);
+         return f;
+       },
+       "non-numeric"},
+      {"timestamp_backwards",
+       [](const PatientPaths& p) {
+         const fs::path f = p.depth_dir / "099_5.png";
+         fs::copy_file(first_file(p.depth_dir), f);
+         return f;
+       },
+       "timestamp goes backwards"},
+      {"malformed_yaml",
+       [](const PatientPaths& p) { write_all(p.patient_yaml, "id: [P001\nsite: x\n"); return p.patient_yaml; },
+       "malformed YAML"},
+      {"missing_key",
+       [](const PatientPaths& p) { replace_in_file(p.calibration_yaml, "  fy:", "  fy_typo:"); return p.calibration_yaml; },
+       "unknown key 'depth.fy_typo'"},
+      {"missing_required_key",
+       [](const PatientPaths& p) { replace_in_file(p.patient_yaml, "frame_rate_hz: 15\n", ""); return p.patient_yaml; },
+       "missing required key 'frame_rate_hz'"},
+      {"non_finite",
+       [](const PatientPaths& p) { replace_in_file(p.calibration_yaml, "fx: 594.214", "fx: .nan"); return p.calibration_yaml; },
+       "not a finite number"},
+      {"non_rigid",
+       [](const PatientPaths& p) {
+         Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+         T(0, 0) = 1.001;
+         std::ofstream out(p.T_frontal_reference_txt);
+         for (int r = 0; r < 4; ++r) out << T(r, 0) << ' ' << T(r, 1) << ' ' << T(r, 2) << ' ' << T(r, 3) << '\n';
+         return p.T_frontal_reference_txt;
+       },
+       "not rigid"},
+      {"empty_ply", [](const PatientPaths& p) { write_all(p.reference_ply, ""); return p.reference_ply; },
+       "empty"},
+      {"malformed_ply",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                    "property float y\nproperty float z\nend_header\n0 0 0\n1 1\n");
+         return p.reference_ply;
+       },
+       "truncated"},
+      {"mask_size",
+       [](const PatientPaths& p) {
+         cv::imwrite(p.mask("rPC_L").string(), cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)));
+         return p.mask("rPC_L");
+       },
+       "expected 640x480"},
+  };
+}
+
+class DamagedDataset : public ::testing::TestWithParam<Damage> {};
+
+int run_cli(const std::string& args, std::string& output) {
+  const std::string cmd = std::string(TORSOBENCH_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return -1;
+  char buf[4096];
+  while (fgets(buf, sizeof(buf), pipe)) output += buf;
+  return pclose(pipe);
+}
+
+TEST_P(DamagedDataset, IsReportedInOneLineNamingTheFile) {
+  TempDir tmp;
+  tb::testing::write_fixture_dataset(tmp.path(), {1, 6, true, 5, 1.0});
+  const PatientPaths paths(tmp / "P001");
+  const fs::path named = GetParam().apply(paths);
+
+  const DatasetInspection r = inspect_dataset(tmp.path());
+  ASSERT_EQ(r.patients.size(), 1u);
+  const auto& problems = r.patients[0].problems;
+  ASSERT_FALSE(problems.empty()) << GetParam().name << " went unnoticed";
+  bool found = false;
+  for (const auto& p : problems) {
+    if (p.file == named && p.message.find(GetParam().expected) != std::string::npos) found = true;
+    EXPECT_EQ(p.to_string().find('\n'), std::string::npos) << "a problem must be one line";
+  }
+  EXPECT_TRUE(found) << "expected '" << GetParam().expected << "' for " << named << "; got "
+                     << problems.front().to_string();
+
+  std::string out;
+  const int status = run_cli("inspect --dataset " + tmp.path().string(), out);
+  ASSERT_TRUE(WIFEXITED(status)) << "the CLI must exit, not crash";
+  EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+  EXPECT_NE(out.find("PROBLEM " + named.string() + ": "), std::string::npos) << out;
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryKind, DamagedDataset, ::testing::ValuesIn(damages()),
+                         [](const auto& case_info) { return case_info.param.name; });
+
+TEST(Inspect, ReportsEveryProblemNotJustTheFirst) {
+  TempDir tmp;
+  tb::testing::write_fixture_dataset(tmp.path(), {1, 6, true, 6, 1.0});
+  const PatientPaths p(tmp / "P001");
+  for (const auto& d : damages()) {
+    if (d.name == "truncated_image" || d.name == "corrupt_image" || d.name == "mask_size" ||
+        d.name == "empty_ply" || d.name == "non_rigid") {
+      d.apply(p);
+    }
+  }
+  const auto r = inspect_dataset(tmp.path());
+  EXPECT_GE(r.problem_count(), 5u);
+}
+
+TEST(Inspect, UnknownPatientAndMissingDataset) {
+  TempDir tmp;
+  tb::testing::write_fixture_dataset(tmp.path(), {2, 4, true, 7, 1.0});
+  InspectOptions o;
+  o.patient = "nobody";
+  const auto r = inspect_dataset(tmp.path(), o);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_NE(r.problems[0].message.find("not listed"), std::string::npos);
+  const auto missing = inspect_dataset(tmp / "nowhere");
+  ASSERT_EQ(missing.problems.size(), 1u);
+  EXPECT_NE(missing.problems[0].message.find("missing"), std::string::npos);
+  // A listed patient whose folder is gone: that patient fails, the other is still inspected.
+  fs::remove_all(tmp / "P002");
+  const auto partial = inspect_dataset(tmp.path());
+  ASSERT_EQ(partial.patients.size(), 2u);
+  EXPECT_TRUE(partial.patients[0].problems.empty());
+  ASSERT_EQ(partial.patients[1].problems.size(), 1u);
+  EXPECT_NE(partial.patients[1].problems[0].message.find("patient folder is missing"), std::string::npos);
+}
+
+TEST(Loaders, ThrowDatasetErrorNamingTheFile) {
+  TempDir tmp;
+  tb::testing::write_fixture_dataset(tmp.path(), {1, 4, true, 8, 1.0});
+  const PatientPaths p(tmp / "P001");
+  write_all(p.calibration_yaml, "depth: {width: 640\n");
+  try {
+    Patient::open(tmp.path(), "P001");
+    FAIL() << "expected a DatasetError";
+  } catch (const DatasetError& e) {
+    EXPECT_EQ(e.file(), p.calibration_yaml);
+    EXPECT_NE(std::string(e.what()).find("malformed YAML at line"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_ply(tmp / "none.ply"), DatasetError);
+  write_all(tmp / "bad.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                             "property float y\nproperty float z\nelement face 1\n"
+                             "property list uchar int vertex_indices\nend_header\n0 0 0\n3 0 1 2\n");
+  try {
+    read_ply(tmp / "bad.ply");
+    FAIL();
+  } catch (const DatasetError& e) {
+    EXPECT_NE(std::string(e.what()).find("refers to vertex 1"), std::string::npos) << e.what();
+  }
+  write_all(tmp / "T.txt", "1 0 0 0\n0 1 0 0\n0 0 1 0\n");
+  EXPECT_THROW(read_transform_txt(tmp / "T.txt"), DatasetError);
+  // A reflection is orthonormal but not a rotation.
+  write_all(tmp / "T.txt", "-1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+  EXPECT_THROW(read_transform_txt(tmp / "T.txt"), DatasetError);
+}
+
+}  // namespace
+}  // namespace tb::io

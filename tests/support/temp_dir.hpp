@@ -1,0 +1,32 @@
+#pragma once
+
+#include <filesystem>
+#include <random>
+#include <string>
+
+namespace tb::testing {
+
+// A fresh folder under the system temp directory, removed with the object.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& prefix = "torsobench_test") {
+    std::random_device rd;
+    path_ = std::filesystem::temp_directory_path() /
+            (prefix + "_" + std::to_string(rd()) + std::to_string(rd()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace tb::testing
