@@ -24,8 +24,10 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(CGAL REQUIRED)
 
 add_subdirectory(pipeline)
+add_subdirectory(eval)
 add_subdirectory(apps)
 
 if(TORSOBENCH_BUILD_TESTS)

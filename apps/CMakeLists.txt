@@ -1,5 +1,6 @@
 add_executable(torsobench
   main.cpp
+  cmd_distance.cpp
   cmd_inspect.cpp)
-target_link_libraries(torsobench PRIVATE torsobench::io CLI11::CLI11 fmt::fmt opencv_core)
+target_link_libraries(torsobench PRIVATE torsobench::io torsobench::eval CLI11::CLI11 fmt::fmt opencv_core)
 torsobench_warnings(torsobench)

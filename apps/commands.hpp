@@ -12,5 +12,6 @@ namespace tb::app {
 using Runner = std::function<int()>;
 
 Runner add_inspect_command(CLI::App& app);
+Runner add_distance_command(CLI::App& app);
 
 }  // namespace tb::app

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
     runners[app.get_subcommands({}).at(before)] = std::move(run);
   };
   add(&tb::app::add_inspect_command);
+  add(&tb::app::add_distance_command);
 
   try {
     app.parse(argc, argv);

@@ -1,6 +1,6 @@
 include(GoogleTest)
 
-add_library(tb_test_support STATIC support/fixture_dataset.cpp)
+add_library(tb_test_support STATIC support/fixture_dataset.cpp support/surfaces.cpp)
 target_include_directories(tb_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tb_test_support PUBLIC torsobench::io PRIVATE opencv_imgproc)
 torsobench_warnings(tb_test_support)
@@ -23,6 +23,11 @@ torsobench_test(test_io
 target_link_libraries(test_io PRIVATE opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(test_io PRIVATE TORSOBENCH_CLI="$<TARGET_FILE:torsobench>")
 add_dependencies(test_io torsobench)
+
+torsobench_test(test_eval
+  eval/test_summary.cpp
+  eval/test_distances.cpp)
+target_link_libraries(test_eval PRIVATE torsobench::eval)
 
 if(TORSOBENCH_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -3,3 +3,7 @@ find_package(benchmark REQUIRED)
 add_executable(bench_io bench_io.cpp)
 target_link_libraries(bench_io PRIVATE tb_test_support benchmark::benchmark)
 torsobench_warnings(bench_io)
+
+add_executable(bench_eval bench_eval.cpp)
+target_link_libraries(bench_eval PRIVATE tb_test_support torsobench::eval benchmark::benchmark)
+torsobench_warnings(bench_eval)

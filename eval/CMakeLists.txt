@@ -1,0 +1,12 @@
+# Metrics only: pure functions on plain types, no file I/O.
+add_library(tb_eval
+  distances.cpp
+  mesh_distance.cpp
+  nearest.cpp
+  rigid_align.cpp
+  summary.cpp
+  transform_error.cpp)
+add_library(torsobench::eval ALIAS tb_eval)
+target_include_directories(tb_eval PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tb_eval PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL OpenMP::OpenMP_CXX)
+torsobench_warnings(tb_eval)

@@ -1,0 +1,125 @@
+#include "eval/distances.hpp"
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include "eval/mesh_distance.hpp"
+#include "eval/nearest.hpp"
+
+namespace tb::eval {
+
+namespace {
+
+// A built target surface: nearest vertex (cloud) or closest point on the triangles (mesh).
+class Target {
+ public:
+  Target(const Surface& target, const DistanceOptions& options, const std::string& direction) {
+    if (target.vertices.empty()) throw std::invalid_argument(direction + ": the target surface is empty");
+    to_mesh_ = options.target == TargetKind::Mesh ||
+               (options.target == TargetKind::Auto && !target.faces.empty());
+    if (to_mesh_ && target.faces.empty()) {
+      throw std::invalid_argument(direction + ": mesh distances need a target with triangles");
+    }
+    if (options.limit != LimitMode::None && !(options.max_mm > 0.0)) {
+      throw std::invalid_argument("a distance limit needs max_mm > 0");
+    }
+    if (to_mesh_) {
+      mesh_.emplace(target.vertices, target.faces);
+    } else {
+      vertices_ = &target.vertices;
+      nn_.emplace(target.vertices);
+    }
+  }
+
+  bool to_mesh() const { return to_mesh_; }
+
+  double distance(const Eigen::Vector3f& q) const {
+    if (to_mesh_) return mesh_->distance(q.cast<double>());
+    float sq = 0.0f;
+    const std::size_t j = nn_->nearest(q, sq);
+    // Recompute in double: the tree works in float.
+    return (q.cast<double>() - (*vertices_)[j].cast<double>()).norm();
+  }
+
+ private:
+  bool to_mesh_ = false;
+  std::optional<MeshDistance> mesh_;
+  std::optional<NearestNeighbors> nn_;
+  const std::vector<Eigen::Vector3f>* vertices_ = nullptr;
+};
+
+OneSided measure(const std::vector<Eigen::Vector3f>& source, const Target& target,
+                 const DistanceOptions& options, const std::string& direction) {
+  OneSided out;
+  out.direction = direction;
+  out.to_mesh = target.to_mesh();
+  out.distances.resize(source.size());
+  const auto n = static_cast<long>(source.size());
+#pragma omp parallel for schedule(static, 256)
+  for (long i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    out.distances[k] = target.distance(source[k]);
+  }
+  std::vector<double> kept;
+  kept.reserve(out.distances.size());
+  for (double& d : out.distances) {
+    if (options.limit == LimitMode::Clamp && d > options.max_mm) {
+      d = options.max_mm;
+      ++out.clamped;
+    } else if (options.limit == LimitMode::Crop && d > options.max_mm) {
+      d = std::numeric_limits<double>::quiet_NaN();
+      ++out.cropped;
+      continue;
+    }
+    kept.push_back(d);
+  }
+  out.stats = summarize(std::move(kept));
+  return out;
+}
+
+}  // namespace
+
+OneSided one_sided_distances(const std::vector<Eigen::Vector3f>& source, const Surface& target,
+                             const DistanceOptions& options, const std::string& direction) {
+  return measure(source, Target(target, options, direction), options, direction);
+}
+
+Comparison compare_surfaces(const Surface& reference, const Surface& model,
+                            const DistanceOptions& options) {
+  // Both search structures are built at once (an AABB tree build is sequential), then each
+  // direction's queries use every core.
+  std::optional<Target> to_model, to_reference;
+  std::string error;
+#pragma omp parallel sections
+  {
+#pragma omp section
+    {
+      try {
+        to_model.emplace(model, options, "reference_to_model");
+      } catch (const std::exception& e) {
+#pragma omp critical(tb_eval_error)
+        error = e.what();
+      }
+    }
+#pragma omp section
+    {
+      try {
+        to_reference.emplace(reference, options, "model_to_reference");
+      } catch (const std::exception& e) {
+#pragma omp critical(tb_eval_error)
+        error = e.what();
+      }
+    }
+  }
+  if (!error.empty()) throw std::invalid_argument(error);
+  Comparison c;
+  c.reference_to_model = measure(reference.vertices, *to_model, options, "reference_to_model");
+  c.model_to_reference = measure(model.vertices, *to_reference, options, "model_to_reference");
+  c.hausdorff_mm = std::max(c.reference_to_model.stats.max, c.model_to_reference.stats.max);
+  c.chamfer_mm = c.reference_to_model.stats.mean + c.model_to_reference.stats.mean;
+  return c;
+}
+
+}  // namespace tb::eval

@@ -1,0 +1,59 @@
+#pragma once
+
+// Distances between a model and a reference surface, as CloudCompare's C2C / C2M report them,
+// plus the statistics the thesis's tables (B.13–B.24) and reviewers need. Millimetres.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "eval/summary.hpp"
+
+namespace tb::eval {
+
+// A surface to measure against: points, and triangles when it is a mesh.
+struct Surface {
+  const std::vector<Eigen::Vector3f>& vertices;
+  const std::vector<Eigen::Vector3i>& faces;  // may be empty: a cloud
+};
+
+enum class TargetKind {
+  Auto,   // closest point on the triangles when the target has faces, else nearest vertex
+  Cloud,  // nearest vertex (CloudCompare C2C)
+  Mesh,   // closest point on the triangles (CloudCompare C2M); requires faces
+};
+
+// What to do with distances above max_mm.
+enum class LimitMode { None, Clamp, Crop };
+
+struct DistanceOptions {
+  TargetKind target = TargetKind::Auto;
+  LimitMode limit = LimitMode::None;
+  double max_mm = 0.0;  // with Clamp or Crop: values above are clamped to it, or left out
+};
+
+struct OneSided {
+  std::string direction;          // e.g. "model_to_reference"
+  bool to_mesh = false;           // distances to triangles (true) or to the nearest vertex
+  std::vector<double> distances;  // per source point (NaN for cropped points)
+  std::size_t cropped = 0;        // points left out by Crop
+  std::size_t clamped = 0;        // values clamped by Clamp
+  Summary stats;                  // over the kept values; max is the one-sided Hausdorff distance
+};
+
+// Distances from every point of `source` to `target`, with OpenMP.
+OneSided one_sided_distances(const std::vector<Eigen::Vector3f>& source, const Surface& target,
+                             const DistanceOptions& options, const std::string& direction);
+
+struct Comparison {
+  OneSided reference_to_model;
+  OneSided model_to_reference;
+  double hausdorff_mm = 0.0;  // symmetric: max of both one-sided maxima
+  double chamfer_mm = 0.0;    // sum of the two one-sided means (not squared)
+};
+
+Comparison compare_surfaces(const Surface& reference, const Surface& model,
+                            const DistanceOptions& options);
+
+}  // namespace tb::eval

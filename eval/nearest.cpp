@@ -1,0 +1,57 @@
+#include "eval/nearest.hpp"
+
+#include <nanoflann.hpp>
+#include <algorithm>
+#include <stdexcept>
+
+namespace tb::eval {
+
+struct NearestNeighbors::Impl {
+  struct Adaptor {
+    const std::vector<Eigen::Vector3f>& pts;
+    std::size_t kdtree_get_point_count() const { return pts.size(); }
+    float kdtree_get_pt(std::size_t i, std::size_t dim) const { return pts[i][static_cast<int>(dim)]; }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const {
+      return false;
+    }
+  };
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>,
+                                                   Adaptor, 3, std::size_t>;
+
+  explicit Impl(const std::vector<Eigen::Vector3f>& p)
+      : points(p), adaptor{points}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
+    tree.buildIndex();
+  }
+
+  std::vector<Eigen::Vector3f> points;  // owned copy: the tree refers to it
+  Adaptor adaptor;
+  Tree tree;
+};
+
+NearestNeighbors::NearestNeighbors(const std::vector<Eigen::Vector3f>& points) {
+  if (points.empty()) throw std::invalid_argument("nearest-neighbour search over an empty point set");
+  impl_ = std::make_unique<Impl>(points);
+}
+NearestNeighbors::~NearestNeighbors() = default;
+NearestNeighbors::NearestNeighbors(NearestNeighbors&&) noexcept = default;
+NearestNeighbors& NearestNeighbors::operator=(NearestNeighbors&&) noexcept = default;
+
+std::size_t NearestNeighbors::nearest(const Eigen::Vector3f& query, float& squared_distance) const {
+  std::size_t index = 0;
+  impl_->tree.knnSearch(query.data(), 1, &index, &squared_distance);
+  return index;
+}
+
+std::vector<std::size_t> NearestNeighbors::knn(const Eigen::Vector3f& query, std::size_t k) const {
+  k = std::min(k, impl_->points.size());
+  std::vector<std::size_t> indices(k);
+  std::vector<float> sq(k);
+  const std::size_t found = impl_->tree.knnSearch(query.data(), k, indices.data(), sq.data());
+  indices.resize(found);
+  return indices;
+}
+
+std::size_t NearestNeighbors::size() const { return impl_->points.size(); }
+
+}  // namespace tb::eval

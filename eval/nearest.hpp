@@ -1,0 +1,29 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+namespace tb::eval {
+
+// Exact nearest-neighbour queries in 3D over a fixed point set (a k-d tree; nanoflann behind a
+// plain interface). Queries are thread-safe once built.
+class NearestNeighbors {
+ public:
+  explicit NearestNeighbors(const std::vector<Eigen::Vector3f>& points);
+  ~NearestNeighbors();
+  NearestNeighbors(NearestNeighbors&&) noexcept;
+  NearestNeighbors& operator=(NearestNeighbors&&) noexcept;
+
+  // Index of the nearest point and its squared distance (mm²). The set must not be empty.
+  std::size_t nearest(const Eigen::Vector3f& query, float& squared_distance) const;
+  // Indices of the k nearest points (fewer when the set is smaller), nearest first.
+  std::vector<std::size_t> knn(const Eigen::Vector3f& query, std::size_t k) const;
+  std::size_t size() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tb::eval

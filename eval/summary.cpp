@@ -1,0 +1,62 @@
+#include "eval/summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace tb::eval {
+
+double percentile_sorted(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) throw std::invalid_argument("percentile of an empty list");
+  const double pos = std::clamp(q, 0.0, 100.0) / 100.0 * static_cast<double>(sorted.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  const double frac = pos - static_cast<double>(lo);
+  return sorted[lo] + frac * (sorted[hi] - sorted[lo]);
+}
+
+double mean(const std::vector<double>& values) {
+  if (values.empty()) return 0.0;
+  // Pairwise-accurate enough for 1e6 values in double; Kahan is not needed at mm scale.
+  return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
+}
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  return percentile_sorted(values, 50.0);
+}
+
+double sample_std(const std::vector<double>& values) {
+  if (values.size() < 2) return 0.0;
+  const double m = mean(values);
+  double ss = 0.0;
+  for (const double v : values) ss += (v - m) * (v - m);
+  return std::sqrt(ss / static_cast<double>(values.size() - 1));
+}
+
+Summary summarize(std::vector<double> values) {
+  Summary s;
+  s.count = values.size();
+  if (values.empty()) return s;
+  std::sort(values.begin(), values.end());
+  s.mean = mean(values);
+  s.std = sample_std(values);
+  double sq = 0.0;
+  for (const double v : values) sq += v * v;
+  s.rms = std::sqrt(sq / static_cast<double>(values.size()));
+  s.min = values.front();
+  s.max = values.back();
+  s.median = percentile_sorted(values, 50.0);
+  s.p90 = percentile_sorted(values, 90.0);
+  s.p95 = percentile_sorted(values, 95.0);
+  s.p99 = percentile_sorted(values, 99.0);
+  return s;
+}
+
+TableSummary table_summary(const std::vector<double>& values) {
+  return {mean(values), median(values), sample_std(values), values.size()};
+}
+
+}  // namespace tb::eval

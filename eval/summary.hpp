@@ -1,0 +1,44 @@
+#pragma once
+
+// Descriptive statistics shared by every table: one small, tested module.
+
+#include <cstddef>
+#include <vector>
+
+namespace tb::eval {
+
+struct Summary {
+  std::size_t count = 0;
+  double mean = 0.0;
+  double median = 0.0;
+  double rms = 0.0;
+  double std = 0.0;  // sample standard deviation (n - 1), as the thesis's tables; 0 for n < 2
+  double min = 0.0;
+  double max = 0.0;
+  double p90 = 0.0;
+  double p95 = 0.0;
+  double p99 = 0.0;
+};
+
+// Summary of `values` (copied and sorted). Empty input gives a zero Summary with count 0.
+Summary summarize(std::vector<double> values);
+
+// The q-th percentile (0..100) of ascending `sorted` values by linear interpolation between
+// closest ranks (numpy's default, Excel's PERCENTILE.INC). Requires a non-empty input.
+double percentile_sorted(const std::vector<double>& sorted, double q);
+
+double mean(const std::vector<double>& values);
+double median(std::vector<double> values);
+// Sample standard deviation (divides by n - 1); 0 for fewer than two values.
+double sample_std(const std::vector<double>& values);
+
+// The three summary rows of the thesis-layout tables: Average, Median, Standard deviation.
+struct TableSummary {
+  double average = 0.0;
+  double median = 0.0;
+  double std = 0.0;
+  std::size_t count = 0;
+};
+TableSummary table_summary(const std::vector<double>& values);
+
+}  // namespace tb::eval

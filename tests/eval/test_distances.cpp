@@ -1,0 +1,160 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "eval/distances.hpp"
+#include "eval/mesh_distance.hpp"
+#include "eval/rigid_align.hpp"
+#include "eval/transform_error.hpp"
+#include "tests/support/surfaces.hpp"
+
+namespace tb::eval {
+namespace {
+
+using tb::testing::TestMesh;
+
+Surface surface(const TestMesh& m) { return {m.vertices, m.faces}; }
+Surface cloud(const TestMesh& m) {
+  static const std::vector<Eigen::Vector3i> kNone;
+  return {m.vertices, kNone};
+}
+
+TEST(Distances, ParallelPlanesThreeMillimetresApart) {
+  const TestMesh a = tb::testing::plane_grid(41, 100.0, 0.0);
+  const TestMesh b = tb::testing::plane_grid(41, 100.0, 3.0);
+  for (const bool mesh : {true, false}) {
+    const Comparison c = compare_surfaces(surface(a), mesh ? surface(b) : cloud(b), {});
+    // Same grid in x, y: every nearest vertex is straight above; every closest point on the
+    // triangles too. Exact up to float storage of the coordinates (3 is exact in float).
+    EXPECT_DOUBLE_EQ(c.reference_to_model.stats.mean, 3.0);
+    EXPECT_DOUBLE_EQ(c.reference_to_model.stats.max, 3.0);
+    EXPECT_DOUBLE_EQ(c.reference_to_model.stats.min, 3.0);
+    EXPECT_DOUBLE_EQ(c.reference_to_model.stats.std, 0.0);
+    EXPECT_EQ(c.reference_to_model.to_mesh, mesh);
+    EXPECT_DOUBLE_EQ(c.hausdorff_mm, 3.0);
+    EXPECT_DOUBLE_EQ(c.chamfer_mm, 6.0);
+  }
+}
+
+TEST(Distances, PointsAbovePlaneMeshUseTheTrianglesNotTheVertices) {
+  const TestMesh plane = tb::testing::plane_grid(3, 100.0, 0.0);  // vertices 100 mm apart
+  const std::vector<Eigen::Vector3f> q = {{50.0f, 50.0f, 2.0f}, {-25.0f, 10.0f, -4.0f}};
+  const OneSided to_mesh = one_sided_distances(q, surface(plane), {}, "q");
+  EXPECT_NEAR(to_mesh.distances[0], 2.0, 1e-12);
+  EXPECT_NEAR(to_mesh.distances[1], 4.0, 1e-12);
+  DistanceOptions c2c;
+  c2c.target = TargetKind::Cloud;
+  const OneSided to_cloud = one_sided_distances(q, surface(plane), c2c, "q");
+  EXPECT_NEAR(to_cloud.distances[0], std::sqrt(50.0 * 50 * 2 + 4), 1e-4);  // nearest vertex (0,0,0)
+}
+
+TEST(Distances, ConcentricSpheres) {
+  // Points of a sphere of radius 103 against a sphere of radius 100 about the same centre.
+  const Eigen::Vector3d centre(10, -20, 900);
+  const TestMesh inner = tb::testing::uv_sphere(100.0, 180, 360, centre);
+  const TestMesh outer = tb::testing::uv_sphere(103.0, 180, 360, centre);
+  // Cloud: the vertices share directions, so each nearest inner vertex is radially below: 3 mm
+  // (float coordinates near 900 mm carry ~3e-5 mm of rounding).
+  const OneSided c2c = one_sided_distances(outer.vertices, cloud(inner), {}, "outer_to_inner");
+  EXPECT_NEAR(c2c.stats.mean, 3.0, 1e-4);
+  EXPECT_NEAR(c2c.stats.max, 3.0, 1e-4);
+  // Mesh, outer points to the inner mesh: the faceted inner sphere lies inside the true one and
+  // passes through the vertex radially below each point, so every distance is exactly 3.
+  const OneSided c2m = one_sided_distances(outer.vertices, surface(inner), {}, "outer_to_inner");
+  EXPECT_NEAR(c2m.stats.min, 3.0, 1e-4);
+  EXPECT_NEAR(c2m.stats.max, 3.0, 1e-4);
+  // Inner points to the outer mesh: 3 mm less the outer facets' sag, at most r(1 - cos(Δ/2)) for
+  // a facet diagonal of Δ = √2° (1° rings and segments): 103·(1 - cos 0.707°) = 0.0078 mm.
+  const OneSided back = one_sided_distances(inner.vertices, surface(outer), {}, "inner_to_outer");
+  const double sag = 103.0 * (1 - std::cos(std::sqrt(2.0) / 2 * M_PI / 180));
+  EXPECT_GE(back.stats.min, 3.0 - sag - 1e-4);
+  EXPECT_LE(back.stats.max, 3.0 + 1e-4);
+  EXPECT_LT(back.stats.mean, 3.0);  // the sag is real, and measured
+}
+
+TEST(Distances, CloudAgainstItsOwnMeshIsZero) {
+  const TestMesh m = tb::testing::bumpy_surface(101, 150.0);
+  const OneSided d = one_sided_distances(m.vertices, surface(m), {}, "self");
+  EXPECT_LT(d.stats.max, 1e-9);
+  const OneSided nn = one_sided_distances(m.vertices, cloud(m), {}, "self");
+  EXPECT_EQ(nn.stats.max, 0.0);
+}
+
+TEST(Distances, SingleFarOutlierDrivesTheHausdorffDistance) {
+  const TestMesh ref = tb::testing::plane_grid(51, 100.0, 0.0);
+  TestMesh model = tb::testing::plane_grid(51, 100.0, 0.0);
+  model.vertices.emplace_back(0.0f, 0.0f, 50.0f);  // one point 50 mm above the plane
+  const Comparison c = compare_surfaces(surface(ref), cloud(model), {});
+  EXPECT_DOUBLE_EQ(c.model_to_reference.stats.max, 50.0);
+  EXPECT_DOUBLE_EQ(c.hausdorff_mm, 50.0);
+  EXPECT_NEAR(c.model_to_reference.stats.mean, 50.0 / 2602.0, 1e-12);  // one of 2602 points
+  EXPECT_DOUBLE_EQ(c.reference_to_model.stats.max, 0.0);  // the reference sees no outlier
+
+  DistanceOptions clamp;
+  clamp.limit = LimitMode::Clamp;
+  clamp.max_mm = 10.0;
+  const Comparison cc = compare_surfaces(surface(ref), cloud(model), clamp);
+  EXPECT_DOUBLE_EQ(cc.model_to_reference.stats.max, 10.0);
+  EXPECT_EQ(cc.model_to_reference.clamped, 1u);
+  EXPECT_EQ(cc.model_to_reference.stats.count, 2602u);
+
+  DistanceOptions crop = clamp;
+  crop.limit = LimitMode::Crop;
+  const Comparison cr = compare_surfaces(surface(ref), cloud(model), crop);
+  EXPECT_DOUBLE_EQ(cr.model_to_reference.stats.max, 0.0);
+  EXPECT_EQ(cr.model_to_reference.cropped, 1u);
+  EXPECT_EQ(cr.model_to_reference.stats.count, 2601u);
+  EXPECT_TRUE(std::isnan(cr.model_to_reference.distances.back()));
+}
+
+TEST(Distances, BadInputIsAnError) {
+  const TestMesh m = tb::testing::plane_grid(3, 1.0, 0.0);
+  const std::vector<Eigen::Vector3f> none;
+  EXPECT_THROW(one_sided_distances(m.vertices, {none, m.faces}, {}, "x"), std::invalid_argument);
+  DistanceOptions mesh_only;
+  mesh_only.target = TargetKind::Mesh;
+  EXPECT_THROW(one_sided_distances(m.vertices, cloud(m), mesh_only, "x"), std::invalid_argument);
+  DistanceOptions bad_limit;
+  bad_limit.limit = LimitMode::Crop;
+  EXPECT_THROW(one_sided_distances(m.vertices, cloud(m), bad_limit, "x"), std::invalid_argument);
+}
+
+TEST(TransformError, KnownRotationAndTranslation) {
+  Eigen::Matrix4d est = Eigen::Matrix4d::Identity();
+  est.topLeftCorner<3, 3>() = Eigen::AngleAxisd(10.0 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  est.topRightCorner<3, 1>() = Eigen::Vector3d(3, 4, 0);
+  const TransformError e = transform_error(est, Eigen::Matrix4d::Identity());
+  EXPECT_NEAR(e.rotation_deg, 10.0, 1e-12);
+  EXPECT_NEAR(e.translation_mm, 5.0, 1e-12);
+  // Small angles stay accurate (acos would lose them): 1e-6 degrees.
+  Eigen::Matrix3d tiny = Eigen::AngleAxisd(1e-6 * M_PI / 180, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  EXPECT_NEAR(rotation_angle_deg(tiny), 1e-6, 1e-12);
+  Eigen::Matrix3d half = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  EXPECT_NEAR(rotation_angle_deg(half), 180.0, 1e-9);
+}
+
+TEST(RigidAlign, RecoversAKnownMotionOfACurvedSurface) {
+  // Target and source sample the same analytic surface on different grids (2.5 mm and 3.1 mm
+  // spacing), as a reference scan and a model do.
+  const TestMesh target = tb::testing::bumpy_surface(121, 150.0);
+  const TestMesh sampled = tb::testing::bumpy_surface(97, 150.0);
+  Eigen::Matrix4d T_true = Eigen::Matrix4d::Identity();  // maps source onto target
+  T_true.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix();
+  T_true.topRightCorner<3, 1>() = Eigen::Vector3d(4.0, -2.5, 3.0);
+  const std::vector<Eigen::Vector3f> source = transformed(sampled.vertices, T_true.inverse());
+  const AlignResult r = align_rigid(source, target.vertices);
+  const TransformError e = transform_error(r.T_target_source, T_true);
+  EXPECT_TRUE(r.converged) << r.iterations << " iterations, " << e.rotation_deg << " deg, "
+                           << e.translation_mm << " mm";
+  // Point-to-plane on a smooth surface: the only error left is the planar approximation between
+  // target samples (curvature × spacing², a few µm here). 0.01° and 0.05 mm leave margin.
+  EXPECT_LT(e.rotation_deg, 0.01);
+  EXPECT_LT(e.translation_mm, 0.05);
+  // The point-to-point RMS left is the sampling offset between the grids, about spacing/√12·√2.
+  EXPECT_LT(r.inlier_rms_mm, 1.5);
+}
+
+}  // namespace
+}  // namespace tb::eval
