@@ -9,6 +9,7 @@ packages=(
   libopencv-dev
   libpcl-dev
   libcgal-dev
+  libnanoflann-dev   # exact nearest-neighbour k-d tree for the distances
   libyaml-cpp-dev    # dataset and configuration files
   libcli11-dev       # the torsobench command line
   libfmt-dev         # formatted output and tables

@@ -7,6 +7,8 @@ torsobench_warnings(tb_test_support)
 
 add_executable(make_fixture_dataset support/make_fixture_dataset.cpp)
 target_link_libraries(make_fixture_dataset PRIVATE tb_test_support)
+add_executable(make_noisy_copy support/make_noisy_copy.cpp)
+target_link_libraries(make_noisy_copy PRIVATE torsobench::io)
 
 # One test executable per library folder keeps link times short and failures easy to place.
 function(torsobench_test name)
