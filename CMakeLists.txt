@@ -23,11 +23,13 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(PNG REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(CGAL REQUIRED)
 
 add_subdirectory(pipeline)
 add_subdirectory(eval)
+add_subdirectory(ground_truth)
 add_subdirectory(apps)
 
 if(TORSOBENCH_BUILD_TESTS)

@@ -3,5 +3,5 @@ function(torsobench_warnings target)
   target_compile_options(${target} PRIVATE
     $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
       -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual
-      -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough>)
+      -Wformat=2 -Wimplicit-fallthrough>)
 endfunction()

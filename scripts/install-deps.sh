@@ -7,6 +7,7 @@ packages=(
   cmake g++ make ninja-build ccache pkg-config
   libeigen3-dev
   libopencv-dev
+  libpng-dev         # depth PNGs written with a fixed row filter
   libpcl-dev
   libcgal-dev
   libnanoflann-dev   # exact nearest-neighbour k-d tree for the distances

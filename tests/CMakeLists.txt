@@ -34,3 +34,8 @@ target_link_libraries(test_eval PRIVATE torsobench::eval)
 if(TORSOBENCH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+torsobench_test(test_ground_truth
+  ground_truth/test_sensor_model.cpp
+  ground_truth/test_synth.cpp)
+target_link_libraries(test_ground_truth PRIVATE torsobench::ground_truth torsobench::eval opencv_imgproc)

@@ -12,7 +12,8 @@ bool Intrinsics::has_distortion() const {
   return false;
 }
 
-CameraModel::CameraModel(const Intrinsics& intrinsics) : k_(intrinsics) {}
+CameraModel::CameraModel(const Intrinsics& intrinsics)
+    : k_(intrinsics), distorted_(intrinsics.has_distortion()) {}
 
 Eigen::Vector2d CameraModel::distort(const Eigen::Vector2d& xy) const {
   const auto& d = k_.distortion;
@@ -26,7 +27,7 @@ Eigen::Vector2d CameraModel::distort(const Eigen::Vector2d& xy) const {
 }
 
 Eigen::Vector2d CameraModel::undistort(const Eigen::Vector2d& xy_distorted) const {
-  if (!k_.has_distortion()) return xy_distorted;
+  if (!distorted_) return xy_distorted;
   // Gauss–Newton on distort(p) = target with a numerical Jacobian; starts at the target,
   // which is close for the mild distortion of real lenses inside the image.
   Eigen::Vector2d p = xy_distorted;
@@ -45,7 +46,8 @@ Eigen::Vector2d CameraModel::undistort(const Eigen::Vector2d& xy_distorted) cons
 }
 
 Eigen::Vector2d CameraModel::project(const Eigen::Vector3d& p) const {
-  const Eigen::Vector2d xy = distort(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()));
+  const Eigen::Vector2d undistorted(p.x() / p.z(), p.y() / p.z());
+  const Eigen::Vector2d xy = distorted_ ? distort(undistorted) : undistorted;
   return {k_.fx * xy.x() + k_.cx, k_.fy * xy.y() + k_.cy};
 }
 

@@ -42,6 +42,7 @@ class CameraModel {
 
  private:
   Intrinsics k_;
+  bool distorted_;
 };
 
 // Precomputed undistorted rays for every pixel of a depth camera: back-projection of a whole

@@ -1,5 +1,7 @@
 #include "pipeline/io/images.hpp"
 
+#include <png.h>
+
 #include <cstring>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -187,10 +189,60 @@ cv::Mat read_label_png(const std::filesystem::path& file, std::optional<cv::Size
   return read_8bit_single(file, expected, "label image");
 }
 
+namespace {
+
+// 16-bit grayscale PNG through libpng with one fixed row filter. OpenCV's encoder leaves
+// libpng's adaptive filtering on, which tries all five filters on every row: for noisy depth
+// that costs ~3x the time for a few percent of size. PNG stores 16-bit samples big-endian.
+std::vector<unsigned char> encode_depth_png(const cv::Mat& m, int level) {
+  std::vector<unsigned char> out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
+    png_destroy_write_struct(&png, &info);
+    throw std::runtime_error("libpng: cannot create a writer");
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    throw std::runtime_error("libpng: encoding failed");
+  }
+  png_set_write_fn(
+      png, &out,
+      [](png_structp p, png_bytep data, png_size_t n) {
+        auto* v = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(p));
+        v->insert(v->end(), data, data + n);
+      },
+      nullptr);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(m.cols), static_cast<png_uint_32>(m.rows), 16,
+               PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
+  png_set_compression_level(png, level);
+  png_write_info(png, info);
+  png_set_swap(png);  // host little-endian -> PNG big-endian
+  for (int r = 0; r < m.rows; ++r) {
+    png_write_row(png, const_cast<png_bytep>(m.ptr<unsigned char>(r)));
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
+}  // namespace
+
 void write_depth_png(const std::filesystem::path& file, const cv::Mat& depth_mm,
                      int png_compression) {
   if (depth_mm.type() != CV_16UC1) throw DatasetError(file, "depth image to write must be CV_16UC1");
-  write_image(file, depth_mm, {cv::IMWRITE_PNG_COMPRESSION, png_compression});
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+  std::vector<unsigned char> buf;
+  try {
+    buf = encode_depth_png(depth_mm.isContinuous() ? depth_mm : depth_mm.clone(), png_compression);
+  } catch (const std::exception& e) {
+    throw DatasetError(file, e.what());
+  }
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
+  if (!out) throw DatasetError(file, "write failed");
 }
 
 void write_color_image(const std::filesystem::path& file, const cv::Mat& bgr, int jpeg_quality) {
@@ -210,7 +262,8 @@ void write_mask_png(const std::filesystem::path& file, const cv::Mat& mask) {
 
 void write_label_png(const std::filesystem::path& file, const cv::Mat& labels) {
   if (labels.type() != CV_8UC1) throw DatasetError(file, "label image to write must be CV_8UC1");
-  write_image(file, labels, {cv::IMWRITE_PNG_COMPRESSION, 3});
+  // Long runs of one value: zlib's run-length strategy is as small and the fastest.
+  write_image(file, labels, {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
 }
 
 }  // namespace tb::io

@@ -7,3 +7,7 @@ torsobench_warnings(bench_io)
 add_executable(bench_eval bench_eval.cpp)
 target_link_libraries(bench_eval PRIVATE tb_test_support torsobench::eval benchmark::benchmark)
 torsobench_warnings(bench_eval)
+
+add_executable(bench_synth bench_synth.cpp)
+target_link_libraries(bench_synth PRIVATE torsobench::ground_truth benchmark::benchmark)
+torsobench_warnings(bench_synth)

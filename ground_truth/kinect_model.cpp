@@ -1,0 +1,305 @@
+#include "ground_truth/kinect_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tb::gt {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+double smoothstep(double e0, double e1, double x) {
+  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+double incidence(const RenderOutput& r, const io::DepthRayTable& rays, int u, int v) {
+  const Eigen::Vector3f view = -rays.point(u, v, 1.0f).normalized();
+  const double c = std::clamp(static_cast<double>(std::abs(r.normal[r.index(u, v)].dot(view))), 0.0, 1.0);
+  // acos by Abramowitz & Stegun 4.4.45 (|error| <= 6.7e-5 rad): plenty for a noise model, and
+  // several times cheaper than std::acos on every pixel.
+  return std::sqrt(1.0 - c) * (1.5707288 + c * (-0.2121144 + c * (0.0742610 - 0.0187293 * c)));
+}
+
+int round_int(double x) { return static_cast<int>(std::floor(x + 0.5)); }
+
+bool is_edge(float a, float b, const SensorParams& p) {
+  if (a <= 0.0f || b <= 0.0f) return false;
+  const float jump = std::max(static_cast<float>(p.edge_jump_mm), 0.04f * std::min(a, b));
+  return std::abs(a - b) > jump;
+}
+
+}  // namespace
+
+SensorParams SensorParams::noise_free() {
+  SensorParams p;
+  p.quantisation = p.axial_noise = p.lateral_noise = p.projector_shadow = p.edge_band = false;
+  p.flying_pixels = p.grazing_dropout = p.speckle_holes = false;
+  return p;
+}
+
+double SensorParams::axial_sigma_mm(double z_mm, double theta) const {
+  const double z = z_mm / 1000.0;
+  double s = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
+  const double th = std::min(theta, 89.0 * kPi / 180.0);
+  if (th > 60.0 * kPi / 180.0) s += 0.0001 * th * th / (std::sqrt(z) * (kPi / 2 - th) * (kPi / 2 - th));
+  return axial_scale * s * 1000.0;
+}
+
+double SensorParams::depth_sigma_mm(double z_mm, double theta) const {
+  const double axial = axial_noise ? axial_sigma_mm(z_mm, theta) : 0.0;
+  const double step = quantisation ? z_mm * z_mm / (subpixel_steps * baseline_mm * disparity_focal_px) : 0.0;
+  return std::sqrt(axial * axial + step * step / 12.0 + 1.0 / 12.0);  // + rounding to 1 mm
+}
+
+cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, double focal_px,
+                       const SensorParams& p, Rng& rng) {
+  const int W = seen.width, H = seen.height;
+  const std::size_t N = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+  // Per-thread scratch buffers, reused from frame to frame; the loops below work on raw
+  // pointers so that byte stores into the masks do not force reloads of the other arrays.
+  thread_local std::vector<float> z_buf, z2_buf, theta_buf, t2_buf;
+  thread_local std::vector<std::uint8_t> invalid_buf, shadow_buf;
+  z_buf.assign(seen.z.begin(), seen.z.end());
+  theta_buf.assign(N, 0.0f);
+  z2_buf.resize(N);
+  t2_buf.resize(N);
+  invalid_buf.assign(N, 0);
+  shadow_buf.assign(N, 0);
+  float* z = z_buf.data();
+  float* theta = theta_buf.data();
+  std::uint8_t* invalid = invalid_buf.data();
+  std::uint8_t* shadow = shadow_buf.data();
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const std::size_t k = seen.index(u, v);
+      if (z[k] > 0.0f) theta[k] = static_cast<float>(incidence(seen, rays, u, v));
+    }
+  }
+
+  // Lateral noise: resample through a smooth random displacement field (σL per pixel). A shift
+  // of a pixel or two only matters near depth edges (Nguyen et al. measured σL there), so only
+  // pixels within 4 px of an edge are resampled; elsewhere the shift would move along a smooth
+  // surface and is left to the axial noise.
+  if (p.lateral_noise) {
+    thread_local std::vector<std::uint8_t> near_edge_buf;
+    near_edge_buf.assign(N, 0);
+    std::uint8_t* near_edge = near_edge_buf.data();
+    constexpr int kReach = 4;
+    for (int v = 0; v < H; ++v) {
+      for (int u = 0; u < W; ++u) {
+        const std::size_t k = seen.index(u, v);
+        const bool edge = (u + 1 < W && (is_edge(z[k], z[k + 1], p) || (z[k] > 0.0f) != (z[k + 1] > 0.0f))) ||
+                          (v + 1 < H && (is_edge(z[k], z[k + W], p) || (z[k] > 0.0f) != (z[k + W] > 0.0f)));
+        if (!edge) continue;
+        for (int y = std::max(0, v - kReach); y <= std::min(H - 1, v + kReach + 1); ++y) {
+          std::fill(near_edge + seen.index(std::max(0, u - kReach), y),
+                    near_edge + seen.index(std::min(W - 1, u + kReach + 1), y) + 1, std::uint8_t{1});
+        }
+      }
+    }
+    const int cell = std::max(1, p.lateral_cell_px);
+    const int gw = W / cell + 2, gh = H / cell + 2;
+    std::vector<float> gx(static_cast<std::size_t>(gw * gh)), gy(gx.size());
+    for (std::size_t i = 0; i < gx.size(); ++i) {
+      gx[i] = rng.fast_normal();
+      gy[i] = rng.fast_normal();
+    }
+    float* z2 = z2_buf.data();
+    float* t2 = t2_buf.data();
+    // Bilinear interpolation of unit nodes has a mean variance of (2/3)²; 1.5 restores unit σ.
+    constexpr float kNorm = 1.5f;
+    const float inv_cell = 1.0f / static_cast<float>(cell);
+    for (int v = 0; v < H; ++v) {
+      const float fy = static_cast<float>(v) * inv_cell;
+      const int iy = static_cast<int>(fy);
+      const float ay = fy - static_cast<float>(iy);
+      const float* gx0 = gx.data() + iy * gw;
+      const float* gy0 = gy.data() + iy * gw;
+      for (int u = 0; u < W; ++u) {
+        const std::size_t k = seen.index(u, v);
+        z2[k] = z[k];
+        t2[k] = theta[k];
+        if (!near_edge[k]) continue;
+        const float fx = static_cast<float>(u) * inv_cell;
+        const int ix = static_cast<int>(fx);
+        const float ax = fx - static_cast<float>(ix);
+        const float ox = (1 - ay) * ((1 - ax) * gx0[ix] + ax * gx0[ix + 1]) + ay * ((1 - ax) * gx0[ix + gw] + ax * gx0[ix + gw + 1]);
+        const float oy = (1 - ay) * ((1 - ax) * gy0[ix] + ax * gy0[ix + 1]) + ay * ((1 - ax) * gy0[ix + gw] + ax * gy0[ix + gw + 1]);
+        const float th = theta[k];
+        const float sigma = static_cast<float>(p.lateral_scale) *
+                            (0.8f + 0.035f * th / std::max(0.02f, 1.5707963f - th)) * kNorm;
+        const int su = std::clamp(static_cast<int>(std::floor(static_cast<float>(u) + sigma * ox + 0.5f)), 0, W - 1);
+        const int sv = std::clamp(static_cast<int>(std::floor(static_cast<float>(v) + sigma * oy + 0.5f)), 0, H - 1);
+        const std::size_t src = seen.index(su, sv);
+        z2[k] = z[src];
+        t2[k] = theta[src];
+      }
+    }
+    z_buf.swap(z2_buf);
+    theta_buf.swap(t2_buf);
+    z = z_buf.data();
+    theta = theta_buf.data();
+  }
+
+  for (std::size_t k = 0; k < N; ++k) invalid[k] = z[k] <= 0.0f;
+
+  // Projector shadow, row by row: the largest disparity (nearest surface) that reaches each
+  // projector column lights it; points of smaller disparity on that column are in shadow.
+  if (p.projector_shadow) {
+    const double fb = focal_px * p.baseline_mm;
+    const int margin = static_cast<int>(std::ceil(fb / std::max(1.0, p.min_range_mm))) + 2;
+    thread_local std::vector<float> lit;  // max disparity per projector column (offset by margin)
+    lit.assign(static_cast<std::size_t>(W + margin + 2), 0.0f);
+    for (int v = 0; v < H; ++v) {
+      std::fill(lit.begin(), lit.end(), 0.0f);
+      const float* zr = z + static_cast<std::size_t>(v) * W;
+      // Splat each continuous stretch of surface between neighbouring pixels into projector space.
+      for (int u = 0; u + 1 < W; ++u) {
+        if (zr[u] <= 0.0f) continue;
+        const double d0 = fb / zr[u];
+        const double p0 = u - d0;
+        double d1 = d0, p1 = p0;
+        if (zr[u + 1] > 0.0f && !is_edge(zr[u], zr[u + 1], p)) {
+          d1 = fb / zr[u + 1];
+          p1 = u + 1 - d1;
+        }
+        const int a = static_cast<int>(std::ceil(std::min(p0, p1))), b = static_cast<int>(std::floor(std::max(p0, p1)));
+        for (int c = std::max(a, -margin); c <= std::min(b, W); ++c) {
+          const double t = p1 == p0 ? 0.0 : (c - p0) / (p1 - p0);
+          const float d = static_cast<float>(d0 + t * (d1 - d0));
+          float& slot = lit[static_cast<std::size_t>(c + margin)];
+          slot = std::max(slot, d);
+        }
+      }
+      for (int u = 0; u < W; ++u) {
+        if (zr[u] <= 0.0f) continue;
+        const double d = fb / zr[u];
+        const int c = static_cast<int>(std::floor(u - d + 0.5));
+        if (c < -margin || c > W) continue;
+        // Shadowed when something at least max(15 mm, 1.5 %) nearer lights this column.
+        const double tol = d * std::max(15.0, 0.015 * zr[u]) / zr[u];
+        if (lit[static_cast<std::size_t>(c + margin)] > d + tol) shadow[static_cast<std::size_t>(v) * W + u] = 1;
+      }
+    }
+    // Recover the far end of each horizontal shadow run (the side away from the occluder).
+    const int recover = static_cast<int>(std::lround(p.shadow_recovered_px));
+    for (int v = 0; v < H; ++v) {
+      int u = 0;
+      while (u < W) {
+        if (!shadow[seen.index(u, v)]) {
+          ++u;
+          continue;
+        }
+        const int a = u;
+        while (u < W && shadow[seen.index(u, v)]) ++u;
+        const int b = u - 1;
+        const float left = a > 0 ? z[seen.index(a - 1, v)] : 0.0f;
+        const float right = b + 1 < W ? z[seen.index(b + 1, v)] : 0.0f;
+        const bool occluder_right = right > 0.0f && (left <= 0.0f || right < left);
+        for (int i = 0; i < recover && a + i <= b; ++i) {
+          shadow[seen.index(occluder_right ? a + i : b - i, v)] = 0;
+        }
+      }
+    }
+    for (std::size_t k = 0; k < N; ++k) invalid[k] |= shadow[k];
+  }
+
+  // Depth edges: the far side loses a band (the correlation window straddles two surfaces);
+  // the near side gets flying pixels between the two depths.
+  if (p.edge_band || p.flying_pixels) {
+    float* z_edge = z2_buf.data();
+    std::copy(z, z + N, z_edge);
+    auto scan = [&](int du, int dv, int length, int count, double band_scale) {
+      for (int line = 0; line < count; ++line) {
+        for (int s = 0; s + 1 < length; ++s) {
+          const int u0 = du ? s : line, v0 = du ? line : s;
+          const std::size_t k0 = seen.index(u0, v0), k1 = seen.index(u0 + du, v0 + dv);
+          if (!is_edge(z[k0], z[k1], p)) continue;
+          const bool first_near = z[k0] < z[k1];
+          const int sign = first_near ? 1 : -1;  // direction from the edge into the far side
+          const int far_u = first_near ? u0 + du : u0, far_v = first_near ? v0 + dv : v0;
+          if (p.edge_band) {
+            const int w = static_cast<int>(std::lround(band_scale * rng.uniform(p.edge_band_min_px, p.edge_band_max_px)));
+            for (int i = 0; i < w; ++i) {
+              const int x = far_u + sign * du * i, y = far_v + sign * dv * i;
+              if (x < 0 || y < 0 || x >= W || y >= H) break;
+              invalid[seen.index(x, y)] = 1;
+            }
+          }
+          if (p.flying_pixels && rng.chance(p.flying_probability)) {
+            const std::size_t near_k = first_near ? k0 : k1, far_k = first_near ? k1 : k0;
+            z_edge[near_k] = z[near_k] + static_cast<float>(rng.uniform(0.1, 0.7)) * (z[far_k] - z[near_k]);
+          }
+        }
+      }
+    };
+    scan(1, 0, W, H, 1.0);  // along rows
+    scan(0, 1, H, W, 0.5);  // along columns: the window is as tall, the measured bands are per row
+    z_buf.swap(z2_buf);
+    z = z_buf.data();
+  }
+
+  // Dropout at grazing incidence.
+  if (p.grazing_dropout) {
+    const float a0 = static_cast<float>(p.grazing_start_deg * kPi / 180.0);
+    const double a1 = p.grazing_end_deg * kPi / 180.0;
+    for (std::size_t k = 0; k < N; ++k) {
+      if (!invalid[k] && theta[k] > a0 && rng.chance(smoothstep(a0, a1, theta[k]))) invalid[k] = 1;
+    }
+  }
+
+  // Speckle holes: small blobs (1–4 px), denser with distance. Seeds are drawn by thinning: a
+  // geometric skip at the largest rate in the frame, accepted with the local rate's share.
+  if (p.speckle_holes) {
+    constexpr double kMeanBlob = 2.5;
+    auto rate = [&](float depth) {
+      const double r = depth / p.speckle_reference_mm;
+      const double frac = p.speckle_exponent == 4.0 ? p.speckle_fraction * (r * r) * (r * r)
+                                                    : p.speckle_fraction * std::pow(r, p.speckle_exponent);
+      return std::min(0.5, frac / kMeanBlob);
+    };
+    const float z_max = *std::max_element(z, z + N);
+    const double p_max = z_max > 0.0f ? rate(z_max) : 0.0;
+    const int du[4][4] = {{0, 0, 0, 0}, {0, 1, 1, 1}, {0, 1, 0, 1}, {0, 1, 0, -1}};
+    const int dv[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 1, 1}, {0, 0, 1, 0}};
+    const double log_q = p_max > 0.0 ? std::log1p(-p_max) : 0.0;
+    std::size_t k = 0;
+    while (p_max > 0.0) {
+      k += static_cast<std::size_t>(std::floor(std::log(std::max(1e-300, rng.uniform())) / log_q));
+      if (k >= N) break;
+      if (z[k] > 0.0f && rng.uniform() * p_max < rate(z[k])) {
+        const int u = static_cast<int>(k % static_cast<std::size_t>(W)), v = static_cast<int>(k / static_cast<std::size_t>(W));
+        const int shape = rng.uniform_int(0, 3);
+        for (int i = 0; i < 4; ++i) {
+          const int x = u + du[shape][i], y = v + dv[shape][i];
+          if (x >= 0 && y >= 0 && x < W && y < H) invalid[seen.index(x, y)] = 1;
+        }
+      }
+      ++k;
+    }
+  }
+
+  // Axial noise in disparity, quantisation to 1/8 px, back to depth; range limits.
+  cv::Mat out(H, W, CV_16UC1, cv::Scalar(0));
+  const double bf = p.baseline_mm * p.disparity_focal_px;
+  for (int v = 0; v < H; ++v) {
+    auto* row = out.ptr<std::uint16_t>(v);
+    for (int u = 0; u < W; ++u) {
+      const std::size_t k = seen.index(u, v);
+      if (invalid[k]) continue;
+      double depth = z[k];
+      if (p.axial_noise || p.quantisation) {
+        double d = bf / depth;
+        if (p.axial_noise) d += rng.fast_normal() * p.axial_sigma_mm(depth, theta[k]) * bf / (depth * depth);
+        if (p.quantisation) d = std::floor(d * p.subpixel_steps + 0.5) / p.subpixel_steps;
+        if (d <= 0.0) continue;
+        depth = bf / d;
+      }
+      if (depth < p.min_range_mm || depth > p.max_range_mm) continue;
+      row[u] = static_cast<std::uint16_t>(round_int(depth));
+    }
+  }
+  return out;
+}
+
+}  // namespace tb::gt

@@ -1,0 +1,487 @@
+#include "ground_truth/phantom.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace tb::gt {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double smoothstep(double e0, double e1, double x) {
+  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+// Perimeter of an ellipse with half-axes a, b (Ramanujan's second approximation, < 1e-4 rel.).
+double ellipse_perimeter(double a, double b) {
+  const double h = (a - b) * (a - b) / ((a + b) * (a + b));
+  return kPi * (a + b) * (1.0 + 3.0 * h / (10.0 + std::sqrt(4.0 - 3.0 * h)));
+}
+
+// Monotone piecewise-cubic (Fritsch–Carlson) interpolation through (xs, ys), clamped at the ends.
+double pchip(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
+  const std::size_t n = xs.size();
+  if (x <= xs.front()) return ys.front();
+  if (x >= xs.back()) return ys.back();
+  std::size_t k = 0;
+  while (k + 2 < n && x > xs[k + 1]) ++k;
+  auto slope = [&](std::size_t i) { return (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]); };
+  auto tangent = [&](std::size_t i) {
+    if (i == 0) return slope(0);
+    if (i == n - 1) return slope(n - 2);
+    const double s0 = slope(i - 1), s1 = slope(i);
+    if (s0 * s1 <= 0.0) return 0.0;
+    return 2.0 / (1.0 / s0 + 1.0 / s1);
+  };
+  const double h = xs[k + 1] - xs[k];
+  const double t = (x - xs[k]) / h;
+  const double t2 = t * t, t3 = t2 * t;
+  return (2 * t3 - 3 * t2 + 1) * ys[k] + (t3 - 2 * t2 + t) * h * tangent(k) +
+         (-2 * t3 + 3 * t2) * ys[k + 1] + (t3 - t2) * h * tangent(k + 1);
+}
+
+std::array<std::uint8_t, 3> rgb(const double c[3], double factor = 1.0) {
+  return {static_cast<std::uint8_t>(std::clamp(c[0] * factor, 0.0, 255.0)),
+          static_cast<std::uint8_t>(std::clamp(c[1] * factor, 0.0, 255.0)),
+          static_cast<std::uint8_t>(std::clamp(c[2] * factor, 0.0, 255.0))};
+}
+
+// A closed tube along a polyline (generalised cylinder), rings oriented by parallel transport,
+// ends closed by fans. `flatten` squashes the cross-section along the second ring axis (hands).
+BodyMesh tube(const std::vector<Eigen::Vector3d>& path, const std::vector<double>& radii,
+              int segments, std::uint8_t label, const std::array<std::uint8_t, 3>& albedo,
+              const std::vector<double>& flatten) {
+  BodyMesh m;
+  const std::size_t rings = path.size();
+  Eigen::Vector3d t0 = (path[1] - path[0]).normalized();
+  Eigen::Vector3d u = t0.unitOrthogonal();
+  for (std::size_t i = 0; i < rings; ++i) {
+    const Eigen::Vector3d t = (i + 1 < rings ? path[i + 1] - path[i] : path[i] - path[i - 1]).normalized();
+    u = (u - u.dot(t) * t).normalized();  // parallel transport
+    const Eigen::Vector3d w = t.cross(u);
+    for (int j = 0; j < segments; ++j) {
+      const double ang = 2 * kPi * j / segments;
+      const Eigen::Vector3d dir = std::cos(ang) * u + std::sin(ang) * w * flatten[i];
+      const Eigen::Vector3d nrm = (std::cos(ang) * u + std::sin(ang) * w / std::max(0.2, flatten[i])).normalized();
+      m.vertices.push_back((path[i] + radii[i] * dir).cast<float>());
+      m.normals.push_back(nrm.cast<float>());
+    }
+  }
+  for (std::size_t i = 0; i + 1 < rings; ++i) {
+    for (int j = 0; j < segments; ++j) {
+      const int a = static_cast<int>(i) * segments + j;
+      const int b = static_cast<int>(i) * segments + (j + 1) % segments;
+      m.faces.emplace_back(a, a + segments, b);
+      m.faces.emplace_back(b, a + segments, b + segments);
+    }
+  }
+  // End caps.
+  for (const bool first : {true, false}) {
+    const std::size_t ring = first ? 0 : rings - 1;
+    const Eigen::Vector3d t = first ? (path[0] - path[1]).normalized() : (path[rings - 1] - path[rings - 2]).normalized();
+    const int c = static_cast<int>(m.vertices.size());
+    m.vertices.push_back(path[ring].cast<float>());
+    m.normals.push_back(t.cast<float>());
+    for (int j = 0; j < segments; ++j) {
+      const int a = static_cast<int>(ring) * segments + j;
+      const int b = static_cast<int>(ring) * segments + (j + 1) % segments;
+      if (first) m.faces.emplace_back(c, b, a);
+      else m.faces.emplace_back(c, a, b);
+    }
+  }
+  m.labels.assign(m.vertices.size(), label);
+  m.albedo.assign(m.vertices.size(), albedo);
+  return m;
+}
+
+// Resamples a polyline at a fixed spacing (by arc length), carrying a per-point value along.
+void resample(const std::vector<Eigen::Vector3d>& pts, const std::vector<double>& vals, double step,
+              std::vector<Eigen::Vector3d>& out_pts, std::vector<double>& out_vals) {
+  std::vector<double> s(pts.size(), 0.0);
+  for (std::size_t i = 1; i < pts.size(); ++i) s[i] = s[i - 1] + (pts[i] - pts[i - 1]).norm();
+  const int n = std::max(2, static_cast<int>(std::ceil(s.back() / step)) + 1);
+  out_pts.clear();
+  out_vals.clear();
+  std::size_t k = 0;
+  for (int i = 0; i < n; ++i) {
+    const double target = s.back() * i / (n - 1);
+    while (k + 2 < pts.size() && s[k + 1] < target) ++k;
+    const double t = std::clamp((target - s[k]) / std::max(1e-9, s[k + 1] - s[k]), 0.0, 1.0);
+    out_pts.push_back(pts[k] + t * (pts[k + 1] - pts[k]));
+    out_vals.push_back(vals[k] + t * (vals[k + 1] - vals[k]));
+  }
+}
+
+// Catmull–Rom densification of control points (so tubes bend smoothly at the elbow).
+std::vector<Eigen::Vector3d> smooth_path(const std::vector<Eigen::Vector3d>& c, int per_span,
+                                         const std::vector<double>& cv, std::vector<double>& out_v) {
+  std::vector<Eigen::Vector3d> out;
+  out_v.clear();
+  for (std::size_t i = 0; i + 1 < c.size(); ++i) {
+    const Eigen::Vector3d p0 = c[i == 0 ? 0 : i - 1], p1 = c[i], p2 = c[i + 1],
+                          p3 = c[std::min(i + 2, c.size() - 1)];
+    for (int k = 0; k < per_span; ++k) {
+      const double t = static_cast<double>(k) / per_span;
+      const double t2 = t * t, t3 = t2 * t;
+      out.push_back(0.5 * ((2 * p1) + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t2 +
+                           (-p0 + 3 * p1 - 3 * p2 + p3) * t3));
+      out_v.push_back(cv[i] + t * (cv[i + 1] - cv[i]));
+    }
+  }
+  out.push_back(c.back());
+  out_v.push_back(cv.back());
+  return out;
+}
+
+}  // namespace
+
+const char* body_part_name(BodyPart p) {
+  switch (p) {
+    case BodyPart::Background: return "background";
+    case BodyPart::TorsoRigid: return "torso_rigid";
+    case BodyPart::BreastLeft: return "breast_left";
+    case BodyPart::BreastRight: return "breast_right";
+    case BodyPart::ArmLeft: return "arm_left";
+    case BodyPart::ArmRight: return "arm_right";
+    case BodyPart::NeckHead: return "neck_head";
+    case BodyPart::Abdomen: return "abdomen";
+    case BodyPart::Legs: return "legs";
+  }
+  return "?";
+}
+
+void BodyMesh::append(const BodyMesh& o) {
+  const int base = static_cast<int>(vertices.size());
+  vertices.insert(vertices.end(), o.vertices.begin(), o.vertices.end());
+  normals.insert(normals.end(), o.normals.begin(), o.normals.end());
+  labels.insert(labels.end(), o.labels.begin(), o.labels.end());
+  albedo.insert(albedo.end(), o.albedo.begin(), o.albedo.end());
+  for (const auto& f : o.faces) faces.emplace_back(f + Eigen::Vector3i::Constant(base));
+}
+
+Phantom::Phantom(const BodyParams& params, const BreathingParams& breathing,
+                 const MeshResolution& resolution)
+    : p_(params), breathing_(breathing), res_(resolution), H_(params.height_mm) {
+  // Key levels as fractions of stature (adult female proportions, e.g. Drillis & Contini 1966;
+  // ANSUR II landmark heights): hip 0.505, waist 0.625, underbust 0.705, armpit 0.75,
+  // acromion 0.805, neck base 0.838, chin 0.87.
+  auto from_circ = [](double circ, double depth_ratio, double front_share, double cz, double n) {
+    const double a = circ / ellipse_perimeter(1.0, depth_ratio);
+    const double b = a * depth_ratio;
+    return Section{a, 2 * b * front_share, 2 * b * (1 - front_share), cz, n};
+  };
+  const double chest_wall = p_.underbust_circ_mm * 1.06;
+  key_y_ = {0.44 * H_, 0.505 * H_, 0.625 * H_, 0.705 * H_, 0.75 * H_, 0.805 * H_, 0.838 * H_, 0.87 * H_};
+  const std::vector<Section> key = {
+      from_circ(p_.hip_circ_mm * 0.93, 0.78, 0.47, 0.0, 2.3),
+      from_circ(p_.hip_circ_mm, 0.74, 0.45, 0.0, 2.4),
+      from_circ(p_.waist_circ_mm, 0.72, 0.52, 5.0, 2.3),
+      from_circ(p_.underbust_circ_mm, 0.70, 0.55, 12.0, 2.4),
+      from_circ(chest_wall, 0.62, 0.55, 12.0, 2.5),
+      Section{p_.shoulder_width_mm / 2.0 + 12.0, 62.0, 58.0, -5.0, 2.8},
+      Section{60.0, 55.0, 52.0, 5.0, 2.0},
+      Section{54.0, 50.0, 48.0, 12.0, 2.0},
+  };
+  for (const auto& k : key) {
+    key_a_.push_back(k.a);
+    key_bf_.push_back(k.bf);
+    key_bb_.push_back(k.bb);
+    key_cz_.push_back(k.cz);
+    key_n_.push_back(k.n);
+  }
+  y_bust_ = 0.722 * H_;
+  y_armpit_ = 0.75 * H_;
+  y_neck_base_ = 0.838 * H_;
+  x_armpit_ = section(y_armpit_).a * 0.93;
+  y_imf_ = std::min(y_bust_ - p_.breast_left.nipple_drop_mm - p_.breast_left.lower_mm,
+                    y_bust_ - p_.breast_right.nipple_drop_mm - p_.breast_right.lower_mm);
+  std::vector<double> thetas(static_cast<std::size_t>(res_.torso_cols));
+  for (int c = 0; c < res_.torso_cols; ++c) thetas[static_cast<std::size_t>(c)] = -kPi + 2 * kPi * c / res_.torso_cols;
+  render_grid_ = build_grid(torso_rows(0.44 * H_, 0.885 * H_, res_.torso_rows), thetas, true);
+}
+
+Phantom::Section Phantom::section(double y) const {
+  return {pchip(key_y_, key_a_, y), pchip(key_y_, key_bf_, y), pchip(key_y_, key_bb_, y),
+          pchip(key_y_, key_cz_, y), pchip(key_y_, key_n_, y)};
+}
+
+// Height of one breast above the chest wall at (x, y); side 0 = left (+x), 1 = right.
+double Phantom::breast_height(int side, double x, double y, double& areola, bool& inside) const {
+  const BreastParams& b = side == 0 ? p_.breast_left : p_.breast_right;
+  const double xn = (side == 0 ? 1.0 : -1.0) * p_.inter_nipple_mm / 2.0;
+  const double yn = y_bust_ - b.nipple_drop_mm;
+  const double u = x - xn, v = y - yn;
+  const double V = v > 0 ? b.upper_mm : b.lower_mm;
+  const double r2 = (u / b.width_mm) * (u / b.width_mm) + (v / V) * (v / V);
+  areola = 0.0;
+  inside = r2 < 1.0;
+  if (!inside) return 0.0;
+  const bool treated = p_.treatment != Treatment::None && p_.treated_left == (side == 0);
+  if (treated && p_.treatment == Treatment::Mastectomy) return -3.0 * (1.0 - r2);  // flat, slightly hollow
+  // Upper pole concave and gentle, lower pole full, ending in the fold: the exponent changes
+  // smoothly from below to above the nipple.
+  const double e = 0.55 + (1.8 - 0.55) * smoothstep(-0.3, 0.5, v / V);
+  double h = b.projection_mm * std::pow(1.0 - r2, e);
+  const double d2 = u * u + v * v;
+  h += 5.0 * std::exp(-d2 / (2.0 * 4.5 * 4.5));  // nipple
+  const double r_areola = 16.0 + 2.0 * p_.cup;
+  areola = 1.0 - smoothstep(r_areola - 2.0, r_areola + 1.0, std::sqrt(d2));
+  if (treated && p_.treatment == Treatment::Lumpectomy) {
+    // Volume loss in the upper-outer quadrant, where most conservative surgery happens.
+    const double cu = (side == 0 ? 1.0 : -1.0) * 0.45 * b.width_mm, cv = 0.35 * b.upper_mm;
+    const double dd = (u - cu) * (u - cu) + (v - cv) * (v - cv);
+    h -= p_.lumpectomy_depth_mm * std::exp(-dd / (2.0 * p_.lumpectomy_radius_mm * p_.lumpectomy_radius_mm));
+    h = std::max(h, -2.0);
+  }
+  return h;
+}
+
+Phantom::SurfacePoint Phantom::torso_point(double y, double theta) const {
+  const Section s = section(y);
+  const double st = std::sin(theta), ct = std::cos(theta);
+  auto spow = [](double v, double e) { return (v < 0 ? -1.0 : 1.0) * std::pow(std::abs(v), e); };
+  SurfacePoint out;
+  const double x = s.a * spow(st, 2.0 / s.n);
+  const double z = s.cz + (ct >= 0 ? s.bf : s.bb) * spow(ct, 2.0 / s.n);
+  Eigen::Vector3d p(x, y, z);
+  const double front = std::max(0.0, ct);
+
+  // Breasts: displaced forward (and downward by ptosis over the lower pole).
+  std::uint8_t label = static_cast<std::uint8_t>(BodyPart::TorsoRigid);
+  double areola_w = 0.0;
+  if (front > 0.05) {
+    for (int side = 0; side < 2; ++side) {
+      double areola = 0.0;
+      bool inside = false;
+      const double h = breast_height(side, x, y, areola, inside);
+      if (!inside) continue;
+      const BreastParams& b = side == 0 ? p_.breast_left : p_.breast_right;
+      const double v = (y - (y_bust_ - b.nipple_drop_mm)) / b.lower_mm;
+      const double sag = b.ptosis * std::clamp(0.6 - 0.8 * v, 0.0, 1.0);
+      const Eigen::Vector3d dir = Eigen::Vector3d(0.25 * st, -0.55 * sag, 1.0).normalized();
+      p += h * front * dir;
+      areola_w = std::max(areola_w, areola);
+      label = static_cast<std::uint8_t>(side == 0 ? BodyPart::BreastLeft : BodyPart::BreastRight);
+    }
+  }
+  // Abdomen protrusion.
+  const double abd = p_.abdomen_protrusion_mm * std::exp(-std::pow((y - 0.585 * H_) / (0.06 * H_), 2.0));
+  p.z() += abd * front * front;
+
+  // Regions.
+  if (y > y_neck_base_) {
+    label = static_cast<std::uint8_t>(BodyPart::NeckHead);
+  } else if (y > y_armpit_ - 40.0 && std::abs(x) - x_armpit_ > (y - y_armpit_)) {
+    label = static_cast<std::uint8_t>(x > 0 ? BodyPart::ArmLeft : BodyPart::ArmRight);  // shoulder cap
+  } else if (y < 0.47 * H_) {
+    label = static_cast<std::uint8_t>(BodyPart::Legs);
+  } else if (y < y_imf_ && label == static_cast<std::uint8_t>(BodyPart::TorsoRigid)) {
+    label = static_cast<std::uint8_t>(BodyPart::Abdomen);
+  } else if (y < y_imf_) {
+    label = static_cast<std::uint8_t>(BodyPart::Abdomen);
+  }
+  out.p = p;
+  out.label = label;
+  double mix[3];
+  for (int c = 0; c < 3; ++c) mix[c] = p_.skin_rgb[c] + (p_.areola_rgb[c] - p_.skin_rgb[c]) * areola_w;
+  out.albedo = rgb(mix);
+  // Breathing: the chest wall rises between the underbust and the armpits, the abdomen below.
+  out.w_chest = smoothstep(0.66 * H_, 0.70 * H_, y) * (1.0 - smoothstep(0.77 * H_, 0.81 * H_, y)) *
+                (0.3 + 0.7 * front);
+  out.w_abdomen = std::exp(-std::pow((y - 0.6 * H_) / (0.05 * H_), 2.0)) * front;
+  out.w_twist = 1.0 - smoothstep(0.55 * H_, y_imf_, y);
+  return out;
+}
+
+std::vector<double> Phantom::torso_rows(double y0, double y1, int rows) const {
+  // Rows evenly spaced along the lateral profile (y, a(y)), so the steep shoulder slope is as
+  // finely sampled as the rest.
+  const int dense = 2000;
+  std::vector<double> ys(dense + 1), s(dense + 1, 0.0);
+  for (int i = 0; i <= dense; ++i) ys[static_cast<std::size_t>(i)] = y0 + (y1 - y0) * i / dense;
+  for (int i = 1; i <= dense; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double da = section(ys[k]).a - section(ys[k - 1]).a;
+    s[k] = s[k - 1] + std::hypot(ys[k] - ys[k - 1], da);
+  }
+  std::vector<double> out;
+  std::size_t k = 0;
+  for (int r = 0; r < rows; ++r) {
+    const double target = s.back() * r / (rows - 1);
+    while (k + 1 < s.size() - 1 && s[k + 1] < target) ++k;
+    const double t = (target - s[k]) / std::max(1e-12, s[k + 1] - s[k]);
+    out.push_back(ys[k] + t * (ys[k + 1] - ys[k]));
+  }
+  return out;
+}
+
+Phantom::Grid Phantom::build_grid(const std::vector<double>& ys, const std::vector<double>& thetas,
+                                  bool closed) const {
+  Grid g;
+  BodyMesh& m = g.rest;
+  const int R = static_cast<int>(ys.size()), C = static_cast<int>(thetas.size());
+  std::vector<SurfacePoint> pts(static_cast<std::size_t>(R) * C);
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < R; ++r) {
+    for (int c = 0; c < C; ++c) {
+      pts[static_cast<std::size_t>(r) * C + c] =
+          torso_point(ys[static_cast<std::size_t>(r)], thetas[static_cast<std::size_t>(c)]);
+    }
+  }
+  auto at = [&](int r, int c) -> const Eigen::Vector3d& {
+    c = closed ? (c + C) % C : std::clamp(c, 0, C - 1);
+    return pts[static_cast<std::size_t>(std::clamp(r, 0, R - 1)) * C + c].p;
+  };
+  for (int r = 0; r < R; ++r) {
+    for (int c = 0; c < C; ++c) {
+      const SurfacePoint& sp = pts[static_cast<std::size_t>(r) * C + c];
+      // Outward normal from the grid tangents: columns run around towards +x at the front, rows up.
+      const Eigen::Vector3d du = at(r, c + 1) - at(r, c - 1);
+      const Eigen::Vector3d dv = at(r + 1, c) - at(r - 1, c);
+      Eigen::Vector3d n = du.cross(dv);
+      if (n.norm() < 1e-12) n = Eigen::Vector3d(sp.p.x(), 0, sp.p.z() - section(sp.p.y()).cz);
+      m.vertices.push_back(sp.p.cast<float>());
+      m.normals.push_back(n.normalized().cast<float>());
+      m.labels.push_back(sp.label);
+      m.albedo.push_back(sp.albedo);
+      g.w_chest.push_back(sp.w_chest);
+      g.w_abdomen.push_back(sp.w_abdomen);
+      g.w_twist.push_back(sp.w_twist);
+    }
+  }
+  const int cmax = closed ? C : C - 1;
+  for (int r = 0; r + 1 < R; ++r) {
+    for (int c = 0; c < cmax; ++c) {
+      const int a = r * C + c, b = r * C + (c + 1) % C, d = a + C, e = b + C;
+      m.faces.emplace_back(a, b, d);  // (+x) x (+y): outward at the front
+      m.faces.emplace_back(b, e, d);
+    }
+  }
+  return g;
+}
+
+BodyMesh Phantom::deform(const Grid& g, double phase, double twist_deg) const {
+  BodyMesh m = g.rest;
+  const double breath = 0.5 * std::sin(phase);
+  const double twist = twist_deg * kPi / 180.0;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const Eigen::Vector3f n = m.normals[i];
+    const double d = breath * (breathing_.chest_mm * g.w_chest[i] + breathing_.abdomen_mm * g.w_abdomen[i]);
+    Eigen::Vector3d p = m.vertices[i].cast<double>() + d * n.cast<double>();
+    if (g.w_twist[i] > 0 && twist != 0.0) {
+      const Eigen::AngleAxisd R(twist * g.w_twist[i], Eigen::Vector3d::UnitY());
+      p = R * p;
+      m.normals[i] = (R * n.cast<double>()).cast<float>();
+    }
+    m.vertices[i] = p.cast<float>();
+  }
+  return m;
+}
+
+BodyMesh Phantom::arm(int side, const BodyState& s) const {
+  const double sx = side == 0 ? 1.0 : -1.0;
+  const Eigen::Vector3d shoulder(sx * (p_.shoulder_width_mm / 2.0 - 28.0), 0.805 * H_ - 38.0, -8.0);
+  const Section waist = section(0.60 * H_);
+  const Eigen::Vector3d hand = Eigen::Vector3d(sx * (waist.a + 0.42 * p_.arm_radius_mm), 0.60 * H_, 8.0) +
+                               (side == 0 ? s.hand_offset_left : s.hand_offset_right);
+  const double l1 = 0.188 * H_, l2 = 0.145 * H_;
+  // Two-bone IK: the elbow on the circle of solutions, on the side of the pole (out and back).
+  Eigen::Vector3d d = hand - shoulder;
+  double dist = std::min(d.norm(), 0.98 * (l1 + l2));
+  const Eigen::Vector3d dir = d.normalized();
+  const double along = (l1 * l1 - l2 * l2 + dist * dist) / (2.0 * dist);
+  const double radius = std::sqrt(std::max(0.0, l1 * l1 - along * along));
+  const double out = std::clamp((p_.elbow_out_mm - 100.0) / 150.0, 0.0, 1.0);
+  Eigen::Vector3d pole = Eigen::Vector3d(sx * (0.5 + 0.5 * out), 0.0, -(0.9 - 0.5 * out)).normalized();
+  pole = (pole - pole.dot(dir) * dir).normalized();
+  const double swing = (side == 0 ? s.elbow_swing_left_deg : s.elbow_swing_right_deg) * kPi / 180.0;
+  pole = Eigen::AngleAxisd(swing, dir) * pole;
+  const Eigen::Vector3d elbow = shoulder + along * dir + radius * pole;
+  const Eigen::Vector3d wrist = shoulder + dir * dist;
+  const Eigen::Vector3d fingertips = wrist + Eigen::Vector3d(-sx * 0.35, -0.55, 0.75).normalized() * 85.0;
+  const double r = p_.arm_radius_mm;
+  const std::vector<Eigen::Vector3d> ctrl = {shoulder + Eigen::Vector3d(-sx * 20.0, 25.0, 0.0), shoulder,
+                                             shoulder + 0.5 * (elbow - shoulder), elbow,
+                                             elbow + 0.5 * (wrist - elbow), wrist, fingertips};
+  const std::vector<double> radii = {1.05 * r, 1.1 * r, r, 0.78 * r, 0.78 * r, 0.55 * r, 0.45 * r};
+  std::vector<double> dense_r, rr;
+  const auto dense = smooth_path(ctrl, 8, radii, dense_r);
+  std::vector<Eigen::Vector3d> path;
+  resample(dense, dense_r, 100.0 / res_.arm_rings_per_100mm, path, rr);
+  std::vector<double> flatten(path.size(), 1.0);
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if ((path[i] - wrist).norm() < 90.0 && (path[i] - fingertips).norm() < 95.0) flatten[i] = 0.45;  // hand
+  }
+  return tube(path, rr, res_.arm_segments,
+              static_cast<std::uint8_t>(side == 0 ? BodyPart::ArmLeft : BodyPart::ArmRight),
+              rgb(p_.skin_rgb, 0.97), flatten);
+}
+
+BodyMesh Phantom::leg(int side, const BodyState& s) const {
+  const double sx = side == 0 ? 1.0 : -1.0;
+  const double step = side == 0 ? s.step_left_mm : s.step_right_mm;
+  const Eigen::Vector3d hip(sx * 0.085 * H_, 0.47 * H_, -5.0), knee(sx * 0.075 * H_, 0.285 * H_, 15.0 + step),
+      ankle(sx * 0.07 * H_, 0.05 * H_, -5.0 + 1.3 * step);
+  const double r = std::sqrt(p_.hip_circ_mm / 1000.0) * 85.0;
+  const std::vector<double> radii = {r, 0.82 * r, 0.6 * r, 0.62 * r, 0.42 * r};
+  std::vector<double> dense_r, rr;
+  const auto dense = smooth_path({hip, hip + 0.5 * (knee - hip), knee, knee + 0.5 * (ankle - knee), ankle}, 6, radii, dense_r);
+  std::vector<Eigen::Vector3d> path;
+  resample(dense, dense_r, 6.0, path, rr);
+  BodyMesh m = tube(path, rr, 24, static_cast<std::uint8_t>(BodyPart::Legs), rgb(p_.skin_rgb, 0.95),
+                    std::vector<double>(path.size(), 1.0));
+  const Eigen::AngleAxisd twist(s.twist_deg * kPi / 180.0, Eigen::Vector3d::UnitY());
+  for (auto& v : m.vertices) v = (twist * v.cast<double>()).cast<float>();
+  for (auto& n : m.normals) n = (twist * n.cast<double>()).cast<float>();
+  return m;
+}
+
+BodyMesh Phantom::head() const {
+  BodyMesh m;
+  const Eigen::Vector3d c(0.0, 0.935 * H_, 14.0);
+  const Eigen::Vector3d radii = Eigen::Vector3d(74.0, 112.0, 94.0) * (H_ / 1630.0);
+  const double hair[3] = {60, 42, 30};
+  const int R = res_.head_rings, S = res_.head_segments;
+  for (int i = 0; i <= R; ++i) {
+    const double th = kPi * i / R;
+    for (int j = 0; j < S; ++j) {
+      const double ph = 2 * kPi * j / S;
+      const Eigen::Vector3d unit(std::sin(th) * std::sin(ph), std::cos(th), std::sin(th) * std::cos(ph));
+      const Eigen::Vector3d p = c + unit.cwiseProduct(radii);
+      m.vertices.push_back(p.cast<float>());
+      m.normals.push_back(unit.cwiseQuotient(radii).normalized().cast<float>());
+      m.labels.push_back(static_cast<std::uint8_t>(BodyPart::NeckHead));
+      const bool is_hair = unit.y() > 0.35 || (unit.z() < -0.2 && unit.y() > -0.5);
+      m.albedo.push_back(is_hair ? rgb(hair) : rgb(p_.skin_rgb));
+    }
+  }
+  for (int i = 0; i < R; ++i) {
+    for (int j = 0; j < S; ++j) {
+      const int a = i * S + j, b = i * S + (j + 1) % S;
+      m.faces.emplace_back(a, a + S, b);
+      m.faces.emplace_back(b, a + S, b + S);
+    }
+  }
+  return m;
+}
+
+BodyMesh Phantom::pose(const BodyState& s) const {
+  BodyMesh m = deform(render_grid_, s.breathing_phase, s.twist_deg);
+  m.append(head());
+  m.append(arm(0, s));
+  m.append(arm(1, s));
+  m.append(leg(0, s));
+  m.append(leg(1, s));
+  return m;
+}
+
+BodyMesh Phantom::reference_surface(double breathing_phase, double twist_deg, int rows, int cols) const {
+  std::vector<double> thetas(static_cast<std::size_t>(cols));
+  const double span = 100.0 * kPi / 180.0;  // ±100° about the anterior direction
+  for (int c = 0; c < cols; ++c) thetas[static_cast<std::size_t>(c)] = -span + 2 * span * c / (cols - 1);
+  return deform(build_grid(torso_rows(0.50 * H_, 0.85 * H_, rows), thetas, false), breathing_phase, twist_deg);
+}
+
+}  // namespace tb::gt

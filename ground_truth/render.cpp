@@ -1,0 +1,146 @@
+#include "ground_truth/render.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace tb::gt {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+void RenderOutput::reset(int w, int h) {
+  width = w;
+  height = h;
+  const auto n = static_cast<std::size_t>(w) * h;
+  z.assign(n, 0.0f);
+  normal.assign(n, Eigen::Vector3f::Zero());
+  label.assign(n, 0);
+  albedo.assign(n, {0, 0, 0});
+}
+
+void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraModel& camera,
+               RenderOutput& out, bool attributes) {
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>().cast<float>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>().cast<float>();
+  const std::size_t n = mesh.vertices.size();
+  std::vector<Eigen::Vector3f> pc(n), nc(n);
+  std::vector<Eigen::Vector2f> px(n);
+  std::vector<char> facing(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    pc[i] = R * mesh.vertices[i] + t;
+    nc[i] = R * mesh.normals[i];
+    facing[i] = nc[i].dot(pc[i]) < 0.0f;  // normal towards the camera
+    px[i] = pc[i].z() > 1.0f ? camera.project(pc[i].cast<double>()).cast<float>()
+                             : Eigen::Vector2f(-1e9f, -1e9f);
+  }
+  const int W = out.width, H = out.height;
+  for (const auto& f : mesh.faces) {
+    const auto i0 = static_cast<std::size_t>(f[0]), i1 = static_cast<std::size_t>(f[1]),
+               i2 = static_cast<std::size_t>(f[2]);
+    if (!facing[i0] && !facing[i1] && !facing[i2]) continue;
+    if (pc[i0].z() <= 1.0f || pc[i1].z() <= 1.0f || pc[i2].z() <= 1.0f) continue;
+    const Eigen::Vector2f a = px[i0], b = px[i1], c = px[i2];
+    const float area = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+    if (std::abs(area) < 1e-12f) continue;
+    const int u0 = std::max(0, static_cast<int>(std::ceil(std::min({a.x(), b.x(), c.x()}))));
+    const int u1 = std::min(W - 1, static_cast<int>(std::floor(std::max({a.x(), b.x(), c.x()}))));
+    const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y(), b.y(), c.y()}))));
+    const int v1 = std::min(H - 1, static_cast<int>(std::floor(std::max({a.y(), b.y(), c.y()}))));
+    if (u0 > u1 || v0 > v1) continue;
+    const float w0z = 1.0f / pc[i0].z(), w1z = 1.0f / pc[i1].z(), w2z = 1.0f / pc[i2].z();
+    const float inv_area = 1.0f / area;
+    for (int v = v0; v <= v1; ++v) {
+      for (int u = u0; u <= u1; ++u) {
+        const float fu = static_cast<float>(u), fv = static_cast<float>(v);
+        const float l0 = ((b.x() - fu) * (c.y() - fv) - (b.y() - fv) * (c.x() - fu)) * inv_area;
+        const float l1 = ((c.x() - fu) * (a.y() - fv) - (c.y() - fv) * (a.x() - fu)) * inv_area;
+        const float l2 = 1.0f - l0 - l1;
+        if (l0 < -1e-6f || l1 < -1e-6f || l2 < -1e-6f) continue;
+        const float invz = l0 * w0z + l1 * w1z + l2 * w2z;
+        const float z = 1.0f / invz;
+        const std::size_t k = out.index(u, v);
+        if (out.z[k] != 0.0f && out.z[k] <= z) continue;
+        out.z[k] = z;
+        if (!attributes) continue;
+        out.normal[k] = ((l0 * w0z) * nc[i0] + (l1 * w1z) * nc[i1] + (l2 * w2z) * nc[i2]).normalized();
+        const std::size_t nearest = l0 >= l1 && l0 >= l2 ? i0 : (l1 >= l2 ? i1 : i2);
+        out.label[k] = mesh.labels[nearest];
+        out.albedo[k] = mesh.albedo[nearest];
+      }
+    }
+  }
+}
+
+SceneParams sample_scene(Rng& rng, double h) {
+  SceneParams s;
+  // Below the neck (protocol): at about armpit height, so the view spans chin to upper thighs.
+  s.camera_height_mm = rng.uniform(0.72, 0.78) * h;
+  s.camera_distance_mm = rng.uniform(860.0, 940.0);
+  s.camera_pitch_deg = rng.uniform(-2.0, 3.0);
+  s.camera_roll_deg = rng.uniform(-1.0, 1.0);
+  s.wall_distance_mm = rng.uniform(1800.0, 2500.0);
+  for (int c = 0; c < 3; ++c) s.wall_rgb[c] += rng.normal(0.0, 6.0);
+  s.light_dir_world = Eigen::Vector3d(rng.uniform(-0.6, 0.6), rng.uniform(0.3, 0.8), 0.8).normalized();
+  s.ambient = rng.uniform(0.35, 0.5);
+  return s;
+}
+
+Eigen::Matrix4d T_world_depth_camera(const SceneParams& s) {
+  Eigen::Matrix3d base;  // camera x -> world x, camera y (down) -> -y, camera z (forward) -> -z
+  base << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  const double d2r = kPi / 180.0;
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = base * Eigen::AngleAxisd(-s.camera_pitch_deg * d2r, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+                            Eigen::AngleAxisd(s.camera_roll_deg * d2r, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.topRightCorner<3, 1>() = Eigen::Vector3d(0.0, s.camera_height_mm, s.camera_distance_mm);
+  return T;
+}
+
+void add_background(const SceneParams& s, const Eigen::Matrix4d& T_camera_world,
+                    const io::DepthRayTable& rays, RenderOutput& out) {
+  struct Plane {
+    Eigen::Vector3d n;  // camera frame, unit
+    double d;           // n·X = d
+    std::array<std::uint8_t, 3> rgb;
+  };
+  const Eigen::Matrix3d R = T_camera_world.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = T_camera_world.topRightCorner<3, 1>();
+  auto plane = [&](const Eigen::Vector3d& n_w, const Eigen::Vector3d& p_w, const double rgb[3]) {
+    const Eigen::Vector3d n = R * n_w;
+    return Plane{n, n.dot(R * p_w + t),
+                 {static_cast<std::uint8_t>(std::clamp(rgb[0], 0.0, 255.0)),
+                  static_cast<std::uint8_t>(std::clamp(rgb[1], 0.0, 255.0)),
+                  static_cast<std::uint8_t>(std::clamp(rgb[2], 0.0, 255.0))}};
+  };
+  const Plane planes[2] = {plane({0, 0, 1}, {0, 0, -s.wall_distance_mm}, s.wall_rgb),
+                           plane({0, 1, 0}, {0, 0, 0}, s.floor_rgb)};
+  for (int v = 0; v < out.height; ++v) {
+    for (int u = 0; u < out.width; ++u) {
+      const Eigen::Vector3d ray = rays.point(u, v, 1.0f).cast<double>();
+      const std::size_t k = out.index(u, v);
+      for (const Plane& p : planes) {
+        const double denom = p.n.dot(ray);
+        if (std::abs(denom) < 1e-9) continue;
+        const double z = p.d / denom;  // the ray's z component is 1
+        if (z <= 0.0 || (out.z[k] != 0.0f && out.z[k] <= z)) continue;
+        out.z[k] = static_cast<float>(z);
+        out.normal[k] = (denom < 0 ? p.n : -p.n).cast<float>();
+        out.label[k] = 0;
+        out.albedo[k] = p.rgb;
+      }
+    }
+  }
+}
+
+void composite_background(const RenderOutput& bg, RenderOutput& out) {
+  for (std::size_t k = 0; k < out.z.size(); ++k) {
+    if (bg.z[k] <= 0.0f || (out.z[k] != 0.0f && out.z[k] <= bg.z[k])) continue;
+    out.z[k] = bg.z[k];
+    out.normal[k] = bg.normal[k];
+    out.label[k] = bg.label[k];
+    out.albedo[k] = bg.albedo[k];
+  }
+}
+
+}  // namespace tb::gt

@@ -1,0 +1,382 @@
+#include "ground_truth/synth.hpp"
+
+#include <omp.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "ground_truth/body_params.hpp"
+#include "ground_truth/motion.hpp"
+#include "ground_truth/phantom.hpp"
+#include "ground_truth/render.hpp"
+#include "pipeline/io/annotations.hpp"
+#include "pipeline/io/calibration.hpp"
+#include "pipeline/io/dataset.hpp"
+#include "pipeline/io/frame_truth.hpp"
+#include "pipeline/io/frames.hpp"
+#include "pipeline/io/images.hpp"
+#include "pipeline/io/ply.hpp"
+#include "pipeline/io/transform_io.hpp"
+#include "pipeline/io/yaml_util.hpp"
+
+namespace tb::gt {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+
+// Random streams of one patient (Rng::derive's second key).
+enum Stream : std::uint64_t { kBody = 1, kScene, kMotion, kTiming, kDepthNoise, kColorNoise, kAnnotator, kReference };
+
+struct Frame {
+  std::string id_text;
+  std::int64_t timestamp_ms = 0;
+  double content_time_s = 0.0;  // the instant the image shows (a repeat shows an earlier one)
+  bool repeat = false;
+};
+
+// Timestamps of one stream at `rate`, with jitter, drops and repeats, until `count` frames exist
+// (count > 0) or the time passes `until_ms`.
+std::vector<Frame> make_stream(Rng& rng, const StreamParams& s, double t0_ms, double origin_ms,
+                               int count, double until_ms, int& dropped, int& repeated) {
+  std::vector<Frame> out;
+  const double period = 1000.0 / s.rate_hz;
+  std::int64_t last_ts = -1;
+  for (int k = 0;; ++k) {
+    const double nominal = t0_ms + k * period;
+    if (count > 0 ? static_cast<int>(out.size()) >= count : nominal > until_ms) break;
+    if (k > 0 && rng.chance(s.drop_probability)) {
+      ++dropped;
+      continue;
+    }
+    const double jitter = std::clamp(rng.normal(0.0, s.jitter_ms), -3.0 * s.jitter_ms, 3.0 * s.jitter_ms);
+    std::int64_t ts = std::llround(nominal + jitter);
+    ts = std::max(ts, last_ts + 1);
+    last_ts = ts;
+    Frame f;
+    f.timestamp_ms = ts;
+    f.content_time_s = (static_cast<double>(ts) - origin_ms) / 1000.0;
+    if (!out.empty() && rng.chance(s.repeat_probability)) {
+      f.repeat = true;
+      f.content_time_s = out.back().content_time_s;
+      ++repeated;
+    }
+    out.push_back(f);
+  }
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const std::string n = std::to_string(i);
+    out[i].id_text = std::string(n.size() < 5 ? 5 - n.size() : 0, '0') + n;
+  }
+  return out;
+}
+
+// Annotator-like boundary noise: warps a mask by a smooth random displacement field (about
+// ±sigma px, correlated over `cell` px), then smooths the outline as a hand-drawn contour is.
+cv::Mat annotate(const cv::Mat& truth, Rng& rng, double sigma_px, int cell = 16) {
+  const int gw = truth.cols / cell + 2, gh = truth.rows / cell + 2;
+  cv::Mat gx(gh, gw, CV_32F), gy(gh, gw, CV_32F);
+  for (int y = 0; y < gh; ++y) {
+    for (int x = 0; x < gw; ++x) {
+      gx.at<float>(y, x) = static_cast<float>(rng.normal() * sigma_px);
+      gy.at<float>(y, x) = static_cast<float>(rng.normal() * sigma_px);
+    }
+  }
+  cv::Mat mx, my;
+  cv::resize(gx, mx, cv::Size(gw * cell, gh * cell), 0, 0, cv::INTER_CUBIC);
+  cv::resize(gy, my, cv::Size(gw * cell, gh * cell), 0, 0, cv::INTER_CUBIC);
+  mx = mx(cv::Rect(0, 0, truth.cols, truth.rows)).clone();
+  my = my(cv::Rect(0, 0, truth.cols, truth.rows)).clone();
+  for (int y = 0; y < truth.rows; ++y) {
+    for (int x = 0; x < truth.cols; ++x) {
+      mx.at<float>(y, x) += static_cast<float>(x);
+      my.at<float>(y, x) += static_cast<float>(y);
+    }
+  }
+  cv::Mat warped;
+  cv::remap(truth, warped, mx, my, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+  const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
+  cv::morphologyEx(warped, warped, cv::MORPH_OPEN, k);
+  cv::morphologyEx(warped, warped, cv::MORPH_CLOSE, k);
+  return warped;
+}
+
+cv::Mat mask_where(const cv::Mat& labels, bool (*keep)(std::uint8_t)) {
+  cv::Mat m(labels.size(), CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < labels.rows; ++y) {
+    for (int x = 0; x < labels.cols; ++x) {
+      if (keep(labels.at<std::uint8_t>(y, x))) m.at<std::uint8_t>(y, x) = 255;
+    }
+  }
+  return m;
+}
+
+bool whole_view(std::uint8_t l) {
+  return l != 0 && l != static_cast<std::uint8_t>(BodyPart::ArmLeft) &&
+         l != static_cast<std::uint8_t>(BodyPart::ArmRight);
+}
+
+cv::Mat to_label_image(const RenderOutput& r) {
+  cv::Mat m(r.height, r.width, CV_8UC1);
+  std::copy(r.label.begin(), r.label.end(), m.data);
+  return m;
+}
+
+// Picks the frame an annotator would: the one nearest `target_yaw` inside the interval, give or
+// take a couple of frames of human imprecision.
+std::int64_t pick(const std::vector<io::FrameTruth>& truth, const io::FrameInterval& iv,
+                  double target_yaw, Rng& rng) {
+  std::int64_t best = iv.first;
+  double best_d = 1e9;
+  for (const auto& t : truth) {
+    if (!iv.contains(t.frame_id)) continue;
+    const double d = std::abs(t.yaw_deg - target_yaw);
+    if (d < best_d) {
+      best_d = d;
+      best = t.frame_id;
+    }
+  }
+  return std::clamp<std::int64_t>(best + rng.uniform_int(-2, 2), iv.first, iv.last);
+}
+
+io::FrameInterval interval_of(const std::vector<io::FrameTruth>& truth, double lo, double hi) {
+  io::FrameInterval iv{-1, -1};
+  for (const auto& t : truth) {
+    if (t.yaw_deg < lo || t.yaw_deg > hi) continue;
+    if (iv.first < 0) iv.first = t.frame_id;
+    iv.last = t.frame_id;
+  }
+  if (iv.first < 0) throw std::runtime_error("synthetic turn never reaches the yaw range of a pose");
+  return iv;
+}
+
+Eigen::Matrix4d random_rigid(Rng& rng) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(rng.uniform(-kPi, kPi), axis).toRotationMatrix();
+  T.topRightCorner<3, 1>() = Eigen::Vector3d(rng.uniform(-500, 500), rng.uniform(-500, 500), rng.uniform(-500, 500));
+  return T;
+}
+
+}  // namespace
+
+const std::vector<Preset>& presets() {
+  static const std::vector<Preset> kPresets = {
+      {"thesis7", 7, 330, 630, "London", "T7_", "7 patients, 330-630 frames (like the London set of thesis table B.1)"},
+      {"independent23", 23, 250, 670, "London", "I23_", "23 patients, 250-670 frames (like thesis table B.2)"},
+      {"ci", 3, 90, 110, "CI", "CI_", "3 short patients for the test suite"},
+  };
+  return kPresets;
+}
+
+const Preset& find_preset(const std::string& name) {
+  for (const auto& p : presets()) {
+    if (p.name == name) return p;
+  }
+  std::string names;
+  for (const auto& p : presets()) names += (names.empty() ? "" : ", ") + p.name;
+  throw std::invalid_argument("unknown preset '" + name + "' (known: " + names + ")");
+}
+
+std::vector<PatientSpec> preset_patients(const Preset& preset, std::uint64_t seed, std::optional<int> patients) {
+  const int n = patients.value_or(preset.patients);
+  if (n < 1 || n > 999) throw std::invalid_argument("--patients must be between 1 and 999");
+  std::vector<PatientSpec> out;
+  for (int i = 0; i < n; ++i) {
+    Rng rng = Rng::derive(seed, static_cast<std::uint64_t>(i), 0);
+    PatientSpec s;
+    const std::string num = std::to_string(i + 1);
+    s.id = preset.id_prefix + std::string(3 - std::min<std::size_t>(3, num.size()), '0') + num;
+    s.site = preset.site;
+    s.depth_frames = rng.uniform_int(preset.min_frames, preset.max_frames);
+    s.seed = seed;
+    s.index = i;
+    out.push_back(s);
+  }
+  return out;
+}
+
+PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec& spec, const SynthOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  auto stream = [&](Stream s, std::uint64_t k = 0) {
+    return Rng::derive(spec.seed, static_cast<std::uint64_t>(spec.index) + 1, s, k);
+  };
+  Rng body_rng = stream(kBody), scene_rng = stream(kScene), motion_rng = stream(kMotion), timing = stream(kTiming);
+  const BodyParams body = sample_body_params(body_rng);
+  BreathingParams breathing;
+  breathing.chest_mm = body_rng.uniform(2.0, 8.0);
+  breathing.abdomen_mm = body_rng.uniform(2.0, 8.0);
+  const Phantom phantom(body, breathing);
+  const SceneParams scene = sample_scene(scene_rng, body.height_mm);
+
+  PatientSummary summary;
+  summary.id = spec.id;
+  summary.body = body.describe();
+  const double t0 = timing.uniform(10000.0, 90000.0);
+  const auto depth = make_stream(timing, o.streams, t0, t0, spec.depth_frames, 0.0, summary.dropped, summary.repeated);
+  const double color_t0 = t0 + timing.uniform(-o.streams.color_offset_max_ms, o.streams.color_offset_max_ms);
+  const auto color = make_stream(timing, o.streams, color_t0, t0, 0, static_cast<double>(depth.back().timestamp_ms) + 20.0,
+                                 summary.dropped, summary.repeated);
+  const Motion motion(sample_motion(motion_rng, (static_cast<double>(depth.back().timestamp_ms) - t0) / 1000.0 + 0.1),
+                      0.52 * body.height_mm);
+
+  const io::Calibration calib = io::kinect_v1_default_calibration();
+  const io::CameraModel depth_cam(calib.depth), color_cam(calib.color);
+  const io::DepthRayTable depth_rays(depth_cam), color_rays(color_cam);
+  const Eigen::Matrix4d T_depth_world = T_world_depth_camera(scene).inverse();
+  const Eigen::Matrix4d T_color_world = calib.T_color_depth * T_depth_world;
+  const Eigen::Vector3d light_color = T_color_world.topLeftCorner<3, 3>() * scene.light_dir_world;
+  RenderOutput depth_room, color_room;  // the wall and floor as each camera sees them, once
+  depth_room.reset(calib.depth.width, calib.depth.height);
+  add_background(scene, T_depth_world, depth_rays, depth_room);
+  color_room.reset(calib.color.width, calib.color.height);
+  add_background(scene, T_color_world, color_rays, color_room);
+  // Render buffers per thread, reused across frames.
+  std::vector<RenderOutput> seen_buf(static_cast<std::size_t>(omp_get_max_threads()));
+
+  const io::PatientPaths paths(dataset_dir / spec.id);
+  fs::create_directories(paths.depth_dir);
+  fs::create_directories(paths.color_dir);
+  fs::create_directories(paths.labels_dir);
+  io::PatientInfo info;
+  info.id = spec.id;
+  info.site = spec.site;
+  info.frame_rate_hz = o.streams.rate_hz;
+  info.notes = "synthetic (torsobench synth, seed " + std::to_string(spec.seed) + "): " + summary.body;
+  io::write_patient_info(paths.patient_yaml, info);
+  io::write_calibration(paths.calibration_yaml, calib);
+
+  const auto frames_start = std::chrono::steady_clock::now();
+  summary.setup_seconds = std::chrono::duration<double>(frames_start - start).count();
+  // Depth frames, labels and the truth per frame, in parallel (per-frame random streams keep
+  // the output identical whatever the thread count).
+  std::vector<io::FrameTruth> truth(depth.size());
+  std::vector<std::string> errors(depth.size());
+  const auto nd = static_cast<long>(depth.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long i = 0; i < nd; ++i) {
+    const Frame& f = depth[static_cast<std::size_t>(i)];
+    try {
+      const double t = f.content_time_s;
+      const Eigen::Matrix4d T_world_body = motion.T_world_body(t);
+      const Eigen::Matrix4d T_depth_body = T_depth_world * T_world_body;
+      const BodyMesh mesh = phantom.pose(motion.state(t));
+      RenderOutput& seen = seen_buf[static_cast<std::size_t>(omp_get_thread_num())];
+      seen.reset(calib.depth.width, calib.depth.height);
+      rasterize(mesh, T_depth_body, depth_cam, seen, true);
+      const cv::Mat labels = to_label_image(seen);
+      composite_background(depth_room, seen);
+      // A repeated image reuses the noise of the frame it repeats: the same image, byte for byte.
+      long source = i;
+      while (source > 0 && depth[static_cast<std::size_t>(source)].repeat) --source;
+      Rng noise = stream(kDepthNoise, static_cast<std::uint64_t>(source));
+      const cv::Mat d = simulate_depth(seen, depth_rays, calib.depth.fx, o.sensor, noise);
+      io::write_depth_png(paths.depth_dir / io::frame_file_name(f.id_text, f.timestamp_ms, ".png"), d, o.png_compression);
+      io::write_label_png(paths.label(f.id_text), labels);
+      io::FrameTruth& row = truth[static_cast<std::size_t>(i)];
+      row.frame_id = i;
+      row.yaw_deg = motion.yaw_deg(t);
+      row.breathing_phase = motion.breathing_phase(t);
+      row.T_camera_body = T_depth_body;
+    } catch (const std::exception& e) {
+      errors[static_cast<std::size_t>(i)] = e.what();
+    }
+  }
+  const auto nc = static_cast<long>(color.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long i = 0; i < nc; ++i) {
+    const Frame& f = color[static_cast<std::size_t>(i)];
+    try {
+      long source = i;
+      while (source > 0 && color[static_cast<std::size_t>(source)].repeat) --source;
+      const double t = f.content_time_s;
+      const BodyMesh mesh = phantom.pose(motion.state(t));
+      RenderOutput& seen = seen_buf[static_cast<std::size_t>(omp_get_thread_num())];
+      seen.reset(calib.color.width, calib.color.height);
+      rasterize(mesh, T_color_world * motion.T_world_body(t), color_cam, seen, true);
+      composite_background(color_room, seen);
+      Rng noise = stream(kColorNoise, static_cast<std::uint64_t>(source));
+      const cv::Mat img = shade_color(seen, light_color, scene.ambient, o.color, noise);
+      io::write_color_image(paths.color_dir / io::frame_file_name(f.id_text, f.timestamp_ms, o.jpeg_color ? ".jpg" : ".png"),
+                            img, o.jpeg_quality);
+    } catch (const std::exception& e) {
+#pragma omp critical(tb_synth_errors)
+      errors.push_back(e.what());
+    }
+  }
+  for (const auto& e : errors) {
+    if (!e.empty()) throw std::runtime_error("synthesising " + spec.id + ": " + e);
+  }
+  io::write_frame_truth(paths.frames_csv, truth);
+  summary.frames_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - frames_start).count();
+
+  // Annotations: pose intervals from the true yaw, an annotator's picks and masks.
+  Rng annotator = stream(kAnnotator);
+  io::PoseAnnotations poses;
+  poses.intervals = {interval_of(truth, -50.0, -20.0), interval_of(truth, -10.0, 10.0), interval_of(truth, 20.0, 50.0)};
+  poses.manual = std::array<std::int64_t, 3>{
+      pick(truth, poses.intervals[0], annotator.uniform(-40.0, -30.0), annotator),
+      pick(truth, poses.intervals[1], 0.0, annotator),
+      pick(truth, poses.intervals[2], annotator.uniform(30.0, 40.0), annotator)};
+  io::write_pose_annotations(paths.poses_yaml, poses);
+  auto labels_of = [&](io::View v) {
+    const auto& f = depth[static_cast<std::size_t>((*poses.manual)[static_cast<int>(v)])];
+    return io::read_label_png(paths.label(f.id_text));
+  };
+  const cv::Mat frontal = labels_of(io::View::Frontal);
+  io::write_mask_png(paths.mask("rPC_F"), annotate(mask_where(frontal, is_rigid_segment), annotator, 2.0));
+  io::write_mask_png(paths.mask("wPC_F"), annotate(mask_where(frontal, whole_view), annotator, 2.0));
+  io::write_mask_png(paths.mask("rPC_L"), annotate(mask_where(labels_of(io::View::Left), is_rigid_segment), annotator, 2.0));
+  io::write_mask_png(paths.mask("rPC_R"), annotate(mask_where(labels_of(io::View::Right), is_rigid_segment), annotator, 2.0));
+
+  // The "3dMD" reference at the instant of the frontal pick, in a frame of its own.
+  Rng ref_rng = stream(kReference);
+  const auto& frontal_frame = depth[static_cast<std::size_t>((*poses.manual)[1])];
+  const double tf = frontal_frame.content_time_s;
+  BodyMesh ref = phantom.reference_surface(motion.breathing_phase(tf), motion.state(tf).twist_deg);
+  const Eigen::Matrix4d T_reference_body = random_rigid(ref_rng);
+  const double noise_mm = ref_rng.uniform(0.2, 0.5);
+  io::Mesh out;
+  out.faces = ref.faces;
+  out.vertices.reserve(ref.vertices.size());
+  const Eigen::Matrix3d Rrb = T_reference_body.topLeftCorner<3, 3>();
+  for (std::size_t i = 0; i < ref.vertices.size(); ++i) {
+    const Eigen::Vector3d p = ref.vertices[i].cast<double>() + ref_rng.normal(0.0, noise_mm) * ref.normals[i].cast<double>();
+    out.vertices.push_back((Rrb * p + T_reference_body.topRightCorner<3, 1>()).cast<float>());
+  }
+  io::write_ply(paths.reference_ply, out);
+  io::write_transform_txt(paths.T_frontal_reference_txt,
+                          truth[static_cast<std::size_t>((*poses.manual)[1])].T_camera_body * T_reference_body.inverse());
+  io::write_text_file(paths.root / "ground_truth" / "phantom.txt",
+                      "body: " + summary.body + "\nbreathing: chest " + io::shortest(breathing.chest_mm) +
+                          " mm, abdomen " + io::shortest(breathing.abdomen_mm) + " mm peak-to-peak at " +
+                          io::shortest(motion.params().breathing_hz) + " Hz\nreference noise: " +
+                          io::shortest(noise_mm) + " mm RMS along the normals\nwall: " +
+                          io::shortest(scene.wall_distance_mm) + " mm behind the axis; camera " +
+                          io::shortest(scene.camera_distance_mm) + " mm from the axis at " +
+                          io::shortest(scene.camera_height_mm) + " mm height\n");
+
+  summary.depth_frames = static_cast<int>(depth.size());
+  summary.color_frames = static_cast<int>(color.size());
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+std::vector<PatientSummary> synthesize_dataset(const fs::path& dir, const Preset& preset, std::uint64_t seed,
+                                               std::optional<int> patients, const SynthOptions& options) {
+  const auto specs = preset_patients(preset, seed, patients);
+  io::DatasetInfo info;
+  info.name = "synthetic " + preset.name + " (seed " + std::to_string(seed) + ")";
+  for (const auto& s : specs) info.patients.push_back(s.id);
+  fs::create_directories(dir);
+  io::write_dataset_info(dir, info);
+  std::vector<PatientSummary> out;
+  for (const auto& s : specs) out.push_back(synthesize_patient(dir, s, options));
+  return out;
+}
+
+}  // namespace tb::gt
