@@ -18,9 +18,11 @@ cv::Mat shade_color(const RenderOutput& seen, const Eigen::Vector3d& light, doub
       double s = p.exposure;
       if (p.shading) s *= ambient + (1.0 - ambient) * std::max(0.0f, seen.normal[k].dot(l));
       const auto& a = seen.albedo[k];
+      float noise[3] = {0.0f, 0.0f, 0.0f};
+      if (p.noise) rng.fast_normal3(noise);
       for (int c = 0; c < 3; ++c) {
         double value = a[static_cast<std::size_t>(c)] * s;
-        if (p.noise) value += rng.fast_normal() * p.noise_sigma;
+        if (p.noise) value += noise[c] * p.noise_sigma;
         row[u][2 - c] = static_cast<std::uint8_t>(std::clamp(static_cast<int>(value + 0.5), 0, 255));  // RGB -> BGR
       }
     }

@@ -13,8 +13,7 @@ double smoothstep(double e0, double e1, double x) {
 }
 
 double incidence(const RenderOutput& r, const io::DepthRayTable& rays, int u, int v) {
-  const Eigen::Vector3f view = -rays.point(u, v, 1.0f).normalized();
-  const double c = std::clamp(static_cast<double>(std::abs(r.normal[r.index(u, v)].dot(view))), 0.0, 1.0);
+  const double c = std::clamp(static_cast<double>(std::abs(r.normal[r.index(u, v)].dot(rays.unit_ray(u, v)))), 0.0, 1.0);
   // acos by Abramowitz & Stegun 4.4.45 (|error| <= 6.7e-5 rad): plenty for a noise model, and
   // several times cheaper than std::acos on every pixel.
   return std::sqrt(1.0 - c) * (1.5707288 + c * (-0.2121144 + c * (0.0742610 - 0.0187293 * c)));
@@ -146,39 +145,42 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
   // Projector shadow, row by row: the largest disparity (nearest surface) that reaches each
   // projector column lights it; points of smaller disparity on that column are in shadow.
   if (p.projector_shadow) {
-    const double fb = focal_px * p.baseline_mm;
+    const float fb = static_cast<float>(focal_px * p.baseline_mm);
     const int margin = static_cast<int>(std::ceil(fb / std::max(1.0, p.min_range_mm))) + 2;
-    thread_local std::vector<float> lit;  // max disparity per projector column (offset by margin)
+    thread_local std::vector<float> lit, disp;  // max disparity per projector column; per pixel
     lit.assign(static_cast<std::size_t>(W + margin + 2), 0.0f);
+    disp.assign(static_cast<std::size_t>(W), 0.0f);
+    float* L = lit.data() + margin;  // L[c] for c in [-margin, W + 1]
+    float* D = disp.data();
     for (int v = 0; v < H; ++v) {
       std::fill(lit.begin(), lit.end(), 0.0f);
       const float* zr = z + static_cast<std::size_t>(v) * W;
+      for (int u = 0; u < W; ++u) D[u] = zr[u] > 0.0f ? fb / zr[u] : 0.0f;
       // Splat each continuous stretch of surface between neighbouring pixels into projector space.
       for (int u = 0; u + 1 < W; ++u) {
-        if (zr[u] <= 0.0f) continue;
-        const double d0 = fb / zr[u];
-        const double p0 = u - d0;
-        double d1 = d0, p1 = p0;
-        if (zr[u + 1] > 0.0f && !is_edge(zr[u], zr[u + 1], p)) {
-          d1 = fb / zr[u + 1];
-          p1 = u + 1 - d1;
+        const float d0 = D[u];
+        if (d0 <= 0.0f) continue;
+        const float p0 = static_cast<float>(u) - d0;
+        float d1 = d0, p1 = p0;
+        if (D[u + 1] > 0.0f && !is_edge(zr[u], zr[u + 1], p)) {
+          d1 = D[u + 1];
+          p1 = static_cast<float>(u + 1) - d1;
         }
-        const int a = static_cast<int>(std::ceil(std::min(p0, p1))), b = static_cast<int>(std::floor(std::max(p0, p1)));
-        for (int c = std::max(a, -margin); c <= std::min(b, W); ++c) {
-          const double t = p1 == p0 ? 0.0 : (c - p0) / (p1 - p0);
-          const float d = static_cast<float>(d0 + t * (d1 - d0));
-          float& slot = lit[static_cast<std::size_t>(c + margin)];
-          slot = std::max(slot, d);
-        }
+        const float lo = std::min(p0, p1), hi = std::max(p0, p1);
+        const int a = std::max(static_cast<int>(std::ceil(lo)), -margin);
+        const int b = std::min(static_cast<int>(std::floor(hi)), W);
+        const float slope = hi > lo ? (d1 - d0) / (p1 - p0) : 0.0f;
+        for (int c = a; c <= b; ++c) L[c] = std::max(L[c], d0 + slope * (static_cast<float>(c) - p0));
       }
+      std::uint8_t* sr = shadow + static_cast<std::size_t>(v) * W;
       for (int u = 0; u < W; ++u) {
-        if (zr[u] <= 0.0f) continue;
-        const double d = fb / zr[u];
-        const int c = static_cast<int>(std::floor(u - d + 0.5));
+        const float d = D[u];
+        if (d <= 0.0f) continue;
+        const int c = static_cast<int>(std::floor(static_cast<float>(u) - d + 0.5f));
         if (c < -margin || c > W) continue;
         // Shadowed when something at least max(15 mm, 1.5 %) nearer lights this column.
-        const double tol = d * std::max(15.0, 0.015 * zr[u]) / zr[u];
-        if (lit[static_cast<std::size_t>(c + margin)] > d + tol) shadow[static_cast<std::size_t>(v) * W + u] = 1;
+        const float tol = d * std::max(15.0f / zr[u], 0.015f);
+        if (L[c] > d + tol) sr[u] = 1;
       }
     }
     // Recover the far end of each horizontal shadow run (the side away from the occluder).

@@ -63,10 +63,11 @@ struct BreathingParams {
 };
 
 struct MeshResolution {
-  // ~3.5 mm between torso vertices: about 2.3 px at 0.9 m, where the facets' chord error on the
-  // most curved part (a breast, r ≈ 60 mm) is 0.03 mm.
-  int torso_rows = 220;
-  int torso_cols = 256;
+  // ~4.5 mm between torso vertices: about 3 px at 0.9 m, where the facets' chord error on the
+  // most curved part (a breast, r ≈ 60 mm) is 4.5²/(8·60) = 0.04 mm, far below the sensor's
+  // resolution; the reference scan is sampled far more finely.
+  int torso_rows = 180;
+  int torso_cols = 210;
   int arm_rings_per_100mm = 25;
   int arm_segments = 20;
   int head_rings = 36;

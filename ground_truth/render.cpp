@@ -26,20 +26,21 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
   const std::size_t n = mesh.vertices.size();
   std::vector<Eigen::Vector3f> pc(n), nc(n);
   std::vector<Eigen::Vector2f> px(n);
-  std::vector<char> facing(n);
+  std::vector<char> facing(n), usable(n);
   for (std::size_t i = 0; i < n; ++i) {
     pc[i] = R * mesh.vertices[i] + t;
     nc[i] = R * mesh.normals[i];
     facing[i] = nc[i].dot(pc[i]) < 0.0f;  // normal towards the camera
-    px[i] = pc[i].z() > 1.0f ? camera.project(pc[i].cast<double>()).cast<float>()
-                             : Eigen::Vector2f(-1e9f, -1e9f);
+    Eigen::Vector2d q;
+    usable[i] = pc[i].z() > 1.0f && camera.project_in_model(pc[i].cast<double>(), q);
+    px[i] = usable[i] ? q.cast<float>() : Eigen::Vector2f(-1e9f, -1e9f);
   }
   const int W = out.width, H = out.height;
   for (const auto& f : mesh.faces) {
     const auto i0 = static_cast<std::size_t>(f[0]), i1 = static_cast<std::size_t>(f[1]),
                i2 = static_cast<std::size_t>(f[2]);
     if (!facing[i0] && !facing[i1] && !facing[i2]) continue;
-    if (pc[i0].z() <= 1.0f || pc[i1].z() <= 1.0f || pc[i2].z() <= 1.0f) continue;
+    if (!usable[i0] || !usable[i1] || !usable[i2]) continue;  // behind or far outside the view
     const Eigen::Vector2f a = px[i0], b = px[i1], c = px[i2];
     const float area = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
     if (std::abs(area) < 1e-12f) continue;

@@ -59,6 +59,17 @@ class Rng {
   double normal(double mean, double sigma) { return mean + sigma * normal(); }
   // A standard normal from a 4096-entry quantile table with linear interpolation: about 20x
   // cheaper than Box–Muller, for per-pixel sensor noise (tails beyond ±3.9σ are clipped).
+  // Three table normals from one draw (20 bits each: 12 for the entry, 8 to interpolate).
+  void fast_normal3(float out[3]) {
+    const auto& table = normal_table();
+    const std::uint64_t r = next();
+    for (int k = 0; k < 3; ++k) {
+      const std::uint64_t bits = r >> (4 + 20 * k);
+      const auto i = static_cast<std::uint32_t>((bits >> 8) & 0xFFF);
+      const float f = static_cast<float>(bits & 0xFF) * (1.0f / 256.0f);
+      out[k] = table[i] + f * (table[i + 1] - table[i]);
+    }
+  }
   float fast_normal() {
     const auto& table = normal_table();
     const std::uint64_t r = next();

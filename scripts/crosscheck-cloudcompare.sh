@@ -6,7 +6,8 @@
 #
 #   scripts/crosscheck-cloudcompare.sh [REFERENCE.ply] [NOISE_SIGMA_MM]
 #
-# Without REFERENCE.ply it uses the reference scan of a generated patient.
+# Without REFERENCE.ply it uses the reference scan (3dMD-like, 224k vertices) of a synthetic
+# patient of the `ci` preset.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$root/build}"
@@ -29,8 +30,8 @@ trap 'rm -rf "$work"' EXIT
 if [ $# -ge 1 ]; then
   source_ply="$1"
 else
-  "$build_dir/tests/make_fixture_dataset" "$work/dataset" 1 3 >/dev/null
-  source_ply="$work/dataset/P001/ground_truth/reference.ply"
+  "$build_dir/apps/torsobench" synth --preset ci --patients 1 --out "$work/dataset" >/dev/null
+  source_ply="$work/dataset/CI_001/ground_truth/reference.ply"
 fi
 # CloudCompare reads our binary PLY too; ASCII keeps the comparison free of any reader doubt.
 "$build_dir/tests/make_noisy_copy" "$source_ply" "$work/reference.ply" 0 1 --ascii

@@ -1,6 +1,7 @@
 #include "pipeline/io/camera_model.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 namespace tb::io {
@@ -13,7 +14,24 @@ bool Intrinsics::has_distortion() const {
 }
 
 CameraModel::CameraModel(const Intrinsics& intrinsics)
-    : k_(intrinsics), distorted_(intrinsics.has_distortion()) {}
+    : k_(intrinsics), distorted_(intrinsics.has_distortion()), max_r2_(0.0) {
+  // The image corners' rays, with 30 % of margin in radius.
+  for (const double u : {-0.5, k_.width - 0.5}) {
+    for (const double v : {-0.5, k_.height - 0.5}) {
+      max_r2_ = std::max(max_r2_, pixel_ray(u, v).squaredNorm());
+    }
+  }
+  max_r2_ *= 1.3 * 1.3;
+}
+
+bool CameraModel::project_in_model(const Eigen::Vector3d& p, Eigen::Vector2d& pixel) const {
+  if (p.z() <= 0.0) return false;
+  const Eigen::Vector2d xy(p.x() / p.z(), p.y() / p.z());
+  if (xy.squaredNorm() > max_r2_) return false;
+  const Eigen::Vector2d d = distorted_ ? distort(xy) : xy;
+  pixel = {k_.fx * d.x() + k_.cx, k_.fy * d.y() + k_.cy};
+  return true;
+}
 
 Eigen::Vector2d CameraModel::distort(const Eigen::Vector2d& xy) const {
   const auto& d = k_.distortion;
@@ -67,9 +85,12 @@ bool CameraModel::in_image(const Eigen::Vector2d& px) const {
 DepthRayTable::DepthRayTable(const CameraModel& camera)
     : width_(camera.intrinsics().width), height_(camera.intrinsics().height) {
   rays_.resize(static_cast<std::size_t>(width_) * height_);
+  unit_rays_.resize(rays_.size());
   for (int v = 0; v < height_; ++v) {
     for (int u = 0; u < width_; ++u) {
-      rays_[static_cast<std::size_t>(v) * width_ + u] = camera.pixel_ray(u, v).cast<float>();
+      const Eigen::Vector2d r = camera.pixel_ray(u, v);
+      rays_[static_cast<std::size_t>(v) * width_ + u] = r.cast<float>();
+      unit_rays_[static_cast<std::size_t>(v) * width_ + u] = Eigen::Vector3d(r.x(), r.y(), 1.0).normalized().cast<float>();
     }
   }
 }

@@ -33,6 +33,10 @@ class CameraModel {
 
   // Camera-frame point -> pixel (u right, v down). Requires z > 0.
   Eigen::Vector2d project(const Eigen::Vector3d& p) const;
+  // As project(), but false for points whose ray lies well outside the field of view, where a
+  // polynomial distortion model stops being monotonic and would fold them back into the image
+  // (Burrus's k3 = -1.3 does so beyond ~45°).
+  bool project_in_model(const Eigen::Vector3d& p, Eigen::Vector2d& pixel) const;
   // Pixel and depth along z (mm) -> camera-frame point (mm).
   Eigen::Vector3d back_project(double u, double v, double z_mm) const;
   // The normalised ray (x/z, y/z) of a pixel centre.
@@ -43,6 +47,7 @@ class CameraModel {
  private:
   Intrinsics k_;
   bool distorted_;
+  double max_r2_;  // squared normalised radius up to which the model is trusted
 };
 
 // Precomputed undistorted rays for every pixel of a depth camera: back-projection of a whole
@@ -58,11 +63,16 @@ class DepthRayTable {
     const Eigen::Vector2f& r = rays_[static_cast<std::size_t>(v) * width_ + u];
     return {r.x() * z_mm, r.y() * z_mm, z_mm};
   }
+  // The unit vector along pixel (u, v)'s ray.
+  const Eigen::Vector3f& unit_ray(int u, int v) const {
+    return unit_rays_[static_cast<std::size_t>(v) * width_ + u];
+  }
 
  private:
   int width_;
   int height_;
   std::vector<Eigen::Vector2f> rays_;
+  std::vector<Eigen::Vector3f> unit_rays_;
 };
 
 }  // namespace tb::io

@@ -1,6 +1,10 @@
 // Depth-frame decoding throughput on a 300-frame patient written by the fixture generator
-// (640x480, 1.5 mm of noise on every pixel, then Kinect v1 disparity quantisation).
+// (640x480, 1.5 mm of noise on every pixel, then Kinect v1 disparity quantisation), and on a
+// patient of your own: TORSOBENCH_BENCH_PATIENT=DATASET_DIR/PATIENT_ID (e.g. a synthetic one).
 #include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
 
 #include "pipeline/io/patient.hpp"
 #include "tests/support/fixture_dataset.hpp"
@@ -46,6 +50,22 @@ void BM_DecodeDepthPatient(benchmark::State& state) {
   set_rate(state, n);
 }
 BENCHMARK(BM_DecodeDepthPatient)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+
+void BM_DecodeDepthOwnPatient(benchmark::State& state) {
+  const char* env = std::getenv("TORSOBENCH_BENCH_PATIENT");
+  if (!env) {
+    state.SkipWithError("set TORSOBENCH_BENCH_PATIENT=DATASET_DIR/PATIENT_ID");
+    return;
+  }
+  const std::filesystem::path dir(env);
+  const auto p = tb::io::Patient::open(dir.parent_path(), dir.filename().string());
+  const std::size_t n = std::min<std::size_t>(300, p.depth_frames().size());
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < n; ++i) benchmark::DoNotOptimize(p.read_depth(i).data);
+  }
+  set_rate(state, n);
+}
+BENCHMARK(BM_DecodeDepthOwnPatient)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 }  // namespace
 
