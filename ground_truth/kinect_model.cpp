@@ -3,14 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ground_truth/math_util.hpp"
+
 namespace tb::gt {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-
-double smoothstep(double e0, double e1, double x) {
-  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
-  return t * t * (3.0 - 2.0 * t);
-}
 
 double incidence(const RenderOutput& r, const io::DepthRayTable& rays, int u, int v) {
   const double c = std::clamp(static_cast<double>(std::abs(r.normal[r.index(u, v)].dot(rays.unit_ray(u, v)))), 0.0, 1.0);

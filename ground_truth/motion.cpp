@@ -4,14 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ground_truth/math_util.hpp"
+
 namespace tb::gt {
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-double smoothstep(double e0, double e1, double x) {
-  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
-  return t * t * (3.0 - 2.0 * t);
-}
-}  // namespace
 
 SmoothSignal SmoothSignal::random(Rng& rng, double amplitude, double f_lo_hz, double f_hi_hz) {
   SmoothSignal s;

@@ -4,10 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ground_truth/math_util.hpp"
+
 namespace tb::gt {
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
 
 void RenderOutput::reset(int w, int h) {
   width = w;

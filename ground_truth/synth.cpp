@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "ground_truth/math_util.hpp"
 #include "ground_truth/body_params.hpp"
 #include "ground_truth/motion.hpp"
 #include "ground_truth/phantom.hpp"
@@ -28,7 +29,6 @@ namespace tb::gt {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
 
 // Random streams of one patient (Rng::derive's second key).
 enum Stream : std::uint64_t { kBody = 1, kScene, kMotion, kTiming, kDepthNoise, kColorNoise, kAnnotator, kReference };

@@ -54,11 +54,7 @@ std::vector<FrameTruth> read_frame_truth(const std::filesystem::path& file) {
     }
     std::vector<double> v(18);
     for (std::size_t i = 1; i < 19; ++i) {
-      try {
-        std::size_t used = 0;
-        v[i - 1] = std::stod(cells[i], &used);
-        if (used != cells[i].size()) throw std::invalid_argument(cells[i]);
-      } catch (const std::exception&) {
+      if (!parse_number(cells[i], v[i - 1])) {
         throw DatasetError(file, where + ": '" + cells[i] + "' is not a number");
       }
       if (!std::isfinite(v[i - 1])) throw DatasetError(file, where + ": non-finite number");

@@ -99,14 +99,9 @@ class BodyReader {
     const std::size_t start = pos_;
     while (pos_ < b_.size() && !std::isspace(b_[pos_])) ++pos_;
     const std::string token(reinterpret_cast<const char*>(b_.data() + start), pos_ - start);
-    try {
-      std::size_t used = 0;
-      const double v = std::stod(token, &used);
-      if (used != token.size()) throw std::invalid_argument(token);
-      return v;
-    } catch (const std::exception&) {
-      throw DatasetError(file_, "malformed PLY: '" + token + "' is not a number");
-    }
+    double v = 0.0;
+    if (!parse_number(token, v)) throw DatasetError(file_, "malformed PLY: '" + token + "' is not a number");
+    return v;
   }
 
   const std::vector<unsigned char>& b_;

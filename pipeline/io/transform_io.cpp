@@ -42,11 +42,7 @@ Eigen::Matrix4d read_transform_txt(const std::filesystem::path& file) {
   while (in >> token) {
     if (count >= 16) throw DatasetError(file, "more than 16 numbers; expected a 4x4 matrix");
     double v = 0.0;
-    try {
-      std::size_t used = 0;
-      v = std::stod(token, &used);
-      if (used != token.size()) throw std::invalid_argument(token);
-    } catch (const std::exception&) {
+    if (!parse_number(token, v)) {
       throw DatasetError(file, "'" + token + "' is not a number; expected a 4x4 matrix");
     }
     if (!std::isfinite(v)) throw DatasetError(file, "non-finite number '" + token + "'");

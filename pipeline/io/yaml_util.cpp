@@ -50,11 +50,7 @@ double as_finite_double(const YAML::Node& node, const std::string& key,
   if (!node.IsScalar()) throw DatasetError(file, "'" + key + "' must be a number");
   const std::string text = node.Scalar();
   double value = 0.0;
-  try {
-    std::size_t used = 0;
-    value = std::stod(text, &used);
-    if (used != text.size()) throw std::invalid_argument(text);
-  } catch (const std::exception&) {
+  if (!parse_number(text, value)) {
     // YAML spells infinities and NaN as .inf / .nan; std::stod does not read those.
     std::string lower = text;
     std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
@@ -81,6 +77,16 @@ std::string as_string(const YAML::Node& node, const std::string& key,
                       const std::filesystem::path& file) {
   if (!node.IsScalar()) throw DatasetError(file, "'" + key + "' must be a text value");
   return node.Scalar();
+}
+
+bool parse_number(const std::string& text, double& value) {
+  try {
+    std::size_t used = 0;
+    value = std::stod(text, &used);
+    return used == text.size();
+  } catch (const std::exception&) {
+    return false;
+  }
 }
 
 bool parse_frame_id(const std::string& text, std::int64_t& value) {

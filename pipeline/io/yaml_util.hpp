@@ -39,6 +39,9 @@ void reject_unknown_keys(const YAML::Node& map, const std::vector<std::string>& 
 // Writes text atomically enough for our use (write to file, fail loudly).
 void write_text_file(const std::filesystem::path& file, const std::string& text);
 
+// Parses a whole string as a number (no trailing characters); false when it is not one.
+bool parse_number(const std::string& text, double& value);
+
 // Parses a frame id string: digits only, at most 18 of them.
 bool parse_frame_id(const std::string& text, std::int64_t& value);
 
