@@ -51,6 +51,8 @@ void BM_DecodeDepthPatient(benchmark::State& state) {
 }
 BENCHMARK(BM_DecodeDepthPatient)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
+// The first 300 frames of TORSOBENCH_BENCH_PATIENT; Arg 0: one after another, 1: in chunks of
+// 32 through read_depth_range.
 void BM_DecodeDepthOwnPatient(benchmark::State& state) {
   const char* env = std::getenv("TORSOBENCH_BENCH_PATIENT");
   if (!env) {
@@ -61,11 +63,18 @@ void BM_DecodeDepthOwnPatient(benchmark::State& state) {
   const auto p = tb::io::Patient::open(dir.parent_path(), dir.filename().string());
   const std::size_t n = std::min<std::size_t>(300, p.depth_frames().size());
   for (auto _ : state) {
-    for (std::size_t i = 0; i < n; ++i) benchmark::DoNotOptimize(p.read_depth(i).data);
+    if (state.range(0) == 0) {
+      for (std::size_t i = 0; i < n; ++i) benchmark::DoNotOptimize(p.read_depth(i).data);
+    } else {
+      for (std::size_t first = 0; first < n; first += 32) {
+        auto frames = p.read_depth_range(first, std::min<std::size_t>(32, n - first));
+        benchmark::DoNotOptimize(frames.data());
+      }
+    }
   }
   set_rate(state, n);
 }
-BENCHMARK(BM_DecodeDepthOwnPatient)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_DecodeDepthOwnPatient)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 }  // namespace
 
