@@ -277,9 +277,13 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
     }
   }
 
-  // Axial noise in disparity, quantisation to 1/8 px, back to depth; range limits.
+  // Axial noise in disparity, quantisation to 1/8 px, back to depth; range limits. (One
+  // division per pixel: the noise and the quantisation work on 1/z.)
   cv::Mat out(H, W, CV_16UC1, cv::Scalar(0));
   const double bf = p.baseline_mm * p.disparity_focal_px;
+  const double steps = p.subpixel_steps, inv_steps = 1.0 / p.subpixel_steps;
+  const double theta60 = 60.0 * kPi / 180.0;
+  const double base_scale = p.axial_scale * 1000.0;
   for (int v = 0; v < H; ++v) {
     auto* row = out.ptr<std::uint16_t>(v);
     for (int u = 0; u < W; ++u) {
@@ -287,9 +291,15 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       if (invalid[k]) continue;
       double depth = z[k];
       if (p.axial_noise || p.quantisation) {
-        double d = bf / depth;
-        if (p.axial_noise) d += rng.fast_normal() * p.axial_sigma_mm(depth, theta[k]) * bf / (depth * depth);
-        if (p.quantisation) d = std::floor(d * p.subpixel_steps + 0.5) / p.subpixel_steps;
+        const double inv = 1.0 / depth;
+        double d = bf * inv;
+        if (p.axial_noise) {
+          const double zm = depth * 0.001 - 0.4;
+          const double sigma = theta[k] > theta60 ? p.axial_sigma_mm(depth, theta[k])
+                                                  : base_scale * (0.0012 + 0.0019 * zm * zm);
+          d += rng.fast_normal() * sigma * bf * inv * inv;
+        }
+        if (p.quantisation) d = std::floor(d * steps + 0.5) * inv_steps;
         if (d <= 0.0) continue;
         depth = bf / d;
       }
