@@ -35,6 +35,11 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
     px[i] = usable[i] ? q.cast<float>() : Eigen::Vector2f(-1e9f, -1e9f);
   }
   const int W = out.width, H = out.height;
+  // Raw pointers: byte stores into the labels would otherwise force reloads of every buffer.
+  float* Z = out.z.data();
+  Eigen::Vector3f* N = out.normal.data();
+  std::uint8_t* Lb = out.label.data();
+  std::array<std::uint8_t, 3>* Al = out.albedo.data();
   for (const auto& f : mesh.faces) {
     const auto i0 = static_cast<std::size_t>(f[0]), i1 = static_cast<std::size_t>(f[1]),
                i2 = static_cast<std::size_t>(f[2]);
@@ -50,23 +55,32 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
     if (u0 > u1 || v0 > v1) continue;
     const float w0z = 1.0f / pc[i0].z(), w1z = 1.0f / pc[i1].z(), w2z = 1.0f / pc[i2].z();
     const float inv_area = 1.0f / area;
+    // Barycentrics as linear functions of the offset from vertex a (small numbers, so no
+    // cancellation): l0 = 1 + A0 du + B0 dv, l1 = A1 du + B1 dv.
+    const float A0 = (b.y() - c.y()) * inv_area, B0 = (c.x() - b.x()) * inv_area;
+    const float A1 = (c.y() - a.y()) * inv_area, B1 = (a.x() - c.x()) * inv_area;
     for (int v = v0; v <= v1; ++v) {
+      const float fv = static_cast<float>(v);
+      const float dv = fv - a.y();
+      const float r0 = 1.0f + B0 * dv, r1 = B1 * dv;
+      float* zrow = Z + static_cast<std::size_t>(v) * W;
       for (int u = u0; u <= u1; ++u) {
-        const float fu = static_cast<float>(u), fv = static_cast<float>(v);
-        const float l0 = ((b.x() - fu) * (c.y() - fv) - (b.y() - fv) * (c.x() - fu)) * inv_area;
-        const float l1 = ((c.x() - fu) * (a.y() - fv) - (c.y() - fv) * (a.x() - fu)) * inv_area;
+        const float du = static_cast<float>(u) - a.x();
+        const float l0 = A0 * du + r0, l1 = A1 * du + r1;
         const float l2 = 1.0f - l0 - l1;
-        if (l0 < -1e-6f || l1 < -1e-6f || l2 < -1e-6f) continue;
-        const float invz = l0 * w0z + l1 * w1z + l2 * w2z;
-        const float z = 1.0f / invz;
-        const std::size_t k = out.index(u, v);
-        if (out.z[k] != 0.0f && out.z[k] <= z) continue;
-        out.z[k] = z;
+        // A little overlap along shared edges (the linear form is not exactly antisymmetric
+        // between neighbours) so that no pixel falls through the cracks; the z-test sorts it out.
+        constexpr float kEps = 1e-4f;
+        if (l0 < -kEps || l1 < -kEps || l2 < -kEps) continue;
+        const float z = 1.0f / (l0 * w0z + l1 * w1z + l2 * w2z);
+        if (zrow[u] != 0.0f && zrow[u] <= z) continue;
+        zrow[u] = z;
         if (!attributes) continue;
-        out.normal[k] = ((l0 * w0z) * nc[i0] + (l1 * w1z) * nc[i1] + (l2 * w2z) * nc[i2]).normalized();
+        const std::size_t k = static_cast<std::size_t>(v) * W + u;
+        N[k] = ((l0 * w0z) * nc[i0] + (l1 * w1z) * nc[i1] + (l2 * w2z) * nc[i2]).normalized();
         const std::size_t nearest = l0 >= l1 && l0 >= l2 ? i0 : (l1 >= l2 ? i1 : i2);
-        out.label[k] = mesh.labels[nearest];
-        out.albedo[k] = mesh.albedo[nearest];
+        Lb[k] = mesh.labels[nearest];
+        Al[k] = mesh.albedo[nearest];
       }
     }
   }
