@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message (or the help); every usage error exits 2, as the README says.
+    return app.exit(e) == 0 ? 0 : 2;
   }
   for (const auto& [sub, run] : runners) {
     if (sub->parsed()) {
