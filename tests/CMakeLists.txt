@@ -5,8 +5,6 @@ target_include_directories(tb_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tb_test_support PUBLIC torsobench::io PRIVATE opencv_imgproc)
 torsobench_warnings(tb_test_support)
 
-add_executable(make_fixture_dataset support/make_fixture_dataset.cpp)
-target_link_libraries(make_fixture_dataset PRIVATE tb_test_support)
 add_executable(make_noisy_copy support/make_noisy_copy.cpp)
 target_link_libraries(make_noisy_copy PRIVATE torsobench::io)
 

@@ -1,8 +1,9 @@
 #pragma once
 
-// A small, valid dataset in format v1 that tests (and, until the synthetic generator exists,
-// scripts/run.sh) write for themselves: an ellipsoid "torso" turning in front of a wall, seen by
-// the default Kinect v1 calibration. It is deliberately simple; it exercises every file kind.
+// A small, valid dataset in format v1 that the I/O tests and benchmarks write for themselves:
+// an ellipsoid "torso" turning in front of a wall, seen by the default Kinect v1 calibration.
+// It is deliberately simple and fast; it exercises every file kind. (Realistic patients come
+// from ground_truth/synth.)
 
 #include <cstdint>
 #include <filesystem>
