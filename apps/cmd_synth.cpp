@@ -52,10 +52,10 @@ Runner add_synth_command(CLI::App& app) {
       o.color.noise = o.color.blur = false;
     }
     const auto start = std::chrono::steady_clock::now();
-    const auto specs = gt::preset_patients(preset, a->seed, a->patients > 0 ? std::optional<int>(a->patients) : std::nullopt);
-    fmt::print("synth {} seed {}: {} patients into {}\n", preset.name, a->seed, specs.size(), a->out);
-    const auto summaries = gt::synthesize_dataset(a->out, preset, a->seed,
-                                                  a->patients > 0 ? std::optional<int>(a->patients) : std::nullopt, o);
+    const std::optional<int> patients = a->patients > 0 ? std::optional<int>(a->patients) : std::nullopt;
+    fmt::print("synth {} seed {}: {} patients into {}\n", preset.name, a->seed,
+               patients.value_or(preset.patients), a->out);
+    const auto summaries = gt::synthesize_dataset(a->out, preset, a->seed, patients, o);
     for (const auto& s : summaries) {
       fmt::print("  {}: {} depth / {} color frames ({} dropped, {} repeated) in {:.1f} s (setup {:.1f}, frames {:.1f}); {}\n",
                  s.id, s.depth_frames, s.color_frames, s.dropped, s.repeated, s.seconds, s.setup_seconds,

@@ -30,7 +30,7 @@ struct RenderOutput {
 // Rasterises `mesh` (body frame) seen through `camera` placed by T_camera_body. Depth is
 // interpolated perspective-correctly (1/z linear in the image), exact for planar triangles
 // under a pinhole; triangles whose three vertex normals face away are culled. With
-// `attributes` false only z is written (shadow maps).
+// `attributes` false only z is written.
 void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T_camera_body,
                const io::CameraModel& camera, RenderOutput& out, bool attributes = true);
 

@@ -28,8 +28,7 @@ bool CameraModel::project_in_model(const Eigen::Vector3d& p, Eigen::Vector2d& pi
   if (p.z() <= 0.0) return false;
   const Eigen::Vector2d xy(p.x() / p.z(), p.y() / p.z());
   if (xy.squaredNorm() > max_r2_) return false;
-  const Eigen::Vector2d d = distorted_ ? distort(xy) : xy;
-  pixel = {k_.fx * d.x() + k_.cx, k_.fy * d.y() + k_.cy};
+  pixel = project(p);
   return true;
 }
 

@@ -15,8 +15,6 @@ namespace io = tb::io;
 struct Frame {
   io::Calibration calib = io::kinect_v1_default_calibration();
   io::CameraModel cam{calib.depth};
-  io::Intrinsics pk = [this] { auto k = calib.depth; k.distortion = {}; return k; }();
-  io::CameraModel proj_cam{pk};
   io::DepthRayTable rays{cam};
   Rng rng{7};
   BodyParams body = sample_body_params(rng);
@@ -24,18 +22,14 @@ struct Frame {
   SceneParams scene;
   Eigen::Matrix4d T_depth_world = T_world_depth_camera(scene).inverse();
   BodyMesh mesh = phantom.pose(BodyState{});
-  RenderOutput seen, proj, room;
+  RenderOutput seen, room;
   Frame() {
     scene.camera_height_mm = 0.75 * body.height_mm;
     T_depth_world = T_world_depth_camera(scene).inverse();
     seen.reset(640, 480);
-    proj.reset(640, 480);
     room.reset(640, 480);
     add_background(scene, T_depth_world, rays, room);
     rasterize(mesh, T_depth_world, cam, seen, true);
-    Eigen::Matrix4d T_proj = Eigen::Matrix4d::Identity();
-    T_proj(0, 3) = -75.0;
-    rasterize(mesh, T_proj * T_depth_world, proj_cam, proj, false);
     composite_background(room, seen);
   }
 };
