@@ -272,10 +272,8 @@ Phantom::SurfacePoint Phantom::torso_point(double y, double theta) const {
     label = static_cast<std::uint8_t>(x > 0 ? BodyPart::ArmLeft : BodyPart::ArmRight);  // shoulder cap
   } else if (y < 0.47 * H_) {
     label = static_cast<std::uint8_t>(BodyPart::Legs);
-  } else if (y < y_imf_ && label == static_cast<std::uint8_t>(BodyPart::TorsoRigid)) {
-    label = static_cast<std::uint8_t>(BodyPart::Abdomen);
   } else if (y < y_imf_) {
-    label = static_cast<std::uint8_t>(BodyPart::Abdomen);
+    label = static_cast<std::uint8_t>(BodyPart::Abdomen);  // below the fold, breast or not
   }
   out.p = p;
   out.label = label;
