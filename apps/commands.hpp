@@ -14,5 +14,7 @@ using Runner = std::function<int()>;
 Runner add_inspect_command(CLI::App& app);
 Runner add_distance_command(CLI::App& app);
 Runner add_synth_command(CLI::App& app);
+Runner add_poses_command(CLI::App& app);
+Runner add_segment_command(CLI::App& app);
 
 }  // namespace tb::app

@@ -1,5 +1,7 @@
 # Metrics only: pure functions on plain types, no file I/O.
 add_library(tb_eval
+  masks.cpp
+  pose_hits.cpp
   distances.cpp
   mesh_distance.cpp
   nearest.cpp
@@ -8,5 +10,5 @@ add_library(tb_eval
   transform_error.cpp)
 add_library(torsobench::eval ALIAS tb_eval)
 target_include_directories(tb_eval PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tb_eval PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL OpenMP::OpenMP_CXX)
+target_link_libraries(tb_eval PUBLIC Eigen3::Eigen opencv_core PRIVATE CGAL::CGAL OpenMP::OpenMP_CXX)
 torsobench_warnings(tb_eval)

@@ -36,6 +36,14 @@ double sample_std(const std::vector<double>& values) {
   return std::sqrt(ss / static_cast<double>(values.size() - 1));
 }
 
+double population_std(const std::vector<double>& values) {
+  if (values.empty()) return 0.0;
+  const double m = mean(values);
+  double ss = 0.0;
+  for (const double v : values) ss += (v - m) * (v - m);
+  return std::sqrt(ss / static_cast<double>(values.size()));
+}
+
 Summary summarize(std::vector<double> values) {
   Summary s;
   s.count = values.size();
@@ -56,7 +64,7 @@ Summary summarize(std::vector<double> values) {
 }
 
 TableSummary table_summary(const std::vector<double>& values) {
-  return {mean(values), median(values), sample_std(values), values.size()};
+  return {mean(values), median(values), population_std(values), values.size()};
 }
 
 }  // namespace tb::eval

@@ -12,7 +12,7 @@ struct Summary {
   double mean = 0.0;
   double median = 0.0;
   double rms = 0.0;
-  double std = 0.0;  // sample standard deviation (n - 1), as the thesis's tables; 0 for n < 2
+  double std = 0.0;  // sample standard deviation (n - 1); 0 for n < 2
   double min = 0.0;
   double max = 0.0;
   double p90 = 0.0;
@@ -31,8 +31,13 @@ double mean(const std::vector<double>& values);
 double median(std::vector<double> values);
 // Sample standard deviation (divides by n - 1); 0 for fewer than two values.
 double sample_std(const std::vector<double>& values);
+// Population standard deviation (divides by n); 0 for an empty input.
+double population_std(const std::vector<double>& values);
 
-// The three summary rows of the thesis-layout tables: Average, Median, Standard deviation.
+// The three summary rows of the thesis-layout tables: Average, Median, Standard deviation. The
+// thesis's "Standard deviation" rows are population deviations: recomputed from its per-patient
+// rows, table B.5 gives 7.55 / 9.54 / 9.55 with n and 7.72 / 9.75 / 9.77 with n - 1, and it
+// prints the former (likewise table 5.1's 10.4 for the right pose's misses).
 struct TableSummary {
   double average = 0.0;
   double median = 0.0;

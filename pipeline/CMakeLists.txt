@@ -1,1 +1,3 @@
 add_subdirectory(io)
+add_subdirectory(pairing)
+add_subdirectory(pose)

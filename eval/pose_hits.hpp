@@ -1,0 +1,31 @@
+#pragma once
+
+// Pose-selection evaluation (thesis §5.1): a selection succeeds when the selected frame lies in
+// the annotated interval; a miss is measured by its signed distance to the nearest bound, in
+// frames (thesis table B.1) and as a percentage of the footage length (table 5.1).
+
+#include <cstdint>
+#include <vector>
+
+namespace tb::eval {
+
+struct PoseHit {
+  bool hit = false;
+  std::int64_t distance_frames = 0;  // selected - nearest bound; 0 for a hit
+  double distance_pct = 0.0;         // |distance| / footage frames * 100
+};
+
+// Frame ids compared as integers; `footage_frames` is the recording's depth frame count.
+PoseHit evaluate_pose(std::int64_t selected, std::int64_t first, std::int64_t last, std::int64_t footage_frames);
+
+struct PoseRate {
+  int patients = 0;               // evaluated selections
+  int hits = 0;
+  double success_rate_pct = 0.0;
+  double distance_error_mean_pct = 0.0;  // over the misses (0 without misses)
+  double distance_error_std_pct = 0.0;   // population std over the misses, as thesis table 5.1
+};
+
+PoseRate summarise_poses(const std::vector<PoseHit>& hits);
+
+}  // namespace tb::eval

@@ -1,0 +1,5 @@
+add_library(tb_pairing pairing.cpp)
+add_library(torsobench::pairing ALIAS tb_pairing)
+target_include_directories(tb_pairing PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tb_pairing PUBLIC torsobench::io PRIVATE OpenMP::OpenMP_CXX)
+torsobench_warnings(tb_pairing)

@@ -1,0 +1,5 @@
+add_library(tb_pose foreground.cpp kmeans1d.cpp pose_selection.cpp patient_poses.cpp)
+add_library(torsobench::pose ALIAS tb_pose)
+target_include_directories(tb_pose PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tb_pose PUBLIC torsobench::io torsobench::pairing opencv_core PRIVATE opencv_imgproc OpenMP::OpenMP_CXX)
+torsobench_warnings(tb_pose)
