@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   add(&tb::app::add_distance_command);
   add(&tb::app::add_synth_command);
   add(&tb::app::add_poses_command);
+  add(&tb::app::add_segment_command);
 
   try {
     app.parse(argc, argv);

@@ -1,3 +1,4 @@
 add_subdirectory(io)
 add_subdirectory(pairing)
 add_subdirectory(pose)
+add_subdirectory(segmentation)

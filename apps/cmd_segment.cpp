@@ -1,0 +1,208 @@
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "apps/patient_loop.hpp"
+#include "commands.hpp"
+#include "eval/masks.hpp"
+#include "eval/summary.hpp"
+#include "pipeline/io/patient.hpp"
+#include "pipeline/segmentation/segmentation.hpp"
+#include "reports/csv.hpp"
+
+namespace tb::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SegmentArgs {
+  std::string dataset, out;
+  std::vector<std::string> patients;
+  bool debug_images = false;
+  seg::SegmentationParams params;
+};
+
+// The four evaluated segments, in the column order of thesis tables B.3-B.5.
+const std::array<const char*, 4> kSegments = {"wPC_F", "rPC_F", "rPC_R", "rPC_L"};
+
+struct PatientRow {
+  std::string id, site, status = "ok", message;
+  int top = -1, bottom = -1;
+  std::array<std::optional<eval::MaskScores>, 4> scores;  // kSegments order
+  double seconds = 0.0;
+};
+
+cv::Mat overlay(const cv::Mat& depth, const cv::Mat& automatic, const cv::Mat& manual, int top, int bottom) {
+  cv::Mat gray(depth.size(), CV_8UC1, cv::Scalar(0));
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(depth, &lo, &hi, nullptr, nullptr, depth > 0);
+  if (hi > lo) depth.convertTo(gray, CV_8U, -200.0 / (hi - lo), 230.0 + 200.0 * lo / (hi - lo));
+  gray.setTo(0, depth == 0);
+  cv::Mat img;
+  cv::cvtColor(gray, img, cv::COLOR_GRAY2BGR);
+  if (!automatic.empty()) {
+    cv::Mat tint(img.size(), CV_8UC3, cv::Scalar(0, 160, 0));
+    cv::Mat blended;
+    cv::addWeighted(img, 0.55, tint, 0.45, 0.0, blended);
+    blended.copyTo(img, automatic);
+  }
+  if (!manual.empty()) {
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(manual.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    cv::drawContours(img, contours, -1, cv::Scalar(0, 0, 255), 1);
+  }
+  if (top >= 0) cv::line(img, {0, top}, {img.cols - 1, top}, cv::Scalar(255, 160, 0), 1);
+  if (bottom >= 0) cv::line(img, {0, bottom}, {img.cols - 1, bottom}, cv::Scalar(0, 200, 255), 1);
+  return img;
+}
+
+void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& debug_dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const io::Patient patient = io::Patient::open(args.dataset, row.id);
+  row.site = patient.info().site;
+  if (!patient.has_pose_annotations()) throw std::runtime_error("no annotations/poses.yaml: the manual picks are needed");
+  const io::PoseAnnotations poses = patient.read_pose_annotations();
+  if (!poses.manual) {
+    throw std::runtime_error((patient.paths().poses_yaml).string() + ": no `manual` picks to segment");
+  }
+  std::array<cv::Mat, 3> depth;
+  for (const io::View v : io::kViews) {
+    const std::int64_t id = (*poses.manual)[static_cast<std::size_t>(v)];
+    const auto index = patient.depth_index(id);
+    if (!index) {
+      throw std::runtime_error(patient.paths().poses_yaml.string() + ": manual " + io::view_key(v) + " frame " +
+                               std::to_string(id) + " is not a depth frame");
+    }
+    depth[static_cast<std::size_t>(v)] = patient.read_depth(*index);
+  }
+  const seg::FrontalSegmentation f = seg::segment_frontal(depth[1], args.params);
+  row.top = f.top;
+  row.bottom = f.bottom;
+  std::array<cv::Mat, 4> automatic;  // kSegments order
+  std::string failures;
+  if (f.ok()) {
+    automatic[0] = f.wpc;
+    automatic[1] = f.rpc;
+  } else {
+    failures = std::string("frontal: ") + f.message;
+  }
+  const std::array<std::pair<io::View, int>, 2> laterals = {{{io::View::Right, 2}, {io::View::Left, 3}}};
+  for (const auto& [view, k] : laterals) {
+    if (!f.ok()) break;
+    const seg::LateralSegmentation l = seg::segment_lateral(depth[static_cast<std::size_t>(view)], f.top, f.bottom, args.params);
+    if (l.ok()) {
+      automatic[static_cast<std::size_t>(k)] = l.rpc;
+    } else {
+      failures += (failures.empty() ? "" : "; ") + std::string(io::view_key(view)) + ": " + l.message;
+    }
+  }
+  for (std::size_t k = 0; k < kSegments.size(); ++k) {
+    if (automatic[k].empty() || !patient.has_mask(kSegments[k])) continue;
+    row.scores[k] = eval::compare_masks(patient.read_mask(kSegments[k]), automatic[k]);
+  }
+  if (!failures.empty()) {
+    row.status = "failed";
+    row.message = failures;
+  }
+  if (!debug_dir.empty()) {
+    const std::array<std::pair<const char*, io::View>, 4> views = {
+        {{"wPC_F", io::View::Frontal}, {"rPC_F", io::View::Frontal}, {"rPC_R", io::View::Right}, {"rPC_L", io::View::Left}}};
+    for (std::size_t k = 0; k < views.size(); ++k) {
+      const cv::Mat manual = patient.has_mask(views[k].first) ? patient.read_mask(views[k].first) : cv::Mat();
+      const cv::Mat img = overlay(depth[static_cast<std::size_t>(views[k].second)], automatic[k], manual, f.top, f.bottom);
+      cv::imwrite((debug_dir / (row.id + "_" + views[k].first + ".png")).string(), img);
+    }
+  }
+  row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int run_segment(const SegmentArgs& args) {
+  args.params.validate();
+  const fs::path out(args.out);
+  fs::create_directories(out);
+  const fs::path debug_dir = args.debug_images ? out / "debug" : fs::path();
+  if (!debug_dir.empty()) fs::create_directories(debug_dir);
+  std::vector<PatientRow> rows;
+  for (const auto& id : dataset_patients(args.dataset, args.patients)) {
+    PatientRow row;
+    row.id = id;
+    try {
+      segment_patient(args, row, debug_dir);
+    } catch (const std::exception& e) {
+      row.status = "error";
+      row.message = e.what();
+    }
+    std::string scores;
+    for (std::size_t k = 0; k < kSegments.size(); ++k) {
+      scores += fmt::format(" {} {}", kSegments[k], row.scores[k] ? fmt::format("{:.2f}", row.scores[k]->jaccard) : "-");
+    }
+    fmt::print("  {:<10} {:<7} TL {:>4} BL {:>4}  Jaccard{}{}\n", row.id, row.status, row.top, row.bottom, scores,
+               row.message.empty() ? "" : "  (" + row.message + ")");
+    rows.push_back(std::move(row));
+  }
+  struct Metric {
+    const char* file;
+    double (*get)(const eval::MaskScores&);
+  };
+  const std::array<Metric, 3> metrics = {{{"segmentation_jaccard.csv", [](const eval::MaskScores& s) { return s.jaccard; }},
+                                          {"segmentation_dice.csv", [](const eval::MaskScores& s) { return s.dice; }},
+                                          {"segmentation_missing_pct.csv", [](const eval::MaskScores& s) { return s.missing_pct; }}}};
+  for (const auto& m : metrics) {
+    reports::ThesisTable t;
+    t.header = {"patient", "from"};
+    t.header.insert(t.header.end(), kSegments.begin(), kSegments.end());
+    t.extra_header = {"status", "message", "top_limit_row", "bottom_limit_row"};
+    for (const auto& row : rows) {
+      reports::ThesisTable::Row r;
+      r.labels = {row.id, row.site};
+      for (const auto& s : row.scores) r.values.push_back(s ? std::optional<double>(m.get(*s)) : std::nullopt);
+      r.extra = {row.status, row.message, std::to_string(row.top), std::to_string(row.bottom)};
+      t.patients.push_back(r);
+    }
+    reports::write_csv(out / m.file, t.build());
+  }
+  // Summary in the layout of thesis table 5.2.
+  reports::CsvTable summary;
+  summary.header = {"segment", "jaccard_mean", "jaccard_std", "dice_mean", "dice_std", "missing_pct_mean", "missing_pct_std"};
+  fmt::print("\n  {:<7} {:>15} {:>15} {:>18}\n", "segment", "Jaccard", "Dice", "missing area (%)");
+  for (const char* name : {"wPC_F", "rPC_F", "rPC_L", "rPC_R"}) {
+    const auto k = static_cast<std::size_t>(std::find_if(kSegments.begin(), kSegments.end(), [&](const char* s) {
+                                              return std::string(s) == name;
+                                            }) - kSegments.begin());
+    std::vector<double> j, d, miss;
+    for (const auto& row : rows) {
+      if (!row.scores[k]) continue;
+      j.push_back(row.scores[k]->jaccard);
+      d.push_back(row.scores[k]->dice);
+      miss.push_back(row.scores[k]->missing_pct);
+    }
+    const auto J = eval::table_summary(j), D = eval::table_summary(d), M = eval::table_summary(miss);
+    summary.rows.push_back({name, reports::fixed(J.average, 4), reports::fixed(J.std, 4), reports::fixed(D.average, 4),
+                            reports::fixed(D.std, 4), reports::fixed(M.average, 2), reports::fixed(M.std, 2)});
+    fmt::print("  {:<7} {:>8.2f} ± {:.2f} {:>8.2f} ± {:.2f} {:>11.1f} ± {:.1f}\n", name, J.average, J.std, D.average,
+               D.std, M.average, M.std);
+  }
+  reports::write_csv(out / "segmentation_summary.csv", summary);
+  fmt::print("\nwrote {}/segmentation_{{jaccard,dice,missing_pct,summary}}.csv{}\n", out.string(),
+             debug_dir.empty() ? "" : ", " + debug_dir.string());
+  return count_failed(rows) == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+Runner add_segment_command(CLI::App& app) {
+  auto args = std::make_shared<SegmentArgs>();
+  auto* cmd = app.add_subcommand("segment", "Segment the rigid torso (rPC_F, rPC_L, rPC_R) and the whole frontal view "
+                                            "(wPC_F) on the manually picked frames (thesis §4.3) and score them "
+                                            "against the manual masks (§5.2)");
+  cmd->add_option("--dataset", args->dataset, "dataset folder")->required();
+  cmd->add_option("--out", args->out, "output folder (created)")->required();
+  cmd->add_option("--patient", args->patients, "only these patients (repeatable)");
+  cmd->add_flag("--debug-images", args->debug_images, "write the masks drawn over the depth maps (out/debug/)");
+  return [args] { return run_segment(*args); };
+}
+
+}  // namespace tb::app
