@@ -89,10 +89,11 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
 SceneParams sample_scene(Rng& rng, double h) {
   SceneParams s;
   // Below the neck (protocol, appendix A: "mounted to prevent patient identification"): at
-  // about 0.64-0.70 of the height, so the top of the view crosses the body near the neck and
-  // shoulders, no face is seen, and the chest lies in the top half of the frame (thesis §4.3.1.2
-  // relies on that); the view spans the neck to the upper thighs.
-  s.camera_height_mm = rng.uniform(0.64, 0.70) * h;
+  // about 0.62-0.67 of the height, so the top of the view crosses the body near the neck and
+  // shoulders, no face is seen, and the chest lies in the top half of the frame for every
+  // patient, as thesis §4.3.1.2 takes for granted (at 0.70 a low fold fell below the middle);
+  // the view spans the neck to the upper thighs.
+  s.camera_height_mm = rng.uniform(0.62, 0.67) * h;
   s.camera_distance_mm = rng.uniform(860.0, 940.0);
   s.camera_pitch_deg = rng.uniform(-2.0, 3.0);
   s.camera_roll_deg = rng.uniform(-1.0, 1.0);

@@ -25,9 +25,18 @@ target_compile_definitions(test_io PRIVATE TORSOBENCH_CLI="$<TARGET_FILE:torsobe
 add_dependencies(test_io torsobench)
 
 torsobench_test(test_eval
+  eval/test_masks.cpp
   eval/test_summary.cpp
   eval/test_distances.cpp)
 target_link_libraries(test_eval PRIVATE torsobench::eval)
+
+torsobench_test(test_pipeline
+  pipeline/test_pairing.cpp
+  pipeline/test_pose.cpp
+  pipeline/test_segmentation.cpp
+  pipeline/test_stages_on_a_synthetic_patient.cpp)
+target_link_libraries(test_pipeline PRIVATE torsobench::pairing torsobench::pose torsobench::segmentation
+                                            torsobench::eval torsobench::ground_truth)
 
 if(TORSOBENCH_BUILD_BENCHMARKS)
   add_subdirectory(bench)

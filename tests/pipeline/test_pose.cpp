@@ -1,0 +1,123 @@
+// Pose selection steps (thesis §4.2) on constructed inputs with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "pipeline/pose/foreground.hpp"
+#include "pipeline/pose/kmeans1d.hpp"
+#include "pipeline/pose/pose_selection.hpp"
+
+namespace tb::pose {
+namespace {
+
+TEST(Otsu, SplitsABimodalImageBetweenItsModes) {
+  cv::Mat img(100, 100, CV_8UC1);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(x < 40 ? 40 + (x + y) % 21 : 180 + (x * y) % 31);
+  }
+  const int t = otsu_threshold_u8(img);
+  EXPECT_GE(t, 60);   // above every value of the dark mode (40..60)
+  EXPECT_LT(t, 180);  // below every value of the bright mode (180..210)
+  EXPECT_EQ(otsu_threshold_u8(cv::Mat(10, 10, CV_8UC1, cv::Scalar(7))), -1);  // one value: no split
+}
+
+TEST(KMeans1D, FindsThreeSpikes) {
+  std::vector<double> h(100, 0.0);
+  h[10] = 50;
+  h[50] = 30;
+  h[90] = 20;
+  const KMeans1D k = kmeans_histogram(h, 1000.0, 3);
+  ASSERT_EQ(k.centers.size(), 3u);
+  EXPECT_DOUBLE_EQ(k.centers[0], 1010.0);
+  EXPECT_DOUBLE_EQ(k.centers[1], 1050.0);
+  EXPECT_DOUBLE_EQ(k.centers[2], 1090.0);
+  EXPECT_DOUBLE_EQ(k.boundaries[0], 1030.0);
+  EXPECT_EQ(kmeans_histogram(h, 0.0, 5).centers.size(), 3u);  // no more classes than values
+}
+
+TEST(Smoothing, KeepsConstantsAndSpreadsAnImpulseAsAGaussian) {
+  const auto c = gaussian_smooth(std::vector<double>(50, 3.0), 10.0);
+  for (const double v : c) EXPECT_NEAR(v, 3.0, 1e-12);
+  std::vector<double> impulse(101, 0.0);
+  impulse[50] = 1.0;
+  const auto g = gaussian_smooth(impulse, 10.0);
+  EXPECT_NEAR(std::accumulate(g.begin(), g.end(), 0.0), 1.0, 1e-9);
+  EXPECT_NEAR(g[50], 1.0 / (std::sqrt(2.0 * M_PI) * 10.0), 2e-4);  // the truncated kernel is renormalised
+  EXPECT_NEAR(g[40] / g[50], std::exp(-0.5), 1e-12);
+  EXPECT_DOUBLE_EQ(g[45], g[55]);
+}
+
+// A wall at 2.5 m; a person (900 mm) with a nearer part (800 mm) of known size.
+cv::Mat person_depth(int near_w, int near_h, int x0 = 200) {
+  cv::Mat d(480, 640, CV_16UC1, cv::Scalar(2500));
+  d(cv::Rect(x0, 100, 240, 380)).setTo(900);
+  d(cv::Rect(x0 + 20, 150, near_w, near_h)).setTo(800);
+  return d;
+}
+
+TEST(MeasureFrame, ClosestRegionAreaAndCentroid) {
+  const FrameMeasure m = measure_frame(person_depth(100, 50), PoseParams{});
+  EXPECT_TRUE(m.person);
+  EXPECT_EQ(m.foreground_px, 240 * 380);
+  EXPECT_EQ(m.closest_area_px, 100 * 50);
+  EXPECT_NEAR(m.centroid_x, 200 + 119.5, 1e-9);
+  EXPECT_FALSE(m.touches_side);
+  EXPECT_TRUE(measure_frame(person_depth(100, 50, 400), PoseParams{}).touches_side);
+  EXPECT_FALSE(measure_frame(cv::Mat(480, 640, CV_16UC1, cv::Scalar(2500)), PoseParams{}).person);
+  const FrameMeasure empty = measure_frame(cv::Mat::zeros(480, 640, CV_16UC1), PoseParams{});
+  EXPECT_FALSE(empty.has_depth);
+}
+
+// A turn: small areas at the lateral ends, large in the middle; the centroid drifts right to left.
+std::vector<FrameMeasure> turn(std::size_t n) {
+  std::vector<FrameMeasure> ms(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / static_cast<double>(n - 1);
+    ms[i].has_depth = ms[i].person = true;
+    ms[i].closest_area_px = static_cast<int>(10000 + 50000 * std::exp(-std::pow((t - 0.5) / 0.2, 2)));
+    ms[i].centroid_x = 400.0 - 100.0 * t;
+  }
+  return ms;
+}
+
+TEST(SelectPoses, CrossingsAreTheLateralsAndTheFrontalIsBetween) {
+  const auto ms = turn(301);
+  const PoseSelection s = select_poses(ms, PoseParams{});
+  ASSERT_TRUE(s.ok()) << s.message;
+  // The symmetric curve crosses its mean at the same distance before and after the middle.
+  EXPECT_NEAR(static_cast<double>(s.crossings[0] + s.crossings[1]), 300.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(s.index[1]), 150.0, 1.0);
+  EXPECT_GT(s.crossings[0], 60u);
+  EXPECT_LT(s.crossings[0], 120u);
+  // The first crossing has the larger centroid (nearer the right border): Left by the thesis's rule.
+  EXPECT_EQ(s.index[0], s.crossings[0]);
+  EXPECT_EQ(s.index[2], s.crossings[1]);
+  PoseParams other;
+  other.left_view_side = LeftViewSide::Left;
+  const PoseSelection o = select_poses(ms, other);
+  EXPECT_EQ(o.index[0], s.crossings[1]);
+  ASSERT_EQ(s.smoothed.size(), ms.size());
+  EXPECT_GT(s.mean, 10000.0);
+}
+
+TEST(SelectPoses, EachBadInputHasItsStatus) {
+  EXPECT_EQ(select_poses(turn(40), PoseParams{}).status, PoseStatus::TooFewFrames);  // needs 61 at sigma 10
+  std::vector<FrameMeasure> invalid(100);
+  EXPECT_EQ(select_poses(invalid, PoseParams{}).status, PoseStatus::AllInvalid);
+  for (auto& m : invalid) m.has_depth = true;
+  EXPECT_EQ(select_poses(invalid, PoseParams{}).status, PoseStatus::NoPerson);
+  auto rising = turn(200);
+  for (std::size_t i = 0; i < rising.size(); ++i) rising[i].closest_area_px = 1000 + static_cast<int>(i * i);
+  // A monotonic curve crosses its mean once.
+  EXPECT_EQ(select_poses(rising, PoseParams{}).status, PoseStatus::NoCrossing);
+  auto cut = turn(301);
+  for (std::size_t i = 145; i <= 155; ++i) cut[i].touches_side = true;
+  EXPECT_EQ(select_poses(cut, PoseParams{}).status, PoseStatus::OutOfFrame);
+  PoseParams bad;
+  bad.kmeans_classes = 1;
+  EXPECT_THROW(select_poses(turn(301), bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace tb::pose

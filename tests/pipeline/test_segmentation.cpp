@@ -1,0 +1,93 @@
+// Segmentation steps (thesis §4.3) on drawn inputs with known answers.
+#include <gtest/gtest.h>
+
+#include "pipeline/segmentation/arms.hpp"
+#include "pipeline/segmentation/torso_limits.hpp"
+#include "pipeline/segmentation/vertical_cut.hpp"
+
+namespace tb::seg {
+namespace {
+
+TEST(TopLimit, FirstRowReachingHalfTheWidestRow) {
+  cv::Mat m = cv::Mat::zeros(300, 400, CV_8UC1);
+  m(cv::Rect(180, 0, 40, 40)).setTo(255);    // head, 40 px wide
+  m(cv::Rect(170, 40, 60, 20)).setTo(255);   // neck flaring: 60 px
+  m(cv::Rect(100, 60, 99, 10)).setTo(255);   // shoulders: 99 px, just under half of 200
+  m(cv::Rect(100, 70, 100, 10)).setTo(255);  // 100 px: exactly half
+  m(cv::Rect(100, 80, 200, 220)).setTo(255); // torso and arms, 200 px
+  EXPECT_EQ(top_limit(m), 70);
+  // The neck out of the frame: the first row already qualifies.
+  EXPECT_EQ(top_limit(m.rowRange(80, 300).clone()), 0);
+  EXPECT_EQ(top_limit(cv::Mat::zeros(10, 10, CV_8UC1)), -1);
+}
+
+TEST(BottomLimit, FindsTheLowerPoleOfABreast) {
+  // A flat torso at 900 mm, arms at 1000 mm (beyond the foreground mean, so left out), and a
+  // breast whose depth comes 40 mm nearer from row 120 to 190 and recedes steeply to row 210.
+  cv::Mat d(480, 640, CV_16UC1, cv::Scalar(2500));
+  d(cv::Rect(150, 40, 340, 440)).setTo(1000);
+  d(cv::Rect(200, 40, 240, 440)).setTo(900);
+  for (int y = 120; y < 210; ++y) {
+    const double t = y < 190 ? (y - 120) / 70.0 : (210 - y) / 20.0;
+    d(cv::Rect(240, y, 160, 1)).setTo(static_cast<int>(900 - 40 * t));
+  }
+  cv::Mat fg = d < 2000;
+  const BottomLimit bl = bottom_limit(d, fg, 40, BottomLimitParams{});
+  ASSERT_GE(bl.row, 0);
+  // The receding ramp (2 mm per row) fills the 21-row window between rows 190 and 210.
+  EXPECT_GE(bl.row, 190);
+  EXPECT_LE(bl.row, 210);
+  EXPECT_NEAR(bl.slope.at<float>(200, 300), 2.0f, 0.1f);
+  EXPECT_EQ(bl.projection[300], 0);  // below the top half: never searched
+}
+
+TEST(RegionGrowing, FollowsADrawnEdgeAndNothingElse) {
+  cv::Mat c = cv::Mat::zeros(200, 200, CV_8UC1);
+  c(cv::Rect(100, 50, 1, 101)).setTo(255);                          // a vertical edge, 101 px
+  for (int i = 0; i < 30; ++i) c.at<std::uint8_t>(150 + i, 100 - i) = 255;  // continuing diagonally (8-connected)
+  c(cv::Rect(20, 20, 10, 10)).setTo(255);                           // a separate blob
+  const cv::Mat r = grow_region(c, {100, 100});
+  EXPECT_EQ(cv::countNonZero(r), 101 + 29);  // (100, 150) is shared by both strokes
+  EXPECT_EQ(r.at<std::uint8_t>(25, 25), 0);
+  EXPECT_EQ(cv::countNonZero(grow_region(c, {5, 5})), 0);  // a seed off the candidates grows nothing
+}
+
+TEST(ArmRemoval, EdgeBetweenTorsoAndArmsAndTheCuts) {
+  // Torso at 900 mm (columns 200..439), arms just behind it at 1000 mm on both sides.
+  cv::Mat d(480, 640, CV_16UC1, cv::Scalar(2500));
+  d(cv::Rect(140, 50, 360, 300)).setTo(1000);
+  d(cv::Rect(200, 50, 240, 300)).setTo(900);
+  const cv::Mat mask = d < 2000;
+  const TorsoEdge l = find_torso_edge(d, mask, Side::Left, 320, 200, 100, 300, EdgeParams{});
+  const TorsoEdge r = find_torso_edge(d, mask, Side::Right, 320, 200, 100, 300, EdgeParams{});
+  ASSERT_TRUE(l.found);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(l.top_row, 99);  // the dilated edge reaches one row above the searched rows
+  EXPECT_NEAR(l.x[200], 199, 1);
+  EXPECT_NEAR(r.x[200], 440, 1);
+  cv::Mat m = mask.clone();
+  remove_beyond_edge(m, l, Side::Left, 100, 300, true);
+  remove_beyond_edge(m, r, Side::Right, 100, 300, true);
+  EXPECT_EQ(m.at<std::uint8_t>(200, 150), 0);   // arm removed
+  EXPECT_EQ(m.at<std::uint8_t>(200, 480), 0);
+  EXPECT_EQ(m.at<std::uint8_t>(200, 320), 255); // torso kept
+  EXPECT_EQ(m.at<std::uint8_t>(200, 202), 255);
+  // Above the top end, the 45° line rising outward: 10 rows up, 10 columns out.
+  cv::Mat o = mask.clone();
+  oblique_cut(o, l, Side::Left);
+  const int x0 = l.x[static_cast<std::size_t>(l.top_row)];
+  EXPECT_EQ(o.at<std::uint8_t>(l.top_row - 10, x0 - 10), 0);
+  EXPECT_EQ(o.at<std::uint8_t>(l.top_row - 10, x0 - 9), 255);
+  EXPECT_EQ(o.at<std::uint8_t>(l.top_row + 10, x0 - 30), 255);  // below the top end: untouched
+}
+
+TEST(VerticalCut, KeepsTheSideTheViewSees) {
+  std::vector<Eigen::Vector3f> right_view = {{10, 0, 0}, {30, 0, 0}, {-5, 0, 0}, {50, 0, 0}};
+  EXPECT_EQ(vertical_cut(right_view, 0.0), (std::vector<bool>{true, true, false, true}));
+  std::vector<Eigen::Vector3f> left_view = {{-10, 0, 0}, {-30, 0, 0}, {5, 0, 0}};
+  EXPECT_EQ(vertical_cut(left_view, 0.0), (std::vector<bool>{true, true, false}));
+  EXPECT_DOUBLE_EQ(mean_x(right_view), 85.0 / 4.0);
+}
+
+}  // namespace
+}  // namespace tb::seg

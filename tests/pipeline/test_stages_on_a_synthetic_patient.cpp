@@ -1,0 +1,80 @@
+// Pose selection and segmentation end to end on one synthetic patient with exact ground truth.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "eval/masks.hpp"
+#include "ground_truth/synth.hpp"
+#include "pipeline/io/patient.hpp"
+#include "pipeline/pose/patient_poses.hpp"
+#include "pipeline/segmentation/segmentation.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace tb {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct OnePatient {
+  tb::testing::TempDir dir{"torsobench_stages"};
+  gt::PatientSpec spec{"P_STAGES", "test", 150, 3, 0};
+  OnePatient() {
+    io::DatasetInfo info;
+    info.name = "test";
+    info.patients = {spec.id};
+    io::write_dataset_info(dir.path(), info);
+    gt::synthesize_patient(dir.path(), spec, gt::SynthOptions{});
+  }
+};
+
+const OnePatient& patient_data() {
+  static const OnePatient p;
+  return p;
+}
+
+TEST(Stages, PoseSelectionFindsTheFrontalPose) {
+  const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
+  const pose::PatientPoses r = pose::select_patient_poses(p, pose::PoseParams{}, pairing::PairingParams{});
+  ASSERT_TRUE(r.selection.ok()) << r.selection.message;
+  EXPECT_GT(r.pairing.report.paired, 130);
+  // The frontal pick lies in the annotated |yaw| <= 10° interval.
+  const io::PoseAnnotations a = p.read_pose_annotations();
+  EXPECT_TRUE(a.interval(io::View::Frontal).contains(r.frame_ids[1]))
+      << "selected " << r.frame_ids[1] << ", interval [" << a.interval(io::View::Frontal).first << ", "
+      << a.interval(io::View::Frontal).last << "]";
+  // The lateral picks lie on their own sides of the frontal one.
+  EXPECT_LT(r.frame_ids[0], r.frame_ids[1]);
+  EXPECT_GT(r.frame_ids[2], r.frame_ids[1]);
+}
+
+TEST(Stages, FrontalSegmentationAgreesWithTheManualMasks) {
+  const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
+  const io::PoseAnnotations a = p.read_pose_annotations();
+  const cv::Mat frontal = p.read_depth(*p.depth_index((*a.manual)[1]));
+  const seg::FrontalSegmentation s = seg::segment_frontal(frontal, seg::SegmentationParams{});
+  ASSERT_TRUE(s.ok()) << s.message;
+  // Thesis table 5.2 averages 0.89 (wPC_F) and 0.77 (rPC_F); on the thesis7 set these stages
+  // score 0.87-0.96 and 0.76-0.82 per patient. The bounds leave room for one patient's spread.
+  EXPECT_GE(eval::compare_masks(p.read_mask("wPC_F"), s.wpc).jaccard, 0.85);
+  EXPECT_GE(eval::compare_masks(p.read_mask("rPC_F"), s.rpc).jaccard, 0.70);
+  EXPECT_GT(s.bottom, s.top);
+  EXPECT_LT(s.bottom, frontal.rows / 2);
+}
+
+TEST(Stages, ACorruptFrameIsTheLoadersErrorNamingTheFile) {
+  tb::testing::TempDir copy{"torsobench_stages_bad"};
+  fs::copy(patient_data().dir.path(), copy.path(), fs::copy_options::recursive);
+  const io::Patient p = io::Patient::open(copy.path(), "P_STAGES");
+  const fs::path victim = p.depth_frames()[40].path;
+  fs::resize_file(victim, fs::file_size(victim) / 2);
+  try {
+    (void)pose::select_patient_poses(io::Patient::open(copy.path(), "P_STAGES"), pose::PoseParams{},
+                                     pairing::PairingParams{});
+    FAIL() << "a truncated frame must fail";
+  } catch (const io::DatasetError& e) {
+    EXPECT_EQ(e.file(), victim);
+  }
+}
+
+}  // namespace
+}  // namespace tb
