@@ -11,3 +11,7 @@ torsobench_warnings(bench_eval)
 add_executable(bench_synth bench_synth.cpp)
 target_link_libraries(bench_synth PRIVATE torsobench::ground_truth benchmark::benchmark)
 torsobench_warnings(bench_synth)
+
+add_executable(bench_pose bench_pose.cpp)
+target_link_libraries(bench_pose PRIVATE tb_test_support torsobench::pose torsobench::ground_truth benchmark::benchmark OpenMP::OpenMP_CXX)
+torsobench_warnings(bench_pose)
