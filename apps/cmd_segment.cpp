@@ -35,7 +35,10 @@ struct PatientRow {
   double seconds = 0.0;
 };
 
-cv::Mat overlay(const cv::Mat& depth, const cv::Mat& automatic, const cv::Mat& manual, int top, int bottom) {
+// The depth map (grey, nearer is brighter), the automatic mask (green), the manual mask's outline
+// (red), TL (blue line) and BL (orange line), and the torso edges found (magenta, seeds as dots).
+cv::Mat overlay(const cv::Mat& depth, const cv::Mat& automatic, const cv::Mat& manual, int top, int bottom,
+                const std::vector<const seg::TorsoEdge*>& edges) {
   cv::Mat gray(depth.size(), CV_8UC1, cv::Scalar(0));
   double lo = 0, hi = 0;
   cv::minMaxLoc(depth, &lo, &hi, nullptr, nullptr, depth > 0);
@@ -53,6 +56,11 @@ cv::Mat overlay(const cv::Mat& depth, const cv::Mat& automatic, const cv::Mat& m
     std::vector<std::vector<cv::Point>> contours;
     cv::findContours(manual.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
     cv::drawContours(img, contours, -1, cv::Scalar(0, 0, 255), 1);
+  }
+  for (const seg::TorsoEdge* e : edges) {
+    if (!e || e->region.empty()) continue;
+    img.setTo(cv::Scalar(255, 0, 255), e->region);
+    if (e->seed.x >= 0) cv::circle(img, e->seed, 4, cv::Scalar(255, 255, 0), -1);
   }
   if (top >= 0) cv::line(img, {0, top}, {img.cols - 1, top}, cv::Scalar(255, 160, 0), 1);
   if (bottom >= 0) cv::line(img, {0, bottom}, {img.cols - 1, bottom}, cv::Scalar(0, 200, 255), 1);
@@ -82,17 +90,22 @@ void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& d
   row.top = f.top;
   row.bottom = f.bottom;
   std::array<cv::Mat, 4> automatic;  // kSegments order
+  std::array<std::vector<const seg::TorsoEdge*>, 4> edges;
+  std::array<seg::LateralSegmentation, 2> lateral;
   std::string failures;
   if (f.ok()) {
     automatic[0] = f.wpc;
     automatic[1] = f.rpc;
+    edges[0] = edges[1] = {&f.left_edge, &f.right_edge};
   } else {
     failures = std::string("frontal: ") + f.message;
   }
   const std::array<std::pair<io::View, int>, 2> laterals = {{{io::View::Right, 2}, {io::View::Left, 3}}};
   for (const auto& [view, k] : laterals) {
     if (!f.ok()) break;
-    const seg::LateralSegmentation l = seg::segment_lateral(depth[static_cast<std::size_t>(view)], f.top, f.bottom, args.params);
+    seg::LateralSegmentation& l = lateral[static_cast<std::size_t>(k - 2)];
+    l = seg::segment_lateral(depth[static_cast<std::size_t>(view)], f.top, f.bottom, args.params);
+    edges[static_cast<std::size_t>(k)] = {&l.edge};
     if (l.ok()) {
       automatic[static_cast<std::size_t>(k)] = l.rpc;
     } else {
@@ -112,7 +125,8 @@ void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& d
         {{"wPC_F", io::View::Frontal}, {"rPC_F", io::View::Frontal}, {"rPC_R", io::View::Right}, {"rPC_L", io::View::Left}}};
     for (std::size_t k = 0; k < views.size(); ++k) {
       const cv::Mat manual = patient.has_mask(views[k].first) ? patient.read_mask(views[k].first) : cv::Mat();
-      const cv::Mat img = overlay(depth[static_cast<std::size_t>(views[k].second)], automatic[k], manual, f.top, f.bottom);
+      const cv::Mat img =
+          overlay(depth[static_cast<std::size_t>(views[k].second)], automatic[k], manual, f.top, f.bottom, edges[k]);
       cv::imwrite((debug_dir / (row.id + "_" + views[k].first + ".png")).string(), img);
     }
   }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 namespace tb::seg {
 
@@ -85,36 +87,51 @@ cv::Point find_seed(const cv::Mat& c, Side side, int split_x, int row, int searc
   return {-1, -1};
 }
 
-TorsoEdge find_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x, int centroid_row,
-                          int row_lo, int row_hi, const EdgeParams& p) {
-  p.validate();
-  TorsoEdge e;
-  e.x.assign(static_cast<std::size_t>(depth.rows), -1);
-  const cv::Mat c = edge_candidates(depth, mask, side, split_x, row_lo, row_hi, p);
-  e.seed = find_seed(c, side, split_x, centroid_row, p.seed_search_rows);
-  if (e.seed.x < 0) return e;
-  e.region = grow_region(c, e.seed);
-  for (int y = 0; y < depth.rows; ++y) {
-    // The innermost run of the region on this row: scan outward from the split.
+namespace {
+
+int rows_spanned(const cv::Mat& region) {
+  cv::Mat rows;
+  cv::reduce(region, rows, 1, cv::REDUCE_MAX);
+  return cv::countNonZero(rows);
+}
+
+// Grows from the candidates met going outward from split_x on each of `rows` (in order), and
+// returns the first region spanning at least `min_rows` rows: a speckle hole inside the body
+// makes a tiny candidate region and is passed over.
+std::pair<cv::Point, cv::Mat> first_real_edge(const cv::Mat& c, Side side, int split_x, const std::vector<int>& rows,
+                                              int min_rows) {
+  cv::Mat rejected = cv::Mat::zeros(c.size(), CV_8UC1);
+  for (const int y : rows) {
+    if (y < 0 || y >= c.rows) continue;
+    for (int k = 0; k < c.cols; ++k) {
+      const int x = side == Side::Left ? std::min(split_x, c.cols - 1) - k : std::max(split_x, 0) + k;
+      if (x < 0 || x >= c.cols) break;
+      if (!c.at<std::uint8_t>(y, x) || rejected.at<std::uint8_t>(y, x)) continue;
+      cv::Mat region = grow_region(c, {x, y});
+      if (rows_spanned(region) >= min_rows) return {cv::Point(x, y), region};
+      rejected |= region;
+    }
+  }
+  return {cv::Point(-1, -1), cv::Mat()};
+}
+
+// Per row, the middle of the region's innermost run (scanning outward from split_x): the edge
+// column; rows without region pixels get -1. Sets top_row / bottom_row.
+void trace_innermost(TorsoEdge& e, Side side, int split_x) {
+  const int rows = e.region.rows, cols = e.region.cols;
+  e.x.assign(static_cast<std::size_t>(rows), -1);
+  e.top_row = e.bottom_row = -1;
+  for (int y = 0; y < rows; ++y) {
     const auto* r = e.region.ptr<std::uint8_t>(y);
     int first = -1, last = -1;
-    if (side == Side::Left) {
-      for (int x = std::min(split_x, depth.cols - 1); x >= 0; --x) {
-        if (r[x]) {
-          if (first < 0) first = x;
-          last = x;
-        } else if (first >= 0) {
-          break;
-        }
-      }
-    } else {
-      for (int x = std::max(split_x, 0); x < depth.cols; ++x) {
-        if (r[x]) {
-          if (first < 0) first = x;
-          last = x;
-        } else if (first >= 0) {
-          break;
-        }
+    for (int k = 0; k < cols; ++k) {
+      const int x = side == Side::Left ? std::min(split_x, cols - 1) - k : std::max(split_x, 0) + k;
+      if (x < 0 || x >= cols) break;
+      if (r[x]) {
+        if (first < 0) first = x;
+        last = x;
+      } else if (first >= 0) {
+        break;
       }
     }
     if (first < 0) continue;
@@ -122,7 +139,92 @@ TorsoEdge find_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, 
     if (e.top_row < 0) e.top_row = y;
     e.bottom_row = y;
   }
+}
+
+}  // namespace
+
+TorsoEdge find_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x, int centroid_row,
+                          int row_lo, int row_hi, const EdgeParams& p) {
+  p.validate();
+  TorsoEdge e;
+  e.x.assign(static_cast<std::size_t>(depth.rows), -1);
+  const cv::Mat c = edge_candidates(depth, mask, side, split_x, row_lo, row_hi, p);
+  std::vector<int> rows;
+  for (int k = 0; k <= 2 * p.seed_search_rows; ++k) rows.push_back(centroid_row + ((k % 2) ? (k + 1) / 2 : -(k / 2)));
+  const int min_rows = std::max(3, (std::min(row_hi, depth.rows - 1) - std::max(row_lo, 0) + 1) / 4);
+  std::tie(e.seed, e.region) = first_real_edge(c, side, split_x, rows, min_rows);
+  if (e.seed.x < 0) return e;
+  trace_innermost(e, side, split_x);
   e.found = e.top_row >= 0;
+  return e;
+}
+
+TorsoEdge find_gap_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x, int band_top,
+                        int band_bottom, const EdgeParams& p) {
+  p.validate();
+  TorsoEdge e;
+  e.x.assign(static_cast<std::size_t>(depth.rows), -1);
+  const int below_lo = band_bottom + 1;
+  const int below_hi = std::min(depth.rows - 1, band_bottom + std::max(1, band_bottom - band_top));
+  if (below_lo > below_hi) return e;
+  const cv::Mat c = edge_candidates(depth, mask, side, split_x, below_lo, below_hi, p);
+  // The innermost real edge met going outward on the rows below the band: the gap's torso side.
+  // Rows are tried in the order of their first candidate's distance from the split.
+  std::vector<std::pair<int, int>> order;  // (distance, row)
+  for (int y = below_lo; y <= below_hi; ++y) {
+    const cv::Point q = find_seed(c, side, split_x, y, 0);
+    if (q.x >= 0) order.emplace_back(std::abs(q.x - split_x), y);
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<int> rows;
+  for (const auto& o : order) rows.push_back(o.second);
+  std::tie(e.seed, e.region) = first_real_edge(c, side, split_x, rows, std::max(3, (below_hi - below_lo + 1) / 4));
+  if (e.seed.x < 0) return e;
+  trace_innermost(e, side, split_x);
+  e.found = e.top_row >= 0;
+  return e;
+}
+
+TorsoEdge find_lateral_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x, int band_top,
+                                  int band_bottom, const EdgeParams& p) {
+  TorsoEdge e = find_gap_edge(depth, mask, side, split_x, band_top, band_bottom, p);
+  if (!e.found) return e;
+  // A least-squares line x = a + b y through the gap's edge, carried up through the band.
+  double n = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
+  for (int y = e.top_row; y <= e.bottom_row; ++y) {
+    const int x = e.x[static_cast<std::size_t>(y)];
+    if (x < 0) continue;
+    n += 1;
+    sy += y;
+    sx += x;
+    syy += static_cast<double>(y) * y;
+    sxy += static_cast<double>(x) * y;
+  }
+  e.x.assign(static_cast<std::size_t>(depth.rows), -1);
+  e.found = false;
+  if (n < 2) return e;
+  const double den = n * syy - sy * sy;
+  const double b = den != 0.0 ? (n * sxy - sx * sy) / den : 0.0;
+  const double a = (sx - b * sy) / n;
+  for (int y = std::max(0, band_top); y <= std::min(depth.rows - 1, band_bottom); ++y) {
+    e.x[static_cast<std::size_t>(y)] = std::clamp(static_cast<int>(std::lround(a + b * y)), 0, depth.cols - 1);
+  }
+  e.top_row = std::max(0, band_top);
+  e.bottom_row = std::min(depth.rows - 1, band_bottom);
+  e.found = e.bottom_row >= e.top_row;
+  return e;
+}
+
+TorsoEdge merge_edges(const TorsoEdge& upper, const TorsoEdge& lower) {
+  if (!upper.found) return lower;
+  if (!lower.found) return upper;
+  TorsoEdge e = upper;
+  for (std::size_t y = 0; y < e.x.size(); ++y) {
+    if (e.x[y] < 0 && y < lower.x.size()) e.x[y] = lower.x[y];
+  }
+  e.top_row = std::min(upper.top_row, lower.top_row);
+  e.bottom_row = std::max(upper.bottom_row, lower.bottom_row);
+  e.region = upper.region | lower.region;
   return e;
 }
 

@@ -51,6 +51,25 @@ cv::Point find_seed(const cv::Mat& candidates, Side side, int split_x, int row, 
 TorsoEdge find_torso_edge(const cv::Mat& depth_mm, const cv::Mat& mask, Side side, int split_x, int centroid_row,
                           int row_lo, int row_hi, const EdgeParams& params);
 
+// The torso's edge where the hands-on-hips posture opens a gap between arm and torso, below the
+// band [band_top, band_bottom]: the innermost real edge met going outward from `split_x` on the
+// rows (band_bottom, band_bottom + band height] seeds the region growing, which follows the
+// edge as far as it goes. `mask` is the whole foreground.
+TorsoEdge find_gap_edge(const cv::Mat& depth_mm, const cv::Mat& mask, Side side, int split_x, int band_top,
+                        int band_bottom, const EdgeParams& params);
+
+// The torso's edge on the near arm's side of a lateral view. There the arm lies on the torso's
+// side from in front, often with no depth step between them, so the edge is taken along the gap
+// below the band (find_gap_edge) and a least-squares line through it is carried up through the
+// band. (The thesis says only "find one edge of the torso, from the side of the closest arm";
+// this is how that edge is found when the arm covers it.)
+TorsoEdge find_lateral_torso_edge(const cv::Mat& depth_mm, const cv::Mat& mask, Side side, int split_x, int band_top,
+                                  int band_bottom, const EdgeParams& params);
+
+// The edge of `upper` where it has one, else that of `lower` (rows in between are interpolated
+// by remove_beyond_edge).
+TorsoEdge merge_edges(const TorsoEdge& upper, const TorsoEdge& lower);
+
 // Clears, on rows [row_lo, row_hi], every pixel from the edge to the image border on `side`.
 // Rows the edge skips take the edge column of the nearest rows around them; rows below the edge
 // take its last column when `extend_below` (an arm still beside the torso), else are kept.

@@ -67,18 +67,19 @@ FrontalSegmentation segment_frontal(const cv::Mat& depth, const SegmentationPara
   s.rpc = torso.clone();
   remove_beyond_edge(s.rpc, s.left_edge, Side::Left, s.top, s.bottom, true);
   remove_beyond_edge(s.rpc, s.right_edge, Side::Right, s.top, s.bottom, true);
-  // wPC_F: the whole view; the edges are followed down the whole foreground (the arms reach the
-  // hips), and rows below an edge's end keep their pixels (no arm there).
-  const TorsoEdge wl = find_torso_edge(depth, fg.mask, Side::Left, s.centroid.x, s.centroid.y, s.top, depth.rows - 1, p.edge);
-  const TorsoEdge wr = find_torso_edge(depth, fg.mask, Side::Right, s.centroid.x, s.centroid.y, s.top, depth.rows - 1, p.edge);
+  // wPC_F: the whole view. Below the band the arms reach the hips: the torso's edges are
+  // followed there along the gaps the hands-on-hips posture leaves (find_gap_edge) and joined to
+  // the band's edges; rows below an edge's end keep their pixels (no arm there).
+  const TorsoEdge wl = merge_edges(s.left_edge, find_gap_edge(depth, fg.mask, Side::Left, s.centroid.x, s.top, s.bottom, p.edge));
+  const TorsoEdge wr = merge_edges(s.right_edge, find_gap_edge(depth, fg.mask, Side::Right, s.centroid.x, s.top, s.bottom, p.edge));
   s.wpc = fg.mask.clone();
-  remove_beyond_edge(s.wpc, wl.found ? wl : s.left_edge, Side::Left, s.top, depth.rows - 1, false);
-  remove_beyond_edge(s.wpc, wr.found ? wr : s.right_edge, Side::Right, s.top, depth.rows - 1, false);
+  remove_beyond_edge(s.wpc, wl, Side::Left, s.top, depth.rows - 1, false);
+  remove_beyond_edge(s.wpc, wr, Side::Right, s.top, depth.rows - 1, false);
   if (p.oblique_cut) {
     oblique_cut(s.rpc, s.left_edge, Side::Left);
     oblique_cut(s.rpc, s.right_edge, Side::Right);
-    oblique_cut(s.wpc, wl.found ? wl : s.left_edge, Side::Left);
-    oblique_cut(s.wpc, wr.found ? wr : s.right_edge, Side::Right);
+    oblique_cut(s.wpc, wl, Side::Left);
+    oblique_cut(s.wpc, wr, Side::Right);
   }
   return s;
 }
@@ -114,7 +115,7 @@ LateralSegmentation segment_lateral(const cv::Mat& depth, int top, int bottom, c
   EdgeParams edge = p.edge;
   edge.any_sign = true;
   edge.min_jump_mm = p.edge.lateral_min_jump_mm;
-  s.edge = find_torso_edge(depth, torso, s.arm_side, c.x, c.y, top, bottom, edge);
+  s.edge = find_lateral_torso_edge(depth, fg.mask, s.arm_side, c.x, top, bottom, edge);
   if (!s.edge.found) return fail(SegStatus::NoTorsoEdge, "no torso edge on the near arm's side of the lateral view");
   s.rpc = torso.clone();
   remove_beyond_edge(s.rpc, s.edge, s.arm_side, top, bottom, true);
