@@ -151,7 +151,14 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
     for (int v = 0; v < H; ++v) {
       std::fill(lit.begin(), lit.end(), 0.0f);
       const float* zr = z + static_cast<std::size_t>(v) * W;
-      for (int u = 0; u < W; ++u) D[u] = zr[u] > 0.0f ? fb / zr[u] : 0.0f;
+      float d_far = INFINITY;
+      for (int u = 0; u < W; ++u) {
+        D[u] = zr[u] > 0.0f ? fb / zr[u] : 0.0f;
+        if (D[u] > 0.0f) d_far = std::min(d_far, D[u]);
+      }
+      // Only a surface nearer than the row's farthest one by the shadow tolerance can shadow
+      // anything: the rest (most of the wall) need not be splatted.
+      const float can_shadow = std::isfinite(d_far) ? d_far * (1.0f + std::max(15.0f * d_far / fb, 0.015f)) : 0.0f;
       // Splat each continuous stretch of surface between neighbouring pixels into projector space.
       for (int u = 0; u + 1 < W; ++u) {
         const float d0 = D[u];
@@ -162,6 +169,7 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
           d1 = D[u + 1];
           p1 = static_cast<float>(u + 1) - d1;
         }
+        if (std::max(d0, d1) <= can_shadow) continue;
         const float lo = std::min(p0, p1), hi = std::max(p0, p1);
         const int a = std::max(static_cast<int>(std::ceil(lo)), -margin);
         const int b = std::min(static_cast<int>(std::floor(hi)), W);
@@ -284,6 +292,47 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
   const double steps = p.subpixel_steps, inv_steps = 1.0 / p.subpixel_steps;
   const double theta60 = 60.0 * kPi / 180.0;
   const double base_scale = p.axial_scale * 1000.0;
+  if (p.axial_noise && p.quantisation) {
+    // The common case through two tables: the noise's sigma in disparity for each millimetre of
+    // depth (incidence up to 60°; beyond, the full model), and the depth of each disparity step.
+    thread_local std::vector<float> sigma_px;
+    thread_local std::vector<std::uint16_t> step_depth;
+    const float z_top = *std::max_element(z, z + N);
+    sigma_px.resize(static_cast<std::size_t>(std::ceil(std::max(0.0f, z_top))) + 2);
+    for (std::size_t d = 1; d < sigma_px.size(); ++d) {
+      const double zm = static_cast<double>(d) * 0.001 - 0.4;
+      sigma_px[d] = static_cast<float>(base_scale * (0.0012 + 0.0019 * zm * zm) * bf / (static_cast<double>(d) * d));
+    }
+    step_depth.resize(4096);
+    step_depth[0] = 0;
+    for (std::size_t q = 1; q < step_depth.size(); ++q) {
+      const double depth = bf * steps / static_cast<double>(q);
+      step_depth[q] = depth < p.min_range_mm || depth > p.max_range_mm ? 0 : static_cast<std::uint16_t>(round_int(depth));
+    }
+    const auto fbf = static_cast<float>(bf), fsteps = static_cast<float>(steps);
+    const auto t60 = static_cast<float>(theta60);
+    for (int v = 0; v < H; ++v) {
+      auto* row = out.ptr<std::uint16_t>(v);
+      for (int u = 0; u < W; ++u) {
+        const std::size_t k = seen.index(u, v);
+        if (invalid[k]) continue;
+        const float depth = z[k];
+        const float d0 = fbf / depth;
+        const float sigma = theta[k] > t60
+                                ? static_cast<float>(p.axial_sigma_mm(depth, theta[k]) * bf) / (depth * depth)
+                                : sigma_px[static_cast<std::size_t>(depth + 0.5f)];
+        const int q = static_cast<int>(std::floor((d0 + rng.fast_normal() * sigma) * fsteps + 0.5f));
+        if (q <= 0) continue;
+        if (static_cast<std::size_t>(q) < step_depth.size()) {
+          row[u] = step_depth[static_cast<std::size_t>(q)];
+        } else {
+          const double dd = bf * steps / q;
+          if (dd >= p.min_range_mm && dd <= p.max_range_mm) row[u] = static_cast<std::uint16_t>(round_int(dd));
+        }
+      }
+    }
+    return out;
+  }
   for (int v = 0; v < H; ++v) {
     auto* row = out.ptr<std::uint16_t>(v);
     for (int u = 0; u < W; ++u) {
