@@ -31,11 +31,12 @@ torsobench_test(test_eval
 target_link_libraries(test_eval PRIVATE torsobench::eval)
 
 torsobench_test(test_pipeline
+  pipeline/test_cloud.cpp
   pipeline/test_pairing.cpp
   pipeline/test_pose.cpp
   pipeline/test_segmentation.cpp
   pipeline/test_stages_on_a_synthetic_patient.cpp)
-target_link_libraries(test_pipeline PRIVATE torsobench::pairing torsobench::pose torsobench::segmentation
+target_link_libraries(test_pipeline PRIVATE torsobench::cloud torsobench::pairing torsobench::pose torsobench::segmentation
                                             torsobench::eval torsobench::ground_truth)
 
 if(TORSOBENCH_BUILD_BENCHMARKS)

@@ -1,0 +1,68 @@
+#include "pipeline/cloud/outlier_removal.hpp"
+
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/point_types.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "eval/nearest.hpp"
+
+namespace tb::cloud {
+
+void OutlierParams::validate() const {
+  if (k < 1 || k > 10000) throw std::invalid_argument("outlier_removal.k must be in [1, 10000]");
+  if (!(normalized_threshold > 0.0)) throw std::invalid_argument("outlier_removal.normalized_threshold must be > 0");
+  if (!std::isfinite(stddev_multiplier)) throw std::invalid_argument("outlier_removal.stddev_multiplier must be finite");
+}
+
+std::vector<bool> statistical_outliers_keep(const ViewCloud& cloud, const OutlierParams& p, OutlierStats* stats) {
+  p.validate();
+  const std::size_t n = cloud.size();
+  std::vector<bool> keep(n, true);
+  if (n <= static_cast<std::size_t>(p.k)) return keep;
+  OutlierStats st;
+  double alpha = p.stddev_multiplier;
+  if (p.mode == OutlierParams::Mode::Thesis) {
+    // mu and sigma of the mean distances to the k nearest neighbours (the point itself excluded,
+    // as PCL does), and the cloud's spread.
+    const eval::NearestNeighbors nn(cloud.points);
+    std::vector<double> d(n);
+#pragma omp parallel for schedule(dynamic, 256)
+    for (long i = 0; i < static_cast<long>(n); ++i) {
+      const Eigen::Vector3f& q = cloud.points[static_cast<std::size_t>(i)];
+      const auto idx = nn.knn(q, static_cast<std::size_t>(p.k) + 1);
+      double s = 0.0;
+      for (std::size_t j = 1; j < idx.size(); ++j) s += (cloud.points[idx[j]] - q).norm();
+      d[static_cast<std::size_t>(i)] = s / static_cast<double>(idx.size() - 1);
+    }
+    double sum = 0.0, sum2 = 0.0;
+    for (const double v : d) {
+      sum += v;
+      sum2 += v * v;
+    }
+    st.mean_knn_mm = sum / static_cast<double>(n);
+    st.std_knn_mm = std::sqrt(std::max(0.0, (sum2 - sum * st.mean_knn_mm) / static_cast<double>(n - 1)));
+    const Eigen::Vector3f c = cloud.centroid();
+    double spread = 0.0;
+    for (const auto& q : cloud.points) spread += (q - c).squaredNorm();
+    st.spread_mm = std::sqrt(spread / static_cast<double>(n));
+    alpha = st.std_knn_mm > 0.0 ? (p.normalized_threshold * st.spread_mm - st.mean_knn_mm) / st.std_knn_mm : 1e9;
+  }
+  st.alpha = alpha;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr in(new pcl::PointCloud<pcl::PointXYZ>);
+  in->resize(n);
+  for (std::size_t i = 0; i < n; ++i) (*in)[i] = pcl::PointXYZ(cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z());
+  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor(true);
+  sor.setInputCloud(in);
+  sor.setMeanK(p.k);
+  sor.setStddevMulThresh(alpha);
+  pcl::PointCloud<pcl::PointXYZ> kept;
+  sor.filter(kept);
+  for (const int i : *sor.getRemovedIndices()) keep[static_cast<std::size_t>(i)] = false;
+  st.removed = sor.getRemovedIndices()->size();
+  if (stats) *stats = st;
+  return keep;
+}
+
+}  // namespace tb::cloud

@@ -1,0 +1,33 @@
+#pragma once
+
+// A view's colored point cloud (thesis §4.4.2): the depth map back-projected through the depth
+// camera's model, in millimetres in the depth camera's frame (x right, y down, z forward).
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "pipeline/io/calibration.hpp"
+
+namespace tb::cloud {
+
+struct ViewCloud {
+  std::vector<Eigen::Vector3f> points;          // mm
+  std::vector<std::array<std::uint8_t, 3>> rgb;  // same length as points when colored, else empty
+  std::vector<Eigen::Vector3f> normals;         // when computed (same length), else empty
+
+  std::size_t size() const { return points.size(); }
+  Eigen::Vector3f centroid() const;
+};
+
+// Every valid pixel of `depth_mm` inside `mask` (empty: all valid pixels); `aligned_bgr` (the
+// color aligned to depth, may be empty) gives each point its color.
+ViewCloud back_project(const cv::Mat& depth_mm, const cv::Mat& mask, const io::Calibration& calibration,
+                       const cv::Mat& aligned_bgr = cv::Mat());
+
+// keep[i]: the points kept, in order.
+ViewCloud select(const ViewCloud& cloud, const std::vector<bool>& keep);
+
+}  // namespace tb::cloud
