@@ -47,3 +47,6 @@ torsobench_test(test_ground_truth
   ground_truth/test_sensor_model.cpp
   ground_truth/test_synth.cpp)
 target_link_libraries(test_ground_truth PRIVATE torsobench::ground_truth torsobench::eval opencv_imgproc)
+
+torsobench_test(test_registration registration/test_methods.cpp)
+target_link_libraries(test_registration PRIVATE torsobench::registration torsobench::eval torsobench::ground_truth)

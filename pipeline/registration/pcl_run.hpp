@@ -1,0 +1,180 @@
+#pragma once
+
+// PCL plumbing shared by the PCL-based methods. Include only from a method's .cpp: PCL's
+// registration headers take ~40 s to compile.
+//
+// Every run (PCL_NOTES.md): clouds in millimetres, centred on the target's centroid (PCL's
+// point-to-plane LLS does not de-mean and GICP does badly un-centred), squared translation
+// epsilon, an explicit rotation epsilon, a fresh registration object per chunk of iterations,
+// and the convergence state read back and recorded. Iterations run in chunks so that a
+// wall-clock cap can stop a run that would go on for 1,000,000 iterations.
+
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/default_convergence_criteria.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "eval/nearest.hpp"
+#include "pipeline/registration/method.hpp"
+
+namespace tb::reg::detail {
+
+// Read access to the iteration count PCL keeps protected.
+template <class Base>
+struct Exposed : Base {
+  int iterations() const { return this->nr_iterations_; }
+};
+
+inline Eigen::Matrix4d translation(const Eigen::Vector3d& t) {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topRightCorner<3, 1>() = t;
+  return T;
+}
+
+template <class P>
+typename pcl::PointCloud<P>::Ptr to_pcl(const cloud::ViewCloud& c, const Eigen::Vector3d& origin) {
+  typename pcl::PointCloud<P>::Ptr out(new pcl::PointCloud<P>);
+  out->resize(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Vector3d p = c.points[i].cast<double>() - origin;
+    (*out)[i].x = static_cast<float>(p.x());
+    (*out)[i].y = static_cast<float>(p.y());
+    (*out)[i].z = static_cast<float>(p.z());
+  }
+  return out;
+}
+
+// Normals by PCA over k neighbours (OpenMP), turned towards the camera, which sits at -origin in
+// the centred frame. NaN normals (too few neighbours) are left for PCL to skip.
+inline void add_normals(pcl::PointCloud<pcl::PointNormal>& cloud, const Eigen::Vector3d& origin, int k) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
+  xyz->resize(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) (*xyz)[i] = pcl::PointXYZ(cloud[i].x, cloud[i].y, cloud[i].z);
+  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setInputCloud(xyz);
+  ne.setKSearch(k);
+  ne.setViewPoint(static_cast<float>(-origin.x()), static_cast<float>(-origin.y()), static_cast<float>(-origin.z()));
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    cloud[i].normal_x = normals[i].normal_x;
+    cloud[i].normal_y = normals[i].normal_y;
+    cloud[i].normal_z = normals[i].normal_z;
+    cloud[i].curvature = normals[i].curvature;
+  }
+}
+
+inline const char* reason_of(pcl::registration::DefaultConvergenceCriteria<double>::ConvergenceState s) {
+  using S = pcl::registration::DefaultConvergenceCriteria<double>;
+  switch (s) {
+    case S::CONVERGENCE_CRITERIA_ITERATIONS: return "iterations";
+    case S::CONVERGENCE_CRITERIA_TRANSFORM: return "transform";
+    case S::CONVERGENCE_CRITERIA_ABS_MSE: return "abs_mse";
+    case S::CONVERGENCE_CRITERIA_REL_MSE: return "rel_mse";
+    case S::CONVERGENCE_CRITERIA_NO_CORRESPONDENCES: return "no_correspondences";
+    case S::CONVERGENCE_CRITERIA_FAILURE_AFTER_MAX_ITERATIONS: return "iterations";
+    case S::CONVERGENCE_CRITERIA_NOT_CONVERGED: return "not_converged";
+  }
+  return "unknown";
+}
+
+// Fitness and inlier RMS of the source under T against the target (original coordinates).
+inline void score(const cloud::ViewCloud& source, const cloud::ViewCloud& target, double max_corr_mm,
+                  RegistrationResult& r) {
+  if (target.points.empty() || source.points.empty()) return;
+  const eval::NearestNeighbors nn(target.points);
+  const Eigen::Matrix3f R = r.T_target_source.topLeftCorner<3, 3>().cast<float>();
+  const Eigen::Vector3f t = r.T_target_source.topRightCorner<3, 1>().cast<float>();
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const auto& p : source.points) {
+    float d2 = 0.0f;
+    nn.nearest(R * p + t, d2);
+    if (d2 <= max_corr_mm * max_corr_mm) {
+      sum += d2;
+      ++n;
+    }
+  }
+  r.fitness = n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+  r.inlier_rms_mm = n > 0 ? std::sqrt(sum / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
+}
+
+// The chunked run. `make(max_iterations)` returns a fresh, configured registration object with
+// its inputs set (centred clouds); `has_criteria` says whether it reports PCL's convergence state
+// (GICP runs its own loop and does not).
+template <class Reg, class Make>
+RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p, const cloud::ViewCloud& source,
+                               const cloud::ViewCloud& target, const Eigen::Matrix4d& T_init,
+                               const Eigen::Vector3d& origin) {
+  RegistrationResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (source.size() < 3 || target.size() < 3) {
+    r.status = "failed";
+    r.reason = "failed";
+    r.message = "fewer than 3 points in the " + std::string(source.size() < 3 ? "source" : "target") + " cloud";
+    return r;
+  }
+  const auto max_iter = static_cast<long>(p.get("max_iterations"));
+  const double cap_s = p.get("time_cap_s");
+  const long chunk = std::max<long>(1, std::min<long>(max_iter, 200));
+  // In the centred frame: T' = Tr(-o) T Tr(o).
+  Eigen::Matrix4d T = translation(-origin) * T_init * translation(origin);
+  const Eigen::Matrix4d T_start = T;
+  long done = 0;
+  try {
+    for (;;) {
+      const long n = std::min(chunk, max_iter - done);
+      auto reg = make(static_cast<int>(n));
+      typename Reg::PointCloudSource aligned;
+      reg->align(aligned, T);  // every method here runs in double
+      const int it = reg->iterations();
+      done += it;
+      T = reg->getFinalTransformation().template cast<double>();
+      std::string reason;
+      if (has_criteria) {
+        reason = reason_of(reg->getConvergeCriteria()->getConvergenceState());
+      } else {
+        reason = it >= n ? "iterations" : "transform";
+      }
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (reason == "iterations" && done < max_iter && elapsed < cap_s && it > 0) continue;
+      if (reason == "iterations" && done < max_iter && it > 0) reason = "time_cap";
+      if (!T.allFinite()) {
+        r.status = "failed";
+        r.reason = "failed";
+        r.message = "the estimated transform is not finite";
+        T = T_start;
+      }
+      r.reason = r.ok() ? reason : r.reason;
+      break;
+    }
+  } catch (const std::exception& e) {
+    r.status = "failed";
+    r.reason = "failed";
+    r.message = std::string("PCL: ") + e.what();
+  }
+  r.iterations = static_cast<int>(done);
+  r.iteration_cap_hit = r.reason == "iterations";
+  r.converged = r.ok() && (r.reason == "transform" || r.reason == "rel_mse" || r.reason == "abs_mse");
+  r.identity_flag = r.ok() && T == T_start;
+  r.T_target_source = translation(origin) * T * translation(-origin);
+  score(source, target, p.get("max_correspondence_mm"), r);
+  r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+// Applies the shared stop criteria to an ICP-family object.
+template <class Reg>
+void set_criteria(Reg& reg, const Params& p, int max_iterations) {
+  reg.setMaximumIterations(max_iterations);
+  reg.setTransformationEpsilon(p.get("transformation_epsilon_mm2"));
+  reg.setTransformationRotationEpsilon(std::cos(p.get("rotation_epsilon_deg") * M_PI / 180.0));
+  reg.setEuclideanFitnessEpsilon(p.get("fitness_epsilon"));
+  reg.setMaxCorrespondenceDistance(std::min(p.get("max_correspondence_mm"), 1e150));
+}
+
+}  // namespace tb::reg::detail

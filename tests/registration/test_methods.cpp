@@ -1,0 +1,124 @@
+// Every registered method recovers a known rigid motion of a curved surface; the registry and
+// the result flags behave.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <iostream>
+
+#include "eval/transform_error.hpp"
+#include "pipeline/registration/method.hpp"
+#include "ground_truth/phantom.hpp"
+#include "ground_truth/rng.hpp"
+
+namespace tb::reg {
+namespace {
+
+// The front of a phantom torso (neck to hips, breasts included; about 28,000 of its reference
+// surface's points), seen from 900 mm: camera frame, x right, y down, z forward.
+cloud::ViewCloud surface() {
+  static const cloud::ViewCloud c = [] {
+    gt::Rng rng(11);
+    const gt::Phantom phantom(gt::sample_body_params(rng), gt::BreathingParams{});
+    const gt::BodyMesh m = phantom.reference_surface(0.0, 0.0, 280, 200);
+    cloud::ViewCloud out;
+    for (std::size_t i = 0; i < m.vertices.size(); i += 2) {
+      const auto& v = m.vertices[i];
+      if (v.z() < 0.0f) continue;  // the front half
+      out.points.emplace_back(-v.x(), 1250.0f - v.y(), 900.0f - v.z());
+    }
+    return out;
+  }();
+  return c;
+}
+
+Eigen::Matrix4d motion(double deg, const Eigen::Vector3d& axis, const Eigen::Vector3d& t) {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(deg * M_PI / 180.0, axis.normalized()).toRotationMatrix();
+  T.topRightCorner<3, 1>() = t;
+  return T;
+}
+
+cloud::ViewCloud moved(const cloud::ViewCloud& c, const Eigen::Matrix4d& T) {
+  cloud::ViewCloud out;
+  for (const auto& p : c.points) out.points.push_back((T * p.cast<double>().homogeneous()).head<3>().cast<float>());
+  return out;
+}
+
+class EveryMethod : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryMethod, RecoversAKnownMotionOfACurvedSurface) {
+  const cloud::ViewCloud target = surface();
+  // The source is the target moved by T_source_target: 4° about a tilted axis through the
+  // torso's centroid, and 6.9 mm.
+  const Eigen::Vector3d c = target.centroid().cast<double>();
+  const Eigen::Matrix4d T_source_target =
+      motion(0.0, {0, 1, 0}, c + Eigen::Vector3d(6.0, -3.0, 2.0)) * motion(4.0, {0.2, 1.0, 0.1}, Eigen::Vector3d::Zero()) *
+      motion(0.0, {0, 1, 0}, -c);
+  const cloud::ViewCloud source = moved(target, T_source_target);
+  const Eigen::Matrix4d T_true = T_source_target.inverse();
+  const auto method = make_method(GetParam(), MethodConfig{});
+  const RegistrationResult r = method->align(source, target, Eigen::Matrix4d::Identity());
+  ASSERT_TRUE(r.ok()) << r.message;
+  std::cerr << GetParam() << ": " << r.reason << " after " << r.iterations << " iterations, " << r.time_ms << " ms\n";
+  const eval::TransformError e = eval::transform_error(r.T_target_source, T_true);
+  // Same points, no noise: every method must land within 0.1° and 0.5 mm (the default profile
+  // stops on a 1 µm step); the fitness is then near zero.
+  EXPECT_LT(e.rotation_deg, 0.1) << GetParam();
+  EXPECT_LT(e.translation_mm, 0.5) << GetParam();
+  EXPECT_LT(r.inlier_rms_mm, 0.5) << GetParam();
+  EXPECT_GT(r.iterations, 0);
+  EXPECT_FALSE(r.identity_flag);
+  EXPECT_FALSE(r.reason.empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, EveryMethod, ::testing::Values("M1", "M2", "M3", "M4", "M5"));
+
+TEST(Registry, NamesParametersAndErrors) {
+  ASSERT_GE(registered_methods().size(), 5u);
+  EXPECT_EQ(registered_methods()[0].name, "M1");
+  EXPECT_THROW(make_method("M9", MethodConfig{}), std::invalid_argument);
+  MethodConfig bad;
+  bad.overrides["max_iteration"] = 3;  // misspelt: an error naming it, never silently ignored
+  try {
+    make_method("M1", bad);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_iteration"), std::string::npos);
+  }
+  MethodConfig thesis;
+  thesis.profile = "thesis";
+  const Params p(method_info("M3").params, thesis);
+  EXPECT_DOUBLE_EQ(p.get("max_iterations"), 1e6);
+  EXPECT_DOUBLE_EQ(p.get("transformation_epsilon_mm2"), 1e-25);
+  EXPECT_DOUBLE_EQ(p.get("fitness_epsilon"), 1e-9);
+  MethodConfig unknown;
+  unknown.profile = "fast";
+  EXPECT_THROW(make_method("M1", unknown), std::invalid_argument);
+}
+
+TEST(Flags, IterationCapAndIdentity) {
+  const cloud::ViewCloud target = surface();
+  const cloud::ViewCloud source = moved(target, motion(4.0, {0, 1, 0}, {6, 0, 0}));
+  MethodConfig capped;
+  capped.overrides["max_iterations"] = 2;
+  const RegistrationResult r = make_method("M1", capped)->align(source, target, Eigen::Matrix4d::Identity());
+  EXPECT_TRUE(r.iteration_cap_hit);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.reason, "iterations");
+  EXPECT_EQ(r.iterations, 2);
+  // A source half a metre away: no pair within max_correspondence_mm, PCL hands back the guess
+  // unchanged, and the flag says so.
+  const RegistrationResult none = make_method("M1", MethodConfig{})->align(moved(target, motion(0, {0, 1, 0}, {500, 0, 0})),
+                                                                           target, Eigen::Matrix4d::Identity());
+  EXPECT_TRUE(none.identity_flag) << none.reason << " " << none.message;
+  EXPECT_FALSE(none.converged);
+  // Too few points: a failed status, not an exception.
+  cloud::ViewCloud two;
+  two.points = {{0, 0, 900}, {1, 0, 900}};
+  const RegistrationResult f = make_method("M3", MethodConfig{})->align(two, target, Eigen::Matrix4d::Identity());
+  EXPECT_EQ(f.status, "failed");
+  EXPECT_FALSE(f.message.empty());
+}
+
+}  // namespace
+}  // namespace tb::reg
