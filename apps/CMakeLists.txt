@@ -2,8 +2,9 @@ add_executable(torsobench
   main.cpp
   cmd_distance.cpp
   cmd_inspect.cpp
+  cmd_methods.cpp
   cmd_poses.cpp
   cmd_segment.cpp
   cmd_synth.cpp)
-target_link_libraries(torsobench PRIVATE torsobench::io torsobench::eval torsobench::ground_truth torsobench::pose torsobench::segmentation torsobench::reports opencv_imgproc opencv_imgcodecs CLI11::CLI11 fmt::fmt opencv_core)
+target_link_libraries(torsobench PRIVATE torsobench::io torsobench::eval torsobench::ground_truth torsobench::pose torsobench::segmentation torsobench::registration torsobench::reports opencv_imgproc opencv_imgcodecs CLI11::CLI11 fmt::fmt opencv_core)
 torsobench_warnings(torsobench)

@@ -16,5 +16,6 @@ Runner add_distance_command(CLI::App& app);
 Runner add_synth_command(CLI::App& app);
 Runner add_poses_command(CLI::App& app);
 Runner add_segment_command(CLI::App& app);
+Runner add_methods_command(CLI::App& app);
 
 }  // namespace tb::app

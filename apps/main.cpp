@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   add(&tb::app::add_synth_command);
   add(&tb::app::add_poses_command);
   add(&tb::app::add_segment_command);
+  add(&tb::app::add_methods_command);
 
   try {
     app.parse(argc, argv);

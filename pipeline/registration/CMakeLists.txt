@@ -1,7 +1,7 @@
 # Registration (thesis §4.5): the method registry, the PCL methods (pcl_methods.cpp, one slow
 # translation unit), one file per further method.
 find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree features registration)
-add_library(tb_registration registry.cpp pcl_methods.cpp)
+add_library(tb_registration registry.cpp pcl_methods.cpp symmetric_icp.cpp)
 add_library(torsobench::registration ALIAS tb_registration)
 target_include_directories(tb_registration PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(tb_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -7,80 +7,11 @@
 #include "pipeline/registration/pcl_run.hpp"
 
 namespace tb::reg {
-namespace {
 
-using detail::Exposed;
-using PointT = pcl::PointXYZ;
-using PointN = pcl::PointNormal;
-
-ParamSpec normal_k_param() {
-  return {"normal_k", "", "neighbours for the PCA normals (OpenMP)", 20, 20, 3, 500};
-}
-
-// M1, M2, M4: points only.
-template <class Reg>
-class PointMethod : public Method {
- public:
-  using Configure = std::function<void(Reg&, const Params&)>;
-  PointMethod(Params p, Configure configure, bool has_criteria)
-      : p_(std::move(p)), configure_(std::move(configure)), has_criteria_(has_criteria) {}
-
-  RegistrationResult align(const cloud::ViewCloud& source, const cloud::ViewCloud& target,
-                           const Eigen::Matrix4d& T_init) const override {
-    const Eigen::Vector3d origin = target.centroid().cast<double>();
-    const auto src = detail::to_pcl<PointT>(source, origin);
-    const auto tgt = detail::to_pcl<PointT>(target, origin);
-    auto make = [&](int iterations) {
-      auto reg = std::make_unique<Exposed<Reg>>();
-      detail::set_criteria(*reg, p_, iterations);
-      configure_(*reg, p_);
-      reg->setInputSource(src);
-      reg->setInputTarget(tgt);
-      return reg;
-    };
-    return detail::run_chunked<Exposed<Reg>>(make, has_criteria_, p_, source, target, T_init, origin);
-  }
-
- private:
-  Params p_;
-  Configure configure_;
-  bool has_criteria_;
-};
-
-// M3, M5: points with normals.
-template <class Reg>
-class NormalMethod : public Method {
- public:
-  using Configure = std::function<void(Reg&, const Params&)>;
-  NormalMethod(Params p, Configure configure) : p_(std::move(p)), configure_(std::move(configure)) {}
-
-  RegistrationResult align(const cloud::ViewCloud& source, const cloud::ViewCloud& target,
-                           const Eigen::Matrix4d& T_init) const override {
-    const Eigen::Vector3d origin = target.centroid().cast<double>();
-    const auto src = detail::to_pcl<PointN>(source, origin);
-    const auto tgt = detail::to_pcl<PointN>(target, origin);
-    const int k = static_cast<int>(p_.get("normal_k"));
-    if (source.size() > static_cast<std::size_t>(k) && target.size() > static_cast<std::size_t>(k)) {
-      detail::add_normals(*src, origin, k);
-      detail::add_normals(*tgt, origin, k);
-    }
-    auto make = [&](int iterations) {
-      auto reg = std::make_unique<Exposed<Reg>>();
-      detail::set_criteria(*reg, p_, iterations);
-      configure_(*reg, p_);
-      reg->setInputSource(src);
-      reg->setInputTarget(tgt);
-      return reg;
-    };
-    return detail::run_chunked<Exposed<Reg>>(make, true, p_, source, target, T_init, origin);
-  }
-
- private:
-  Params p_;
-  Configure configure_;
-};
-
-}  // namespace
+using detail::NormalMethod;
+using detail::PointMethod;
+using detail::PointN;
+using detail::PointT;
 
 MethodInfo make_info_M1() {
   using Reg = pcl::IterativeClosestPoint<PointT, PointT, double>;
@@ -104,7 +35,7 @@ MethodInfo make_info_M2() {
 MethodInfo make_info_M3() {
   using Reg = pcl::IterativeClosestPointWithNormals<PointN, PointN, double>;
   auto params = common_params();
-  params.push_back(normal_k_param());
+  params.push_back(detail::normal_k_param());
   return {"M3", "point-to-plane ICP (Chen & Medioni; linear least squares), pcl::IterativeClosestPointWithNormals", params,
           [](const Params& p) -> std::unique_ptr<Method> {
             return std::make_unique<NormalMethod<Reg>>(p, [](Reg&, const Params&) {});
@@ -138,7 +69,7 @@ MethodInfo make_info_M4() {
 MethodInfo make_info_M5() {
   using Reg = pcl::IterativeClosestPoint<PointN, PointN, double>;
   auto params = common_params();
-  params.push_back(normal_k_param());
+  params.push_back(detail::normal_k_param());
   return {"M5", "point-to-plane ICP with Levenberg-Marquardt estimation, pcl::TransformationEstimationPointToPlane", params,
           [](const Params& p) -> std::unique_ptr<Method> {
             return std::make_unique<NormalMethod<Reg>>(p, [](Reg& r, const Params&) {

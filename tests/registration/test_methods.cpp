@@ -71,7 +71,7 @@ TEST_P(EveryMethod, RecoversAKnownMotionOfACurvedSurface) {
   EXPECT_FALSE(r.reason.empty());
 }
 
-INSTANTIATE_TEST_SUITE_P(Registry, EveryMethod, ::testing::Values("M1", "M2", "M3", "M4", "M5"));
+INSTANTIATE_TEST_SUITE_P(Registry, EveryMethod, ::testing::Values("M1", "M2", "M3", "M4", "M5", "SYM"));
 
 TEST(Registry, NamesParametersAndErrors) {
   ASSERT_GE(registered_methods().size(), 5u);
