@@ -30,6 +30,7 @@ find_package(CGAL REQUIRED)
 add_subdirectory(pipeline)
 add_subdirectory(eval)
 add_subdirectory(reports)
+add_subdirectory(scenarios)
 add_subdirectory(ground_truth)
 add_subdirectory(apps)
 

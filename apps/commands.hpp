@@ -17,5 +17,6 @@ Runner add_synth_command(CLI::App& app);
 Runner add_poses_command(CLI::App& app);
 Runner add_segment_command(CLI::App& app);
 Runner add_methods_command(CLI::App& app);
+Runner add_reconstruct_command(CLI::App& app);
 
 }  // namespace tb::app

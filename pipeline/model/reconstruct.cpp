@@ -1,0 +1,176 @@
+#include "pipeline/model/reconstruct.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "eval/transform_error.hpp"
+#include "pipeline/io/frame_truth.hpp"
+#include "pipeline/segmentation/vertical_cut.hpp"
+
+namespace tb::model {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// The color frame nearest in time to a depth frame, within the pairing gap; -1 when none.
+std::ptrdiff_t nearest_color(const io::Patient& p, std::size_t depth_index, double max_gap_ms) {
+  const auto t = p.depth_frames()[depth_index].timestamp_ms;
+  std::ptrdiff_t best = -1;
+  double gap = max_gap_ms;
+  for (std::size_t c = 0; c < p.color_frames().size(); ++c) {
+    const double g = std::abs(static_cast<double>(p.color_frames()[c].timestamp_ms - t));
+    if (g <= gap) {
+      gap = g;
+      best = static_cast<std::ptrdiff_t>(c);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+cloud::ViewCloud make_cloud(const cv::Mat& depth, const cv::Mat& mask, const cv::Mat& aligned,
+                            const io::Calibration& calib, const scenarios::CloudSteps& steps,
+                            const ReconstructOptions& o, bool whole_view) {
+  cv::Mat d = cv::Mat::zeros(depth.size(), depth.type());
+  depth.copyTo(d, mask);
+  if (steps.bilateral) d = cloud::bilateral_filter_depth(d, o.bilateral);
+  if (steps.closing) d = cloud::close_depth_holes(d, mask, o.closing);
+  if (steps.grabcut && !aligned.empty()) {
+    const cv::Mat fg = cloud::grabcut_refine(aligned, d > 0, o.grabcut);
+    d.setTo(0, fg == 0);
+  }
+  cloud::ViewCloud c = cloud::back_project(d, cv::Mat(), calib, aligned);
+  if (steps.outlier_removal) c = cloud::select(c, cloud::statistical_outliers_keep(c, whole_view ? o.outliers_whole : o.outliers_segment));
+  return c;
+}
+
+Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& sc, const reg::Method& fine,
+                           const ReconstructOptions& o, const pose::PatientPoses* given_poses) {
+  Reconstruction r;
+  auto fail = [&](const std::string& message) {
+    r.status = "failed";
+    r.message = message;
+    return r;
+  };
+  // 1. Poses.
+  auto t = Clock::now();
+  std::array<std::size_t, 3> index{};
+  if (sc.poses == scenarios::Source::Manual) {
+    if (!patient.has_pose_annotations()) return fail("manual poses: no annotations/poses.yaml");
+    const io::PoseAnnotations a = patient.read_pose_annotations();
+    if (!a.manual) return fail("manual poses: " + patient.paths().poses_yaml.string() + " has no `manual` picks");
+    for (const io::View v : io::kViews) {
+      const auto i = patient.depth_index((*a.manual)[static_cast<std::size_t>(v)]);
+      if (!i) return fail(std::string("manual ") + io::view_key(v) + " pick is not a depth frame");
+      index[static_cast<std::size_t>(v)] = *i;
+    }
+  } else {
+    pose::PatientPoses computed;
+    if (!given_poses) computed = pose::select_patient_poses(patient, o.pose, o.pairing);
+    const pose::PatientPoses& p = given_poses ? *given_poses : computed;
+    if (!p.selection.ok()) return fail(std::string("pose selection: ") + pose::to_string(p.selection.status) + ": " + p.selection.message);
+    index = p.depth_index;
+  }
+  r.time_poses_ms = ms_since(t);
+
+  // 2. Segmentation (depth maps).
+  t = Clock::now();
+  std::array<cv::Mat, 3> depth, aligned;
+  for (const io::View v : io::kViews) {
+    const auto k = static_cast<std::size_t>(v);
+    depth[k] = patient.read_depth(index[k]);
+    r.views[k].depth_frame_id = patient.depth_frames()[index[k]].id;
+  }
+  if (sc.segmentation == scenarios::Source::Manual) {
+    if (sc.poses != scenarios::Source::Manual) return fail("manual segmentation needs manual poses (the masks are drawn on the manual picks)");
+    for (const char* m : {"rPC_F", "rPC_L", "rPC_R", "wPC_F"}) {
+      if (!patient.has_mask(m)) return fail(std::string("manual segmentation: no annotations/masks/") + m + ".png");
+    }
+    r.views[0].rpc_mask = patient.read_mask("rPC_L");
+    r.views[1].rpc_mask = patient.read_mask("rPC_F");
+    r.views[2].rpc_mask = patient.read_mask("rPC_R");
+    r.views[1].wpc_mask = patient.read_mask("wPC_F");
+  } else {
+    const seg::FrontalSegmentation f = seg::segment_frontal(depth[1], o.segmentation);
+    if (!f.ok()) return fail("segmentation (frontal): " + f.message);
+    r.views[1].rpc_mask = f.rpc;
+    r.views[1].wpc_mask = f.wpc;
+    for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
+      const seg::LateralSegmentation l = seg::segment_lateral(depth[k], f.top, f.bottom, o.segmentation);
+      if (!l.ok()) return fail(std::string("segmentation (") + io::view_key(io::kViews[k]) + "): " + l.message);
+      r.views[k].rpc_mask = l.rpc;
+    }
+  }
+  // wPC of the lateral views: the whole foreground; the vertical cut trims it in 3D later.
+  for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
+    pose::ForegroundParams fp = o.segmentation.foreground;
+    r.views[k].wpc_mask = pose::depth_foreground(depth[k], fp).mask;
+  }
+  r.time_segmentation_ms = ms_since(t);
+
+  // 3. Clouds (3D data generation, with the scenario's steps).
+  t = Clock::now();
+  for (const io::View v : io::kViews) {
+    const auto k = static_cast<std::size_t>(v);
+    const auto c = nearest_color(patient, index[k], o.pairing.max_gap_ms);
+    if (c >= 0) {
+      r.views[k].color_frame_id = patient.color_frames()[static_cast<std::size_t>(c)].id;
+      aligned[k] = cloud::align_color_to_depth(depth[k], patient.read_color(static_cast<std::size_t>(c)), patient.calibration());
+    }
+    r.views[k].rpc = make_cloud(depth[k], r.views[k].rpc_mask, aligned[k], patient.calibration(), sc.rpc, o, false);
+    r.views[k].wpc = make_cloud(depth[k], r.views[k].wpc_mask, aligned[k], patient.calibration(), sc.wpc, o, true);
+  }
+  r.time_clouds_ms = ms_since(t);
+
+  // 4. Registration of each lateral view to the frontal one.
+  t = Clock::now();
+  r.left.registration = reg::register_lateral(r.views[0].rpc, r.views[1].rpc, fine, o.coarse);
+  r.right.registration = reg::register_lateral(r.views[2].rpc, r.views[1].rpc, fine, o.coarse);
+  r.time_registration_ms = ms_since(t);
+  if (std::filesystem::exists(patient.paths().frames_csv)) {
+    const auto truth = io::read_frame_truth(patient.paths().frames_csv);
+    auto pose_of = [&](std::int64_t id) -> const Eigen::Matrix4d* {
+      for (const auto& row : truth) {
+        if (row.frame_id == id) return &row.T_camera_body;
+      }
+      return nullptr;
+    };
+    const Eigen::Matrix4d* Tf = pose_of(r.views[1].depth_frame_id);
+    for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
+      LateralResult& lr = k == 0 ? r.left : r.right;
+      const Eigen::Matrix4d* Tl = pose_of(r.views[k].depth_frame_id);
+      if (!Tf || !Tl) continue;
+      // The torso's true motion between the views: T_frontal_lateral = T_cam_body(F) T_cam_body(L)^-1.
+      const eval::TransformError e = eval::transform_error(lr.registration.T_frontal_lateral, *Tf * Tl->inverse());
+      lr.rotation_error_deg = e.rotation_deg;
+      lr.translation_error_mm = e.translation_mm;
+    }
+  }
+
+  // 5. The model: wPC_F, and each lateral wPC transformed and cut at the frontal cloud's mean x.
+  t = Clock::now();
+  r.model = r.views[1].wpc;
+  const double x_cut = seg::mean_x(r.views[1].wpc.points);
+  for (const LateralResult* lr : {&r.left, &r.right}) {
+    const cloud::ViewCloud& w = lr == &r.left ? r.views[0].wpc : r.views[2].wpc;
+    const cloud::ViewCloud moved = reg::transformed(w, lr->registration.T_frontal_lateral);
+    const cloud::ViewCloud cut = cloud::select(moved, seg::vertical_cut(moved.points, x_cut));
+    r.model.points.insert(r.model.points.end(), cut.points.begin(), cut.points.end());
+    if (!r.model.rgb.empty() && cut.rgb.size() == cut.points.size()) {
+      r.model.rgb.insert(r.model.rgb.end(), cut.rgb.begin(), cut.rgb.end());
+    } else {
+      r.model.rgb.clear();
+    }
+  }
+  r.model.normals.clear();
+  r.time_model_ms = ms_since(t);
+  if (!r.left.registration.fine.ok() || !r.right.registration.fine.ok()) {
+    r.status = "failed";
+    r.message = "registration: " + (r.left.registration.fine.ok() ? r.right.registration.fine.message : r.left.registration.fine.message);
+  }
+  return r;
+}
+
+}  // namespace tb::model

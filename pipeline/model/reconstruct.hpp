@@ -1,0 +1,67 @@
+#pragma once
+
+// One patient's reconstruction under one scenario and one fine-registration method: poses,
+// segmentation, the clouds of each view, the registration of both lateral views to the frontal
+// one, and the merged model (thesis §4.2-4.5). Reads like the pipeline; the stages are calls.
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include "pipeline/cloud/color_depth.hpp"
+#include "pipeline/cloud/depth_filters.hpp"
+#include "pipeline/cloud/outlier_removal.hpp"
+#include "pipeline/io/patient.hpp"
+#include "pipeline/pose/patient_poses.hpp"
+#include "pipeline/registration/view_registration.hpp"
+#include "pipeline/segmentation/segmentation.hpp"
+#include "scenarios/scenario.hpp"
+
+namespace tb::model {
+
+struct ReconstructOptions {
+  pose::PoseParams pose;
+  pairing::PairingParams pairing;
+  seg::SegmentationParams segmentation;
+  cloud::BilateralParams bilateral;
+  cloud::ClosingParams closing;
+  cloud::GrabCutParams grabcut;
+  cloud::OutlierParams outliers_whole;    // k = 100 (thesis §4.4.3)
+  cloud::OutlierParams outliers_segment;  // k = 25
+  reg::CoarseParams coarse;
+  ReconstructOptions() { outliers_segment.k = 25; }
+};
+
+struct View {
+  std::int64_t depth_frame_id = -1;
+  std::int64_t color_frame_id = -1;  // -1: no color frame within the pairing gap
+  cv::Mat rpc_mask, wpc_mask;        // CV_8UC1 at depth size
+  cloud::ViewCloud rpc, wpc;         // in the view's depth camera frame
+};
+
+struct LateralResult {
+  reg::ViewRegistration registration;
+  std::optional<double> rotation_error_deg, translation_error_mm;  // with ground truth (frames.csv)
+};
+
+struct Reconstruction {
+  std::string status = "ok";  // ok | failed
+  std::string message;
+  std::array<View, 3> views;  // io::kViews order: L, F, R
+  LateralResult left, right;
+  cloud::ViewCloud model;     // in the frontal depth camera frame
+  double time_poses_ms = 0, time_segmentation_ms = 0, time_clouds_ms = 0, time_registration_ms = 0, time_model_ms = 0;
+};
+
+// `poses`: the patient's pose selection when the caller already has it (the runner shares it).
+// Data errors (a file that cannot be read) throw io::DatasetError; a stage that cannot go on
+// (no person, no torso edge, ...) returns status failed with the stage's message.
+Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& scenario, const reg::Method& fine,
+                           const ReconstructOptions& options, const pose::PatientPoses* poses = nullptr);
+
+// The 3D data generation of one view's cloud (§4.4) with the scenario's steps.
+cloud::ViewCloud make_cloud(const cv::Mat& depth_mm, const cv::Mat& mask, const cv::Mat& aligned_bgr,
+                            const io::Calibration& calibration, const scenarios::CloudSteps& steps,
+                            const ReconstructOptions& options, bool whole_view);
+
+}  // namespace tb::model

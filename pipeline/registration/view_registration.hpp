@@ -1,0 +1,48 @@
+#pragma once
+
+// Registration of one lateral view to the frontal view (thesis §4.5): pre-alignment, coarse ICP
+// on Delaunay keypoints, fine registration with the chosen method, each lateral view against the
+// corresponding half of the frontal view.
+
+#include <Eigen/Core>
+#include <string>
+
+#include "pipeline/cloud/point_cloud.hpp"
+#include "pipeline/registration/method.hpp"
+
+namespace tb::reg {
+
+struct CoarseParams {
+  // Pre-rotation about the vertical axis through the lateral cloud's centroid (thesis: 25°, "the
+  // average rotation difference between lateral and frontal poses"), then the lateral centroid
+  // onto the centroid of the frontal half (the previous framework's centre-of-mass pre-alignment).
+  double pre_rotation_deg = 25.0;
+  // Coarse ICP on the keypoints: point-to-point (M1) with a wide correspondence limit, as the
+  // pre-alignment can be several centimetres off.
+  std::string method = "M1";
+  double max_correspondence_mm = 100.0;
+  bool keypoints = true;  // false: coarse ICP on the whole clouds
+
+  void validate() const;
+};
+
+struct ViewRegistration {
+  double pre_rotation_deg = 0.0;   // signed: the direction that faced the frontal view
+  bool frontal_half_positive_x = true;  // which half of the frontal view it was matched against
+  Eigen::Matrix4d T_pre = Eigen::Matrix4d::Identity();  // pre-alignment, T_frontal_lateral
+  std::size_t keypoints_source = 0, keypoints_target = 0;
+  RegistrationResult coarse, fine;
+  Eigen::Matrix4d T_frontal_lateral = Eigen::Matrix4d::Identity();  // the final estimate (= fine's)
+  double time_ms = 0.0;            // pre-alignment + coarse + fine
+};
+
+// `lateral` and `frontal` are the rPC clouds, each in its own depth camera frame.
+ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal, const Method& fine,
+                                  const CoarseParams& params);
+
+// The frontal points on one side of its mean x.
+cloud::ViewCloud frontal_half(const cloud::ViewCloud& frontal, bool positive_x);
+
+cloud::ViewCloud transformed(const cloud::ViewCloud& c, const Eigen::Matrix4d& T);
+
+}  // namespace tb::reg
