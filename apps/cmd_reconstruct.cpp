@@ -56,7 +56,8 @@ int run_reconstruct(const ReconstructArgs& a) {
   t.header = {"view", "method", "profile", "converged", "reason", "iterations", "fitness", "time_ms", "identity_flag",
               "rotation_error_deg", "translation_error_mm", "status", "message", "iteration_cap_hit", "inlier_rms_mm",
               "frame_id", "pre_rotation_deg", "keypoints_source", "keypoints_target", "coarse_reason",
-              "coarse_iterations", "coarse_time_ms", "total_time_ms"};
+              "coarse_iterations", "coarse_time_ms", "coarse_accepted", "total_time_ms", "pre_rotation_error_deg", "pre_translation_error_mm",
+              "coarse_rotation_error_deg", "coarse_translation_error_mm"};
   for (const auto* lr : {&r.left, &r.right}) {
     const reg::ViewRegistration& v = lr->registration;
     const bool left = lr == &r.left;
@@ -67,7 +68,9 @@ int run_reconstruct(const ReconstructArgs& a) {
                       num(v.fine.inlier_rms_mm), std::to_string(r.views[left ? 0 : 2].depth_frame_id),
                       num(v.pre_rotation_deg), std::to_string(v.keypoints_source),
                       std::to_string(v.keypoints_target), v.coarse.reason, std::to_string(v.coarse.iterations),
-                      num(v.coarse.time_ms), num(v.time_ms)});
+                      num(v.coarse.time_ms), v.coarse_accepted ? "true" : "false", num(v.time_ms), opt(lr->pre_rotation_error_deg),
+                      opt(lr->pre_translation_error_mm), opt(lr->coarse_rotation_error_deg),
+                      opt(lr->coarse_translation_error_mm)});
     io::write_transform_txt(out / (left ? "T_frontal_left.txt" : "T_frontal_right.txt"), v.T_frontal_lateral);
   }
   reports::write_csv(out / "registration.csv", t);
@@ -89,7 +92,10 @@ int run_reconstruct(const ReconstructArgs& a) {
     const auto& f = lr->registration.fine;
     fmt::print("  {}: {} after {} iterations ({:.0f} ms), inlier RMS {:.2f} mm{}{}\n", lr == &r.left ? "L" : "R",
                f.reason, f.iterations, f.time_ms, f.inlier_rms_mm,
-               lr->rotation_error_deg ? fmt::format("; error {:.2f}° {:.1f} mm", *lr->rotation_error_deg, *lr->translation_error_mm) : "",
+               lr->rotation_error_deg ? fmt::format("; error {:.2f}° {:.1f} mm (after pre-alignment {:.1f}° {:.0f} mm, coarse {:.1f}° {:.0f} mm)",
+                                                    *lr->rotation_error_deg, *lr->translation_error_mm, *lr->pre_rotation_error_deg,
+                                                    *lr->pre_translation_error_mm, *lr->coarse_rotation_error_deg,
+                                                    *lr->coarse_translation_error_mm) : "",
                f.identity_flag ? " [identity result]" : "");
   }
   // Against the reference scan, when the dataset has one with its transform.

@@ -22,4 +22,11 @@ TransformError transform_error(const Eigen::Matrix4d& T_estimated, const Eigen::
   return e;
 }
 
+TransformError transform_error_at(const Eigen::Matrix4d& T_estimated, const Eigen::Matrix4d& T_true,
+                                  const Eigen::Vector3d& c) {
+  TransformError e = transform_error(T_estimated, T_true);
+  e.translation_mm = ((T_estimated - T_true) * c.homogeneous()).head<3>().norm();
+  return e;
+}
+
 }  // namespace tb::eval

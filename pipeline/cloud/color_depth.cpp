@@ -11,6 +11,9 @@ namespace tb::cloud {
 cv::Mat align_color_to_depth(const cv::Mat& depth, const cv::Mat& color, const io::Calibration& calib, cv::Mat* valid) {
   CV_Assert(depth.type() == CV_16UC1 && color.type() == CV_8UC3);
   const io::CameraModel depth_cam(calib.depth), color_cam(calib.color);
+  const io::DepthRayTable rays(depth_cam);  // the rays back_project() uses, computed once
+  const Eigen::Matrix3d R = calib.T_color_depth.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = calib.T_color_depth.topRightCorner<3, 1>();
   cv::Mat out = cv::Mat::zeros(depth.size(), CV_8UC3);
   cv::Mat ok = cv::Mat::zeros(depth.size(), CV_8UC1);
 #pragma omp parallel for schedule(dynamic, 8)
@@ -18,8 +21,9 @@ cv::Mat align_color_to_depth(const cv::Mat& depth, const cv::Mat& color, const i
     for (int x = 0; x < depth.cols; ++x) {
       const double z = depth.at<std::uint16_t>(y, x) * calib.depth_unit_mm;
       if (z <= 0.0) continue;
+      const Eigen::Vector3d p_color = R * rays.point(x, y, static_cast<float>(z)).cast<double>() + t;
       Eigen::Vector2d c;
-      if (!io::depth_pixel_to_color(calib, depth_cam, color_cam, x, y, z, c)) continue;
+      if (p_color.z() <= 0.0 || !color_cam.project_in_model(p_color, c)) continue;
       const double cx = c.x(), cy = c.y();
       if (cx < 0.0 || cy < 0.0 || cx > color.cols - 1.0 || cy > color.rows - 1.0) continue;
       const int x0 = std::min(static_cast<int>(cx), color.cols - 2), y0 = std::min(static_cast<int>(cy), color.rows - 2);

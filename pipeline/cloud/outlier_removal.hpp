@@ -11,7 +11,8 @@
 // PCL keeps a point when its mean neighbour distance d <= mu + alpha sigma, with mu and sigma the
 // mean and standard deviation of d over the cloud. The thesis's rule d < 0.05 s is therefore PCL
 // with alpha = (0.05 s - mu) / sigma, computed for each cloud: that is what this function passes
-// to PCL (mode Thesis). Mode Pcl takes alpha directly.
+// to PCL (mode Thesis; mu and sigma estimated on a regular subsample of at most ~12,000 points,
+// which moves the effective threshold by about 1 % of sigma). Mode Pcl takes alpha directly.
 
 #include <vector>
 

@@ -126,8 +126,9 @@ Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario
 
   // 4. Registration of each lateral view to the frontal one.
   t = Clock::now();
-  r.left.registration = reg::register_lateral(r.views[0].rpc, r.views[1].rpc, fine, o.coarse);
-  r.right.registration = reg::register_lateral(r.views[2].rpc, r.views[1].rpc, fine, o.coarse);
+  const auto pre = reg::choose_pre_alignments(r.views[0].rpc, r.views[2].rpc, r.views[1].rpc, o.coarse.pre_rotation_deg);
+  r.left.registration = reg::register_lateral(r.views[0].rpc, r.views[1].rpc, fine, o.coarse, pre[0]);
+  r.right.registration = reg::register_lateral(r.views[2].rpc, r.views[1].rpc, fine, o.coarse, pre[1]);
   r.time_registration_ms = ms_since(t);
   if (std::filesystem::exists(patient.paths().frames_csv)) {
     const auto truth = io::read_frame_truth(patient.paths().frames_csv);
@@ -142,10 +143,20 @@ Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario
       LateralResult& lr = k == 0 ? r.left : r.right;
       const Eigen::Matrix4d* Tl = pose_of(r.views[k].depth_frame_id);
       if (!Tf || !Tl) continue;
-      // The torso's true motion between the views: T_frontal_lateral = T_cam_body(F) T_cam_body(L)^-1.
-      const eval::TransformError e = eval::transform_error(lr.registration.T_frontal_lateral, *Tf * Tl->inverse());
+      // The torso's true motion between the views: T_frontal_lateral = T_cam_body(F) T_cam_body(L)^-1;
+      // the translation error is measured at the lateral registration cloud's centroid.
+      const Eigen::Matrix4d T_true = *Tf * Tl->inverse();
+      const Eigen::Vector3d c = r.views[k].rpc.centroid().cast<double>();
+      const reg::ViewRegistration& v = lr.registration;
+      const eval::TransformError e = eval::transform_error_at(v.T_frontal_lateral, T_true, c);
       lr.rotation_error_deg = e.rotation_deg;
       lr.translation_error_mm = e.translation_mm;
+      const eval::TransformError ep = eval::transform_error_at(v.T_pre, T_true, c);
+      lr.pre_rotation_error_deg = ep.rotation_deg;
+      lr.pre_translation_error_mm = ep.translation_mm;
+      const eval::TransformError ec = eval::transform_error_at(v.coarse.ok() ? v.coarse.T_target_source : v.T_pre, T_true, c);
+      lr.coarse_rotation_error_deg = ec.rotation_deg;
+      lr.coarse_translation_error_mm = ec.translation_mm;
     }
   }
 

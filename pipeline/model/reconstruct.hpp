@@ -42,6 +42,9 @@ struct View {
 struct LateralResult {
   reg::ViewRegistration registration;
   std::optional<double> rotation_error_deg, translation_error_mm;  // with ground truth (frames.csv)
+  // The same errors after the pre-alignment and after the coarse stage: where a failure starts.
+  std::optional<double> pre_rotation_error_deg, pre_translation_error_mm;
+  std::optional<double> coarse_rotation_error_deg, coarse_translation_error_mm;
 };
 
 struct Reconstruction {

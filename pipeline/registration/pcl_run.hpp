@@ -48,6 +48,15 @@ typename pcl::PointCloud<P>::Ptr to_pcl(const cloud::ViewCloud& c, const Eigen::
   return out;
 }
 
+// Every `stride`-th point of a cloud (the source sampling of the default profile).
+template <class P>
+typename pcl::PointCloud<P>::Ptr strided(const typename pcl::PointCloud<P>::Ptr& c, int stride) {
+  if (stride <= 1) return c;
+  typename pcl::PointCloud<P>::Ptr out(new pcl::PointCloud<P>);
+  for (std::size_t i = 0; i < c->size(); i += static_cast<std::size_t>(stride)) out->push_back((*c)[i]);
+  return out;
+}
+
 // Normals by PCA over k neighbours (OpenMP), turned towards the camera, which sits at -origin in
 // the centred frame. NaN normals (too few neighbours) are left for PCL to skip.
 inline void add_normals(pcl::PointCloud<pcl::PointNormal>& cloud, const Eigen::Vector3d& origin, int k) {
@@ -195,8 +204,8 @@ class PointMethod : public Method {
   RegistrationResult align(const cloud::ViewCloud& source, const cloud::ViewCloud& target,
                            const Eigen::Matrix4d& T_init) const override {
     const Eigen::Vector3d origin = target.centroid().cast<double>();
-    const auto src = detail::to_pcl<PointT>(source, origin);
-    const auto tgt = detail::to_pcl<PointT>(target, origin);
+    const auto src = strided<PointT>(to_pcl<PointT>(source, origin), static_cast<int>(p_.get("source_stride")));
+    const auto tgt = to_pcl<PointT>(target, origin);
     auto make = [&](int iterations) {
       auto reg = std::make_unique<Exposed<Reg>>();
       detail::set_criteria(*reg, p_, iterations);
@@ -224,13 +233,14 @@ class NormalMethod : public Method {
   RegistrationResult align(const cloud::ViewCloud& source, const cloud::ViewCloud& target,
                            const Eigen::Matrix4d& T_init) const override {
     const Eigen::Vector3d origin = target.centroid().cast<double>();
-    const auto src = detail::to_pcl<PointN>(source, origin);
-    const auto tgt = detail::to_pcl<PointN>(target, origin);
+    auto src = to_pcl<PointN>(source, origin);
+    const auto tgt = to_pcl<PointN>(target, origin);
     const int k = static_cast<int>(p_.get("normal_k"));
     if (source.size() > static_cast<std::size_t>(k) && target.size() > static_cast<std::size_t>(k)) {
-      detail::add_normals(*src, origin, k);
-      detail::add_normals(*tgt, origin, k);
+      add_normals(*src, origin, k);  // on the whole cloud, then sampled
+      add_normals(*tgt, origin, k);
     }
+    src = strided<PointN>(src, static_cast<int>(p_.get("source_stride")));
     auto make = [&](int iterations) {
       auto reg = std::make_unique<Exposed<Reg>>();
       detail::set_criteria(*reg, p_, iterations);

@@ -69,6 +69,7 @@ std::vector<ParamSpec> common_params() {
       {"fitness_epsilon", "", "stop when the mean squared error drops by less than this fraction in one iteration (PCL's Euclidean fitness epsilon, relative; 0: off)", 0, 1e-9, 0, 1},
       {"max_correspondence_mm", "mm", "pairs farther apart than this are not matched", 20, 1e100, 0.1, 1e300},
       {"time_cap_s", "s", "wall-clock cap per registration: the run stops and is marked time_cap", 30, 60, 0.01, 1e6},
+      {"source_stride", "", "every n-th source point takes part (the target is whole); the scores use every point", 3, 1, 1, 100},
   };
 }
 

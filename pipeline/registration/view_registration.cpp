@@ -57,8 +57,48 @@ cloud::ViewCloud subset(const cloud::ViewCloud& c, const std::vector<std::size_t
 
 }  // namespace
 
+std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
+                                           double pre_rotation_deg) {
+  std::array<PreAlignment, 4> out;
+  const Eigen::Vector3d c = lateral.centroid().cast<double>();
+  std::size_t k = 0;
+  for (const bool positive : {true, false}) {
+    const cloud::ViewCloud half = frontal_half(frontal, positive);
+    const eval::NearestNeighbors nn(half.points.empty() ? frontal.points : half.points);
+    const Eigen::Vector3d ch = half.centroid().cast<double>();
+    for (const double sign : {1.0, -1.0}) {
+      PreAlignment& p = out[k++];
+      p.rotation_deg = sign * pre_rotation_deg;
+      p.positive_half = positive;
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(p.rotation_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      p.T.topLeftCorner<3, 3>() = R;
+      p.T.topRightCorner<3, 1>() = ch - R * c;  // rotate about c, then c onto the half's centroid
+      p.rms_mm = half.points.size() < 3 ? INFINITY : alignment_rms(transformed(lateral, p.T), nn);
+    }
+  }
+  return out;
+}
+
+std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left, const cloud::ViewCloud& right,
+                                                  const cloud::ViewCloud& frontal, double pre_rotation_deg) {
+  const auto l = pre_alignments(left, frontal, pre_rotation_deg);
+  const auto r = pre_alignments(right, frontal, pre_rotation_deg);
+  std::array<PreAlignment, 2> best{l[0], r[3]};
+  double best_sum = INFINITY;
+  for (const auto& a : l) {
+    for (const auto& b : r) {
+      if (a.positive_half == b.positive_half || a.rotation_deg == b.rotation_deg) continue;
+      if (a.rms_mm + b.rms_mm < best_sum) {
+        best_sum = a.rms_mm + b.rms_mm;
+        best = {a, b};
+      }
+    }
+  }
+  return best;
+}
+
 ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal, const Method& fine,
-                                  const CoarseParams& p) {
+                                  const CoarseParams& p, const PreAlignment& pre) {
   p.validate();
   const auto t0 = std::chrono::steady_clock::now();
   ViewRegistration v;
@@ -67,32 +107,10 @@ ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::
     v.fine.message = "fewer than 3 points in the lateral or frontal registration cloud";
     return v;
   }
-  // Pre-alignment: the turn's direction and the frontal half are not known in advance (they
-  // depend on the protocol's direction and on mirroring), so of the four candidates (±25°, either
-  // half) the one that brings the lateral cloud nearest to the frontal one is taken.
-  const Eigen::Vector3d c = lateral.centroid().cast<double>();
-  double best = INFINITY;
-  cloud::ViewCloud best_half;
-  for (const bool positive : {true, false}) {
-    const cloud::ViewCloud half = frontal_half(frontal, positive);
-    if (half.size() < 3) continue;
-    const eval::NearestNeighbors nn(half.points);
-    const Eigen::Vector3d ch = half.centroid().cast<double>();
-    for (const double sign : {1.0, -1.0}) {
-      Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-      const Eigen::Matrix3d R = Eigen::AngleAxisd(sign * p.pre_rotation_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
-      T.topLeftCorner<3, 3>() = R;
-      T.topRightCorner<3, 1>() = ch - R * c;  // rotate about c, then c onto the half's centroid
-      const double rms = alignment_rms(transformed(lateral, T), nn);
-      if (rms < best) {
-        best = rms;
-        v.T_pre = T;
-        v.pre_rotation_deg = sign * p.pre_rotation_deg;
-        v.frontal_half_positive_x = positive;
-        best_half = half;
-      }
-    }
-  }
+  v.T_pre = pre.T;
+  v.pre_rotation_deg = pre.rotation_deg;
+  v.frontal_half_positive_x = pre.positive_half;
+  const cloud::ViewCloud best_half = frontal_half(frontal, pre.positive_half);
   // Coarse ICP on the Delaunay keypoints of both clouds (or on the whole clouds).
   MethodConfig coarse_config;
   coarse_config.overrides["max_correspondence_mm"] = p.max_correspondence_mm;
@@ -108,7 +126,15 @@ ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::
     v.keypoints_target = best_half.size();
     v.coarse = coarse->align(lateral, best_half, v.T_pre);
   }
-  const Eigen::Matrix4d T_coarse = v.coarse.ok() ? v.coarse.T_target_source : v.T_pre;
+  // The coarse result is kept only when it brings the whole lateral cloud nearer to the frontal
+  // half than the pre-alignment did: on sparse hull keypoints ICP can also make things worse.
+  Eigen::Matrix4d T_coarse = v.T_pre;
+  if (v.coarse.ok()) {
+    const eval::NearestNeighbors nn(best_half.points);
+    v.coarse_accepted = alignment_rms(transformed(lateral, v.coarse.T_target_source), nn) <
+                        alignment_rms(transformed(lateral, v.T_pre), nn);
+    if (v.coarse_accepted) T_coarse = v.coarse.T_target_source;
+  }
   v.fine = fine.align(lateral, best_half, T_coarse);
   v.T_frontal_lateral = v.fine.ok() ? v.fine.T_target_source : T_coarse;
   v.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

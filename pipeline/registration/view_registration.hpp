@@ -5,6 +5,7 @@
 // corresponding half of the frontal view.
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 
 #include "pipeline/cloud/point_cloud.hpp"
@@ -32,13 +33,35 @@ struct ViewRegistration {
   Eigen::Matrix4d T_pre = Eigen::Matrix4d::Identity();  // pre-alignment, T_frontal_lateral
   std::size_t keypoints_source = 0, keypoints_target = 0;
   RegistrationResult coarse, fine;
+  bool coarse_accepted = false;    // the coarse result improved on the pre-alignment and was used
   Eigen::Matrix4d T_frontal_lateral = Eigen::Matrix4d::Identity();  // the final estimate (= fine's)
   double time_ms = 0.0;            // pre-alignment + coarse + fine
 };
 
-// `lateral` and `frontal` are the rPC clouds, each in its own depth camera frame.
+// A pre-alignment candidate: the pre-rotation's sign and the frontal half.
+struct PreAlignment {
+  double rotation_deg = 0.0;
+  bool positive_half = true;
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();  // T_frontal_lateral
+  double rms_mm = 0.0;  // nearest-neighbour RMS (each distance capped at 50 mm) to that half
+};
+
+// The four candidates (±pre_rotation_deg, either half) for one lateral view.
+std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
+                                           double pre_rotation_deg);
+
+// The turn's direction and which half of the frontal view each lateral view faces are not known
+// in advance (they depend on the protocol's direction and on whether the images are mirrored),
+// but the two lateral views lie on opposite sides: of the joint choices (one sign and one half
+// for the left view, the opposite ones for the right view) the one with the smaller summed RMS
+// is taken. Returns {left, right}.
+std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left, const cloud::ViewCloud& right,
+                                                  const cloud::ViewCloud& frontal, double pre_rotation_deg);
+
+// `lateral` and `frontal` are the rPC clouds, each in its own depth camera frame; `pre` the
+// lateral view's pre-alignment.
 ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal, const Method& fine,
-                                  const CoarseParams& params);
+                                  const CoarseParams& params, const PreAlignment& pre);
 
 // The frontal points on one side of its mean x.
 cloud::ViewCloud frontal_half(const cloud::ViewCloud& frontal, bool positive_x);

@@ -134,6 +134,23 @@ TEST(TransformError, KnownRotationAndTranslation) {
   EXPECT_NEAR(rotation_angle_deg(half), 180.0, 1e-9);
 }
 
+TEST(TransformError, TranslationMeasuredAtTheObject) {
+  // A 1° rotation about the camera's y axis, no translation, against the identity: at a body
+  // 900 mm in front of the camera it moves the centroid by 900 * 2 sin(0.5°) mm.
+  Eigen::Matrix4d est = Eigen::Matrix4d::Identity();
+  est.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const TransformError plain = transform_error(est, Eigen::Matrix4d::Identity());
+  const TransformError at = transform_error_at(est, Eigen::Matrix4d::Identity(), {0, 0, 900});
+  EXPECT_DOUBLE_EQ(plain.translation_mm, 0.0);
+  EXPECT_NEAR(at.translation_mm, 900.0 * 2.0 * std::sin(0.5 * M_PI / 180), 1e-9);
+  EXPECT_DOUBLE_EQ(at.rotation_deg, plain.rotation_deg);
+  // The same rotation about the object itself moves its centre nowhere.
+  Eigen::Matrix4d about = Eigen::Matrix4d::Identity();
+  about.topLeftCorner<3, 3>() = est.topLeftCorner<3, 3>();
+  about.topRightCorner<3, 1>() = Eigen::Vector3d(0, 0, 900) - est.topLeftCorner<3, 3>() * Eigen::Vector3d(0, 0, 900);
+  EXPECT_NEAR(transform_error_at(about, Eigen::Matrix4d::Identity(), {0, 0, 900}).translation_mm, 0.0, 1e-9);
+}
+
 TEST(RigidAlign, RecoversAKnownMotionOfACurvedSurface) {
   // Target and source sample the same analytic surface on different grids (2.5 mm and 3.1 mm
   // spacing), as a reference scan and a model do.
