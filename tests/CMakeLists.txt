@@ -1,8 +1,8 @@
 include(GoogleTest)
 
-add_library(tb_test_support STATIC support/fixture_dataset.cpp support/surfaces.cpp)
+add_library(tb_test_support STATIC support/fixture_dataset.cpp support/surfaces.cpp support/torso_cloud.cpp)
 target_include_directories(tb_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tb_test_support PUBLIC torsobench::io PRIVATE opencv_imgproc)
+target_link_libraries(tb_test_support PUBLIC torsobench::io torsobench::cloud PRIVATE torsobench::ground_truth opencv_imgproc)
 torsobench_warnings(tb_test_support)
 
 add_executable(make_noisy_copy support/make_noisy_copy.cpp)
@@ -36,7 +36,7 @@ torsobench_test(test_pipeline
   pipeline/test_pose.cpp
   pipeline/test_segmentation.cpp
   pipeline/test_stages_on_a_synthetic_patient.cpp)
-target_link_libraries(test_pipeline PRIVATE torsobench::cloud torsobench::pairing torsobench::pose torsobench::segmentation
+target_link_libraries(test_pipeline PRIVATE torsobench::model torsobench::registration torsobench::cloud torsobench::pairing torsobench::pose torsobench::segmentation
                                             torsobench::eval torsobench::ground_truth)
 
 if(TORSOBENCH_BUILD_BENCHMARKS)
@@ -49,4 +49,4 @@ torsobench_test(test_ground_truth
 target_link_libraries(test_ground_truth PRIVATE torsobench::ground_truth torsobench::eval opencv_imgproc)
 
 torsobench_test(test_registration registration/test_methods.cpp)
-target_link_libraries(test_registration PRIVATE torsobench::registration torsobench::eval torsobench::ground_truth)
+target_link_libraries(test_registration PRIVATE torsobench::registration torsobench::eval)

@@ -79,10 +79,42 @@ std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral, cons
   return out;
 }
 
+namespace {
+
+// The slope dz/dx of a least-squares plane z = a + b x through a cloud: negative when the +x
+// side of the surface is nearer the camera.
+double depth_slope_along_x(const cloud::ViewCloud& c) {
+  const Eigen::Vector3f m = c.centroid();
+  double sxx = 0.0, sxz = 0.0;
+  for (const auto& p : c.points) {
+    const double dx = p.x() - m.x();
+    sxx += dx * dx;
+    sxz += dx * (p.z() - m.z());
+  }
+  return sxx > 0.0 ? sxz / sxx : 0.0;
+}
+
+}  // namespace
+
 std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left, const cloud::ViewCloud& right,
                                                   const cloud::ViewCloud& frontal, double pre_rotation_deg) {
   const auto l = pre_alignments(left, frontal, pre_rotation_deg);
   const auto r = pre_alignments(right, frontal, pre_rotation_deg);
+  // The geometry decides first: a lateral view's side turned towards the camera is nearer in
+  // depth; it is the same image side of the body as in the frontal view (mirrored or not), so
+  // that half of the frontal view is its match, and the pre-rotation turns that side away from
+  // the camera (about the camera's y axis, pointing down: a negative angle moves +x back).
+  auto by_geometry = [&](const cloud::ViewCloud& c, const std::array<PreAlignment, 4>& cand) {
+    const bool near_positive = depth_slope_along_x(c) < 0.0;
+    for (const auto& a : cand) {
+      if (a.positive_half == near_positive && (a.rotation_deg < 0.0) == near_positive) return a;
+    }
+    return cand[0];
+  };
+  const PreAlignment gl = by_geometry(left, l), gr = by_geometry(right, r);
+  if (gl.positive_half != gr.positive_half) return {gl, gr};
+  // Both views look the same way (a near-frontal "lateral"): the joint choice with opposite
+  // halves and directions whose summed nearest-neighbour RMS is smaller.
   std::array<PreAlignment, 2> best{l[0], r[3]};
   double best_sum = INFINITY;
   for (const auto& a : l) {

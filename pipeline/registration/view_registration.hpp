@@ -51,10 +51,11 @@ std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral, cons
                                            double pre_rotation_deg);
 
 // The turn's direction and which half of the frontal view each lateral view faces are not known
-// in advance (they depend on the protocol's direction and on whether the images are mirrored),
-// but the two lateral views lie on opposite sides: of the joint choices (one sign and one half
-// for the left view, the opposite ones for the right view) the one with the smaller summed RMS
-// is taken. Returns {left, right}.
+// in advance (they depend on the protocol's direction and on whether the images are mirrored).
+// Each lateral view's side turned towards the camera is nearer in depth: that side's half of the
+// frontal view is its match and the pre-rotation turns that side away. When both views point
+// the same way, of the joint choices with opposite halves and directions the one with the
+// smaller summed nearest-neighbour RMS is taken. Returns {left, right}.
 std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left, const cloud::ViewCloud& right,
                                                   const cloud::ViewCloud& frontal, double pre_rotation_deg);
 

@@ -15,3 +15,7 @@ torsobench_warnings(bench_synth)
 add_executable(bench_pose bench_pose.cpp)
 target_link_libraries(bench_pose PRIVATE tb_test_support torsobench::pose torsobench::ground_truth benchmark::benchmark OpenMP::OpenMP_CXX)
 torsobench_warnings(bench_pose)
+
+add_executable(bench_registration bench_registration.cpp)
+target_link_libraries(bench_registration PRIVATE tb_test_support torsobench::registration benchmark::benchmark)
+torsobench_warnings(bench_registration)

@@ -6,6 +6,7 @@
 #include "eval/masks.hpp"
 #include "ground_truth/synth.hpp"
 #include "pipeline/io/patient.hpp"
+#include "pipeline/model/reconstruct.hpp"
 #include "pipeline/pose/patient_poses.hpp"
 #include "pipeline/segmentation/segmentation.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -74,6 +75,28 @@ TEST(Stages, ACorruptFrameIsTheLoadersErrorNamingTheFile) {
   } catch (const io::DatasetError& e) {
     EXPECT_EQ(e.file(), victim);
   }
+}
+
+TEST(Stages, ReconstructionUnderS2WithM3RecoversTheTorsoMotion) {
+  const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
+  const scenarios::Scenario s2 = scenarios::load_scenario(scenarios::scenario_file("S2", scenarios::default_scenario_dir()));
+  const auto m3 = reg::make_method("M3", reg::MethodConfig{});
+  const model::Reconstruction r = model::reconstruct(p, s2, *m3, model::ReconstructOptions{});
+  ASSERT_EQ(r.status, "ok") << r.message;
+  EXPECT_GT(r.model.size(), r.views[1].wpc.size());  // the laterals added points
+  // Issue #5 asks for 2° / 10 mm on 6 of 7 patients; one patient gets the margin of 3° / 15 mm.
+  for (const auto* lr : {&r.left, &r.right}) {
+    ASSERT_TRUE(lr->rotation_error_deg.has_value());
+    EXPECT_LT(*lr->rotation_error_deg, 3.0);
+    EXPECT_LT(*lr->translation_error_mm, 15.0);
+    EXPECT_TRUE(lr->registration.fine.ok());
+  }
+  // Manual segmentation with automatic poses is refused with a message, not a crash.
+  scenarios::Scenario odd = s2;
+  odd.segmentation = scenarios::Source::Manual;
+  const model::Reconstruction bad = model::reconstruct(p, odd, *m3, model::ReconstructOptions{});
+  EXPECT_EQ(bad.status, "failed");
+  EXPECT_NE(bad.message.find("manual segmentation"), std::string::npos);
 }
 
 }  // namespace

@@ -7,29 +7,14 @@
 
 #include "eval/transform_error.hpp"
 #include "pipeline/registration/method.hpp"
-#include "ground_truth/phantom.hpp"
-#include "ground_truth/rng.hpp"
+#include "tests/support/torso_cloud.hpp"
 
 namespace tb::reg {
 namespace {
 
-// The front of a phantom torso (neck to hips, breasts included; about 28,000 of its reference
-// surface's points), seen from 900 mm: camera frame, x right, y down, z forward.
-cloud::ViewCloud surface() {
-  static const cloud::ViewCloud c = [] {
-    gt::Rng rng(11);
-    const gt::Phantom phantom(gt::sample_body_params(rng), gt::BreathingParams{});
-    const gt::BodyMesh m = phantom.reference_surface(0.0, 0.0, 280, 200);
-    cloud::ViewCloud out;
-    for (std::size_t i = 0; i < m.vertices.size(); i += 2) {
-      const auto& v = m.vertices[i];
-      if (v.z() < 0.0f) continue;  // the front half
-      out.points.emplace_back(-v.x(), 1250.0f - v.y(), 900.0f - v.z());
-    }
-    return out;
-  }();
-  return c;
-}
+using tb::testing::phantom_torso_front;
+
+cloud::ViewCloud surface() { return phantom_torso_front(); }
 
 Eigen::Matrix4d motion(double deg, const Eigen::Vector3d& axis, const Eigen::Vector3d& t) {
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
@@ -38,11 +23,7 @@ Eigen::Matrix4d motion(double deg, const Eigen::Vector3d& axis, const Eigen::Vec
   return T;
 }
 
-cloud::ViewCloud moved(const cloud::ViewCloud& c, const Eigen::Matrix4d& T) {
-  cloud::ViewCloud out;
-  for (const auto& p : c.points) out.points.push_back((T * p.cast<double>().homogeneous()).head<3>().cast<float>());
-  return out;
-}
+cloud::ViewCloud moved(const cloud::ViewCloud& c, const Eigen::Matrix4d& T) { return tb::testing::moved_cloud(c, T); }
 
 class EveryMethod : public ::testing::TestWithParam<std::string> {};
 
@@ -50,10 +31,7 @@ TEST_P(EveryMethod, RecoversAKnownMotionOfACurvedSurface) {
   const cloud::ViewCloud target = surface();
   // The source is the target moved by T_source_target: 4° about a tilted axis through the
   // torso's centroid, and 6.9 mm.
-  const Eigen::Vector3d c = target.centroid().cast<double>();
-  const Eigen::Matrix4d T_source_target =
-      motion(0.0, {0, 1, 0}, c + Eigen::Vector3d(6.0, -3.0, 2.0)) * motion(4.0, {0.2, 1.0, 0.1}, Eigen::Vector3d::Zero()) *
-      motion(0.0, {0, 1, 0}, -c);
+  const Eigen::Matrix4d T_source_target = tb::testing::known_torso_motion();
   const cloud::ViewCloud source = moved(target, T_source_target);
   const Eigen::Matrix4d T_true = T_source_target.inverse();
   const auto method = make_method(GetParam(), MethodConfig{});
