@@ -1,7 +1,9 @@
-# Registration (thesis §4.5): the method registry, the PCL methods (pcl_methods.cpp, one slow
-# translation unit), one file per further method.
+# Registration (thesis §4.5): the registry, keypoints, the lateral-view registration, and the
+# methods, one file each under methods/ (globbed, so that a new method is its file plus its line
+# in methods.def; pcl_methods.cpp holds the thesis's five in one slow PCL translation unit).
 find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree features registration)
-add_library(tb_registration keypoints.cpp registry.cpp view_registration.cpp pcl_methods.cpp symmetric_icp.cpp)
+file(GLOB TB_METHOD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/methods/*.cpp)
+add_library(tb_registration keypoints.cpp registry.cpp view_registration.cpp ${TB_METHOD_SOURCES})
 add_library(torsobench::registration ALIAS tb_registration)
 target_include_directories(tb_registration PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(tb_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -1,5 +1,5 @@
 // A method beyond the thesis, added the way a method developer adds one: this file plus the
-// line TB_METHOD(SYM) in methods.def. Symmetric point-to-plane ICP (Rusinkiewicz 2019): the
+// line TB_METHOD(SYM) in methods.def (files under methods/ are built without being listed). Symmetric point-to-plane ICP (Rusinkiewicz 2019): the
 // residual is measured along the sum of both points' normals, which converges faster than
 // point-to-plane and tolerates poorer initial alignment.
 #include <pcl/registration/icp.h>
