@@ -105,8 +105,7 @@ Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario
   }
   // wPC of the lateral views: the whole foreground; the vertical cut trims it in 3D later.
   for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
-    pose::ForegroundParams fp = o.segmentation.foreground;
-    r.views[k].wpc_mask = pose::depth_foreground(depth[k], fp).mask;
+    r.views[k].wpc_mask = pose::depth_foreground(depth[k], o.segmentation.foreground).mask;
   }
   r.time_segmentation_ms = ms_since(t);
 
