@@ -7,6 +7,18 @@
 #include "pipeline/registration/pcl_run.hpp"
 
 namespace tb::reg {
+namespace {
+
+// Point-to-point pairs between partly overlapping views: with one-way nearest neighbours the
+// lateral view's points beyond the frontal half all pull towards its border and the estimate
+// stalls 5-12° off (measured on thesis7, S2); mutual nearest neighbours only (PCL's reciprocal
+// correspondences) leave those out. The default profile uses them; the thesis profile keeps
+// PCL's default (one-way).
+ParamSpec reciprocal_param() {
+  return {"reciprocal", "0/1", "1: only mutual nearest neighbours are pairs", 1, 0, 0, 1};
+}
+
+}  // namespace
 
 using detail::NormalMethod;
 using detail::PointMethod;
@@ -16,7 +28,7 @@ using detail::PointT;
 MethodInfo make_info_M1() {
   using Reg = pcl::IterativeClosestPoint<PointT, PointT, double>;
   auto params = common_params();
-  params.push_back({"reciprocal", "0/1", "1: only mutual nearest neighbours are pairs", 0, 0, 0, 1});
+  params.push_back(reciprocal_param());
   return {"M1", "point-to-point ICP (Besl & McKay; SVD estimation), pcl::IterativeClosestPoint", params,
           [](const Params& p) -> std::unique_ptr<Method> {
             return std::make_unique<PointMethod<Reg>>(
@@ -26,9 +38,12 @@ MethodInfo make_info_M1() {
 
 MethodInfo make_info_M2() {
   using Reg = pcl::IterativeClosestPointNonLinear<PointT, PointT, double>;
+  auto params = common_params();
+  params.push_back(reciprocal_param());
   return {"M2", "ICP non-linear: point-to-point with Levenberg-Marquardt estimation, pcl::IterativeClosestPointNonLinear (double)",
-          common_params(), [](const Params& p) -> std::unique_ptr<Method> {
-            return std::make_unique<PointMethod<Reg>>(p, [](Reg&, const Params&) {}, true);
+          params, [](const Params& p) -> std::unique_ptr<Method> {
+            return std::make_unique<PointMethod<Reg>>(
+                p, [](Reg& r, const Params& q) { r.setUseReciprocalCorrespondences(q.get("reciprocal") > 0.5); }, true);
           }};
 }
 
