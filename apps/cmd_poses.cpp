@@ -139,7 +139,12 @@ int run_poses(const PosesArgs& a) {
     for (const io::View v : io::kViews) {
       const auto& h = row.hits[static_cast<std::size_t>(v)];
       r.values.push_back(h && !h->hit ? std::optional<double>(static_cast<double>(h->distance_frames)) : std::nullopt);
-      if (h) per_view[static_cast<std::size_t>(v)].push_back(*h);
+      if (h) {
+        per_view[static_cast<std::size_t>(v)].push_back(*h);
+      } else if (row.annotations || row.status == "error") {
+        // An annotated patient whose selection failed counts as a miss for every pose.
+        per_view[static_cast<std::size_t>(v)].push_back(eval::no_selection());
+      }
     }
     r.values.push_back(row.frames > 0 ? std::optional<double>(row.frames) : std::nullopt);
     r.values.push_back(row.result ? std::optional<double>((row.result->read_ms + row.result->select_ms) / 1000.0)

@@ -29,6 +29,7 @@ PoseRate summarise_poses(const std::vector<PoseHit>& hits) {
       ++r.hits;
       continue;
     }
+    if (!h.selected) continue;
     ++misses;
     sum += h.distance_pct;
     sum2 += h.distance_pct * h.distance_pct;

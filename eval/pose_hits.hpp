@@ -11,9 +11,17 @@ namespace tb::eval {
 
 struct PoseHit {
   bool hit = false;
+  bool selected = true;              // false: the selection failed (no frame): a miss without a distance
   std::int64_t distance_frames = 0;  // selected - nearest bound; 0 for a hit
   double distance_pct = 0.0;         // |distance| / footage frames * 100
 };
+
+// The record of a patient whose selection failed: it counts against the success rate.
+inline PoseHit no_selection() {
+  PoseHit h;
+  h.selected = false;
+  return h;
+}
 
 // Frame ids compared as integers; `footage_frames` is the recording's depth frame count.
 PoseHit evaluate_pose(std::int64_t selected, std::int64_t first, std::int64_t last, std::int64_t footage_frames);
@@ -22,7 +30,7 @@ struct PoseRate {
   int patients = 0;               // evaluated selections
   int hits = 0;
   double success_rate_pct = 0.0;
-  double distance_error_mean_pct = 0.0;  // over the misses (0 without misses)
+  double distance_error_mean_pct = 0.0;  // over the misses with a selected frame (0 without)
   double distance_error_std_pct = 0.0;   // population std over the misses, as thesis table 5.1
 };
 

@@ -51,6 +51,12 @@ TEST(PoseHits, RateAndErrorOverTheMissesAsThesisTable51) {
   EXPECT_NEAR(r.success_rate_pct, 87.0, 0.05);
   EXPECT_NEAR(r.distance_error_mean_pct, 13.4, 0.05);
   EXPECT_NEAR(r.distance_error_std_pct, 10.4, 0.05);
+  // A patient whose selection failed lowers the rate but has no distance.
+  hits.push_back(no_selection());
+  const PoseRate f = summarise_poses(hits);
+  EXPECT_EQ(f.patients, 24);
+  EXPECT_NEAR(f.success_rate_pct, 100.0 * 20 / 24, 1e-9);
+  EXPECT_NEAR(f.distance_error_mean_pct, 13.4, 0.05);
 }
 
 }  // namespace
