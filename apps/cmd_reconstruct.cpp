@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 
@@ -17,7 +18,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct ReconstructArgs {
-  std::string dataset, patient, scenario = "S2", method = "M3", profile = "default", out, scenario_dir;
+  std::string dataset, patient, scenario = "S2", profile = "default", out, scenario_dir;
+  std::vector<std::string> methods = {"M3"};
   std::vector<std::string> params;  // key=value overrides of the method's parameters
   bool save_clouds = false;
 };
@@ -33,42 +35,27 @@ io::Mesh as_mesh(const cloud::ViewCloud& c) {
 std::string num(double v) { return std::isfinite(v) ? io::shortest(v) : ""; }
 std::string opt(const std::optional<double>& v) { return v ? num(*v) : ""; }
 
-int run_reconstruct(const ReconstructArgs& a) {
-  const scenarios::Scenario sc = scenarios::load_scenario(
-      scenarios::scenario_file(a.scenario, a.scenario_dir.empty() ? scenarios::default_scenario_dir() : fs::path(a.scenario_dir)));
-  reg::MethodConfig config;
-  config.profile = a.profile;
-  for (const auto& kv : a.params) {
-    const auto eq = kv.find('=');
-    double value = 0.0;
-    if (eq == std::string::npos || !io::parse_number(kv.substr(eq + 1), value)) {
-      throw std::invalid_argument("--param " + kv + ": expected NAME=NUMBER");
-    }
-    config.overrides[kv.substr(0, eq)] = value;
-  }
-  const auto method = reg::make_method(a.method, config);
-  const io::Patient patient = io::Patient::open(a.dataset, a.patient);
-  const fs::path out(a.out);
+// Writes one method's outputs into `out` and prints its summary; returns the status.
+int write_outputs(const ReconstructArgs& a, const std::string& method, const scenarios::Scenario& sc,
+                  const io::Patient& patient, const model::Reconstruction& r, const fs::path& out) {
   fs::create_directories(out);
-  const model::Reconstruction r = model::reconstruct(patient, sc, *method, model::ReconstructOptions{});
-
   reports::CsvTable t;
   t.header = {"view", "method", "profile", "converged", "reason", "iterations", "fitness", "time_ms", "identity_flag",
               "rotation_error_deg", "translation_error_mm", "status", "message", "iteration_cap_hit", "inlier_rms_mm",
               "frame_id", "pre_rotation_deg", "keypoints_source", "keypoints_target", "coarse_reason",
-              "coarse_iterations", "coarse_time_ms", "coarse_accepted", "total_time_ms", "pre_rotation_error_deg", "pre_translation_error_mm",
-              "coarse_rotation_error_deg", "coarse_translation_error_mm"};
+              "coarse_iterations", "coarse_time_ms", "coarse_accepted", "total_time_ms", "pre_rotation_error_deg",
+              "pre_translation_error_mm", "coarse_rotation_error_deg", "coarse_translation_error_mm"};
   for (const auto* lr : {&r.left, &r.right}) {
     const reg::ViewRegistration& v = lr->registration;
     const bool left = lr == &r.left;
-    t.rows.push_back({left ? "L" : "R", a.method, a.profile, v.fine.converged ? "true" : "false", v.fine.reason,
+    t.rows.push_back({left ? "L" : "R", method, a.profile, v.fine.converged ? "true" : "false", v.fine.reason,
                       std::to_string(v.fine.iterations), num(v.fine.fitness), num(v.fine.time_ms),
                       v.fine.identity_flag ? "true" : "false", opt(lr->rotation_error_deg), opt(lr->translation_error_mm),
                       v.fine.status, v.fine.message, v.fine.iteration_cap_hit ? "true" : "false",
                       num(v.fine.inlier_rms_mm), std::to_string(r.views[left ? 0 : 2].depth_frame_id),
-                      num(v.pre_rotation_deg), std::to_string(v.keypoints_source),
-                      std::to_string(v.keypoints_target), v.coarse.reason, std::to_string(v.coarse.iterations),
-                      num(v.coarse.time_ms), v.coarse_accepted ? "true" : "false", num(v.time_ms), opt(lr->pre_rotation_error_deg),
+                      num(v.pre_rotation_deg), std::to_string(v.keypoints_source), std::to_string(v.keypoints_target),
+                      v.coarse.reason, std::to_string(v.coarse.iterations), num(v.coarse.time_ms),
+                      v.coarse_accepted ? "true" : "false", num(v.time_ms), opt(lr->pre_rotation_error_deg),
                       opt(lr->pre_translation_error_mm), opt(lr->coarse_rotation_error_deg),
                       opt(lr->coarse_translation_error_mm)});
     io::write_transform_txt(out / (left ? "T_frontal_left.txt" : "T_frontal_right.txt"), v.T_frontal_lateral);
@@ -83,7 +70,7 @@ int run_reconstruct(const ReconstructArgs& a) {
       io::write_ply(out / "clouds" / (std::string("wPC_") + io::view_letter(v) + ".ply"), as_mesh(view.wpc));
     }
   }
-  fmt::print("{} {} {} ({}): {}{}\n", a.patient, sc.name, a.method, a.profile, r.status, r.message.empty() ? "" : ": " + r.message);
+  fmt::print("{} {} {} ({}): {}{}\n", a.patient, sc.name, method, a.profile, r.status, r.message.empty() ? "" : ": " + r.message);
   fmt::print("  frames L {} F {} R {}; model {} points; times (ms): poses {:.0f}, segmentation {:.0f}, clouds {:.0f}, "
              "registration {:.0f}, model {:.0f}\n",
              r.views[0].depth_frame_id, r.views[1].depth_frame_id, r.views[2].depth_frame_id, r.model.size(),
@@ -117,6 +104,39 @@ int run_reconstruct(const ReconstructArgs& a) {
   return r.status == "ok" ? 0 : 1;
 }
 
+int run_reconstruct(const ReconstructArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const scenarios::Scenario sc = scenarios::load_scenario(
+      scenarios::scenario_file(a.scenario, a.scenario_dir.empty() ? scenarios::default_scenario_dir() : fs::path(a.scenario_dir)));
+  reg::MethodConfig config;
+  config.profile = a.profile;
+  for (const auto& kv : a.params) {
+    const auto eq = kv.find('=');
+    double value = 0.0;
+    if (eq == std::string::npos || !io::parse_number(kv.substr(eq + 1), value)) {
+      throw std::invalid_argument("--param " + kv + ": expected NAME=NUMBER");
+    }
+    config.overrides[kv.substr(0, eq)] = value;
+  }
+  std::vector<std::unique_ptr<reg::Method>> methods;
+  for (const auto& m : a.methods) methods.push_back(reg::make_method(m, config));  // all checked before any work
+  const io::Patient patient = io::Patient::open(a.dataset, a.patient);
+  const model::ReconstructOptions options;
+  // Poses, segmentation and clouds once; registration and model once per method.
+  const model::Reconstruction views = model::prepare_views(patient, sc, options);
+  int status = 0;
+  for (std::size_t i = 0; i < methods.size(); ++i) {
+    const model::Reconstruction r = model::register_and_merge(patient, views, *methods[i], options);
+    const fs::path out = methods.size() == 1 ? fs::path(a.out) : fs::path(a.out) / a.methods[i];
+    status = std::max(status, write_outputs(a, a.methods[i], sc, patient, r, out));
+  }
+  if (methods.size() > 1) {
+    fmt::print("{} methods in {:.1f} s\n", methods.size(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return status;
+}
+
 }  // namespace
 
 Runner add_reconstruct_command(CLI::App& app) {
@@ -127,7 +147,10 @@ Runner add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--patient", a->patient, "patient id")->required();
   cmd->add_option("--scenario", a->scenario, "scenario name (S1..S4, from the scenarios folder) or a YAML file")->capture_default_str();
   cmd->add_option("--scenario-dir", a->scenario_dir, "folder of the scenario files (default: the repository's scenarios/)");
-  cmd->add_option("--method", a->method, "registration method (see `torsobench methods`)")->capture_default_str();
+  cmd->add_option("--method", a->methods,
+                  "registration method (see `torsobench methods`); repeat it to register the same clouds with several, "
+                  "each into OUT/<method>/")
+      ->capture_default_str();
   cmd->add_option("--profile", a->profile, "parameter profile")->capture_default_str()->check(CLI::IsMember({"default", "thesis"}));
   cmd->add_option("--param", a->params, "override a method parameter, NAME=NUMBER (repeatable)");
   cmd->add_option("--out", a->out, "output folder (created)")->required();

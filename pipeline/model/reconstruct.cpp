@@ -28,6 +28,21 @@ std::ptrdiff_t nearest_color(const io::Patient& p, std::size_t depth_index, doub
   return best;
 }
 
+// The errors of the final, pre-aligned and coarse estimates against the true motion.
+void set_errors(LateralResult& lr, const Eigen::Matrix4d& T_true, const Eigen::Vector3d& centre) {
+  const reg::ViewRegistration& v = lr.registration;
+  const eval::TransformError e = eval::transform_error_at(v.T_frontal_lateral, T_true, centre);
+  const eval::TransformError ep = eval::transform_error_at(v.T_pre, T_true, centre);
+  const eval::TransformError ec =
+      eval::transform_error_at(v.coarse.ok() ? v.coarse.T_target_source : v.T_pre, T_true, centre);
+  lr.rotation_error_deg.emplace(e.rotation_deg);
+  lr.translation_error_mm.emplace(e.translation_mm);
+  lr.pre_rotation_error_deg.emplace(ep.rotation_deg);
+  lr.pre_translation_error_mm.emplace(ep.translation_mm);
+  lr.coarse_rotation_error_deg.emplace(ec.rotation_deg);
+  lr.coarse_translation_error_mm.emplace(ec.translation_mm);
+}
+
 }  // namespace
 
 cloud::ViewCloud make_cloud(const cv::Mat& depth, const cv::Mat& mask, const cv::Mat& aligned,
@@ -46,8 +61,8 @@ cloud::ViewCloud make_cloud(const cv::Mat& depth, const cv::Mat& mask, const cv:
   return c;
 }
 
-Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& sc, const reg::Method& fine,
-                           const ReconstructOptions& o, const pose::PatientPoses* given_poses) {
+Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenario& sc, const ReconstructOptions& o,
+                             const pose::PatientPoses* given_poses) {
   Reconstruction r;
   auto fail = [&](const std::string& message) {
     r.status = "failed";
@@ -122,9 +137,14 @@ Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario
     r.views[k].wpc = make_cloud(depth[k], r.views[k].wpc_mask, aligned[k], patient.calibration(), sc.wpc, o, true);
   }
   r.time_clouds_ms = ms_since(t);
+  return r;
+}
 
+Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r, const reg::Method& fine,
+                                  const ReconstructOptions& o) {
+  if (r.status != "ok") return r;
   // 4. Registration of each lateral view to the frontal one.
-  t = Clock::now();
+  auto t = Clock::now();
   const auto pre = reg::choose_pre_alignments(r.views[0].rpc, r.views[2].rpc, r.views[1].rpc, o.coarse.pre_rotation_deg);
   r.left.registration = reg::register_lateral(r.views[0].rpc, r.views[1].rpc, fine, o.coarse, pre[0]);
   r.right.registration = reg::register_lateral(r.views[2].rpc, r.views[1].rpc, fine, o.coarse, pre[1]);
@@ -139,23 +159,11 @@ Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario
     };
     const Eigen::Matrix4d* Tf = pose_of(r.views[1].depth_frame_id);
     for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
-      LateralResult& lr = k == 0 ? r.left : r.right;
       const Eigen::Matrix4d* Tl = pose_of(r.views[k].depth_frame_id);
       if (!Tf || !Tl) continue;
       // The torso's true motion between the views: T_frontal_lateral = T_cam_body(F) T_cam_body(L)^-1;
       // the translation error is measured at the lateral registration cloud's centroid.
-      const Eigen::Matrix4d T_true = *Tf * Tl->inverse();
-      const Eigen::Vector3d c = r.views[k].rpc.centroid().cast<double>();
-      const reg::ViewRegistration& v = lr.registration;
-      const eval::TransformError e = eval::transform_error_at(v.T_frontal_lateral, T_true, c);
-      lr.rotation_error_deg = e.rotation_deg;
-      lr.translation_error_mm = e.translation_mm;
-      const eval::TransformError ep = eval::transform_error_at(v.T_pre, T_true, c);
-      lr.pre_rotation_error_deg = ep.rotation_deg;
-      lr.pre_translation_error_mm = ep.translation_mm;
-      const eval::TransformError ec = eval::transform_error_at(v.coarse.ok() ? v.coarse.T_target_source : v.T_pre, T_true, c);
-      lr.coarse_rotation_error_deg = ec.rotation_deg;
-      lr.coarse_translation_error_mm = ec.translation_mm;
+      set_errors(k == 0 ? r.left : r.right, *Tf * Tl->inverse(), r.views[k].rpc.centroid().cast<double>());
     }
   }
 
@@ -181,6 +189,11 @@ Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario
     r.message = "registration: " + (r.left.registration.fine.ok() ? r.right.registration.fine.message : r.left.registration.fine.message);
   }
   return r;
+}
+
+Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& sc, const reg::Method& fine,
+                           const ReconstructOptions& o, const pose::PatientPoses* poses) {
+  return register_and_merge(patient, prepare_views(patient, sc, o, poses), fine, o);
 }
 
 }  // namespace tb::model

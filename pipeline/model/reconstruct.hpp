@@ -62,6 +62,14 @@ struct Reconstruction {
 Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& scenario, const reg::Method& fine,
                            const ReconstructOptions& options, const pose::PatientPoses* poses = nullptr);
 
+// The two halves of reconstruct(), for callers that register the same views with several
+// methods (the clouds are made once): steps 1-3 (poses, segmentation, clouds), then steps 4-5
+// (registration, model) on a copy of those views.
+Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenario& scenario,
+                             const ReconstructOptions& options, const pose::PatientPoses* poses = nullptr);
+Reconstruction register_and_merge(const io::Patient& patient, Reconstruction views, const reg::Method& fine,
+                                  const ReconstructOptions& options);
+
 // The 3D data generation of one view's cloud (§4.4) with the scenario's steps.
 cloud::ViewCloud make_cloud(const cv::Mat& depth_mm, const cv::Mat& mask, const cv::Mat& aligned_bgr,
                             const io::Calibration& calibration, const scenarios::CloudSteps& steps,

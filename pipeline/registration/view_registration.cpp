@@ -146,6 +146,10 @@ ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::
   // Coarse ICP on the Delaunay keypoints of both clouds (or on the whole clouds).
   MethodConfig coarse_config;
   coarse_config.overrides["max_correspondence_mm"] = p.max_correspondence_mm;
+  // Plain one-way pairs on the sparse keypoints (mutual pairs would leave too few of them).
+  for (const auto& spec : method_info(p.method).params) {
+    if (spec.name == "reciprocal") coarse_config.overrides["reciprocal"] = 0.0;
+  }
   const auto coarse = make_method(p.method, coarse_config);
   if (p.keypoints) {
     const cloud::ViewCloud ks = subset(lateral, delaunay_boundary_keypoints(lateral.points));
