@@ -14,10 +14,11 @@ std::string number(double v) {
 int run_methods() {
   for (const auto& m : reg::registered_methods()) {
     fmt::print("{}  {}\n", m.name, m.description);
-    fmt::print("  {:<28} {:>11} {:>11}  {:<5} {}\n", "parameter", "default", "thesis", "unit", "meaning");
+    fmt::print("  {:<28} {:>11} {:>11}  {:<5} {}\n", "parameter", "default", "thesis", "unit",
+               "meaning");
     for (const auto& p : m.params) {
-      fmt::print("  {:<28} {:>11} {:>11}  {:<5} {}\n", p.name, number(p.default_value), number(p.thesis_value),
-                 p.unit.empty() ? "-" : p.unit, p.meaning);
+      fmt::print("  {:<28} {:>11} {:>11}  {:<5} {}\n", p.name, number(p.default_value),
+                 number(p.thesis_value), p.unit.empty() ? "-" : p.unit, p.meaning);
     }
     fmt::print("\n");
   }
@@ -27,8 +28,10 @@ int run_methods() {
 }  // namespace
 
 Runner add_methods_command(CLI::App& app) {
-  app.add_subcommand("methods", "List the registration methods with their parameters, defaults (default and thesis "
-                                "profiles), units and meaning");
+  app.add_subcommand(
+      "methods",
+      "List the registration methods with their parameters, defaults (default and thesis "
+      "profiles), units and meaning");
   return [] { return run_methods(); };
 }
 

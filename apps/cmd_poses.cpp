@@ -37,7 +37,8 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
   const auto& r = *row.result;
   const auto& sel = r.selection;
   reports::CsvTable t;
-  t.header = {"pair", "depth_frame_id", "color_frame_id", "area_px", "smoothed_px", "mean_px", "centroid_x_px", "selected"};
+  t.header = {"pair",        "depth_frame_id", "color_frame_id", "area_px",
+              "smoothed_px", "mean_px",        "centroid_x_px",  "selected"};
   for (std::size_t i = 0; i < r.pairing.pairs.size(); ++i) {
     const auto& p = r.pairing.pairs[i];
     std::string selected;
@@ -46,11 +47,13 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
         if (sel.index[static_cast<std::size_t>(v)] == i) selected = io::view_letter(v);
       }
     }
-    const auto smoothed = i < sel.smoothed.size() ? std::optional<double>(sel.smoothed[i]) : std::nullopt;
+    const auto smoothed =
+        i < sel.smoothed.size() ? std::optional<double>(sel.smoothed[i]) : std::nullopt;
     const auto mean = sel.smoothed.empty() ? std::nullopt : std::optional<double>(sel.mean);
     t.rows.push_back({std::to_string(i), patient.depth_frames()[p.depth_index].id_text,
-                      patient.color_frames()[p.color_index].id_text, std::to_string(r.measures[i].closest_area_px),
-                      reports::fixed(smoothed, 2), reports::fixed(mean, 2), reports::fixed(r.measures[i].centroid_x, 2),
+                      patient.color_frames()[p.color_index].id_text,
+                      std::to_string(r.measures[i].closest_area_px), reports::fixed(smoothed, 2),
+                      reports::fixed(mean, 2), reports::fixed(r.measures[i].centroid_x, 2),
                       selected});
   }
   reports::write_csv(dir / (row.id + ".csv"), t);
@@ -84,7 +87,8 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
 
 int run_poses(const PosesArgs& a) {
   PosesArgs args = a;
-  args.pose.left_view_side = args.left_view_side == "left" ? pose::LeftViewSide::Left : pose::LeftViewSide::Right;
+  args.pose.left_view_side =
+      args.left_view_side == "left" ? pose::LeftViewSide::Left : pose::LeftViewSide::Right;
   args.pose.validate();
   args.pairing.validate();
   const fs::path out(args.out);
@@ -107,8 +111,8 @@ int run_poses(const PosesArgs& a) {
       } else if (row.annotations) {
         for (const io::View v : io::kViews) {
           const auto& iv = row.annotations->interval(v);
-          row.hits[static_cast<std::size_t>(v)] =
-              eval::evaluate_pose(row.result->frame_ids[static_cast<std::size_t>(v)], iv.first, iv.last, row.frames);
+          row.hits[static_cast<std::size_t>(v)] = eval::evaluate_pose(
+              row.result->frame_ids[static_cast<std::size_t>(v)], iv.first, iv.last, row.frames);
         }
       }
       write_curve(out / "pose_curves", row, patient);
@@ -116,29 +120,43 @@ int run_poses(const PosesArgs& a) {
       row.status = "error";
       row.message = e.what();
     }
-    const double seconds = row.result ? (row.result->read_ms + row.result->select_ms) / 1000.0 : 0.0;
-    fmt::print("  {:<10} {:<14} {}\n", row.id, row.status,
-               row.status == "ok"
-                   ? fmt::format("L {} F {} R {}  ({} of {} frames paired; {:.2f} s: read {:.2f}, select {:.2f})",
-                                 row.result->frame_ids[0], row.result->frame_ids[1], row.result->frame_ids[2],
-                                 row.result->pairing.report.paired, row.frames, seconds,
-                                 row.result->read_ms / 1000.0, row.result->select_ms / 1000.0)
-                   : row.message);
+    const double seconds =
+        row.result ? (row.result->read_ms + row.result->select_ms) / 1000.0 : 0.0;
+    fmt::print(
+        "  {:<10} {:<14} {}\n", row.id, row.status,
+        row.status == "ok"
+            ? fmt::format(
+                  "L {} F {} R {}  ({} of {} frames paired; {:.2f} s: read {:.2f}, select {:.2f})",
+                  row.result->frame_ids[0], row.result->frame_ids[1], row.result->frame_ids[2],
+                  row.result->pairing.report.paired, row.frames, seconds,
+                  row.result->read_ms / 1000.0, row.result->select_ms / 1000.0)
+            : row.message);
     rows.push_back(std::move(row));
   }
 
   // pose_selection.csv: thesis table B.1 (a miss's signed distance in frames; empty = hit).
   reports::ThesisTable b1;
   b1.header = {"patient", "from", "left", "frontal", "right", "frames", "processing_time_s"};
-  b1.extra_header = {"status", "message", "left_frame", "frontal_frame", "right_frame", "paired", "rejected",
-                     "depth_repeats_dropped", "color_repeats_dropped", "read_time_s", "select_time_s"};
+  b1.extra_header = {"status",
+                     "message",
+                     "left_frame",
+                     "frontal_frame",
+                     "right_frame",
+                     "paired",
+                     "rejected",
+                     "depth_repeats_dropped",
+                     "color_repeats_dropped",
+                     "read_time_s",
+                     "select_time_s"};
   std::array<std::vector<eval::PoseHit>, 3> per_view;
   for (const auto& row : rows) {
     reports::ThesisTable::Row r;
     r.labels = {row.id, row.site};
     for (const io::View v : io::kViews) {
       const auto& h = row.hits[static_cast<std::size_t>(v)];
-      r.values.push_back(h && !h->hit ? std::optional<double>(static_cast<double>(h->distance_frames)) : std::nullopt);
+      r.values.push_back(h && !h->hit
+                             ? std::optional<double>(static_cast<double>(h->distance_frames))
+                             : std::nullopt);
       if (h) {
         per_view[static_cast<std::size_t>(v)].push_back(*h);
       } else if (row.annotations || row.status == "error") {
@@ -147,11 +165,13 @@ int run_poses(const PosesArgs& a) {
       }
     }
     r.values.push_back(row.frames > 0 ? std::optional<double>(row.frames) : std::nullopt);
-    r.values.push_back(row.result ? std::optional<double>((row.result->read_ms + row.result->select_ms) / 1000.0)
-                                  : std::nullopt);
+    r.values.push_back(
+        row.result ? std::optional<double>((row.result->read_ms + row.result->select_ms) / 1000.0)
+                   : std::nullopt);
     r.extra = {row.status, row.message};
     if (row.result && row.result->selection.ok()) {
-      for (int v = 0; v < 3; ++v) r.extra.push_back(std::to_string(row.result->frame_ids[static_cast<std::size_t>(v)]));
+      for (int v = 0; v < 3; ++v)
+        r.extra.push_back(std::to_string(row.result->frame_ids[static_cast<std::size_t>(v)]));
     } else {
       r.extra.insert(r.extra.end(), 3, "");
     }
@@ -171,19 +191,25 @@ int run_poses(const PosesArgs& a) {
 
   // pose_summary.csv: thesis table 5.1.
   reports::CsvTable summary;
-  summary.header = {"pose", "success_rate_pct", "distance_error_mean_pct", "distance_error_std_pct", "patients"};
-  fmt::print("\n  {:<8} {:>14} {:>26} {:>9}\n", "pose", "success (%)", "distance error (%)", "patients");
+  summary.header = {"pose", "success_rate_pct", "distance_error_mean_pct", "distance_error_std_pct",
+                    "patients"};
+  fmt::print("\n  {:<8} {:>14} {:>26} {:>9}\n", "pose", "success (%)", "distance error (%)",
+             "patients");
   for (const io::View v : {io::View::Frontal, io::View::Right, io::View::Left}) {
     const eval::PoseRate rate = eval::summarise_poses(per_view[static_cast<std::size_t>(v)]);
-    const std::string name = v == io::View::Frontal ? "Frontal" : v == io::View::Right ? "Right" : "Left";
-    summary.rows.push_back({name, reports::fixed(rate.success_rate_pct, 1), reports::fixed(rate.distance_error_mean_pct, 1),
-                            reports::fixed(rate.distance_error_std_pct, 1), std::to_string(rate.patients)});
+    const std::string name = v == io::View::Frontal ? "Frontal"
+                             : v == io::View::Right ? "Right"
+                                                    : "Left";
+    summary.rows.push_back({name, reports::fixed(rate.success_rate_pct, 1),
+                            reports::fixed(rate.distance_error_mean_pct, 1),
+                            reports::fixed(rate.distance_error_std_pct, 1),
+                            std::to_string(rate.patients)});
     fmt::print("  {:<8} {:>14.1f} {:>19.1f} ± {:<4.1f} {:>9}\n", name, rate.success_rate_pct,
                rate.distance_error_mean_pct, rate.distance_error_std_pct, rate.patients);
   }
   reports::write_csv(out / "pose_summary.csv", summary);
-  fmt::print("\nwrote {}, {}, {}\n", (out / "pose_selection.csv").string(), (out / "pose_summary.csv").string(),
-             (out / "pose_curves").string());
+  fmt::print("\nwrote {}, {}, {}\n", (out / "pose_selection.csv").string(),
+             (out / "pose_summary.csv").string(), (out / "pose_curves").string());
   return count_failed(rows) == 0 ? 0 : 1;
 }
 
@@ -191,20 +217,28 @@ int run_poses(const PosesArgs& a) {
 
 Runner add_poses_command(CLI::App& app) {
   auto args = std::make_shared<PosesArgs>();
-  auto* cmd = app.add_subcommand("poses", "Select the left, frontal and right poses of every patient (thesis §4.2) "
-                                          "and score them against the annotated intervals (§5.1)");
+  auto* cmd =
+      app.add_subcommand("poses",
+                         "Select the left, frontal and right poses of every patient (thesis §4.2) "
+                         "and score them against the annotated intervals (§5.1)");
   cmd->add_option("--dataset", args->dataset, "dataset folder")->required();
   cmd->add_option("--out", args->out, "output folder (created)")->required();
   cmd->add_option("--patient", args->patients, "only these patients (repeatable)");
   cmd->add_option("--kmeans-classes", args->pose.kmeans_classes, "k-means depth classes per frame")
-      ->capture_default_str()->check(CLI::Range(2, 16));
-  cmd->add_option("--sigma", args->pose.smoothing_sigma_frames, "Gaussian smoothing of the area curve (frames)")
-      ->capture_default_str()->check(CLI::Range(0.1, 1000.0));
-  cmd->add_option("--max-gap-ms", args->pairing.max_gap_ms, "largest depth-color timestamp gap of a pair (ms)")
-      ->capture_default_str()->check(CLI::Range(1.0, 10000.0));
+      ->capture_default_str()
+      ->check(CLI::Range(2, 16));
+  cmd->add_option("--sigma", args->pose.smoothing_sigma_frames,
+                  "Gaussian smoothing of the area curve (frames)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1000.0));
+  cmd->add_option("--max-gap-ms", args->pairing.max_gap_ms,
+                  "largest depth-color timestamp gap of a pair (ms)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 10000.0));
   cmd->add_option("--left-view-side", args->left_view_side,
                   "the lateral view whose silhouette centroid is nearer this image border is Left")
-      ->capture_default_str()->check(CLI::IsMember({"right", "left"}));
+      ->capture_default_str()
+      ->check(CLI::IsMember({"right", "left"}));
   return [args] { return run_poses(*args); };
 }
 

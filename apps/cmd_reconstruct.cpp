@@ -36,29 +36,72 @@ std::string num(double v) { return std::isfinite(v) ? io::shortest(v) : ""; }
 std::string opt(const std::optional<double>& v) { return v ? num(*v) : ""; }
 
 // Writes one method's outputs into `out` and prints its summary; returns the status.
-int write_outputs(const ReconstructArgs& a, const std::string& method, const scenarios::Scenario& sc,
-                  const io::Patient& patient, const model::Reconstruction& r, const fs::path& out) {
+int write_outputs(const ReconstructArgs& a, const std::string& method,
+                  const scenarios::Scenario& sc, const io::Patient& patient,
+                  const model::Reconstruction& r, const fs::path& out) {
   fs::create_directories(out);
   reports::CsvTable t;
-  t.header = {"view", "method", "profile", "converged", "reason", "iterations", "fitness", "time_ms", "identity_flag",
-              "rotation_error_deg", "translation_error_mm", "status", "message", "iteration_cap_hit", "inlier_rms_mm",
-              "frame_id", "pre_rotation_deg", "keypoints_source", "keypoints_target", "coarse_reason",
-              "coarse_iterations", "coarse_time_ms", "coarse_accepted", "total_time_ms", "pre_rotation_error_deg",
-              "pre_translation_error_mm", "coarse_rotation_error_deg", "coarse_translation_error_mm"};
+  t.header = {"view",
+              "method",
+              "profile",
+              "converged",
+              "reason",
+              "iterations",
+              "fitness",
+              "time_ms",
+              "identity_flag",
+              "rotation_error_deg",
+              "translation_error_mm",
+              "status",
+              "message",
+              "iteration_cap_hit",
+              "inlier_rms_mm",
+              "frame_id",
+              "pre_rotation_deg",
+              "keypoints_source",
+              "keypoints_target",
+              "coarse_reason",
+              "coarse_iterations",
+              "coarse_time_ms",
+              "coarse_accepted",
+              "total_time_ms",
+              "pre_rotation_error_deg",
+              "pre_translation_error_mm",
+              "coarse_rotation_error_deg",
+              "coarse_translation_error_mm"};
   for (const auto* lr : {&r.left, &r.right}) {
     const reg::ViewRegistration& v = lr->registration;
     const bool left = lr == &r.left;
-    t.rows.push_back({left ? "L" : "R", method, a.profile, v.fine.converged ? "true" : "false", v.fine.reason,
-                      std::to_string(v.fine.iterations), num(v.fine.fitness), num(v.fine.time_ms),
-                      v.fine.identity_flag ? "true" : "false", opt(lr->rotation_error_deg), opt(lr->translation_error_mm),
-                      v.fine.status, v.fine.message, v.fine.iteration_cap_hit ? "true" : "false",
-                      num(v.fine.inlier_rms_mm), std::to_string(r.views[left ? 0 : 2].depth_frame_id),
-                      num(v.pre_rotation_deg), std::to_string(v.keypoints_source), std::to_string(v.keypoints_target),
-                      v.coarse.reason, std::to_string(v.coarse.iterations), num(v.coarse.time_ms),
-                      v.coarse_accepted ? "true" : "false", num(v.time_ms), opt(lr->pre_rotation_error_deg),
-                      opt(lr->pre_translation_error_mm), opt(lr->coarse_rotation_error_deg),
+    t.rows.push_back({left ? "L" : "R",
+                      method,
+                      a.profile,
+                      v.fine.converged ? "true" : "false",
+                      v.fine.reason,
+                      std::to_string(v.fine.iterations),
+                      num(v.fine.fitness),
+                      num(v.fine.time_ms),
+                      v.fine.identity_flag ? "true" : "false",
+                      opt(lr->rotation_error_deg),
+                      opt(lr->translation_error_mm),
+                      v.fine.status,
+                      v.fine.message,
+                      v.fine.iteration_cap_hit ? "true" : "false",
+                      num(v.fine.inlier_rms_mm),
+                      std::to_string(r.views[left ? 0 : 2].depth_frame_id),
+                      num(v.pre_rotation_deg),
+                      std::to_string(v.keypoints_source),
+                      std::to_string(v.keypoints_target),
+                      v.coarse.reason,
+                      std::to_string(v.coarse.iterations),
+                      num(v.coarse.time_ms),
+                      v.coarse_accepted ? "true" : "false",
+                      num(v.time_ms),
+                      opt(lr->pre_rotation_error_deg),
+                      opt(lr->pre_translation_error_mm),
+                      opt(lr->coarse_rotation_error_deg),
                       opt(lr->coarse_translation_error_mm)});
-    io::write_transform_txt(out / (left ? "T_frontal_left.txt" : "T_frontal_right.txt"), v.T_frontal_lateral);
+    io::write_transform_txt(out / (left ? "T_frontal_left.txt" : "T_frontal_right.txt"),
+                            v.T_frontal_lateral);
   }
   reports::write_csv(out / "registration.csv", t);
   io::write_ply(out / "model.ply", as_mesh(r.model));
@@ -66,48 +109,65 @@ int write_outputs(const ReconstructArgs& a, const std::string& method, const sce
     fs::create_directories(out / "clouds");
     for (const io::View v : io::kViews) {
       const auto& view = r.views[static_cast<std::size_t>(v)];
-      io::write_ply(out / "clouds" / (std::string("rPC_") + io::view_letter(v) + ".ply"), as_mesh(view.rpc));
-      io::write_ply(out / "clouds" / (std::string("wPC_") + io::view_letter(v) + ".ply"), as_mesh(view.wpc));
+      io::write_ply(out / "clouds" / (std::string("rPC_") + io::view_letter(v) + ".ply"),
+                    as_mesh(view.rpc));
+      io::write_ply(out / "clouds" / (std::string("wPC_") + io::view_letter(v) + ".ply"),
+                    as_mesh(view.wpc));
     }
   }
-  fmt::print("{} {} {} ({}): {}{}\n", a.patient, sc.name, method, a.profile, r.status, r.message.empty() ? "" : ": " + r.message);
-  fmt::print("  frames L {} F {} R {}; model {} points; times (ms): poses {:.0f}, segmentation {:.0f}, clouds {:.0f}, "
-             "registration {:.0f}, model {:.0f}\n",
-             r.views[0].depth_frame_id, r.views[1].depth_frame_id, r.views[2].depth_frame_id, r.model.size(),
-             r.time_poses_ms, r.time_segmentation_ms, r.time_clouds_ms, r.time_registration_ms, r.time_model_ms);
+  fmt::print("{} {} {} ({}): {}{}\n", a.patient, sc.name, method, a.profile, r.status,
+             r.message.empty() ? "" : ": " + r.message);
+  fmt::print(
+      "  frames L {} F {} R {}; model {} points; times (ms): poses {:.0f}, segmentation {:.0f}, "
+      "clouds {:.0f}, "
+      "registration {:.0f}, model {:.0f}\n",
+      r.views[0].depth_frame_id, r.views[1].depth_frame_id, r.views[2].depth_frame_id,
+      r.model.size(), r.time_poses_ms, r.time_segmentation_ms, r.time_clouds_ms,
+      r.time_registration_ms, r.time_model_ms);
   for (const auto* lr : {&r.left, &r.right}) {
     const auto& f = lr->registration.fine;
-    fmt::print("  {}: {} after {} iterations ({:.0f} ms), inlier RMS {:.2f} mm{}{}\n", lr == &r.left ? "L" : "R",
-               f.reason, f.iterations, f.time_ms, f.inlier_rms_mm,
-               lr->rotation_error_deg ? fmt::format("; error {:.2f}° {:.1f} mm (after pre-alignment {:.1f}° {:.0f} mm, coarse {:.1f}° {:.0f} mm)",
-                                                    *lr->rotation_error_deg, *lr->translation_error_mm, *lr->pre_rotation_error_deg,
-                                                    *lr->pre_translation_error_mm, *lr->coarse_rotation_error_deg,
-                                                    *lr->coarse_translation_error_mm) : "",
+    fmt::print("  {}: {} after {} iterations ({:.0f} ms), inlier RMS {:.2f} mm{}{}\n",
+               lr == &r.left ? "L" : "R", f.reason, f.iterations, f.time_ms, f.inlier_rms_mm,
+               lr->rotation_error_deg
+                   ? fmt::format("; error {:.2f}° {:.1f} mm (after pre-alignment {:.1f}° {:.0f} "
+                                 "mm, coarse {:.1f}° {:.0f} mm)",
+                                 *lr->rotation_error_deg, *lr->translation_error_mm,
+                                 *lr->pre_rotation_error_deg, *lr->pre_translation_error_mm,
+                                 *lr->coarse_rotation_error_deg, *lr->coarse_translation_error_mm)
+                   : "",
                f.identity_flag ? " [identity result]" : "");
   }
   // Against the reference scan, when the dataset has one with its transform.
-  if (fs::exists(patient.paths().reference_ply) && fs::exists(patient.paths().T_frontal_reference_txt) && r.model.size() > 0) {
+  if (fs::exists(patient.paths().reference_ply) &&
+      fs::exists(patient.paths().T_frontal_reference_txt) && r.model.size() > 0) {
     io::Mesh ref = io::read_ply(patient.paths().reference_ply);
     const Eigen::Matrix4d T = io::read_transform_txt(patient.paths().T_frontal_reference_txt);
     for (auto& p : ref.vertices) p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
     const std::vector<Eigen::Vector3i> no_faces;
-    const eval::Comparison c = eval::compare_surfaces({ref.vertices, ref.faces}, {r.model.points, no_faces}, eval::DistanceOptions{});
+    const eval::Comparison c = eval::compare_surfaces(
+        {ref.vertices, ref.faces}, {r.model.points, no_faces}, eval::DistanceOptions{});
     reports::CsvTable m;
-    m.header = {"mean_ref_to_model_mm", "mean_model_to_ref_mm", "hausdorff_ref_to_model_mm", "hausdorff_model_to_ref_mm", "hausdorff_mm"};
+    m.header = {"mean_ref_to_model_mm", "mean_model_to_ref_mm", "hausdorff_ref_to_model_mm",
+                "hausdorff_model_to_ref_mm", "hausdorff_mm"};
     m.rows.push_back({num(c.reference_to_model.stats.mean), num(c.model_to_reference.stats.mean),
-                      num(c.reference_to_model.stats.max), num(c.model_to_reference.stats.max), num(c.hausdorff_mm)});
+                      num(c.reference_to_model.stats.max), num(c.model_to_reference.stats.max),
+                      num(c.hausdorff_mm)});
     reports::write_csv(out / "model_metrics.csv", m);
-    fmt::print("  model vs reference: mean {:.2f} mm (reference to model), {:.2f} mm (model to reference); Hausdorff {:.1f} mm\n",
-               c.reference_to_model.stats.mean, c.model_to_reference.stats.mean, c.hausdorff_mm);
+    fmt::print(
+        "  model vs reference: mean {:.2f} mm (reference to model), {:.2f} mm (model to "
+        "reference); Hausdorff {:.1f} mm\n",
+        c.reference_to_model.stats.mean, c.model_to_reference.stats.mean, c.hausdorff_mm);
   }
-  fmt::print("wrote {}/{{model.ply,registration.csv,T_frontal_left.txt,T_frontal_right.txt}}\n", out.string());
+  fmt::print("wrote {}/{{model.ply,registration.csv,T_frontal_left.txt,T_frontal_right.txt}}\n",
+             out.string());
   return r.status == "ok" ? 0 : 1;
 }
 
 int run_reconstruct(const ReconstructArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
-  const scenarios::Scenario sc = scenarios::load_scenario(
-      scenarios::scenario_file(a.scenario, a.scenario_dir.empty() ? scenarios::default_scenario_dir() : fs::path(a.scenario_dir)));
+  const scenarios::Scenario sc = scenarios::load_scenario(scenarios::scenario_file(
+      a.scenario,
+      a.scenario_dir.empty() ? scenarios::default_scenario_dir() : fs::path(a.scenario_dir)));
   reg::MethodConfig config;
   config.profile = a.profile;
   for (const auto& kv : a.params) {
@@ -119,7 +179,8 @@ int run_reconstruct(const ReconstructArgs& a) {
     config.overrides[kv.substr(0, eq)] = value;
   }
   std::vector<std::unique_ptr<reg::Method>> methods;
-  for (const auto& m : a.methods) methods.push_back(reg::make_method(m, config));  // all checked before any work
+  for (const auto& m : a.methods)
+    methods.push_back(reg::make_method(m, config));  // all checked before any work
   const io::Patient patient = io::Patient::open(a.dataset, a.patient);
   const model::ReconstructOptions options;
   // Poses, segmentation and clouds once; registration and model once per method.
@@ -141,20 +202,29 @@ int run_reconstruct(const ReconstructArgs& a) {
 
 Runner add_reconstruct_command(CLI::App& app) {
   auto a = std::make_shared<ReconstructArgs>();
-  auto* cmd = app.add_subcommand("reconstruct", "Reconstruct one patient's torso model under a scenario (S1-S4) with a "
-                                                "fine-registration method (thesis §4.2-4.5)");
+  auto* cmd =
+      app.add_subcommand("reconstruct",
+                         "Reconstruct one patient's torso model under a scenario (S1-S4) with a "
+                         "fine-registration method (thesis §4.2-4.5)");
   cmd->add_option("--dataset", a->dataset, "dataset folder")->required();
   cmd->add_option("--patient", a->patient, "patient id")->required();
-  cmd->add_option("--scenario", a->scenario, "scenario name (S1..S4, from the scenarios folder) or a YAML file")->capture_default_str();
-  cmd->add_option("--scenario-dir", a->scenario_dir, "folder of the scenario files (default: the repository's scenarios/)");
+  cmd->add_option("--scenario", a->scenario,
+                  "scenario name (S1..S4, from the scenarios folder) or a YAML file")
+      ->capture_default_str();
+  cmd->add_option("--scenario-dir", a->scenario_dir,
+                  "folder of the scenario files (default: the repository's scenarios/)");
   cmd->add_option("--method", a->methods,
-                  "registration method (see `torsobench methods`); repeat it to register the same clouds with several, "
+                  "registration method (see `torsobench methods`); repeat it to register the same "
+                  "clouds with several, "
                   "each into OUT/<method>/")
       ->capture_default_str();
-  cmd->add_option("--profile", a->profile, "parameter profile")->capture_default_str()->check(CLI::IsMember({"default", "thesis"}));
+  cmd->add_option("--profile", a->profile, "parameter profile")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"default", "thesis"}));
   cmd->add_option("--param", a->params, "override a method parameter, NAME=NUMBER (repeatable)");
   cmd->add_option("--out", a->out, "output folder (created)")->required();
-  cmd->add_flag("--save-clouds", a->save_clouds, "also write the per-view clouds (clouds/rPC_*.ply, clouds/wPC_*.ply)");
+  cmd->add_flag("--save-clouds", a->save_clouds,
+                "also write the per-view clouds (clouds/rPC_*.ply, clouds/wPC_*.ply)");
   return [a] { return run_reconstruct(*a); };
 }
 

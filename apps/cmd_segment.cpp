@@ -37,8 +37,8 @@ struct PatientRow {
 
 // The depth map (grey, nearer is brighter), the automatic mask (green), the manual mask's outline
 // (red), TL (blue line) and BL (orange line), and the torso edges found (magenta, seeds as dots).
-cv::Mat overlay(const cv::Mat& depth, const cv::Mat& automatic, const cv::Mat& manual, int top, int bottom,
-                const std::vector<const seg::TorsoEdge*>& edges) {
+cv::Mat overlay(const cv::Mat& depth, const cv::Mat& automatic, const cv::Mat& manual, int top,
+                int bottom, const std::vector<const seg::TorsoEdge*>& edges) {
   cv::Mat gray(depth.size(), CV_8UC1, cv::Scalar(0));
   double lo = 0, hi = 0;
   cv::minMaxLoc(depth, &lo, &hi, nullptr, nullptr, depth > 0);
@@ -71,18 +71,20 @@ void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& d
   const auto t0 = std::chrono::steady_clock::now();
   const io::Patient patient = io::Patient::open(args.dataset, row.id);
   row.site = patient.info().site;
-  if (!patient.has_pose_annotations()) throw std::runtime_error("no annotations/poses.yaml: the manual picks are needed");
+  if (!patient.has_pose_annotations())
+    throw std::runtime_error("no annotations/poses.yaml: the manual picks are needed");
   const io::PoseAnnotations poses = patient.read_pose_annotations();
   if (!poses.manual) {
-    throw std::runtime_error((patient.paths().poses_yaml).string() + ": no `manual` picks to segment");
+    throw std::runtime_error((patient.paths().poses_yaml).string() +
+                             ": no `manual` picks to segment");
   }
   std::array<cv::Mat, 3> depth;
   for (const io::View v : io::kViews) {
     const std::int64_t id = (*poses.manual)[static_cast<std::size_t>(v)];
     const auto index = patient.depth_index(id);
     if (!index) {
-      throw std::runtime_error(patient.paths().poses_yaml.string() + ": manual " + io::view_key(v) + " frame " +
-                               std::to_string(id) + " is not a depth frame");
+      throw std::runtime_error(patient.paths().poses_yaml.string() + ": manual " + io::view_key(v) +
+                               " frame " + std::to_string(id) + " is not a depth frame");
     }
     depth[static_cast<std::size_t>(v)] = patient.read_depth(*index);
   }
@@ -100,7 +102,8 @@ void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& d
   } else {
     failures = std::string("frontal: ") + f.message;
   }
-  const std::array<std::pair<io::View, int>, 2> laterals = {{{io::View::Right, 2}, {io::View::Left, 3}}};
+  const std::array<std::pair<io::View, int>, 2> laterals = {
+      {{io::View::Right, 2}, {io::View::Left, 3}}};
   for (const auto& [view, k] : laterals) {
     if (!f.ok()) break;
     seg::LateralSegmentation& l = lateral[static_cast<std::size_t>(k - 2)];
@@ -109,7 +112,8 @@ void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& d
     if (l.ok()) {
       automatic[static_cast<std::size_t>(k)] = l.rpc;
     } else {
-      failures += (failures.empty() ? "" : "; ") + std::string(io::view_key(view)) + ": " + l.message;
+      failures +=
+          (failures.empty() ? "" : "; ") + std::string(io::view_key(view)) + ": " + l.message;
     }
   }
   for (std::size_t k = 0; k < kSegments.size(); ++k) {
@@ -121,12 +125,15 @@ void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& d
     row.message = failures;
   }
   if (!debug_dir.empty()) {
-    const std::array<std::pair<const char*, io::View>, 4> views = {
-        {{"wPC_F", io::View::Frontal}, {"rPC_F", io::View::Frontal}, {"rPC_R", io::View::Right}, {"rPC_L", io::View::Left}}};
+    const std::array<std::pair<const char*, io::View>, 4> views = {{{"wPC_F", io::View::Frontal},
+                                                                    {"rPC_F", io::View::Frontal},
+                                                                    {"rPC_R", io::View::Right},
+                                                                    {"rPC_L", io::View::Left}}};
     for (std::size_t k = 0; k < views.size(); ++k) {
-      const cv::Mat manual = patient.has_mask(views[k].first) ? patient.read_mask(views[k].first) : cv::Mat();
-      const cv::Mat img =
-          overlay(depth[static_cast<std::size_t>(views[k].second)], automatic[k], manual, f.top, f.bottom, edges[k]);
+      const cv::Mat manual =
+          patient.has_mask(views[k].first) ? patient.read_mask(views[k].first) : cv::Mat();
+      const cv::Mat img = overlay(depth[static_cast<std::size_t>(views[k].second)], automatic[k],
+                                  manual, f.top, f.bottom, edges[k]);
       cv::imwrite((debug_dir / (row.id + "_" + views[k].first + ".png")).string(), img);
     }
   }
@@ -151,19 +158,21 @@ int run_segment(const SegmentArgs& args) {
     }
     std::string scores;
     for (std::size_t k = 0; k < kSegments.size(); ++k) {
-      scores += fmt::format(" {} {}", kSegments[k], row.scores[k] ? fmt::format("{:.2f}", row.scores[k]->jaccard) : "-");
+      scores += fmt::format(" {} {}", kSegments[k],
+                            row.scores[k] ? fmt::format("{:.2f}", row.scores[k]->jaccard) : "-");
     }
-    fmt::print("  {:<10} {:<7} TL {:>4} BL {:>4}  Jaccard{}{}\n", row.id, row.status, row.top, row.bottom, scores,
-               row.message.empty() ? "" : "  (" + row.message + ")");
+    fmt::print("  {:<10} {:<7} TL {:>4} BL {:>4}  Jaccard{}{}\n", row.id, row.status, row.top,
+               row.bottom, scores, row.message.empty() ? "" : "  (" + row.message + ")");
     rows.push_back(std::move(row));
   }
   struct Metric {
     const char* file;
     double (*get)(const eval::MaskScores&);
   };
-  const std::array<Metric, 3> metrics = {{{"segmentation_jaccard.csv", [](const eval::MaskScores& s) { return s.jaccard; }},
-                                          {"segmentation_dice.csv", [](const eval::MaskScores& s) { return s.dice; }},
-                                          {"segmentation_missing_pct.csv", [](const eval::MaskScores& s) { return s.missing_pct; }}}};
+  const std::array<Metric, 3> metrics = {
+      {{"segmentation_jaccard.csv", [](const eval::MaskScores& s) { return s.jaccard; }},
+       {"segmentation_dice.csv", [](const eval::MaskScores& s) { return s.dice; }},
+       {"segmentation_missing_pct.csv", [](const eval::MaskScores& s) { return s.missing_pct; }}}};
   for (const auto& m : metrics) {
     reports::ThesisTable t;
     t.header = {"patient", "from"};
@@ -172,7 +181,8 @@ int run_segment(const SegmentArgs& args) {
     for (const auto& row : rows) {
       reports::ThesisTable::Row r;
       r.labels = {row.id, row.site};
-      for (const auto& s : row.scores) r.values.push_back(s ? std::optional<double>(m.get(*s)) : std::nullopt);
+      for (const auto& s : row.scores)
+        r.values.push_back(s ? std::optional<double>(m.get(*s)) : std::nullopt);
       r.extra = {row.status, row.message, std::to_string(row.top), std::to_string(row.bottom)};
       t.patients.push_back(r);
     }
@@ -180,12 +190,14 @@ int run_segment(const SegmentArgs& args) {
   }
   // Summary in the layout of thesis table 5.2.
   reports::CsvTable summary;
-  summary.header = {"segment", "jaccard_mean", "jaccard_std", "dice_mean", "dice_std", "missing_pct_mean", "missing_pct_std"};
+  summary.header = {"segment",  "jaccard_mean",     "jaccard_std",    "dice_mean",
+                    "dice_std", "missing_pct_mean", "missing_pct_std"};
   fmt::print("\n  {:<7} {:>15} {:>15} {:>18}\n", "segment", "Jaccard", "Dice", "missing area (%)");
   for (const char* name : {"wPC_F", "rPC_F", "rPC_L", "rPC_R"}) {
-    const auto k = static_cast<std::size_t>(std::find_if(kSegments.begin(), kSegments.end(), [&](const char* s) {
-                                              return std::string(s) == name;
-                                            }) - kSegments.begin());
+    const auto k = static_cast<std::size_t>(
+        std::find_if(kSegments.begin(), kSegments.end(),
+                     [&](const char* s) { return std::string(s) == name; }) -
+        kSegments.begin());
     std::vector<double> j, d, miss;
     for (const auto& row : rows) {
       if (!row.scores[k]) continue;
@@ -193,11 +205,13 @@ int run_segment(const SegmentArgs& args) {
       d.push_back(row.scores[k]->dice);
       miss.push_back(row.scores[k]->missing_pct);
     }
-    const auto J = eval::table_summary(j), D = eval::table_summary(d), M = eval::table_summary(miss);
-    summary.rows.push_back({name, reports::fixed(J.average, 4), reports::fixed(J.std, 4), reports::fixed(D.average, 4),
-                            reports::fixed(D.std, 4), reports::fixed(M.average, 2), reports::fixed(M.std, 2)});
-    fmt::print("  {:<7} {:>8.2f} ± {:.2f} {:>8.2f} ± {:.2f} {:>11.1f} ± {:.1f}\n", name, J.average, J.std, D.average,
-               D.std, M.average, M.std);
+    const auto J = eval::table_summary(j), D = eval::table_summary(d),
+               M = eval::table_summary(miss);
+    summary.rows.push_back({name, reports::fixed(J.average, 4), reports::fixed(J.std, 4),
+                            reports::fixed(D.average, 4), reports::fixed(D.std, 4),
+                            reports::fixed(M.average, 2), reports::fixed(M.std, 2)});
+    fmt::print("  {:<7} {:>8.2f} ± {:.2f} {:>8.2f} ± {:.2f} {:>11.1f} ± {:.1f}\n", name, J.average,
+               J.std, D.average, D.std, M.average, M.std);
   }
   reports::write_csv(out / "segmentation_summary.csv", summary);
   fmt::print("\nwrote {}/segmentation_{{jaccard,dice,missing_pct,summary}}.csv{}\n", out.string(),
@@ -209,13 +223,16 @@ int run_segment(const SegmentArgs& args) {
 
 Runner add_segment_command(CLI::App& app) {
   auto args = std::make_shared<SegmentArgs>();
-  auto* cmd = app.add_subcommand("segment", "Segment the rigid torso (rPC_F, rPC_L, rPC_R) and the whole frontal view "
-                                            "(wPC_F) on the manually picked frames (thesis §4.3) and score them "
-                                            "against the manual masks (§5.2)");
+  auto* cmd =
+      app.add_subcommand("segment",
+                         "Segment the rigid torso (rPC_F, rPC_L, rPC_R) and the whole frontal view "
+                         "(wPC_F) on the manually picked frames (thesis §4.3) and score them "
+                         "against the manual masks (§5.2)");
   cmd->add_option("--dataset", args->dataset, "dataset folder")->required();
   cmd->add_option("--out", args->out, "output folder (created)")->required();
   cmd->add_option("--patient", args->patients, "only these patients (repeatable)");
-  cmd->add_flag("--debug-images", args->debug_images, "write the masks drawn over the depth maps (out/debug/)");
+  cmd->add_flag("--debug-images", args->debug_images,
+                "write the masks drawn over the depth maps (out/debug/)");
   return [args] { return run_segment(*args); };
 }
 

@@ -20,7 +20,8 @@ inline std::vector<std::string> dataset_patients(const std::filesystem::path& da
   if (wanted.empty()) return info.patients;
   for (const auto& id : wanted) {
     if (std::find(info.patients.begin(), info.patients.end(), id) == info.patients.end()) {
-      throw std::invalid_argument("--patient " + id + ": not a patient of " + (dataset / "dataset.yaml").string());
+      throw std::invalid_argument("--patient " + id + ": not a patient of " +
+                                  (dataset / "dataset.yaml").string());
     }
   }
   return wanted;
@@ -28,7 +29,8 @@ inline std::vector<std::string> dataset_patients(const std::filesystem::path& da
 
 template <typename Row>
 int count_failed(const std::vector<Row>& rows) {
-  return static_cast<int>(std::count_if(rows.begin(), rows.end(), [](const Row& r) { return r.status != "ok"; }));
+  return static_cast<int>(
+      std::count_if(rows.begin(), rows.end(), [](const Row& r) { return r.status != "ok"; }));
 }
 
 }  // namespace tb::app

@@ -5,8 +5,10 @@
 namespace tb::eval {
 
 MaskScores compare_masks(const cv::Mat& manual, const cv::Mat& automatic) {
-  if (manual.type() != CV_8UC1 || automatic.type() != CV_8UC1 || manual.size() != automatic.size()) {
-    throw std::invalid_argument("compare_masks needs two 8-bit single-channel masks of the same size");
+  if (manual.type() != CV_8UC1 || automatic.type() != CV_8UC1 ||
+      manual.size() != automatic.size()) {
+    throw std::invalid_argument(
+        "compare_masks needs two 8-bit single-channel masks of the same size");
   }
   MaskScores s;
   for (int y = 0; y < manual.rows; ++y) {
@@ -25,8 +27,13 @@ MaskScores compare_masks(const cv::Mat& manual, const cv::Mat& automatic) {
     return s;
   }
   s.jaccard = static_cast<double>(s.intersection_px) / static_cast<double>(uni);
-  s.dice = 2.0 * static_cast<double>(s.intersection_px) / static_cast<double>(s.manual_px + s.automatic_px);
-  s.missing_pct = s.manual_px > 0 ? (1.0 - static_cast<double>(s.intersection_px) / static_cast<double>(s.manual_px)) * 100.0 : 0.0;
+  s.dice = 2.0 * static_cast<double>(s.intersection_px) /
+           static_cast<double>(s.manual_px + s.automatic_px);
+  s.missing_pct =
+      s.manual_px > 0
+          ? (1.0 - static_cast<double>(s.intersection_px) / static_cast<double>(s.manual_px)) *
+                100.0
+          : 0.0;
   return s;
 }
 

@@ -6,7 +6,8 @@
 
 namespace tb::eval {
 
-PoseHit evaluate_pose(std::int64_t selected, std::int64_t first, std::int64_t last, std::int64_t footage_frames) {
+PoseHit evaluate_pose(std::int64_t selected, std::int64_t first, std::int64_t last,
+                      std::int64_t footage_frames) {
   PoseHit h;
   if (selected >= first && selected <= last) {
     h.hit = true;
@@ -37,7 +38,8 @@ PoseRate summarise_poses(const std::vector<PoseHit>& hits) {
   if (r.patients > 0) r.success_rate_pct = 100.0 * r.hits / r.patients;
   if (misses > 0) {
     r.distance_error_mean_pct = sum / misses;
-    r.distance_error_std_pct = std::sqrt(std::max(0.0, sum2 / misses - r.distance_error_mean_pct * r.distance_error_mean_pct));
+    r.distance_error_std_pct = std::sqrt(
+        std::max(0.0, sum2 / misses - r.distance_error_mean_pct * r.distance_error_mean_pct));
   }
   return r;
 }

@@ -11,7 +11,7 @@ namespace tb::eval {
 
 struct PoseHit {
   bool hit = false;
-  bool selected = true;              // false: the selection failed (no frame): a miss without a distance
+  bool selected = true;  // false: the selection failed (no frame): a miss without a distance
   std::int64_t distance_frames = 0;  // selected - nearest bound; 0 for a hit
   double distance_pct = 0.0;         // |distance| / footage frames * 100
 };
@@ -24,10 +24,11 @@ inline PoseHit no_selection() {
 }
 
 // Frame ids compared as integers; `footage_frames` is the recording's depth frame count.
-PoseHit evaluate_pose(std::int64_t selected, std::int64_t first, std::int64_t last, std::int64_t footage_frames);
+PoseHit evaluate_pose(std::int64_t selected, std::int64_t first, std::int64_t last,
+                      std::int64_t footage_frames);
 
 struct PoseRate {
-  int patients = 0;               // evaluated selections
+  int patients = 0;  // evaluated selections
   int hits = 0;
   double success_rate_pct = 0.0;
   double distance_error_mean_pct = 0.0;  // over the misses with a selected frame (0 without)

@@ -1,7 +1,8 @@
 #include "reports/csv.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <fstream>
 #include <stdexcept>
 

@@ -34,8 +34,8 @@ struct ThesisTable {
     std::vector<std::optional<double>> values;  // one per numeric column
     CsvRow extra;                               // trailing text cells (status, message, ...)
   };
-  CsvRow header;          // labels, then numeric columns
-  CsvRow extra_header;    // trailing text columns, empty in the summary rows
+  CsvRow header;        // labels, then numeric columns
+  CsvRow extra_header;  // trailing text columns, empty in the summary rows
   int label_columns = 2;
   int decimals = 2;
   std::vector<Row> patients;

@@ -1,8 +1,9 @@
 #include "reports/plot.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -30,7 +31,9 @@ void write_line_plot_png(const std::filesystem::path& file, const LinePlot& p) {
   y_hi += pad;
   const double x_hi = std::max<double>(1.0, static_cast<double>(n) - 1.0);
   auto X = [&](double x) { return left + static_cast<int>(std::lround(x / x_hi * w)); };
-  auto Y = [&](double y) { return top + h - static_cast<int>(std::lround((y - y_lo) / (y_hi - y_lo) * h)); };
+  auto Y = [&](double y) {
+    return top + h - static_cast<int>(std::lround((y - y_lo) / (y_hi - y_lo) * h));
+  };
   const cv::Scalar grey(180, 180, 180), black(0, 0, 0);
   const auto font = cv::FONT_HERSHEY_SIMPLEX;
   for (int t = 0; t <= 4; ++t) {
@@ -40,7 +43,8 @@ void write_line_plot_png(const std::filesystem::path& file, const LinePlot& p) {
   }
   for (int t = 0; t <= 5; ++t) {
     const double x = x_hi * t / 5.0;
-    cv::putText(img, fmt::format("{:.0f}", x), {X(x) - 10, top + h + 18}, font, 0.4, black, 1, cv::LINE_AA);
+    cv::putText(img, fmt::format("{:.0f}", x), {X(x) - 10, top + h + 18}, font, 0.4, black, 1,
+                cv::LINE_AA);
   }
   cv::rectangle(img, {left, top}, {left + w, top + h}, black, 1);
   for (const auto& m : p.markers) {
@@ -53,17 +57,19 @@ void write_line_plot_png(const std::filesystem::path& file, const LinePlot& p) {
     const cv::Scalar c(s.bgr[0], s.bgr[1], s.bgr[2]);
     for (std::size_t i = 1; i < s.y.size(); ++i) {
       if (!std::isfinite(s.y[i - 1]) || !std::isfinite(s.y[i])) continue;
-      cv::line(img, {X(static_cast<double>(i - 1)), Y(s.y[i - 1])}, {X(static_cast<double>(i)), Y(s.y[i])}, c,
-               s.thickness, cv::LINE_AA);
+      cv::line(img, {X(static_cast<double>(i - 1)), Y(s.y[i - 1])},
+               {X(static_cast<double>(i)), Y(s.y[i])}, c, s.thickness, cv::LINE_AA);
     }
     cv::line(img, {left + w - 150, legend_y - 4}, {left + w - 125, legend_y - 4}, c, 2);
     cv::putText(img, s.label, {left + w - 120, legend_y}, font, 0.4, black, 1, cv::LINE_AA);
     legend_y += 16;
   }
   cv::putText(img, p.title, {left, 25}, font, 0.55, black, 1, cv::LINE_AA);
-  cv::putText(img, p.x_label, {left + w / 2 - 40, p.height - 12}, font, 0.45, black, 1, cv::LINE_AA);
+  cv::putText(img, p.x_label, {left + w / 2 - 40, p.height - 12}, font, 0.45, black, 1,
+              cv::LINE_AA);
   cv::putText(img, p.y_label, {4, 25}, font, 0.4, black, 1, cv::LINE_AA);
-  if (!cv::imwrite(file.string(), img)) throw std::runtime_error(file.string() + ": cannot write the PNG plot");
+  if (!cv::imwrite(file.string(), img))
+    throw std::runtime_error(file.string() + ": cannot write the PNG plot");
 }
 
 }  // namespace tb::reports

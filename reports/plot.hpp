@@ -11,7 +11,7 @@ namespace tb::reports {
 
 struct PlotSeries {
   std::string label;
-  std::vector<double> y;      // one value per x = 0, 1, 2, ...
+  std::vector<double> y;  // one value per x = 0, 1, 2, ...
   unsigned char bgr[3] = {0, 0, 0};
   int thickness = 1;
 };

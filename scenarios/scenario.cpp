@@ -16,7 +16,8 @@ Source source_of(const YAML::Node& root, const std::string& key, const fs::path&
   throw io::DatasetError(file, key + ": '" + v + "' is not one of manual, automatic");
 }
 
-bool flag(const YAML::Node& map, const std::string& key, const std::string& context, const fs::path& file) {
+bool flag(const YAML::Node& map, const std::string& key, const std::string& context,
+          const fs::path& file) {
   const YAML::Node n = io::require_key(map, key, file, context);
   const std::string v = n.IsScalar() ? n.Scalar() : "";
   if (v == "true") return true;
@@ -41,7 +42,8 @@ CloudSteps steps(const YAML::Node& root, const std::string& key, const fs::path&
 Scenario load_scenario(const fs::path& file) {
   const YAML::Node root = io::load_yaml_file(file);
   if (!root.IsMap()) throw io::DatasetError(file, "a scenario must be a YAML map");
-  io::reject_unknown_keys(root, {"name", "description", "poses", "segmentation", "wpc", "rpc"}, file);
+  io::reject_unknown_keys(root, {"name", "description", "poses", "segmentation", "wpc", "rpc"},
+                          file);
   Scenario s;
   s.name = io::as_string(io::require_key(root, "name", file), "name", file);
   if (root["description"]) s.description = io::as_string(root["description"], "description", file);

@@ -30,7 +30,8 @@ struct Scenario {
 Scenario load_scenario(const std::filesystem::path& file);
 
 // `name_or_path`: a YAML file, or a name looked up as <dir>/<name>.yaml.
-std::filesystem::path scenario_file(const std::string& name_or_path, const std::filesystem::path& dir);
+std::filesystem::path scenario_file(const std::string& name_or_path,
+                                    const std::filesystem::path& dir);
 
 // The repository's scenarios/ folder, as built in (TORSOBENCH_SCENARIO_DIR overrides it).
 std::filesystem::path default_scenario_dir();

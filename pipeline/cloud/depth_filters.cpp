@@ -8,15 +8,18 @@
 namespace tb::cloud {
 
 void BilateralParams::validate() const {
-  if (half_window_px < 1 || half_window_px > 50) throw std::invalid_argument("bilateral.half_window_px must be in [1, 50]");
-  if (!(spatial_sigma_px > 0.0)) throw std::invalid_argument("bilateral.spatial_sigma_px must be > 0");
+  if (half_window_px < 1 || half_window_px > 50)
+    throw std::invalid_argument("bilateral.half_window_px must be in [1, 50]");
+  if (!(spatial_sigma_px > 0.0))
+    throw std::invalid_argument("bilateral.spatial_sigma_px must be > 0");
   if (!(range_sigma_fraction > 0.0) && !(range_sigma_mm > 0.0)) {
     throw std::invalid_argument("bilateral: range_sigma_fraction or range_sigma_mm must be > 0");
   }
 }
 
 void ClosingParams::validate() const {
-  if (disk_radius_px < 1 || disk_radius_px > 50) throw std::invalid_argument("closing.disk_radius_px must be in [1, 50]");
+  if (disk_radius_px < 1 || disk_radius_px > 50)
+    throw std::invalid_argument("closing.disk_radius_px must be in [1, 50]");
 }
 
 cv::Mat bilateral_filter_depth(const cv::Mat& depth, const BilateralParams& p) {
@@ -24,7 +27,8 @@ cv::Mat bilateral_filter_depth(const cv::Mat& depth, const BilateralParams& p) {
   CV_Assert(depth.type() == CV_16UC1);
   double lo = 0, hi = 0;
   cv::minMaxLoc(depth, &lo, &hi, nullptr, nullptr, depth > 0);
-  const double sigma_r = p.range_sigma_mm > 0.0 ? p.range_sigma_mm : std::max(1.0, p.range_sigma_fraction * (hi - lo));
+  const double sigma_r =
+      p.range_sigma_mm > 0.0 ? p.range_sigma_mm : std::max(1.0, p.range_sigma_fraction * (hi - lo));
   const int w = p.half_window_px;
   std::vector<double> spatial(static_cast<std::size_t>((2 * w + 1) * (2 * w + 1)));
   for (int dy = -w; dy <= w; ++dy) {
@@ -49,7 +53,8 @@ cv::Mat bilateral_filter_depth(const cv::Mat& depth, const BilateralParams& p) {
           const int xx = x + dx;
           if (xx < 0 || xx >= depth.cols || row[xx] == 0) continue;
           const double d = row[xx] - c;
-          const double wgt = spatial[static_cast<std::size_t>((dy + w) * (2 * w + 1) + dx + w)] * std::exp(-d * d * inv_2r2);
+          const double wgt = spatial[static_cast<std::size_t>((dy + w) * (2 * w + 1) + dx + w)] *
+                             std::exp(-d * d * inv_2r2);
           sw += wgt;
           sv += wgt * row[xx];
         }
@@ -84,7 +89,9 @@ cv::Mat close_depth_holes(const cv::Mat& depth, const cv::Mat& keep, const Closi
     for (int x = 0; x < depth.cols; ++x) {
       if (!added.at<std::uint8_t>(y, x)) continue;
       const float n = count.at<float>(y, x);
-      if (n > 0.5f) out.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(std::lround(sum.at<float>(y, x) / n));
+      if (n > 0.5f)
+        out.at<std::uint16_t>(y, x) =
+            static_cast<std::uint16_t>(std::lround(sum.at<float>(y, x) / n));
     }
   }
   return out;

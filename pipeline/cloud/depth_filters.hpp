@@ -34,6 +34,7 @@ struct ClosingParams {
 // Morphological closing of the valid-depth mask with a disk; the pixels it adds inside `keep`
 // (the segmentation mask) get the mean depth of the valid pixels within the disk around them.
 // Pixels outside `keep` are never added: what the segmentation removed stays removed.
-cv::Mat close_depth_holes(const cv::Mat& depth_mm, const cv::Mat& keep, const ClosingParams& params);
+cv::Mat close_depth_holes(const cv::Mat& depth_mm, const cv::Mat& keep,
+                          const ClosingParams& params);
 
 }  // namespace tb::cloud

@@ -12,11 +12,14 @@ namespace tb::cloud {
 
 void OutlierParams::validate() const {
   if (k < 1 || k > 10000) throw std::invalid_argument("outlier_removal.k must be in [1, 10000]");
-  if (!(normalized_threshold > 0.0)) throw std::invalid_argument("outlier_removal.normalized_threshold must be > 0");
-  if (!std::isfinite(stddev_multiplier)) throw std::invalid_argument("outlier_removal.stddev_multiplier must be finite");
+  if (!(normalized_threshold > 0.0))
+    throw std::invalid_argument("outlier_removal.normalized_threshold must be > 0");
+  if (!std::isfinite(stddev_multiplier))
+    throw std::invalid_argument("outlier_removal.stddev_multiplier must be finite");
 }
 
-std::vector<bool> statistical_outliers_keep(const ViewCloud& cloud, const OutlierParams& p, OutlierStats* stats) {
+std::vector<bool> statistical_outliers_keep(const ViewCloud& cloud, const OutlierParams& p,
+                                            OutlierStats* stats) {
   p.validate();
   const std::size_t n = cloud.size();
   std::vector<bool> keep(n, true);
@@ -53,12 +56,15 @@ std::vector<bool> statistical_outliers_keep(const ViewCloud& cloud, const Outlie
     double spread = 0.0;
     for (const auto& q : cloud.points) spread += (q - c).squaredNorm();
     st.spread_mm = std::sqrt(spread / static_cast<double>(n));
-    alpha = st.std_knn_mm > 0.0 ? (p.normalized_threshold * st.spread_mm - st.mean_knn_mm) / st.std_knn_mm : 1e9;
+    alpha = st.std_knn_mm > 0.0
+                ? (p.normalized_threshold * st.spread_mm - st.mean_knn_mm) / st.std_knn_mm
+                : 1e9;
   }
   st.alpha = alpha;
   pcl::PointCloud<pcl::PointXYZ>::Ptr in(new pcl::PointCloud<pcl::PointXYZ>);
   in->resize(n);
-  for (std::size_t i = 0; i < n; ++i) (*in)[i] = pcl::PointXYZ(cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z());
+  for (std::size_t i = 0; i < n; ++i)
+    (*in)[i] = pcl::PointXYZ(cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z());
   pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor(true);
   sor.setInputCloud(in);
   sor.setMeanK(p.k);

@@ -22,18 +22,18 @@ namespace tb::cloud {
 
 struct OutlierParams {
   enum class Mode { Thesis, Pcl };
-  int k = 100;                       // thesis: 100 for whole views, 25 for segments
+  int k = 100;  // thesis: 100 for whole views, 25 for segments
   Mode mode = Mode::Thesis;
   double normalized_threshold = 0.05;  // Thesis mode
-  double stddev_multiplier = 1.0;    // Pcl mode
+  double stddev_multiplier = 1.0;      // Pcl mode
 
   void validate() const;
 };
 
 struct OutlierStats {
   double mean_knn_mm = 0.0, std_knn_mm = 0.0;  // mu, sigma of the mean neighbour distances
-  double spread_mm = 0.0;                       // s
-  double alpha = 0.0;                           // the multiplier given to PCL
+  double spread_mm = 0.0;                      // s
+  double alpha = 0.0;                          // the multiplier given to PCL
   std::size_t removed = 0;
 };
 

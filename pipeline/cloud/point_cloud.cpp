@@ -11,7 +11,8 @@ Eigen::Vector3f ViewCloud::centroid() const {
   return (s / static_cast<double>(points.size())).cast<float>();
 }
 
-ViewCloud back_project(const cv::Mat& depth, const cv::Mat& mask, const io::Calibration& calib, const cv::Mat& aligned) {
+ViewCloud back_project(const cv::Mat& depth, const cv::Mat& mask, const io::Calibration& calib,
+                       const cv::Mat& aligned) {
   CV_Assert(depth.type() == CV_16UC1);
   CV_Assert(mask.empty() || (mask.type() == CV_8UC1 && mask.size() == depth.size()));
   CV_Assert(aligned.empty() || (aligned.type() == CV_8UC3 && aligned.size() == depth.size()));

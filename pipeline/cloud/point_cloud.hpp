@@ -14,9 +14,9 @@
 namespace tb::cloud {
 
 struct ViewCloud {
-  std::vector<Eigen::Vector3f> points;          // mm
+  std::vector<Eigen::Vector3f> points;           // mm
   std::vector<std::array<std::uint8_t, 3>> rgb;  // same length as points when colored, else empty
-  std::vector<Eigen::Vector3f> normals;         // when computed (same length), else empty
+  std::vector<Eigen::Vector3f> normals;          // when computed (same length), else empty
 
   std::size_t size() const { return points.size(); }
   Eigen::Vector3f centroid() const;
@@ -24,8 +24,8 @@ struct ViewCloud {
 
 // Every valid pixel of `depth_mm` inside `mask` (empty: all valid pixels); `aligned_bgr` (the
 // color aligned to depth, may be empty) gives each point its color.
-ViewCloud back_project(const cv::Mat& depth_mm, const cv::Mat& mask, const io::Calibration& calibration,
-                       const cv::Mat& aligned_bgr = cv::Mat());
+ViewCloud back_project(const cv::Mat& depth_mm, const cv::Mat& mask,
+                       const io::Calibration& calibration, const cv::Mat& aligned_bgr = cv::Mat());
 
 // keep[i]: the points kept, in order.
 ViewCloud select(const ViewCloud& cloud, const std::vector<bool>& keep);

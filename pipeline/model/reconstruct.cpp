@@ -11,7 +11,9 @@ namespace tb::model {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
 // The color frame nearest in time to a depth frame, within the pairing gap; -1 when none.
 std::ptrdiff_t nearest_color(const io::Patient& p, std::size_t depth_index, double max_gap_ms) {
@@ -57,12 +59,14 @@ cloud::ViewCloud make_cloud(const cv::Mat& depth, const cv::Mat& mask, const cv:
     d.setTo(0, fg == 0);
   }
   cloud::ViewCloud c = cloud::back_project(d, cv::Mat(), calib, aligned);
-  if (steps.outlier_removal) c = cloud::select(c, cloud::statistical_outliers_keep(c, whole_view ? o.outliers_whole : o.outliers_segment));
+  if (steps.outlier_removal)
+    c = cloud::select(
+        c, cloud::statistical_outliers_keep(c, whole_view ? o.outliers_whole : o.outliers_segment));
   return c;
 }
 
-Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenario& sc, const ReconstructOptions& o,
-                             const pose::PatientPoses* given_poses) {
+Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenario& sc,
+                             const ReconstructOptions& o, const pose::PatientPoses* given_poses) {
   Reconstruction r;
   auto fail = [&](const std::string& message) {
     r.status = "failed";
@@ -75,7 +79,9 @@ Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenar
   if (sc.poses == scenarios::Source::Manual) {
     if (!patient.has_pose_annotations()) return fail("manual poses: no annotations/poses.yaml");
     const io::PoseAnnotations a = patient.read_pose_annotations();
-    if (!a.manual) return fail("manual poses: " + patient.paths().poses_yaml.string() + " has no `manual` picks");
+    if (!a.manual)
+      return fail("manual poses: " + patient.paths().poses_yaml.string() +
+                  " has no `manual` picks");
     for (const io::View v : io::kViews) {
       const auto i = patient.depth_index((*a.manual)[static_cast<std::size_t>(v)]);
       if (!i) return fail(std::string("manual ") + io::view_key(v) + " pick is not a depth frame");
@@ -85,7 +91,9 @@ Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenar
     pose::PatientPoses computed;
     if (!given_poses) computed = pose::select_patient_poses(patient, o.pose, o.pairing);
     const pose::PatientPoses& p = given_poses ? *given_poses : computed;
-    if (!p.selection.ok()) return fail(std::string("pose selection: ") + pose::to_string(p.selection.status) + ": " + p.selection.message);
+    if (!p.selection.ok())
+      return fail(std::string("pose selection: ") + pose::to_string(p.selection.status) + ": " +
+                  p.selection.message);
     index = p.depth_index;
   }
   r.time_poses_ms = ms_since(t);
@@ -99,9 +107,12 @@ Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenar
     r.views[k].depth_frame_id = patient.depth_frames()[index[k]].id;
   }
   if (sc.segmentation == scenarios::Source::Manual) {
-    if (sc.poses != scenarios::Source::Manual) return fail("manual segmentation needs manual poses (the masks are drawn on the manual picks)");
+    if (sc.poses != scenarios::Source::Manual)
+      return fail(
+          "manual segmentation needs manual poses (the masks are drawn on the manual picks)");
     for (const char* m : {"rPC_F", "rPC_L", "rPC_R", "wPC_F"}) {
-      if (!patient.has_mask(m)) return fail(std::string("manual segmentation: no annotations/masks/") + m + ".png");
+      if (!patient.has_mask(m))
+        return fail(std::string("manual segmentation: no annotations/masks/") + m + ".png");
     }
     r.views[0].rpc_mask = patient.read_mask("rPC_L");
     r.views[1].rpc_mask = patient.read_mask("rPC_F");
@@ -113,8 +124,11 @@ Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenar
     r.views[1].rpc_mask = f.rpc;
     r.views[1].wpc_mask = f.wpc;
     for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
-      const seg::LateralSegmentation l = seg::segment_lateral(depth[k], f.top, f.bottom, o.segmentation);
-      if (!l.ok()) return fail(std::string("segmentation (") + io::view_key(io::kViews[k]) + "): " + l.message);
+      const seg::LateralSegmentation l =
+          seg::segment_lateral(depth[k], f.top, f.bottom, o.segmentation);
+      if (!l.ok())
+        return fail(std::string("segmentation (") + io::view_key(io::kViews[k]) +
+                    "): " + l.message);
       r.views[k].rpc_mask = l.rpc;
     }
   }
@@ -131,23 +145,29 @@ Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenar
     const auto c = nearest_color(patient, index[k], o.pairing.max_gap_ms);
     if (c >= 0) {
       r.views[k].color_frame_id = patient.color_frames()[static_cast<std::size_t>(c)].id;
-      aligned[k] = cloud::align_color_to_depth(depth[k], patient.read_color(static_cast<std::size_t>(c)), patient.calibration());
+      aligned[k] = cloud::align_color_to_depth(
+          depth[k], patient.read_color(static_cast<std::size_t>(c)), patient.calibration());
     }
-    r.views[k].rpc = make_cloud(depth[k], r.views[k].rpc_mask, aligned[k], patient.calibration(), sc.rpc, o, false);
-    r.views[k].wpc = make_cloud(depth[k], r.views[k].wpc_mask, aligned[k], patient.calibration(), sc.wpc, o, true);
+    r.views[k].rpc = make_cloud(depth[k], r.views[k].rpc_mask, aligned[k], patient.calibration(),
+                                sc.rpc, o, false);
+    r.views[k].wpc = make_cloud(depth[k], r.views[k].wpc_mask, aligned[k], patient.calibration(),
+                                sc.wpc, o, true);
   }
   r.time_clouds_ms = ms_since(t);
   return r;
 }
 
-Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r, const reg::Method& fine,
-                                  const ReconstructOptions& o) {
+Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r,
+                                  const reg::Method& fine, const ReconstructOptions& o) {
   if (r.status != "ok") return r;
   // 4. Registration of each lateral view to the frontal one.
   auto t = Clock::now();
-  const auto pre = reg::choose_pre_alignments(r.views[0].rpc, r.views[2].rpc, r.views[1].rpc, o.coarse.pre_rotation_deg);
-  r.left.registration = reg::register_lateral(r.views[0].rpc, r.views[1].rpc, fine, o.coarse, pre[0]);
-  r.right.registration = reg::register_lateral(r.views[2].rpc, r.views[1].rpc, fine, o.coarse, pre[1]);
+  const auto pre = reg::choose_pre_alignments(r.views[0].rpc, r.views[2].rpc, r.views[1].rpc,
+                                              o.coarse.pre_rotation_deg);
+  r.left.registration =
+      reg::register_lateral(r.views[0].rpc, r.views[1].rpc, fine, o.coarse, pre[0]);
+  r.right.registration =
+      reg::register_lateral(r.views[2].rpc, r.views[1].rpc, fine, o.coarse, pre[1]);
   r.time_registration_ms = ms_since(t);
   if (std::filesystem::exists(patient.paths().frames_csv)) {
     const auto truth = io::read_frame_truth(patient.paths().frames_csv);
@@ -161,9 +181,11 @@ Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r, 
     for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
       const Eigen::Matrix4d* Tl = pose_of(r.views[k].depth_frame_id);
       if (!Tf || !Tl) continue;
-      // The torso's true motion between the views: T_frontal_lateral = T_cam_body(F) T_cam_body(L)^-1;
-      // the translation error is measured at the lateral registration cloud's centroid.
-      set_errors(k == 0 ? r.left : r.right, *Tf * Tl->inverse(), r.views[k].rpc.centroid().cast<double>());
+      // The torso's true motion between the views: T_frontal_lateral = T_cam_body(F)
+      // T_cam_body(L)^-1; the translation error is measured at the lateral registration cloud's
+      // centroid.
+      set_errors(k == 0 ? r.left : r.right, *Tf * Tl->inverse(),
+                 r.views[k].rpc.centroid().cast<double>());
     }
   }
 
@@ -186,13 +208,16 @@ Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r, 
   r.time_model_ms = ms_since(t);
   if (!r.left.registration.fine.ok() || !r.right.registration.fine.ok()) {
     r.status = "failed";
-    r.message = "registration: " + (r.left.registration.fine.ok() ? r.right.registration.fine.message : r.left.registration.fine.message);
+    r.message =
+        "registration: " + (r.left.registration.fine.ok() ? r.right.registration.fine.message
+                                                          : r.left.registration.fine.message);
   }
   return r;
 }
 
-Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& sc, const reg::Method& fine,
-                           const ReconstructOptions& o, const pose::PatientPoses* poses) {
+Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& sc,
+                           const reg::Method& fine, const ReconstructOptions& o,
+                           const pose::PatientPoses* poses) {
   return register_and_merge(patient, prepare_views(patient, sc, o, poses), fine, o);
 }
 

@@ -52,27 +52,31 @@ struct Reconstruction {
   std::string message;
   std::array<View, 3> views;  // io::kViews order: L, F, R
   LateralResult left, right;
-  cloud::ViewCloud model;     // in the frontal depth camera frame
-  double time_poses_ms = 0, time_segmentation_ms = 0, time_clouds_ms = 0, time_registration_ms = 0, time_model_ms = 0;
+  cloud::ViewCloud model;  // in the frontal depth camera frame
+  double time_poses_ms = 0, time_segmentation_ms = 0, time_clouds_ms = 0, time_registration_ms = 0,
+         time_model_ms = 0;
 };
 
 // `poses`: the patient's pose selection when the caller already has it (the runner shares it).
 // Data errors (a file that cannot be read) throw io::DatasetError; a stage that cannot go on
 // (no person, no torso edge, ...) returns status failed with the stage's message.
-Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& scenario, const reg::Method& fine,
-                           const ReconstructOptions& options, const pose::PatientPoses* poses = nullptr);
+Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& scenario,
+                           const reg::Method& fine, const ReconstructOptions& options,
+                           const pose::PatientPoses* poses = nullptr);
 
 // The two halves of reconstruct(), for callers that register the same views with several
 // methods (the clouds are made once): steps 1-3 (poses, segmentation, clouds), then steps 4-5
 // (registration, model) on a copy of those views.
 Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenario& scenario,
-                             const ReconstructOptions& options, const pose::PatientPoses* poses = nullptr);
-Reconstruction register_and_merge(const io::Patient& patient, Reconstruction views, const reg::Method& fine,
-                                  const ReconstructOptions& options);
+                             const ReconstructOptions& options,
+                             const pose::PatientPoses* poses = nullptr);
+Reconstruction register_and_merge(const io::Patient& patient, Reconstruction views,
+                                  const reg::Method& fine, const ReconstructOptions& options);
 
 // The 3D data generation of one view's cloud (§4.4) with the scenario's steps.
-cloud::ViewCloud make_cloud(const cv::Mat& depth_mm, const cv::Mat& mask, const cv::Mat& aligned_bgr,
-                            const io::Calibration& calibration, const scenarios::CloudSteps& steps,
-                            const ReconstructOptions& options, bool whole_view);
+cloud::ViewCloud make_cloud(const cv::Mat& depth_mm, const cv::Mat& mask,
+                            const cv::Mat& aligned_bgr, const io::Calibration& calibration,
+                            const scenarios::CloudSteps& steps, const ReconstructOptions& options,
+                            bool whole_view);
 
 }  // namespace tb::model

@@ -20,7 +20,8 @@ std::string PairingReport::to_string() const {
   return std::to_string(paired) + " pairs from " + std::to_string(depth_frames) + " depth / " +
          std::to_string(color_frames) + " color frames (" + std::to_string(rejected) +
          " depth frames rejected, no color within the gap; repeats dropped: " +
-         std::to_string(depth_repeats_dropped) + " depth, " + std::to_string(color_repeats_dropped) + " color)";
+         std::to_string(depth_repeats_dropped) + " depth, " +
+         std::to_string(color_repeats_dropped) + " color)";
 }
 
 namespace {
@@ -53,20 +54,23 @@ std::vector<std::uint64_t> file_fingerprints(const std::vector<io::FrameRef>& fr
     out[k] = fnv1a(bytes);
   }
   for (std::size_t k = 0; k < frames.size(); ++k) {
-    if (failed[k]) throw io::DatasetError(frames[k].path, "cannot read the file (missing, unreadable or empty)");
+    if (failed[k])
+      throw io::DatasetError(frames[k].path, "cannot read the file (missing, unreadable or empty)");
   }
   return out;
 }
 
 std::vector<bool> repeats_of(const std::vector<std::uint64_t>& fingerprints) {
   std::vector<bool> out(fingerprints.size(), false);
-  for (std::size_t i = 1; i < fingerprints.size(); ++i) out[i] = fingerprints[i] == fingerprints[i - 1];
+  for (std::size_t i = 1; i < fingerprints.size(); ++i)
+    out[i] = fingerprints[i] == fingerprints[i - 1];
   return out;
 }
 
-Pairing pair_by_timestamp(const std::vector<std::int64_t>& depth_ms, const std::vector<bool>& depth_repeat,
-                          const std::vector<std::int64_t>& color_ms, const std::vector<bool>& color_repeat,
-                          const PairingParams& params) {
+Pairing pair_by_timestamp(const std::vector<std::int64_t>& depth_ms,
+                          const std::vector<bool>& depth_repeat,
+                          const std::vector<std::int64_t>& color_ms,
+                          const std::vector<bool>& color_repeat, const PairingParams& params) {
   params.validate();
   auto repeat = [&](const std::vector<bool>& flags, std::size_t i) {
     return params.drop_repeats && i < flags.size() && flags[i];
@@ -83,7 +87,8 @@ Pairing pair_by_timestamp(const std::vector<std::int64_t>& depth_ms, const std::
       colors.push_back(c);
     }
   }
-  std::sort(colors.begin(), colors.end(), [&](std::size_t a, std::size_t b) { return color_ms[a] < color_ms[b]; });
+  std::sort(colors.begin(), colors.end(),
+            [&](std::size_t a, std::size_t b) { return color_ms[a] < color_ms[b]; });
   // Nearest color frame of each depth frame.
   std::vector<FramePair> candidates;
   for (std::size_t d = 0; d < depth_ms.size(); ++d) {
@@ -91,8 +96,9 @@ Pairing pair_by_timestamp(const std::vector<std::int64_t>& depth_ms, const std::
       ++r.depth_repeats_dropped;
       continue;
     }
-    const auto it = std::lower_bound(colors.begin(), colors.end(), depth_ms[d],
-                                     [&](std::size_t c, std::int64_t t) { return color_ms[c] < t; });
+    const auto it =
+        std::lower_bound(colors.begin(), colors.end(), depth_ms[d],
+                         [&](std::size_t c, std::int64_t t) { return color_ms[c] < t; });
     double best = INFINITY;
     std::size_t best_c = 0;
     for (auto j = it == colors.begin() ? it : std::prev(it); j != colors.end() && j <= it; ++j) {

@@ -14,8 +14,8 @@
 namespace tb::pairing {
 
 struct PairingParams {
-  double max_gap_ms = 70.0;   // thesis §4.2
-  bool drop_repeats = true;   // drop images identical to the previous one of their stream
+  double max_gap_ms = 70.0;  // thesis §4.2
+  bool drop_repeats = true;  // drop images identical to the previous one of their stream
 
   void validate() const;  // throws std::invalid_argument naming the parameter
 };
@@ -51,8 +51,9 @@ std::vector<std::uint64_t> file_fingerprints(const std::vector<io::FrameRef>& fr
 std::vector<bool> repeats_of(const std::vector<std::uint64_t>& fingerprints);
 
 // The pairing on timestamps alone; `*_repeat` may be empty (nothing dropped).
-Pairing pair_by_timestamp(const std::vector<std::int64_t>& depth_ms, const std::vector<bool>& depth_repeat,
-                          const std::vector<std::int64_t>& color_ms, const std::vector<bool>& color_repeat,
-                          const PairingParams& params);
+Pairing pair_by_timestamp(const std::vector<std::int64_t>& depth_ms,
+                          const std::vector<bool>& depth_repeat,
+                          const std::vector<std::int64_t>& color_ms,
+                          const std::vector<bool>& color_repeat, const PairingParams& params);
 
 }  // namespace tb::pairing

@@ -42,8 +42,10 @@ int otsu_threshold_u8(const cv::Mat& image) {
 }
 
 void ForegroundParams::validate() const {
-  if (histogram_bins < 2 || histogram_bins > 65536) throw std::invalid_argument("foreground.histogram_bins must be in [2, 65536]");
-  if (!(min_separation_mm >= 0.0)) throw std::invalid_argument("foreground.min_separation_mm must be >= 0");
+  if (histogram_bins < 2 || histogram_bins > 65536)
+    throw std::invalid_argument("foreground.histogram_bins must be in [2, 65536]");
+  if (!(min_separation_mm >= 0.0))
+    throw std::invalid_argument("foreground.min_separation_mm must be >= 0");
   if (!(min_foreground_fraction >= 0.0 && min_foreground_fraction < 1.0)) {
     throw std::invalid_argument("foreground.min_foreground_fraction must be in [0, 1)");
   }
@@ -76,7 +78,8 @@ DepthSplit otsu_depth_split(const std::vector<double>& hist_mm, int bins) {
   s.hi_mm = hi;
   const double scale = static_cast<double>(bins - 1) / (hi - lo);
   std::vector<double> h(static_cast<std::size_t>(bins), 0.0);
-  for (int d = lo; d <= hi; ++d) h[static_cast<std::size_t>((d - lo) * scale + 0.5)] += hist_mm[static_cast<std::size_t>(d)];
+  for (int d = lo; d <= hi; ++d)
+    h[static_cast<std::size_t>((d - lo) * scale + 0.5)] += hist_mm[static_cast<std::size_t>(d)];
   const int t = otsu_threshold(h);
   if (t < 0) return s;
   s.split = true;

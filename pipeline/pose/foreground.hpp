@@ -17,20 +17,20 @@ int otsu_threshold(const std::vector<double>& histogram);
 int otsu_threshold_u8(const cv::Mat& image);
 
 struct ForegroundParams {
-  int histogram_bins = 256;            // as on a normalised 8-bit depth image (MATLAB graythresh)
-  double min_separation_mm = 250.0;    // class means closer than this: no person before the wall
+  int histogram_bins = 256;          // as on a normalised 8-bit depth image (MATLAB graythresh)
+  double min_separation_mm = 250.0;  // class means closer than this: no person before the wall
   double min_foreground_fraction = 0.01;  // fewer foreground pixels than this share: no person
-  bool largest_component = true;       // keep the largest 8-connected region (drops floor specks)
+  bool largest_component = true;  // keep the largest 8-connected region (drops floor specks)
 
   void validate() const;
 };
 
 struct Foreground {
-  cv::Mat mask;              // CV_8UC1 0/255: valid depth nearer than the threshold
-  double threshold_mm = 0;   // Otsu's threshold
-  int valid_px = 0;          // pixels with depth data
-  int count = 0;             // foreground pixels
-  bool person = false;       // a foreground that passes the checks above
+  cv::Mat mask;             // CV_8UC1 0/255: valid depth nearer than the threshold
+  double threshold_mm = 0;  // Otsu's threshold
+  int valid_px = 0;         // pixels with depth data
+  int count = 0;            // foreground pixels
+  bool person = false;      // a foreground that passes the checks above
 };
 
 // Histogram of a CV_16UC1 depth map in 1 mm bins (index = depth in mm; bin 0, no data, is 0).
@@ -40,12 +40,12 @@ std::vector<double> depth_histogram_mm(const cv::Mat& depth_mm);
 // `histogram_bins` between their minimum and maximum (as on a normalised depth image).
 struct DepthSplit {
   int valid_px = 0;
-  int lo_mm = 0, hi_mm = 0;        // valid depth range
-  int limit_mm = 0;                // foreground: 0 < depth <= limit_mm
-  double threshold_mm = 0.0;       // Otsu's threshold (the upper edge of the last near bin)
-  double separation_mm = 0.0;      // mean far depth - mean near depth
-  double near_px = 0.0;            // pixels at or below the limit
-  bool split = false;              // a threshold exists (two occupied bins at least)
+  int lo_mm = 0, hi_mm = 0;    // valid depth range
+  int limit_mm = 0;            // foreground: 0 < depth <= limit_mm
+  double threshold_mm = 0.0;   // Otsu's threshold (the upper edge of the last near bin)
+  double separation_mm = 0.0;  // mean far depth - mean near depth
+  double near_px = 0.0;        // pixels at or below the limit
+  bool split = false;          // a threshold exists (two occupied bins at least)
 };
 DepthSplit otsu_depth_split(const std::vector<double>& histogram_mm, int bins);
 

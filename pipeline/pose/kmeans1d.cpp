@@ -23,7 +23,8 @@ KMeans1D kmeans_histogram(const std::vector<double>& h, double origin, int k, in
     int j = 0;
     for (std::size_t i = 0; i < h.size() && j < k; ++i) {
       acc += h[i];
-      while (j < k && acc >= (j + 0.5) / k * total) c[static_cast<std::size_t>(j++)] = origin + static_cast<double>(i);
+      while (j < k && acc >= (j + 0.5) / k * total)
+        c[static_cast<std::size_t>(j++)] = origin + static_cast<double>(i);
     }
   }
   // Equal starting centers (a spike in the histogram) are spread to distinct occupied values.

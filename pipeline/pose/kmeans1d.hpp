@@ -18,6 +18,7 @@ struct KMeans1D {
 // Clusters the values `origin + i` weighted by histogram[i] into k classes. Deterministic: the
 // centers start at the (j + 0.5)/k quantiles; iterations stop when no bin changes class (or
 // after max_iterations). Fewer distinct values than k give fewer classes.
-KMeans1D kmeans_histogram(const std::vector<double>& histogram, double origin, int k, int max_iterations = 100);
+KMeans1D kmeans_histogram(const std::vector<double>& histogram, double origin, int k,
+                          int max_iterations = 100);
 
 }  // namespace tb::pose

@@ -28,8 +28,9 @@ PatientPoses select_patient_poses(const io::Patient& patient, const PoseParams& 
   const auto& color = patient.color_frames();
   const auto depth_fp = pairing::file_fingerprints(depth);
   const auto color_fp = pairing::file_fingerprints(color);
-  out.pairing = pairing::pair_by_timestamp(timestamps(depth), pairing::repeats_of(depth_fp), timestamps(color),
-                                           pairing::repeats_of(color_fp), pairing_params);
+  out.pairing =
+      pairing::pair_by_timestamp(timestamps(depth), pairing::repeats_of(depth_fp),
+                                 timestamps(color), pairing::repeats_of(color_fp), pairing_params);
   out.read_ms = ms_since(t0);
 
   const auto& pairs = out.pairing.pairs;

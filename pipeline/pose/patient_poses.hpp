@@ -14,11 +14,11 @@ namespace tb::pose {
 
 struct PatientPoses {
   pairing::Pairing pairing;
-  std::vector<FrameMeasure> measures;     // one per pair, in order
-  PoseSelection selection;                // indices into pairing.pairs
-  std::array<std::int64_t, 3> frame_ids{};  // selected depth frame ids (L, F, R), when ok
-  std::array<std::size_t, 3> depth_index{}; // the same as indices into patient.depth_frames()
-  double read_ms = 0.0;    // fingerprinting and decoding the frames
+  std::vector<FrameMeasure> measures;        // one per pair, in order
+  PoseSelection selection;                   // indices into pairing.pairs
+  std::array<std::int64_t, 3> frame_ids{};   // selected depth frame ids (L, F, R), when ok
+  std::array<std::size_t, 3> depth_index{};  // the same as indices into patient.depth_frames()
+  double read_ms = 0.0;                      // fingerprinting and decoding the frames
   double select_ms = 0.0;  // measuring the frames and selecting (the algorithm itself)
 };
 

@@ -11,7 +11,8 @@ namespace tb::pose {
 
 void PoseParams::validate() const {
   foreground.validate();
-  if (kmeans_classes < 2 || kmeans_classes > 16) throw std::invalid_argument("pose.kmeans_classes must be in [2, 16]");
+  if (kmeans_classes < 2 || kmeans_classes > 16)
+    throw std::invalid_argument("pose.kmeans_classes must be in [2, 16]");
   if (!(smoothing_sigma_frames > 0.0) || smoothing_sigma_frames > 1000.0) {
     throw std::invalid_argument("pose.smoothing_sigma_frames must be in (0, 1000]");
   }
@@ -43,8 +44,9 @@ FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
   const DepthSplit split = otsu_depth_split(hist, p.foreground.histogram_bins);
   m.has_depth = split.valid_px > 0;
   m.foreground_px = static_cast<int>(split.near_px);
-  m.person = split.split && split.separation_mm >= p.foreground.min_separation_mm &&
-             split.near_px >= p.foreground.min_foreground_fraction * static_cast<double>(depth.total());
+  m.person =
+      split.split && split.separation_mm >= p.foreground.min_separation_mm &&
+      split.near_px >= p.foreground.min_foreground_fraction * static_cast<double>(depth.total());
   if (!m.person) return m;
   double sx = 0.0, n = 0.0;
   const auto limit = static_cast<std::uint16_t>(split.limit_mm);
@@ -67,7 +69,8 @@ FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
   const KMeans1D km = kmeans_histogram(near, split.lo_mm, p.kmeans_classes);
   const double boundary = km.boundaries.empty() ? split.limit_mm : km.boundaries.front();
   double area = 0.0;
-  for (std::size_t i = 0; i < near.size() && split.lo_mm + static_cast<double>(i) <= boundary; ++i) area += near[i];
+  for (std::size_t i = 0; i < near.size() && split.lo_mm + static_cast<double>(i) <= boundary; ++i)
+    area += near[i];
   m.closest_area_px = static_cast<int>(area);
   return m;
 }
@@ -76,12 +79,15 @@ std::vector<double> gaussian_smooth(const std::vector<double>& v, double sigma) 
   const int n = static_cast<int>(v.size());
   const int r = static_cast<int>(std::ceil(3.0 * sigma));
   std::vector<double> w(static_cast<std::size_t>(2 * r + 1));
-  for (int k = -r; k <= r; ++k) w[static_cast<std::size_t>(k + r)] = std::exp(-0.5 * k * k / (sigma * sigma));
+  for (int k = -r; k <= r; ++k)
+    w[static_cast<std::size_t>(k + r)] = std::exp(-0.5 * k * k / (sigma * sigma));
   const double norm = std::accumulate(w.begin(), w.end(), 0.0);
   std::vector<double> out(v.size(), 0.0);
   for (int i = 0; i < n; ++i) {
     double s = 0.0;
-    for (int k = -r; k <= r; ++k) s += w[static_cast<std::size_t>(k + r)] * v[static_cast<std::size_t>(std::clamp(i + k, 0, n - 1))];
+    for (int k = -r; k <= r; ++k)
+      s += w[static_cast<std::size_t>(k + r)] *
+           v[static_cast<std::size_t>(std::clamp(i + k, 0, n - 1))];
     out[static_cast<std::size_t>(i)] = s / norm;
   }
   return out;
@@ -89,12 +95,18 @@ std::vector<double> gaussian_smooth(const std::vector<double>& v, double sigma) 
 
 const char* to_string(PoseStatus s) {
   switch (s) {
-    case PoseStatus::Ok: return "ok";
-    case PoseStatus::AllInvalid: return "all_invalid";
-    case PoseStatus::NoPerson: return "no_person";
-    case PoseStatus::TooFewFrames: return "too_few_frames";
-    case PoseStatus::NoCrossing: return "no_crossing";
-    case PoseStatus::OutOfFrame: return "out_of_frame";
+    case PoseStatus::Ok:
+      return "ok";
+    case PoseStatus::AllInvalid:
+      return "all_invalid";
+    case PoseStatus::NoPerson:
+      return "no_person";
+    case PoseStatus::TooFewFrames:
+      return "too_few_frames";
+    case PoseStatus::NoCrossing:
+      return "no_crossing";
+    case PoseStatus::OutOfFrame:
+      return "out_of_frame";
   }
   return "unknown";
 }
@@ -109,9 +121,10 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
   };
   const std::size_t n = measures.size();
   if (n < p.min_frames()) {
-    return fail(PoseStatus::TooFewFrames, std::to_string(n) + " paired frames; the smoothing (sigma " +
-                                              std::to_string(p.smoothing_sigma_frames) + ") needs at least " +
-                                              std::to_string(p.min_frames()));
+    return fail(PoseStatus::TooFewFrames, std::to_string(n) +
+                                              " paired frames; the smoothing (sigma " +
+                                              std::to_string(p.smoothing_sigma_frames) +
+                                              ") needs at least " + std::to_string(p.min_frames()));
   }
   std::size_t with_depth = 0, with_person = 0;
   for (const auto& m : measures) {
@@ -120,8 +133,9 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
   }
   if (with_depth == 0) return fail(PoseStatus::AllInvalid, "no frame has any valid depth pixel");
   if (with_person * 2 < n) {
-    return fail(PoseStatus::NoPerson, "no person in front of the background in " + std::to_string(n - with_person) +
-                                          " of " + std::to_string(n) + " frames");
+    return fail(PoseStatus::NoPerson, "no person in front of the background in " +
+                                          std::to_string(n - with_person) + " of " +
+                                          std::to_string(n) + " frames");
   }
   s.area.reserve(n);
   for (const auto& m : measures) s.area.push_back(m.closest_area_px);
@@ -131,21 +145,25 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const bool a = s.smoothed[i] >= s.mean, b = s.smoothed[i + 1] >= s.mean;
     if (a == b) continue;
-    crossings.push_back(std::abs(s.smoothed[i] - s.mean) <= std::abs(s.smoothed[i + 1] - s.mean) ? i : i + 1);
+    crossings.push_back(
+        std::abs(s.smoothed[i] - s.mean) <= std::abs(s.smoothed[i + 1] - s.mean) ? i : i + 1);
   }
   if (crossings.size() < 2) {
     return fail(PoseStatus::NoCrossing, "the smoothed closest-region area crosses its mean " +
-                                            std::to_string(crossings.size()) + " time(s); two are needed");
+                                            std::to_string(crossings.size()) +
+                                            " time(s); two are needed");
   }
   // The first and the last crossing: one from each side of the sequence.
   s.crossings = {crossings.front(), crossings.back()};
   const std::size_t frontal = (s.crossings[0] + s.crossings[1] + 1) / 2;
   const double cx0 = measures[s.crossings[0]].centroid_x, cx1 = measures[s.crossings[1]].centroid_x;
   const bool first_is_left = (p.left_view_side == LeftViewSide::Right) ? cx0 >= cx1 : cx0 < cx1;
-  s.index = {first_is_left ? s.crossings[0] : s.crossings[1], frontal, first_is_left ? s.crossings[1] : s.crossings[0]};
+  s.index = {first_is_left ? s.crossings[0] : s.crossings[1], frontal,
+             first_is_left ? s.crossings[1] : s.crossings[0]};
   if (measures[frontal].touches_side) {
-    return fail(PoseStatus::OutOfFrame, "the patient is partly out of the frame (the silhouette reaches the left or "
-                                        "right image border) in the selected frontal frame");
+    return fail(PoseStatus::OutOfFrame,
+                "the patient is partly out of the frame (the silhouette reaches the left or "
+                "right image border) in the selected frontal frame");
   }
   return s;
 }

@@ -43,12 +43,12 @@ struct PoseParams {
 };
 
 struct FrameMeasure {
-  bool has_depth = false;    // any valid pixel
-  bool person = false;       // a foreground was found (ForegroundParams checks)
+  bool has_depth = false;  // any valid pixel
+  bool person = false;     // a foreground was found (ForegroundParams checks)
   int foreground_px = 0;
-  int closest_area_px = 0;   // pixels of the closest k-means class
-  double centroid_x = 0.0;   // silhouette centroid column
-  bool touches_side = false; // the silhouette reaches the left or right image border
+  int closest_area_px = 0;    // pixels of the closest k-means class
+  double centroid_x = 0.0;    // silhouette centroid column
+  bool touches_side = false;  // the silhouette reaches the left or right image border
 };
 
 FrameMeasure measure_frame(const cv::Mat& depth_mm, const PoseParams& params);
@@ -61,12 +61,12 @@ const char* to_string(PoseStatus status);
 
 struct PoseSelection {
   PoseStatus status = PoseStatus::Ok;
-  std::string message;                  // why, when status != Ok
-  std::array<std::size_t, 3> index{};   // sequence positions, in io::kViews order (L, F, R)
+  std::string message;                     // why, when status != Ok
+  std::array<std::size_t, 3> index{};      // sequence positions, in io::kViews order (L, F, R)
   std::array<std::size_t, 2> crossings{};  // the two mean crossings, in sequence order
-  std::vector<double> area;             // raw closest-region area per frame (px)
-  std::vector<double> smoothed;         // after the Gaussian
-  double mean = 0.0;                    // mean of the smoothed curve
+  std::vector<double> area;                // raw closest-region area per frame (px)
+  std::vector<double> smoothed;            // after the Gaussian
+  double mean = 0.0;                       // mean of the smoothed curve
 
   bool ok() const { return status == PoseStatus::Ok; }
 };

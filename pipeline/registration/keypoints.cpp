@@ -18,7 +18,8 @@ std::vector<std::size_t> delaunay_boundary_keypoints(const std::vector<Eigen::Ve
   if (points.size() < 4) return all;
   std::vector<std::pair<K::Point_3, std::size_t>> input;
   input.reserve(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) input.emplace_back(K::Point_3(points[i].x(), points[i].y(), points[i].z()), i);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    input.emplace_back(K::Point_3(points[i].x(), points[i].y(), points[i].z()), i);
   const Delaunay dt(input.begin(), input.end());
   if (dt.dimension() < 3) return all;
   std::vector<Delaunay::Vertex_handle> hull;

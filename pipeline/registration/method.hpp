@@ -3,8 +3,9 @@
 // The registration seam (DESIGN.md): a method is built by name from the registry with its
 // parameters, and aligns a source cloud to a target cloud from an initial guess.
 //
-// Adding a method: write one .cpp under methods/ that defines a `MethodInfo make_info_<name>()` (name, one-line
-// description, its parameters, a factory) and add one line `TB_METHOD(<name>)` to methods.def.
+// Adding a method: write one .cpp under methods/ that defines a `MethodInfo make_info_<name>()`
+// (name, one-line description, its parameters, a factory) and add one line `TB_METHOD(<name>)` to
+// methods.def.
 
 #include <Eigen/Core>
 #include <functional>
@@ -23,8 +24,8 @@ struct ParamSpec {
   std::string name;
   std::string unit;
   std::string meaning;
-  double default_value = 0.0;         // the `default` profile
-  double thesis_value = 0.0;          // the `thesis` profile
+  double default_value = 0.0;  // the `default` profile
+  double thesis_value = 0.0;   // the `thesis` profile
   double min = -1e300, max = 1e300;
 };
 
@@ -62,7 +63,8 @@ struct MethodInfo {
 
 // Every registered method, in registry order (methods.def).
 const std::vector<MethodInfo>& registered_methods();
-const MethodInfo& method_info(const std::string& name);  // throws std::invalid_argument listing the names
+const MethodInfo& method_info(
+    const std::string& name);  // throws std::invalid_argument listing the names
 std::unique_ptr<Method> make_method(const std::string& name, const MethodConfig& config);
 
 // The stop criteria and the correspondence limit every ICP-type method shares.

@@ -53,20 +53,24 @@ template <class P>
 typename pcl::PointCloud<P>::Ptr strided(const typename pcl::PointCloud<P>::Ptr& c, int stride) {
   if (stride <= 1) return c;
   typename pcl::PointCloud<P>::Ptr out(new pcl::PointCloud<P>);
-  for (std::size_t i = 0; i < c->size(); i += static_cast<std::size_t>(stride)) out->push_back((*c)[i]);
+  for (std::size_t i = 0; i < c->size(); i += static_cast<std::size_t>(stride))
+    out->push_back((*c)[i]);
   return out;
 }
 
 // Normals by PCA over k neighbours (OpenMP), turned towards the camera, which sits at -origin in
 // the centred frame. NaN normals (too few neighbours) are left for PCL to skip.
-inline void add_normals(pcl::PointCloud<pcl::PointNormal>& cloud, const Eigen::Vector3d& origin, int k) {
+inline void add_normals(pcl::PointCloud<pcl::PointNormal>& cloud, const Eigen::Vector3d& origin,
+                        int k) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
   xyz->resize(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) (*xyz)[i] = pcl::PointXYZ(cloud[i].x, cloud[i].y, cloud[i].z);
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    (*xyz)[i] = pcl::PointXYZ(cloud[i].x, cloud[i].y, cloud[i].z);
   pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne;
   ne.setInputCloud(xyz);
   ne.setKSearch(k);
-  ne.setViewPoint(static_cast<float>(-origin.x()), static_cast<float>(-origin.y()), static_cast<float>(-origin.z()));
+  ne.setViewPoint(static_cast<float>(-origin.x()), static_cast<float>(-origin.y()),
+                  static_cast<float>(-origin.z()));
   pcl::PointCloud<pcl::Normal> normals;
   ne.compute(normals);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -77,23 +81,31 @@ inline void add_normals(pcl::PointCloud<pcl::PointNormal>& cloud, const Eigen::V
   }
 }
 
-inline const char* reason_of(pcl::registration::DefaultConvergenceCriteria<double>::ConvergenceState s) {
+inline const char* reason_of(
+    pcl::registration::DefaultConvergenceCriteria<double>::ConvergenceState s) {
   using S = pcl::registration::DefaultConvergenceCriteria<double>;
   switch (s) {
-    case S::CONVERGENCE_CRITERIA_ITERATIONS: return "iterations";
-    case S::CONVERGENCE_CRITERIA_TRANSFORM: return "transform";
-    case S::CONVERGENCE_CRITERIA_ABS_MSE: return "abs_mse";
-    case S::CONVERGENCE_CRITERIA_REL_MSE: return "rel_mse";
-    case S::CONVERGENCE_CRITERIA_NO_CORRESPONDENCES: return "no_correspondences";
-    case S::CONVERGENCE_CRITERIA_FAILURE_AFTER_MAX_ITERATIONS: return "iterations";
-    case S::CONVERGENCE_CRITERIA_NOT_CONVERGED: return "not_converged";
+    case S::CONVERGENCE_CRITERIA_ITERATIONS:
+      return "iterations";
+    case S::CONVERGENCE_CRITERIA_TRANSFORM:
+      return "transform";
+    case S::CONVERGENCE_CRITERIA_ABS_MSE:
+      return "abs_mse";
+    case S::CONVERGENCE_CRITERIA_REL_MSE:
+      return "rel_mse";
+    case S::CONVERGENCE_CRITERIA_NO_CORRESPONDENCES:
+      return "no_correspondences";
+    case S::CONVERGENCE_CRITERIA_FAILURE_AFTER_MAX_ITERATIONS:
+      return "iterations";
+    case S::CONVERGENCE_CRITERIA_NOT_CONVERGED:
+      return "not_converged";
   }
   return "unknown";
 }
 
 // Fitness and inlier RMS of the source under T against the target (original coordinates).
-inline void score(const cloud::ViewCloud& source, const cloud::ViewCloud& target, double max_corr_mm,
-                  RegistrationResult& r) {
+inline void score(const cloud::ViewCloud& source, const cloud::ViewCloud& target,
+                  double max_corr_mm, RegistrationResult& r) {
   if (target.points.empty() || source.points.empty()) return;
   const eval::NearestNeighbors nn(target.points);
   const Eigen::Matrix3f R = r.T_target_source.topLeftCorner<3, 3>().cast<float>();
@@ -109,22 +121,24 @@ inline void score(const cloud::ViewCloud& source, const cloud::ViewCloud& target
     }
   }
   r.fitness = n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
-  r.inlier_rms_mm = n > 0 ? std::sqrt(sum / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
+  r.inlier_rms_mm =
+      n > 0 ? std::sqrt(sum / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
 }
 
 // The chunked run. `make(max_iterations)` returns a fresh, configured registration object with
 // its inputs set (centred clouds); `has_criteria` says whether it reports PCL's convergence state
 // (GICP runs its own loop and does not).
 template <class Reg, class Make>
-RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p, const cloud::ViewCloud& source,
-                               const cloud::ViewCloud& target, const Eigen::Matrix4d& T_init,
-                               const Eigen::Vector3d& origin) {
+RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p,
+                               const cloud::ViewCloud& source, const cloud::ViewCloud& target,
+                               const Eigen::Matrix4d& T_init, const Eigen::Vector3d& origin) {
   RegistrationResult r;
   const auto t0 = std::chrono::steady_clock::now();
   if (source.size() < 3 || target.size() < 3) {
     r.status = "failed";
     r.reason = "failed";
-    r.message = "fewer than 3 points in the " + std::string(source.size() < 3 ? "source" : "target") + " cloud";
+    r.message = "fewer than 3 points in the " +
+                std::string(source.size() < 3 ? "source" : "target") + " cloud";
     return r;
   }
   const auto max_iter = static_cast<long>(p.get("max_iterations"));
@@ -149,7 +163,8 @@ RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p, co
       } else {
         reason = it >= n ? "iterations" : "transform";
       }
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (reason == "iterations" && done < max_iter && elapsed < cap_s && it > 0) continue;
       if (reason == "iterations" && done < max_iter && it > 0) reason = "time_cap";
       if (!T.allFinite()) {
@@ -168,11 +183,13 @@ RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p, co
   }
   r.iterations = static_cast<int>(done);
   r.iteration_cap_hit = r.reason == "iterations";
-  r.converged = r.ok() && (r.reason == "transform" || r.reason == "rel_mse" || r.reason == "abs_mse");
+  r.converged =
+      r.ok() && (r.reason == "transform" || r.reason == "rel_mse" || r.reason == "abs_mse");
   r.identity_flag = r.ok() && T == T_start;
   r.T_target_source = translation(origin) * T * translation(-origin);
   score(source, target, p.get("max_correspondence_mm"), r);
-  r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  r.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
 
@@ -204,7 +221,8 @@ class PointMethod : public Method {
   RegistrationResult align(const cloud::ViewCloud& source, const cloud::ViewCloud& target,
                            const Eigen::Matrix4d& T_init) const override {
     const Eigen::Vector3d origin = target.centroid().cast<double>();
-    const auto src = strided<PointT>(to_pcl<PointT>(source, origin), static_cast<int>(p_.get("source_stride")));
+    const auto src =
+        strided<PointT>(to_pcl<PointT>(source, origin), static_cast<int>(p_.get("source_stride")));
     const auto tgt = to_pcl<PointT>(target, origin);
     auto make = [&](int iterations) {
       auto reg = std::make_unique<Exposed<Reg>>();
@@ -214,7 +232,8 @@ class PointMethod : public Method {
       reg->setInputTarget(tgt);
       return reg;
     };
-    return detail::run_chunked<Exposed<Reg>>(make, has_criteria_, p_, source, target, T_init, origin);
+    return detail::run_chunked<Exposed<Reg>>(make, has_criteria_, p_, source, target, T_init,
+                                             origin);
   }
 
  private:
@@ -228,7 +247,8 @@ template <class Reg>
 class NormalMethod : public Method {
  public:
   using Configure = std::function<void(Reg&, const Params&)>;
-  NormalMethod(Params p, Configure configure) : p_(std::move(p)), configure_(std::move(configure)) {}
+  NormalMethod(Params p, Configure configure)
+      : p_(std::move(p)), configure_(std::move(configure)) {}
 
   RegistrationResult align(const cloud::ViewCloud& source, const cloud::ViewCloud& target,
                            const Eigen::Matrix4d& T_init) const override {
@@ -236,7 +256,8 @@ class NormalMethod : public Method {
     auto src = to_pcl<PointN>(source, origin);
     const auto tgt = to_pcl<PointN>(target, origin);
     const int k = static_cast<int>(p_.get("normal_k"));
-    if (source.size() > static_cast<std::size_t>(k) && target.size() > static_cast<std::size_t>(k)) {
+    if (source.size() > static_cast<std::size_t>(k) &&
+        target.size() > static_cast<std::size_t>(k)) {
       add_normals(*src, origin, k);  // on the whole cloud, then sampled
       add_normals(*tgt, origin, k);
     }

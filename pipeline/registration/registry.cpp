@@ -34,19 +34,24 @@ std::unique_ptr<Method> make_method(const std::string& name, const MethodConfig&
 
 Params::Params(const std::vector<ParamSpec>& specs, const MethodConfig& config) {
   if (config.profile != "default" && config.profile != "thesis") {
-    throw std::invalid_argument("unknown profile '" + config.profile + "' (known: default, thesis)");
+    throw std::invalid_argument("unknown profile '" + config.profile +
+                                "' (known: default, thesis)");
   }
-  for (const auto& s : specs) values_[s.name] = config.profile == "thesis" ? s.thesis_value : s.default_value;
+  for (const auto& s : specs)
+    values_[s.name] = config.profile == "thesis" ? s.thesis_value : s.default_value;
   for (const auto& [key, value] : config.overrides) {
-    const auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& s) { return s.name == key; });
+    const auto it =
+        std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& s) { return s.name == key; });
     if (it == specs.end()) {
       std::string names;
       for (const auto& s : specs) names += (names.empty() ? "" : ", ") + s.name;
-      throw std::invalid_argument("unknown parameter '" + key + "' (this method takes: " + names + ")");
+      throw std::invalid_argument("unknown parameter '" + key + "' (this method takes: " + names +
+                                  ")");
     }
     if (!(value >= it->min && value <= it->max)) {
-      throw std::invalid_argument("parameter '" + key + "' = " + std::to_string(value) + " is outside [" +
-                                  std::to_string(it->min) + ", " + std::to_string(it->max) + "]");
+      throw std::invalid_argument("parameter '" + key + "' = " + std::to_string(value) +
+                                  " is outside [" + std::to_string(it->min) + ", " +
+                                  std::to_string(it->max) + "]");
     }
     values_[key] = value;
   }
@@ -64,12 +69,25 @@ std::vector<ParamSpec> common_params() {
   // PCL's own defaults (every point matched: no correspondence limit), under a wall-clock cap.
   return {
       {"max_iterations", "", "iteration cap", 200, 1e6, 1, 1e7},
-      {"transformation_epsilon_mm2", "mm²", "stop when the last step's squared translation is below this (and its rotation below rotation_epsilon_deg)", 1e-6, 1e-25, 0, 1e6},
-      {"rotation_epsilon_deg", "deg", "rotation of the last step below which the transform test may stop (PCL takes its cosine; set explicitly, see PCL_NOTES)", 1e-4, 1e-10, 0, 10},
-      {"fitness_epsilon", "", "stop when the mean squared error drops by less than this fraction in one iteration (PCL's Euclidean fitness epsilon, relative; 0: off)", 0, 1e-9, 0, 1},
-      {"max_correspondence_mm", "mm", "pairs farther apart than this are not matched", 20, 1e100, 0.1, 1e300},
-      {"time_cap_s", "s", "wall-clock cap per registration: the run stops and is marked time_cap", 30, 60, 0.01, 1e6},
-      {"source_stride", "", "every n-th source point takes part (the target is whole); the scores use every point", 3, 1, 1, 100},
+      {"transformation_epsilon_mm2", "mm²",
+       "stop when the last step's squared translation is below this (and its rotation below "
+       "rotation_epsilon_deg)",
+       1e-6, 1e-25, 0, 1e6},
+      {"rotation_epsilon_deg", "deg",
+       "rotation of the last step below which the transform test may stop (PCL takes its cosine; "
+       "set explicitly, see PCL_NOTES)",
+       1e-4, 1e-10, 0, 10},
+      {"fitness_epsilon", "",
+       "stop when the mean squared error drops by less than this fraction in one iteration (PCL's "
+       "Euclidean fitness epsilon, relative; 0: off)",
+       0, 1e-9, 0, 1},
+      {"max_correspondence_mm", "mm", "pairs farther apart than this are not matched", 20, 1e100,
+       0.1, 1e300},
+      {"time_cap_s", "s", "wall-clock cap per registration: the run stops and is marked time_cap",
+       30, 60, 0.01, 1e6},
+      {"source_stride", "",
+       "every n-th source point takes part (the target is whole); the scores use every point", 3, 1,
+       1, 100},
   };
 }
 

@@ -10,16 +10,18 @@ namespace tb::reg {
 
 struct RegistrationResult {
   Eigen::Matrix4d T_target_source = Eigen::Matrix4d::Identity();  // maps source into target
-  bool converged = false;      // stopped by a convergence criterion, not by a cap or a failure
-  std::string reason;          // transform | rotation | rel_mse | abs_mse | iterations | time_cap |
-                               // no_correspondences | failed
+  bool converged = false;  // stopped by a convergence criterion, not by a cap or a failure
+  std::string reason;      // transform | rotation | rel_mse | abs_mse | iterations | time_cap |
+                           // no_correspondences | failed
   int iterations = 0;
-  double fitness = std::numeric_limits<double>::quiet_NaN();  // PCL's fitness: mean squared NN distance, mm²
-  double inlier_rms_mm = std::numeric_limits<double>::quiet_NaN();  // RMS NN distance within max_correspondence_mm
+  double fitness =
+      std::numeric_limits<double>::quiet_NaN();  // PCL's fitness: mean squared NN distance, mm²
+  double inlier_rms_mm =
+      std::numeric_limits<double>::quiet_NaN();  // RMS NN distance within max_correspondence_mm
   double time_ms = 0.0;
-  std::string status = "ok";   // ok | failed
+  std::string status = "ok";  // ok | failed
   std::string message;
-  bool identity_flag = false;      // the method returned its initial guess exactly (no motion at all)
+  bool identity_flag = false;  // the method returned its initial guess exactly (no motion at all)
   bool iteration_cap_hit = false;  // stopped by max_iterations
 
   bool ok() const { return status == "ok"; }

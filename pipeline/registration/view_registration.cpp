@@ -12,8 +12,10 @@
 namespace tb::reg {
 
 void CoarseParams::validate() const {
-  if (!(std::abs(pre_rotation_deg) <= 90.0)) throw std::invalid_argument("coarse.pre_rotation_deg must be in [-90, 90]");
-  if (!(max_correspondence_mm > 0.0)) throw std::invalid_argument("coarse.max_correspondence_mm must be > 0");
+  if (!(std::abs(pre_rotation_deg) <= 90.0))
+    throw std::invalid_argument("coarse.pre_rotation_deg must be in [-90, 90]");
+  if (!(max_correspondence_mm > 0.0))
+    throw std::invalid_argument("coarse.max_correspondence_mm must be > 0");
   (void)method_info(method);
 }
 
@@ -29,7 +31,8 @@ cloud::ViewCloud transformed(const cloud::ViewCloud& c, const Eigen::Matrix4d& T
 cloud::ViewCloud frontal_half(const cloud::ViewCloud& frontal, bool positive_x) {
   const double x0 = seg::mean_x(frontal.points);
   std::vector<bool> keep(frontal.size());
-  for (std::size_t i = 0; i < frontal.size(); ++i) keep[i] = positive_x ? frontal.points[i].x() >= x0 : frontal.points[i].x() <= x0;
+  for (std::size_t i = 0; i < frontal.size(); ++i)
+    keep[i] = positive_x ? frontal.points[i].x() >= x0 : frontal.points[i].x() <= x0;
   return cloud::select(frontal, keep);
 }
 
@@ -57,7 +60,8 @@ cloud::ViewCloud subset(const cloud::ViewCloud& c, const std::vector<std::size_t
 
 }  // namespace
 
-std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
+std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral,
+                                           const cloud::ViewCloud& frontal,
                                            double pre_rotation_deg) {
   std::array<PreAlignment, 4> out;
   const Eigen::Vector3d c = lateral.centroid().cast<double>();
@@ -70,7 +74,9 @@ std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral, cons
       PreAlignment& p = out[k++];
       p.rotation_deg = sign * pre_rotation_deg;
       p.positive_half = positive;
-      const Eigen::Matrix3d R = Eigen::AngleAxisd(p.rotation_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      const Eigen::Matrix3d R =
+          Eigen::AngleAxisd(p.rotation_deg * M_PI / 180.0, Eigen::Vector3d::UnitY())
+              .toRotationMatrix();
       p.T.topLeftCorner<3, 3>() = R;
       p.T.topRightCorner<3, 1>() = ch - R * c;  // rotate about c, then c onto the half's centroid
       p.rms_mm = half.points.size() < 3 ? INFINITY : alignment_rms(transformed(lateral, p.T), nn);
@@ -96,8 +102,10 @@ double depth_slope_along_x(const cloud::ViewCloud& c) {
 
 }  // namespace
 
-std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left, const cloud::ViewCloud& right,
-                                                  const cloud::ViewCloud& frontal, double pre_rotation_deg) {
+std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left,
+                                                  const cloud::ViewCloud& right,
+                                                  const cloud::ViewCloud& frontal,
+                                                  double pre_rotation_deg) {
   const auto l = pre_alignments(left, frontal, pre_rotation_deg);
   const auto r = pre_alignments(right, frontal, pre_rotation_deg);
   // The geometry decides first: a lateral view's side turned towards the camera is nearer in
@@ -129,8 +137,9 @@ std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left, 
   return best;
 }
 
-ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal, const Method& fine,
-                                  const CoarseParams& p, const PreAlignment& pre) {
+ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
+                                  const Method& fine, const CoarseParams& p,
+                                  const PreAlignment& pre) {
   p.validate();
   const auto t0 = std::chrono::steady_clock::now();
   ViewRegistration v;
@@ -173,7 +182,8 @@ ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::
   }
   v.fine = fine.align(lateral, best_half, T_coarse);
   v.T_frontal_lateral = v.fine.ok() ? v.fine.T_target_source : T_coarse;
-  v.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  v.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return v;
 }
 

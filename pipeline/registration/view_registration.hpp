@@ -28,14 +28,14 @@ struct CoarseParams {
 };
 
 struct ViewRegistration {
-  double pre_rotation_deg = 0.0;   // signed: the direction that faced the frontal view
+  double pre_rotation_deg = 0.0;        // signed: the direction that faced the frontal view
   bool frontal_half_positive_x = true;  // which half of the frontal view it was matched against
   Eigen::Matrix4d T_pre = Eigen::Matrix4d::Identity();  // pre-alignment, T_frontal_lateral
   std::size_t keypoints_source = 0, keypoints_target = 0;
   RegistrationResult coarse, fine;
-  bool coarse_accepted = false;    // the coarse result improved on the pre-alignment and was used
+  bool coarse_accepted = false;  // the coarse result improved on the pre-alignment and was used
   Eigen::Matrix4d T_frontal_lateral = Eigen::Matrix4d::Identity();  // the final estimate (= fine's)
-  double time_ms = 0.0;            // pre-alignment + coarse + fine
+  double time_ms = 0.0;                                             // pre-alignment + coarse + fine
 };
 
 // A pre-alignment candidate: the pre-rotation's sign and the frontal half.
@@ -47,7 +47,8 @@ struct PreAlignment {
 };
 
 // The four candidates (±pre_rotation_deg, either half) for one lateral view.
-std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
+std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral,
+                                           const cloud::ViewCloud& frontal,
                                            double pre_rotation_deg);
 
 // The turn's direction and which half of the frontal view each lateral view faces are not known
@@ -56,13 +57,16 @@ std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral, cons
 // frontal view is its match and the pre-rotation turns that side away. When both views point
 // the same way, of the joint choices with opposite halves and directions the one with the
 // smaller summed nearest-neighbour RMS is taken. Returns {left, right}.
-std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left, const cloud::ViewCloud& right,
-                                                  const cloud::ViewCloud& frontal, double pre_rotation_deg);
+std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left,
+                                                  const cloud::ViewCloud& right,
+                                                  const cloud::ViewCloud& frontal,
+                                                  double pre_rotation_deg);
 
 // `lateral` and `frontal` are the rPC clouds, each in its own depth camera frame; `pre` the
 // lateral view's pre-alignment.
-ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal, const Method& fine,
-                                  const CoarseParams& params, const PreAlignment& pre);
+ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
+                                  const Method& fine, const CoarseParams& params,
+                                  const PreAlignment& pre);
 
 // The frontal points on one side of its mean x.
 cloud::ViewCloud frontal_half(const cloud::ViewCloud& frontal, bool positive_x);

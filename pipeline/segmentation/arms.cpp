@@ -11,12 +11,14 @@ namespace tb::seg {
 
 void EdgeParams::validate() const {
   if (!(min_jump_mm > 0.0)) throw std::invalid_argument("segmentation.min_jump_mm must be > 0");
-  if (dilate_px < 0 || dilate_px > 10) throw std::invalid_argument("segmentation.dilate_px must be in [0, 10]");
-  if (seed_search_rows < 0) throw std::invalid_argument("segmentation.seed_search_rows must be >= 0");
+  if (dilate_px < 0 || dilate_px > 10)
+    throw std::invalid_argument("segmentation.dilate_px must be in [0, 10]");
+  if (seed_search_rows < 0)
+    throw std::invalid_argument("segmentation.seed_search_rows must be >= 0");
 }
 
-cv::Mat edge_candidates(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x, int row_lo, int row_hi,
-                        const EdgeParams& p) {
+cv::Mat edge_candidates(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x,
+                        int row_lo, int row_hi, const EdgeParams& p) {
   CV_Assert(depth.type() == CV_16UC1 && mask.type() == CV_8UC1 && depth.size() == mask.size());
   constexpr double kFar = 10000.0;  // no data: as far as a wall can be
   cv::Mat out = cv::Mat::zeros(depth.size(), CV_8UC1);
@@ -33,13 +35,15 @@ cv::Mat edge_candidates(const cv::Mat& depth, const cv::Mat& mask, Side side, in
       bool edge = side == Side::Left ? (g <= -p.min_jump_mm && mask.at<std::uint8_t>(y, x + 1))
                                      : (g >= p.min_jump_mm && mask.at<std::uint8_t>(y, x - 1));
       if (p.any_sign && !edge) {
-        edge = std::abs(g) >= p.min_jump_mm && (mask.at<std::uint8_t>(y, x + 1) || mask.at<std::uint8_t>(y, x - 1));
+        edge = std::abs(g) >= p.min_jump_mm &&
+               (mask.at<std::uint8_t>(y, x + 1) || mask.at<std::uint8_t>(y, x - 1));
       }
       if (edge) out.at<std::uint8_t>(y, x) = 255;
     }
   }
   if (p.dilate_px > 0) {
-    const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * p.dilate_px + 1, 2 * p.dilate_px + 1));
+    const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT,
+                                                cv::Size(2 * p.dilate_px + 1, 2 * p.dilate_px + 1));
     cv::dilate(out, out, k);
   }
   return out;
@@ -98,13 +102,14 @@ int rows_spanned(const cv::Mat& region) {
 // Grows from the candidates met going outward from split_x on each of `rows` (in order), and
 // returns the first region spanning at least `min_rows` rows: a speckle hole inside the body
 // makes a tiny candidate region and is passed over.
-std::pair<cv::Point, cv::Mat> first_real_edge(const cv::Mat& c, Side side, int split_x, const std::vector<int>& rows,
-                                              int min_rows) {
+std::pair<cv::Point, cv::Mat> first_real_edge(const cv::Mat& c, Side side, int split_x,
+                                              const std::vector<int>& rows, int min_rows) {
   cv::Mat rejected = cv::Mat::zeros(c.size(), CV_8UC1);
   for (const int y : rows) {
     if (y < 0 || y >= c.rows) continue;
     for (int k = 0; k < c.cols; ++k) {
-      const int x = side == Side::Left ? std::min(split_x, c.cols - 1) - k : std::max(split_x, 0) + k;
+      const int x =
+          side == Side::Left ? std::min(split_x, c.cols - 1) - k : std::max(split_x, 0) + k;
       if (x < 0 || x >= c.cols) break;
       if (!c.at<std::uint8_t>(y, x) || rejected.at<std::uint8_t>(y, x)) continue;
       cv::Mat region = grow_region(c, {x, y});
@@ -143,15 +148,17 @@ void trace_innermost(TorsoEdge& e, Side side, int split_x) {
 
 }  // namespace
 
-TorsoEdge find_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x, int centroid_row,
-                          int row_lo, int row_hi, const EdgeParams& p) {
+TorsoEdge find_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x,
+                          int centroid_row, int row_lo, int row_hi, const EdgeParams& p) {
   p.validate();
   TorsoEdge e;
   e.x.assign(static_cast<std::size_t>(depth.rows), -1);
   const cv::Mat c = edge_candidates(depth, mask, side, split_x, row_lo, row_hi, p);
   std::vector<int> rows;
-  for (int k = 0; k <= 2 * p.seed_search_rows; ++k) rows.push_back(centroid_row + ((k % 2) ? (k + 1) / 2 : -(k / 2)));
-  const int min_rows = std::max(3, (std::min(row_hi, depth.rows - 1) - std::max(row_lo, 0) + 1) / 4);
+  for (int k = 0; k <= 2 * p.seed_search_rows; ++k)
+    rows.push_back(centroid_row + ((k % 2) ? (k + 1) / 2 : -(k / 2)));
+  const int min_rows =
+      std::max(3, (std::min(row_hi, depth.rows - 1) - std::max(row_lo, 0) + 1) / 4);
   std::tie(e.seed, e.region) = first_real_edge(c, side, split_x, rows, min_rows);
   if (e.seed.x < 0) return e;
   trace_innermost(e, side, split_x);
@@ -159,8 +166,8 @@ TorsoEdge find_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, 
   return e;
 }
 
-TorsoEdge find_gap_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x, int band_top,
-                        int band_bottom, const EdgeParams& p) {
+TorsoEdge find_gap_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x,
+                        int band_top, int band_bottom, const EdgeParams& p) {
   p.validate();
   TorsoEdge e;
   e.x.assign(static_cast<std::size_t>(depth.rows), -1);
@@ -178,15 +185,16 @@ TorsoEdge find_gap_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, in
   std::sort(order.begin(), order.end());
   std::vector<int> rows;
   for (const auto& o : order) rows.push_back(o.second);
-  std::tie(e.seed, e.region) = first_real_edge(c, side, split_x, rows, std::max(3, (below_hi - below_lo + 1) / 4));
+  std::tie(e.seed, e.region) =
+      first_real_edge(c, side, split_x, rows, std::max(3, (below_hi - below_lo + 1) / 4));
   if (e.seed.x < 0) return e;
   trace_innermost(e, side, split_x);
   e.found = e.top_row >= 0;
   return e;
 }
 
-TorsoEdge find_lateral_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x, int band_top,
-                                  int band_bottom, const EdgeParams& p) {
+TorsoEdge find_lateral_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x,
+                                  int band_top, int band_bottom, const EdgeParams& p) {
   TorsoEdge e = find_gap_edge(depth, mask, side, split_x, band_top, band_bottom, p);
   if (!e.found) return e;
   // A least-squares line x = a + b y through the gap's edge, carried up through the band.
@@ -207,7 +215,8 @@ TorsoEdge find_lateral_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Sid
   const double b = den != 0.0 ? (n * sxy - sx * sy) / den : 0.0;
   const double a = (sx - b * sy) / n;
   for (int y = std::max(0, band_top); y <= std::min(depth.rows - 1, band_bottom); ++y) {
-    e.x[static_cast<std::size_t>(y)] = std::clamp(static_cast<int>(std::lround(a + b * y)), 0, depth.cols - 1);
+    e.x[static_cast<std::size_t>(y)] =
+        std::clamp(static_cast<int>(std::lround(a + b * y)), 0, depth.cols - 1);
   }
   e.top_row = std::max(0, band_top);
   e.bottom_row = std::min(depth.rows - 1, band_bottom);
@@ -228,7 +237,8 @@ TorsoEdge merge_edges(const TorsoEdge& upper, const TorsoEdge& lower) {
   return e;
 }
 
-void remove_beyond_edge(cv::Mat& mask, const TorsoEdge& e, Side side, int row_lo, int row_hi, bool extend_below) {
+void remove_beyond_edge(cv::Mat& mask, const TorsoEdge& e, Side side, int row_lo, int row_hi,
+                        bool extend_below) {
   if (!e.found) return;
   const int n = mask.rows;
   for (int y = std::max(0, row_lo); y <= std::min(n - 1, row_hi); ++y) {
@@ -239,7 +249,9 @@ void remove_beyond_edge(cv::Mat& mask, const TorsoEdge& e, Side side, int row_lo
       while (e.x[static_cast<std::size_t>(a)] < 0) --a;
       while (e.x[static_cast<std::size_t>(b)] < 0) ++b;
       const double t = static_cast<double>(y - a) / (b - a);
-      x = static_cast<int>(e.x[static_cast<std::size_t>(a)] + t * (e.x[static_cast<std::size_t>(b)] - e.x[static_cast<std::size_t>(a)]));
+      x = static_cast<int>(
+          e.x[static_cast<std::size_t>(a)] +
+          t * (e.x[static_cast<std::size_t>(b)] - e.x[static_cast<std::size_t>(a)]));
     }
     if (x < 0 && y > e.bottom_row && extend_below) x = e.x[static_cast<std::size_t>(e.bottom_row)];
     if (x < 0) continue;

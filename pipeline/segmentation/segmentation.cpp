@@ -28,11 +28,16 @@ void SegmentationParams::validate() const {
 
 const char* to_string(SegStatus s) {
   switch (s) {
-    case SegStatus::Ok: return "ok";
-    case SegStatus::NoPerson: return "no_person";
-    case SegStatus::NoTopLimit: return "no_top_limit";
-    case SegStatus::NoBottomLimit: return "no_bottom_limit";
-    case SegStatus::NoTorsoEdge: return "no_torso_edge";
+    case SegStatus::Ok:
+      return "ok";
+    case SegStatus::NoPerson:
+      return "no_person";
+    case SegStatus::NoTopLimit:
+      return "no_top_limit";
+    case SegStatus::NoBottomLimit:
+      return "no_bottom_limit";
+    case SegStatus::NoTorsoEdge:
+      return "no_torso_edge";
   }
   return "unknown";
 }
@@ -47,22 +52,27 @@ FrontalSegmentation segment_frontal(const cv::Mat& depth, const SegmentationPara
   };
   const pose::Foreground fg = pose::depth_foreground(depth, p.foreground);
   s.foreground = fg.mask;
-  if (!fg.person) return fail(SegStatus::NoPerson, "no person in front of the background in the frontal frame");
+  if (!fg.person)
+    return fail(SegStatus::NoPerson, "no person in front of the background in the frontal frame");
   s.top = top_limit(fg.mask);
   if (s.top < 0) return fail(SegStatus::NoTopLimit, "no top limit: empty foreground");
   const BottomLimit bl = bottom_limit(depth, fg.mask, s.top, p.bottom);
   s.bottom = bl.row;
   if (s.bottom <= s.top) {
-    return fail(SegStatus::NoBottomLimit, "no infra-mammary fold found between the top limit (row " +
-                                              std::to_string(s.top) + ") and the middle of the image");
+    return fail(SegStatus::NoBottomLimit,
+                "no infra-mammary fold found between the top limit (row " + std::to_string(s.top) +
+                    ") and the middle of the image");
   }
   const cv::Mat torso = band(fg.mask, s.top, s.bottom);
   s.centroid = centroid_of(torso);
-  s.left_edge = find_torso_edge(depth, torso, Side::Left, s.centroid.x, s.centroid.y, s.top, s.bottom, p.edge);
-  s.right_edge = find_torso_edge(depth, torso, Side::Right, s.centroid.x, s.centroid.y, s.top, s.bottom, p.edge);
+  s.left_edge = find_torso_edge(depth, torso, Side::Left, s.centroid.x, s.centroid.y, s.top,
+                                s.bottom, p.edge);
+  s.right_edge = find_torso_edge(depth, torso, Side::Right, s.centroid.x, s.centroid.y, s.top,
+                                 s.bottom, p.edge);
   if (!s.left_edge.found || !s.right_edge.found) {
     return fail(SegStatus::NoTorsoEdge, std::string("no torso edge on the ") +
-                                            (!s.left_edge.found ? "left" : "right") + " of the frontal view");
+                                            (!s.left_edge.found ? "left" : "right") +
+                                            " of the frontal view");
   }
   s.rpc = torso.clone();
   remove_beyond_edge(s.rpc, s.left_edge, Side::Left, s.top, s.bottom, true);
@@ -70,8 +80,12 @@ FrontalSegmentation segment_frontal(const cv::Mat& depth, const SegmentationPara
   // wPC_F: the whole view. Below the band the arms reach the hips: the torso's edges are
   // followed there along the gaps the hands-on-hips posture leaves (find_gap_edge) and joined to
   // the band's edges; rows below an edge's end keep their pixels (no arm there).
-  const TorsoEdge wl = merge_edges(s.left_edge, find_gap_edge(depth, fg.mask, Side::Left, s.centroid.x, s.top, s.bottom, p.edge));
-  const TorsoEdge wr = merge_edges(s.right_edge, find_gap_edge(depth, fg.mask, Side::Right, s.centroid.x, s.top, s.bottom, p.edge));
+  const TorsoEdge wl =
+      merge_edges(s.left_edge,
+                  find_gap_edge(depth, fg.mask, Side::Left, s.centroid.x, s.top, s.bottom, p.edge));
+  const TorsoEdge wr = merge_edges(
+      s.right_edge,
+      find_gap_edge(depth, fg.mask, Side::Right, s.centroid.x, s.top, s.bottom, p.edge));
   s.wpc = fg.mask.clone();
   remove_beyond_edge(s.wpc, wl, Side::Left, s.top, depth.rows - 1, false);
   remove_beyond_edge(s.wpc, wr, Side::Right, s.top, depth.rows - 1, false);
@@ -84,7 +98,8 @@ FrontalSegmentation segment_frontal(const cv::Mat& depth, const SegmentationPara
   return s;
 }
 
-LateralSegmentation segment_lateral(const cv::Mat& depth, int top, int bottom, const SegmentationParams& p) {
+LateralSegmentation segment_lateral(const cv::Mat& depth, int top, int bottom,
+                                    const SegmentationParams& p) {
   p.validate();
   LateralSegmentation s;
   auto fail = [&](SegStatus st, std::string msg) {
@@ -94,7 +109,8 @@ LateralSegmentation segment_lateral(const cv::Mat& depth, int top, int bottom, c
   };
   const pose::Foreground fg = pose::depth_foreground(depth, p.foreground);
   s.foreground = fg.mask;
-  if (!fg.person) return fail(SegStatus::NoPerson, "no person in front of the background in the lateral frame");
+  if (!fg.person)
+    return fail(SegStatus::NoPerson, "no person in front of the background in the lateral frame");
   const cv::Mat torso = band(fg.mask, top, bottom);
   const cv::Point c = centroid_of(torso);
   if (c.x < 0) return fail(SegStatus::NoTopLimit, "no foreground between the frontal torso limits");
@@ -110,13 +126,15 @@ LateralSegmentation segment_lateral(const cv::Mat& depth, int top, int bottom, c
       n[k] += 1;
     }
   }
-  const double near_left = n[0] > 0 ? sum[0] / n[0] : 1e9, near_right = n[1] > 0 ? sum[1] / n[1] : 1e9;
+  const double near_left = n[0] > 0 ? sum[0] / n[0] : 1e9,
+               near_right = n[1] > 0 ? sum[1] / n[1] : 1e9;
   s.arm_side = near_left <= near_right ? Side::Left : Side::Right;
   EdgeParams edge = p.edge;
   edge.any_sign = true;
   edge.min_jump_mm = p.edge.lateral_min_jump_mm;
   s.edge = find_lateral_torso_edge(depth, fg.mask, s.arm_side, c.x, top, bottom, edge);
-  if (!s.edge.found) return fail(SegStatus::NoTorsoEdge, "no torso edge on the near arm's side of the lateral view");
+  if (!s.edge.found)
+    return fail(SegStatus::NoTorsoEdge, "no torso edge on the near arm's side of the lateral view");
   s.rpc = torso.clone();
   remove_beyond_edge(s.rpc, s.edge, s.arm_side, top, bottom, true);
   if (p.lateral_oblique_cut) oblique_cut(s.rpc, s.edge, s.arm_side);

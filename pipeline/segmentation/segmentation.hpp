@@ -14,11 +14,11 @@
 namespace tb::seg {
 
 struct SegmentationParams {
-  pose::ForegroundParams foreground;   // Otsu, largest region kept
+  pose::ForegroundParams foreground;  // Otsu, largest region kept
   BottomLimitParams bottom;
   EdgeParams edge;
-  bool oblique_cut = true;             // the 45° shoulder cut (rPC_F, wPC_F)
-  bool lateral_oblique_cut = true;     // the same cut on the near arm's side of rPC_L / rPC_R
+  bool oblique_cut = true;          // the 45° shoulder cut (rPC_F, wPC_F)
+  bool lateral_oblique_cut = true;  // the same cut on the near arm's side of rPC_L / rPC_R
 
   void validate() const;
 };
@@ -41,13 +41,14 @@ FrontalSegmentation segment_frontal(const cv::Mat& depth_mm, const SegmentationP
 struct LateralSegmentation {
   SegStatus status = SegStatus::Ok;
   std::string message;
-  Side arm_side = Side::Left;    // image side of the arm nearest the camera
+  Side arm_side = Side::Left;  // image side of the arm nearest the camera
   cv::Mat foreground, rpc;
   TorsoEdge edge;
   bool ok() const { return status == SegStatus::Ok; }
 };
 
 // `top` / `bottom`: the frontal view's TL and BL.
-LateralSegmentation segment_lateral(const cv::Mat& depth_mm, int top, int bottom, const SegmentationParams& params);
+LateralSegmentation segment_lateral(const cv::Mat& depth_mm, int top, int bottom,
+                                    const SegmentationParams& params);
 
 }  // namespace tb::seg

@@ -8,7 +8,8 @@ namespace tb::seg {
 std::vector<int> row_projection(const cv::Mat& mask) {
   CV_Assert(mask.type() == CV_8UC1);
   std::vector<int> p(static_cast<std::size_t>(mask.rows), 0);
-  for (int y = 0; y < mask.rows; ++y) p[static_cast<std::size_t>(y)] = cv::countNonZero(mask.row(y));
+  for (int y = 0; y < mask.rows; ++y)
+    p[static_cast<std::size_t>(y)] = cv::countNonZero(mask.row(y));
   return p;
 }
 
@@ -27,11 +28,13 @@ void BottomLimitParams::validate() const {
     throw std::invalid_argument("segmentation.gradient_size must be odd and in [3, 201]");
   }
   if (!(min_slope_mm_per_px > 0.0 && max_slope_mm_per_px > min_slope_mm_per_px)) {
-    throw std::invalid_argument("segmentation slope band must satisfy 0 < min_slope_mm_per_px < max_slope_mm_per_px");
+    throw std::invalid_argument(
+        "segmentation slope band must satisfy 0 < min_slope_mm_per_px < max_slope_mm_per_px");
   }
 }
 
-BottomLimit bottom_limit(const cv::Mat& depth, const cv::Mat& fg, int top, const BottomLimitParams& p) {
+BottomLimit bottom_limit(const cv::Mat& depth, const cv::Mat& fg, int top,
+                         const BottomLimitParams& p) {
   p.validate();
   CV_Assert(depth.type() == CV_16UC1 && fg.type() == CV_8UC1 && depth.size() == fg.size());
   BottomLimit out;

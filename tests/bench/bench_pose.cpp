@@ -54,7 +54,9 @@ void BM_PoseSelection500Frames(benchmark::State& state) {
     std::vector<tb::pose::FrameMeasure> m(f.size());
     const auto n = static_cast<long>(f.size());
 #pragma omp parallel for schedule(dynamic, 4)
-    for (long i = 0; i < n; ++i) m[static_cast<std::size_t>(i)] = tb::pose::measure_frame(f[static_cast<std::size_t>(i)], params);
+    for (long i = 0; i < n; ++i)
+      m[static_cast<std::size_t>(i)] =
+          tb::pose::measure_frame(f[static_cast<std::size_t>(i)], params);
     benchmark::DoNotOptimize(tb::pose::select_poses(m, params).index);
   }
 }
@@ -64,7 +66,8 @@ BENCHMARK(BM_PoseSelection500Frames)->Unit(benchmark::kMillisecond)->MinTime(2.0
 void BM_MeasureFrame(benchmark::State& state) {
   const auto& f = frames();
   std::size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(tb::pose::measure_frame(f[i++ % f.size()], tb::pose::PoseParams{}));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(tb::pose::measure_frame(f[i++ % f.size()], tb::pose::PoseParams{}));
 }
 BENCHMARK(BM_MeasureFrame)->Unit(benchmark::kMicrosecond);
 
@@ -72,7 +75,8 @@ BENCHMARK(BM_MeasureFrame)->Unit(benchmark::kMicrosecond);
 void BM_PatientPosesFromDisk(benchmark::State& state) {
   const auto& p = patient();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(tb::pose::select_patient_poses(p, tb::pose::PoseParams{}, tb::pairing::PairingParams{}));
+    benchmark::DoNotOptimize(
+        tb::pose::select_patient_poses(p, tb::pose::PoseParams{}, tb::pairing::PairingParams{}));
   }
   state.counters["frames"] = static_cast<double>(p.depth_frames().size());
 }

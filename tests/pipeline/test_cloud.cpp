@@ -17,7 +17,9 @@ cv::Mat noisy_step(double sigma_mm) {
   std::normal_distribution<double> n(0.0, sigma_mm);
   cv::Mat d(120, 160, CV_16UC1);
   for (int y = 0; y < d.rows; ++y) {
-    for (int x = 0; x < d.cols; ++x) d.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(std::lround((x < 80 ? 900 : 1000) + n(g)));
+    for (int x = 0; x < d.cols; ++x)
+      d.at<std::uint16_t>(y, x) =
+          static_cast<std::uint16_t>(std::lround((x < 80 ? 900 : 1000) + n(g)));
   }
   return d;
 }
@@ -42,8 +44,8 @@ TEST(Bilateral, InvalidPixelsNeitherSpreadNorAreAveragedIn) {
   cv::Mat in(50, 50, CV_16UC1, cv::Scalar(900));
   in(cv::Rect(20, 20, 5, 5)).setTo(0);
   const cv::Mat out = bilateral_filter_depth(in, BilateralParams{});
-  EXPECT_EQ(cv::countNonZero(out == 0), 25);           // the hole stays a hole, no larger
-  EXPECT_EQ(out.at<std::uint16_t>(19, 22), 900);        // its neighbours are not pulled towards 0
+  EXPECT_EQ(cv::countNonZero(out == 0), 25);      // the hole stays a hole, no larger
+  EXPECT_EQ(out.at<std::uint16_t>(19, 22), 900);  // its neighbours are not pulled towards 0
   EXPECT_EQ(out.at<std::uint16_t>(22, 25), 900);
 }
 
@@ -56,8 +58,8 @@ TEST(Closing, FillsASmallHoleAndNeverReaddsRemovedPixels) {
   cv::circle(depth, {50, 50}, 3, cv::Scalar(0), -1);  // a hole of radius 3 px
   const cv::Mat out = close_depth_holes(depth, keep, ClosingParams{});
   EXPECT_EQ(cv::countNonZero(out(cv::Rect(46, 46, 9, 9)) == 0), 0);  // closed ...
-  EXPECT_EQ(out.at<std::uint16_t>(50, 50), 850);                      // ... with the neighbours' depth
-  EXPECT_EQ(cv::countNonZero(out(cv::Rect(48, 20, 4, 10))), 0);       // the notch stays removed
+  EXPECT_EQ(out.at<std::uint16_t>(50, 50), 850);                 // ... with the neighbours' depth
+  EXPECT_EQ(cv::countNonZero(out(cv::Rect(48, 20, 4, 10))), 0);  // the notch stays removed
   EXPECT_EQ(cv::countNonZero(out), cv::countNonZero(keep));
 }
 
@@ -94,9 +96,12 @@ TEST(GrabCut, TrimsAMaskRimThatIsBackgroundInColor) {
   cv::ellipse(body, {160, 120}, {60, 90}, 0, 0, 360, cv::Scalar(255), -1);
   color.setTo(cv::Scalar(120, 150, 210), body);  // skin
   cv::Mat rim;
-  cv::dilate(body, rim, cv::getStructuringElement(cv::MORPH_ELLIPSE, {13, 13}));  // the depth mask is 6 px too wide
+  cv::dilate(
+      body, rim,
+      cv::getStructuringElement(cv::MORPH_ELLIPSE, {13, 13}));  // the depth mask is 6 px too wide
   const cv::Mat refined = grabcut_refine(color, rim, GrabCutParams{});
-  const int extra_before = cv::countNonZero(rim & ~body), extra_after = cv::countNonZero(refined & ~body);
+  const int extra_before = cv::countNonZero(rim & ~body),
+            extra_after = cv::countNonZero(refined & ~body);
   EXPECT_LT(extra_after, extra_before / 10);
   EXPECT_GT(cv::countNonZero(refined & body), static_cast<int>(0.98 * cv::countNonZero(body)));
 }
@@ -108,7 +113,8 @@ TEST(OutlierRemoval, ThesisThresholdRemovesIsolatedPointsOnly) {
     for (int x = 0; x < 200; ++x) c.points.emplace_back(1.5f * x, 1.5f * y, 900.0f);
   }
   const std::size_t plane = c.size();
-  for (int i = 0; i < 5; ++i) c.points.emplace_back(100.0f + 10.0f * i, 100.0f, 960.0f + 15.0f * i);  // flying pixels
+  for (int i = 0; i < 5; ++i)
+    c.points.emplace_back(100.0f + 10.0f * i, 100.0f, 960.0f + 15.0f * i);  // flying pixels
   OutlierStats st;
   const std::vector<bool> keep = statistical_outliers_keep(c, OutlierParams{}, &st);
   for (std::size_t i = plane; i < c.size(); ++i) EXPECT_FALSE(keep[i]) << i;

@@ -1,4 +1,5 @@
-// Frame pairing (thesis §4.2): nearest timestamps within 70 ms, repeats dropped, one color per pair.
+// Frame pairing (thesis §4.2): nearest timestamps within 70 ms, repeats dropped, one color per
+// pair.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -30,14 +31,18 @@ TEST(Pairing, ExactlyTheGapIsAcceptedOneMoreIsNot) {
 
 TEST(Pairing, RepeatsAreDroppedOnBothStreams) {
   // Color 1 repeats color 0: depth 1 (at 66) must pair with color 2 (at 120, 54 ms) instead.
-  const Pairing p = pair_by_timestamp({0, 66, 133}, {false, false, true}, {0, 66, 120}, {false, true, false}, PairingParams{});
+  const Pairing p = pair_by_timestamp({0, 66, 133}, {false, false, true}, {0, 66, 120},
+                                      {false, true, false}, PairingParams{});
   EXPECT_EQ(p.report.depth_repeats_dropped, 1);
   EXPECT_EQ(p.report.color_repeats_dropped, 1);
   ASSERT_EQ(p.pairs.size(), 2u);
   EXPECT_EQ(p.pairs[1].color_index, 2u);
   PairingParams keep;
   keep.drop_repeats = false;
-  EXPECT_EQ(pair_by_timestamp({0, 66, 133}, {false, false, true}, {0, 66, 120}, {false, true, false}, keep).report.paired, 3);
+  EXPECT_EQ(pair_by_timestamp({0, 66, 133}, {false, false, true}, {0, 66, 120},
+                              {false, true, false}, keep)
+                .report.paired,
+            3);
 }
 
 TEST(Pairing, IdenticalFilesAreRepeats) {
@@ -48,10 +53,11 @@ TEST(Pairing, IdenticalFilesAreRepeats) {
     f.path = dir / name;
     return f;
   };
-  const std::vector<io::FrameRef> frames = {write("a", "image one"), write("b", "image one"), write("c", "image two"),
-                                            write("d", "image one")};
+  const std::vector<io::FrameRef> frames = {write("a", "image one"), write("b", "image one"),
+                                            write("c", "image two"), write("d", "image one")};
   const auto r = repeats_of(file_fingerprints(frames));
-  EXPECT_EQ(r, (std::vector<bool>{false, true, false, false}));  // only a neighbour's copy is a repeat
+  EXPECT_EQ(r,
+            (std::vector<bool>{false, true, false, false}));  // only a neighbour's copy is a repeat
   std::vector<io::FrameRef> missing = {frames[0]};
   missing[0].path = dir / "nope";
   EXPECT_THROW(file_fingerprints(missing), io::DatasetError);

@@ -14,7 +14,9 @@ namespace {
 TEST(Otsu, SplitsABimodalImageBetweenItsModes) {
   cv::Mat img(100, 100, CV_8UC1);
   for (int y = 0; y < img.rows; ++y) {
-    for (int x = 0; x < img.cols; ++x) img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(x < 40 ? 40 + (x + y) % 21 : 180 + (x * y) % 31);
+    for (int x = 0; x < img.cols; ++x)
+      img.at<std::uint8_t>(y, x) =
+          static_cast<std::uint8_t>(x < 40 ? 40 + (x + y) % 21 : 180 + (x * y) % 31);
   }
   const int t = otsu_threshold_u8(img);
   EXPECT_GE(t, 60);   // above every value of the dark mode (40..60)
@@ -43,7 +45,8 @@ TEST(Smoothing, KeepsConstantsAndSpreadsAnImpulseAsAGaussian) {
   impulse[50] = 1.0;
   const auto g = gaussian_smooth(impulse, 10.0);
   EXPECT_NEAR(std::accumulate(g.begin(), g.end(), 0.0), 1.0, 1e-9);
-  EXPECT_NEAR(g[50], 1.0 / (std::sqrt(2.0 * M_PI) * 10.0), 2e-4);  // the truncated kernel is renormalised
+  EXPECT_NEAR(g[50], 1.0 / (std::sqrt(2.0 * M_PI) * 10.0),
+              2e-4);  // the truncated kernel is renormalised
   EXPECT_NEAR(g[40] / g[50], std::exp(-0.5), 1e-12);
   EXPECT_DOUBLE_EQ(g[45], g[55]);
 }
@@ -75,7 +78,8 @@ std::vector<FrameMeasure> turn(std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) / static_cast<double>(n - 1);
     ms[i].has_depth = ms[i].person = true;
-    ms[i].closest_area_px = static_cast<int>(10000 + 50000 * std::exp(-std::pow((t - 0.5) / 0.2, 2)));
+    ms[i].closest_area_px =
+        static_cast<int>(10000 + 50000 * std::exp(-std::pow((t - 0.5) / 0.2, 2)));
     ms[i].centroid_x = 400.0 - 100.0 * t;
   }
   return ms;
@@ -90,7 +94,8 @@ TEST(SelectPoses, CrossingsAreTheLateralsAndTheFrontalIsBetween) {
   EXPECT_NEAR(static_cast<double>(s.index[1]), 150.0, 1.0);
   EXPECT_GT(s.crossings[0], 60u);
   EXPECT_LT(s.crossings[0], 120u);
-  // The first crossing has the larger centroid (nearer the right border): Left by the thesis's rule.
+  // The first crossing has the larger centroid (nearer the right border): Left by the thesis's
+  // rule.
   EXPECT_EQ(s.index[0], s.crossings[0]);
   EXPECT_EQ(s.index[2], s.crossings[1]);
   PoseParams other;
@@ -102,13 +107,15 @@ TEST(SelectPoses, CrossingsAreTheLateralsAndTheFrontalIsBetween) {
 }
 
 TEST(SelectPoses, EachBadInputHasItsStatus) {
-  EXPECT_EQ(select_poses(turn(40), PoseParams{}).status, PoseStatus::TooFewFrames);  // needs 61 at sigma 10
+  EXPECT_EQ(select_poses(turn(40), PoseParams{}).status,
+            PoseStatus::TooFewFrames);  // needs 61 at sigma 10
   std::vector<FrameMeasure> invalid(100);
   EXPECT_EQ(select_poses(invalid, PoseParams{}).status, PoseStatus::AllInvalid);
   for (auto& m : invalid) m.has_depth = true;
   EXPECT_EQ(select_poses(invalid, PoseParams{}).status, PoseStatus::NoPerson);
   auto rising = turn(200);
-  for (std::size_t i = 0; i < rising.size(); ++i) rising[i].closest_area_px = 1000 + static_cast<int>(i * i);
+  for (std::size_t i = 0; i < rising.size(); ++i)
+    rising[i].closest_area_px = 1000 + static_cast<int>(i * i);
   // A monotonic curve crosses its mean once.
   EXPECT_EQ(select_poses(rising, PoseParams{}).status, PoseStatus::NoCrossing);
   auto cut = turn(301);

@@ -10,11 +10,11 @@ namespace {
 
 TEST(TopLimit, FirstRowReachingHalfTheWidestRow) {
   cv::Mat m = cv::Mat::zeros(300, 400, CV_8UC1);
-  m(cv::Rect(180, 0, 40, 40)).setTo(255);    // head, 40 px wide
-  m(cv::Rect(170, 40, 60, 20)).setTo(255);   // neck flaring: 60 px
-  m(cv::Rect(100, 60, 99, 10)).setTo(255);   // shoulders: 99 px, just under half of 200
-  m(cv::Rect(100, 70, 100, 10)).setTo(255);  // 100 px: exactly half
-  m(cv::Rect(100, 80, 200, 220)).setTo(255); // torso and arms, 200 px
+  m(cv::Rect(180, 0, 40, 40)).setTo(255);     // head, 40 px wide
+  m(cv::Rect(170, 40, 60, 20)).setTo(255);    // neck flaring: 60 px
+  m(cv::Rect(100, 60, 99, 10)).setTo(255);    // shoulders: 99 px, just under half of 200
+  m(cv::Rect(100, 70, 100, 10)).setTo(255);   // 100 px: exactly half
+  m(cv::Rect(100, 80, 200, 220)).setTo(255);  // torso and arms, 200 px
   EXPECT_EQ(top_limit(m), 70);
   // The neck out of the frame: the first row already qualifies.
   EXPECT_EQ(top_limit(m.rowRange(80, 300).clone()), 0);
@@ -43,13 +43,15 @@ TEST(BottomLimit, FindsTheLowerPoleOfABreast) {
 
 TEST(RegionGrowing, FollowsADrawnEdgeAndNothingElse) {
   cv::Mat c = cv::Mat::zeros(200, 200, CV_8UC1);
-  c(cv::Rect(100, 50, 1, 101)).setTo(255);                          // a vertical edge, 101 px
-  for (int i = 0; i < 30; ++i) c.at<std::uint8_t>(150 + i, 100 - i) = 255;  // continuing diagonally (8-connected)
-  c(cv::Rect(20, 20, 10, 10)).setTo(255);                           // a separate blob
+  c(cv::Rect(100, 50, 1, 101)).setTo(255);  // a vertical edge, 101 px
+  for (int i = 0; i < 30; ++i)
+    c.at<std::uint8_t>(150 + i, 100 - i) = 255;  // continuing diagonally (8-connected)
+  c(cv::Rect(20, 20, 10, 10)).setTo(255);        // a separate blob
   const cv::Mat r = grow_region(c, {100, 100});
   EXPECT_EQ(cv::countNonZero(r), 101 + 29);  // (100, 150) is shared by both strokes
   EXPECT_EQ(r.at<std::uint8_t>(25, 25), 0);
-  EXPECT_EQ(cv::countNonZero(grow_region(c, {5, 5})), 0);  // a seed off the candidates grows nothing
+  EXPECT_EQ(cv::countNonZero(grow_region(c, {5, 5})),
+            0);  // a seed off the candidates grows nothing
 }
 
 TEST(ArmRemoval, EdgeBetweenTorsoAndArmsAndTheCuts) {
@@ -68,9 +70,9 @@ TEST(ArmRemoval, EdgeBetweenTorsoAndArmsAndTheCuts) {
   cv::Mat m = mask.clone();
   remove_beyond_edge(m, l, Side::Left, 100, 300, true);
   remove_beyond_edge(m, r, Side::Right, 100, 300, true);
-  EXPECT_EQ(m.at<std::uint8_t>(200, 150), 0);   // arm removed
+  EXPECT_EQ(m.at<std::uint8_t>(200, 150), 0);  // arm removed
   EXPECT_EQ(m.at<std::uint8_t>(200, 480), 0);
-  EXPECT_EQ(m.at<std::uint8_t>(200, 320), 255); // torso kept
+  EXPECT_EQ(m.at<std::uint8_t>(200, 320), 255);  // torso kept
   EXPECT_EQ(m.at<std::uint8_t>(200, 202), 255);
   // Above the top end, the 45° line rising outward: 10 rows up, 10 columns out.
   cv::Mat o = mask.clone();

@@ -36,14 +36,15 @@ const OnePatient& patient_data() {
 
 TEST(Stages, PoseSelectionFindsTheFrontalPose) {
   const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
-  const pose::PatientPoses r = pose::select_patient_poses(p, pose::PoseParams{}, pairing::PairingParams{});
+  const pose::PatientPoses r =
+      pose::select_patient_poses(p, pose::PoseParams{}, pairing::PairingParams{});
   ASSERT_TRUE(r.selection.ok()) << r.selection.message;
   EXPECT_GT(r.pairing.report.paired, 130);
   // The frontal pick lies in the annotated |yaw| <= 10° interval.
   const io::PoseAnnotations a = p.read_pose_annotations();
   EXPECT_TRUE(a.interval(io::View::Frontal).contains(r.frame_ids[1]))
-      << "selected " << r.frame_ids[1] << ", interval [" << a.interval(io::View::Frontal).first << ", "
-      << a.interval(io::View::Frontal).last << "]";
+      << "selected " << r.frame_ids[1] << ", interval [" << a.interval(io::View::Frontal).first
+      << ", " << a.interval(io::View::Frontal).last << "]";
   // The lateral picks lie on their own sides of the frontal one.
   EXPECT_LT(r.frame_ids[0], r.frame_ids[1]);
   EXPECT_GT(r.frame_ids[2], r.frame_ids[1]);
@@ -83,17 +84,20 @@ TEST(Stages, ReconstructionFromTheManualPicksRecoversTheTorsoMotion) {
   // regime the thesis designed it for (its 25° pre-rotation is "the average rotation difference
   // between lateral and frontal poses").
   const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
-  const scenarios::Scenario s1 = scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
+  const scenarios::Scenario s1 =
+      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
   const auto m3 = reg::make_method("M3", reg::MethodConfig{});
   const model::Reconstruction r = model::reconstruct(p, s1, *m3, model::ReconstructOptions{});
   ASSERT_EQ(r.status, "ok") << r.message;
   EXPECT_GT(r.model.size(), r.views[1].wpc.size());  // the laterals added points
-  // Issue #5 asks for 2° / 10 mm on 6 of 7 patients; a single patient gets the margin of 3° / 15 mm.
+  // Issue #5 asks for 2° / 10 mm on 6 of 7 patients; a single patient gets the margin of 3° / 15
+  // mm.
   for (const auto* lr : {&r.left, &r.right}) {
     ASSERT_TRUE(lr->rotation_error_deg.has_value());
     EXPECT_LT(*lr->rotation_error_deg, 3.0)
-        << (lr == &r.left ? "left" : "right") << ": after pre-alignment " << *lr->pre_rotation_error_deg << "°, coarse "
-        << *lr->coarse_rotation_error_deg << "°, fine " << lr->registration.fine.reason << " after "
+        << (lr == &r.left ? "left" : "right") << ": after pre-alignment "
+        << *lr->pre_rotation_error_deg << "°, coarse " << *lr->coarse_rotation_error_deg
+        << "°, fine " << lr->registration.fine.reason << " after "
         << lr->registration.fine.iterations << " iterations";
     EXPECT_LT(*lr->translation_error_mm, 15.0);
     EXPECT_TRUE(lr->registration.fine.ok());
@@ -105,7 +109,8 @@ TEST(Stages, AutomaticReconstructionRunsEveryStageAndReportsItsErrors) {
   // lie 45-65° from frontal and the thesis's fixed 25° pre-rotation can leave the fine stage too
   // far off (issue #5's note gives the per-patient numbers).
   const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
-  const scenarios::Scenario s2 = scenarios::load_scenario(scenarios::scenario_file("S2", scenarios::default_scenario_dir()));
+  const scenarios::Scenario s2 =
+      scenarios::load_scenario(scenarios::scenario_file("S2", scenarios::default_scenario_dir()));
   const auto m3 = reg::make_method("M3", reg::MethodConfig{});
   const model::Reconstruction r = model::reconstruct(p, s2, *m3, model::ReconstructOptions{});
   ASSERT_EQ(r.status, "ok") << r.message;

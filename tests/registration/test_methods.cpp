@@ -18,12 +18,15 @@ cloud::ViewCloud surface() { return phantom_torso_front(); }
 
 Eigen::Matrix4d motion(double deg, const Eigen::Vector3d& axis, const Eigen::Vector3d& t) {
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(deg * M_PI / 180.0, axis.normalized()).toRotationMatrix();
+  T.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(deg * M_PI / 180.0, axis.normalized()).toRotationMatrix();
   T.topRightCorner<3, 1>() = t;
   return T;
 }
 
-cloud::ViewCloud moved(const cloud::ViewCloud& c, const Eigen::Matrix4d& T) { return tb::testing::moved_cloud(c, T); }
+cloud::ViewCloud moved(const cloud::ViewCloud& c, const Eigen::Matrix4d& T) {
+  return tb::testing::moved_cloud(c, T);
+}
 
 class EveryMethod : public ::testing::TestWithParam<std::string> {};
 
@@ -37,7 +40,8 @@ TEST_P(EveryMethod, RecoversAKnownMotionOfACurvedSurface) {
   const auto method = make_method(GetParam(), MethodConfig{});
   const RegistrationResult r = method->align(source, target, Eigen::Matrix4d::Identity());
   ASSERT_TRUE(r.ok()) << r.message;
-  std::cerr << GetParam() << ": " << r.reason << " after " << r.iterations << " iterations, " << r.time_ms << " ms\n";
+  std::cerr << GetParam() << ": " << r.reason << " after " << r.iterations << " iterations, "
+            << r.time_ms << " ms\n";
   const eval::TransformError e = eval::transform_error(r.T_target_source, T_true);
   // Same points, no noise: every method must land within 0.1° and 0.5 mm (the default profile
   // stops on a 1 µm step); the fitness is then near zero.
@@ -49,7 +53,8 @@ TEST_P(EveryMethod, RecoversAKnownMotionOfACurvedSurface) {
   EXPECT_FALSE(r.reason.empty());
 }
 
-INSTANTIATE_TEST_SUITE_P(Registry, EveryMethod, ::testing::Values("M1", "M2", "M3", "M4", "M5", "SYM"));
+INSTANTIATE_TEST_SUITE_P(Registry, EveryMethod,
+                         ::testing::Values("M1", "M2", "M3", "M4", "M5", "SYM"));
 
 TEST(Registry, NamesParametersAndErrors) {
   ASSERT_GE(registered_methods().size(), 5u);
@@ -79,21 +84,24 @@ TEST(Flags, IterationCapAndIdentity) {
   const cloud::ViewCloud source = moved(target, motion(4.0, {0, 1, 0}, {6, 0, 0}));
   MethodConfig capped;
   capped.overrides["max_iterations"] = 2;
-  const RegistrationResult r = make_method("M1", capped)->align(source, target, Eigen::Matrix4d::Identity());
+  const RegistrationResult r =
+      make_method("M1", capped)->align(source, target, Eigen::Matrix4d::Identity());
   EXPECT_TRUE(r.iteration_cap_hit);
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.reason, "iterations");
   EXPECT_EQ(r.iterations, 2);
   // A source half a metre away: no pair within max_correspondence_mm, PCL hands back the guess
   // unchanged, and the flag says so.
-  const RegistrationResult none = make_method("M1", MethodConfig{})->align(moved(target, motion(0, {0, 1, 0}, {500, 0, 0})),
-                                                                           target, Eigen::Matrix4d::Identity());
+  const RegistrationResult none = make_method("M1", MethodConfig{})
+                                      ->align(moved(target, motion(0, {0, 1, 0}, {500, 0, 0})),
+                                              target, Eigen::Matrix4d::Identity());
   EXPECT_TRUE(none.identity_flag) << none.reason << " " << none.message;
   EXPECT_FALSE(none.converged);
   // Too few points: a failed status, not an exception.
   cloud::ViewCloud two;
   two.points = {{0, 0, 900}, {1, 0, 900}};
-  const RegistrationResult f = make_method("M3", MethodConfig{})->align(two, target, Eigen::Matrix4d::Identity());
+  const RegistrationResult f =
+      make_method("M3", MethodConfig{})->align(two, target, Eigen::Matrix4d::Identity());
   EXPECT_EQ(f.status, "failed");
   EXPECT_FALSE(f.message.empty());
 }

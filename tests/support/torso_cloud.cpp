@@ -26,7 +26,9 @@ const cloud::ViewCloud& phantom_torso_front() {
 Eigen::Matrix4d known_torso_motion() {
   const Eigen::Vector3d c = phantom_torso_front().centroid().cast<double>();
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(4.0 * M_PI / 180.0, Eigen::Vector3d(0.2, 1.0, 0.1).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(4.0 * M_PI / 180.0, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())
+          .toRotationMatrix();
   T.topLeftCorner<3, 3>() = R;
   T.topRightCorner<3, 1>() = c + Eigen::Vector3d(6.0, -3.0, 2.0) - R * c;
   return T;
@@ -34,7 +36,8 @@ Eigen::Matrix4d known_torso_motion() {
 
 cloud::ViewCloud moved_cloud(const cloud::ViewCloud& c, const Eigen::Matrix4d& T) {
   cloud::ViewCloud out;
-  for (const auto& p : c.points) out.points.push_back((T * p.cast<double>().homogeneous()).head<3>().cast<float>());
+  for (const auto& p : c.points)
+    out.points.push_back((T * p.cast<double>().homogeneous()).head<3>().cast<float>());
   return out;
 }
 

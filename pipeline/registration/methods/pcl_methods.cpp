@@ -29,10 +29,14 @@ MethodInfo make_info_M1() {
   using Reg = pcl::IterativeClosestPoint<PointT, PointT, double>;
   auto params = common_params();
   params.push_back(reciprocal_param());
-  return {"M1", "point-to-point ICP (Besl & McKay; SVD estimation), pcl::IterativeClosestPoint", params,
-          [](const Params& p) -> std::unique_ptr<Method> {
+  return {"M1", "point-to-point ICP (Besl & McKay; SVD estimation), pcl::IterativeClosestPoint",
+          params, [](const Params& p) -> std::unique_ptr<Method> {
             return std::make_unique<PointMethod<Reg>>(
-                p, [](Reg& r, const Params& q) { r.setUseReciprocalCorrespondences(q.get("reciprocal") > 0.5); }, true);
+                p,
+                [](Reg& r, const Params& q) {
+                  r.setUseReciprocalCorrespondences(q.get("reciprocal") > 0.5);
+                },
+                true);
           }};
 }
 
@@ -40,10 +44,16 @@ MethodInfo make_info_M2() {
   using Reg = pcl::IterativeClosestPointNonLinear<PointT, PointT, double>;
   auto params = common_params();
   params.push_back(reciprocal_param());
-  return {"M2", "ICP non-linear: point-to-point with Levenberg-Marquardt estimation, pcl::IterativeClosestPointNonLinear (double)",
+  return {"M2",
+          "ICP non-linear: point-to-point with Levenberg-Marquardt estimation, "
+          "pcl::IterativeClosestPointNonLinear (double)",
           params, [](const Params& p) -> std::unique_ptr<Method> {
             return std::make_unique<PointMethod<Reg>>(
-                p, [](Reg& r, const Params& q) { r.setUseReciprocalCorrespondences(q.get("reciprocal") > 0.5); }, true);
+                p,
+                [](Reg& r, const Params& q) {
+                  r.setUseReciprocalCorrespondences(q.get("reciprocal") > 0.5);
+                },
+                true);
           }};
 }
 
@@ -51,8 +61,10 @@ MethodInfo make_info_M3() {
   using Reg = pcl::IterativeClosestPointWithNormals<PointN, PointN, double>;
   auto params = common_params();
   params.push_back(detail::normal_k_param());
-  return {"M3", "point-to-plane ICP (Chen & Medioni; linear least squares), pcl::IterativeClosestPointWithNormals", params,
-          [](const Params& p) -> std::unique_ptr<Method> {
+  return {"M3",
+          "point-to-plane ICP (Chen & Medioni; linear least squares), "
+          "pcl::IterativeClosestPointWithNormals",
+          params, [](const Params& p) -> std::unique_ptr<Method> {
             return std::make_unique<NormalMethod<Reg>>(p, [](Reg&, const Params&) {});
           }};
 }
@@ -65,31 +77,40 @@ MethodInfo make_info_M4() {
     // it, as it keeps PCL's defaults wherever the thesis is silent.
     if (s.name == "max_correspondence_mm") s.thesis_value = 5.0;
   }
-  params.push_back({"correspondence_randomness", "", "neighbours for each point's covariance", 20, 20, 3, 200});
-  params.push_back({"max_optimizer_iterations", "", "BFGS iterations per ICP iteration", 20, 20, 1, 1000});
-  params.push_back({"gicp_rotation_epsilon", "rad", "GICP's own rotation convergence threshold", 2e-3, 2e-3, 0, 1});
-  return {"M4", "Generalized-ICP (Segal et al.; plane-to-plane with BFGS), pcl::GeneralizedIterativeClosestPoint", params,
-          [](const Params& p) -> std::unique_ptr<Method> {
-            return std::make_unique<PointMethod<Reg>>(
-                p,
-                [](Reg& r, const Params& q) {
-                  r.setCorrespondenceRandomness(static_cast<int>(q.get("correspondence_randomness")));
-                  r.setMaximumOptimizerIterations(static_cast<int>(q.get("max_optimizer_iterations")));
-                  r.setRotationEpsilon(q.get("gicp_rotation_epsilon"));
-                },
-                false);
-          }};
+  params.push_back(
+      {"correspondence_randomness", "", "neighbours for each point's covariance", 20, 20, 3, 200});
+  params.push_back(
+      {"max_optimizer_iterations", "", "BFGS iterations per ICP iteration", 20, 20, 1, 1000});
+  params.push_back({"gicp_rotation_epsilon", "rad", "GICP's own rotation convergence threshold",
+                    2e-3, 2e-3, 0, 1});
+  return {
+      "M4",
+      "Generalized-ICP (Segal et al.; plane-to-plane with BFGS), "
+      "pcl::GeneralizedIterativeClosestPoint",
+      params, [](const Params& p) -> std::unique_ptr<Method> {
+        return std::make_unique<PointMethod<Reg>>(
+            p,
+            [](Reg& r, const Params& q) {
+              r.setCorrespondenceRandomness(static_cast<int>(q.get("correspondence_randomness")));
+              r.setMaximumOptimizerIterations(static_cast<int>(q.get("max_optimizer_iterations")));
+              r.setRotationEpsilon(q.get("gicp_rotation_epsilon"));
+            },
+            false);
+      }};
 }
 
 MethodInfo make_info_M5() {
   using Reg = pcl::IterativeClosestPoint<PointN, PointN, double>;
   auto params = common_params();
   params.push_back(detail::normal_k_param());
-  return {"M5", "point-to-plane ICP with Levenberg-Marquardt estimation, pcl::TransformationEstimationPointToPlane", params,
-          [](const Params& p) -> std::unique_ptr<Method> {
+  return {"M5",
+          "point-to-plane ICP with Levenberg-Marquardt estimation, "
+          "pcl::TransformationEstimationPointToPlane",
+          params, [](const Params& p) -> std::unique_ptr<Method> {
             return std::make_unique<NormalMethod<Reg>>(p, [](Reg& r, const Params&) {
               r.setTransformationEstimation(
-                  std::make_shared<pcl::registration::TransformationEstimationPointToPlane<PointN, PointN, double>>());
+                  std::make_shared<pcl::registration::TransformationEstimationPointToPlane<
+                      PointN, PointN, double>>());
             });
           }};
 }
