@@ -26,16 +26,16 @@ std::string PairingReport::to_string() const {
 
 namespace {
 
-std::uint64_t fnv1a(const std::vector<char>& bytes) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (const char c : bytes) {
-    h ^= static_cast<unsigned char>(c);
+}  // namespace
+
+std::uint64_t fingerprint(const std::vector<unsigned char>& bytes) {
+  std::uint64_t h = 1469598103934665603ull;  // 64-bit FNV-1a
+  for (const unsigned char c : bytes) {
+    h ^= c;
     h *= 1099511628211ull;
   }
   return h;
 }
-
-}  // namespace
 
 std::vector<std::uint64_t> file_fingerprints(const std::vector<io::FrameRef>& frames) {
   std::vector<std::uint64_t> out(frames.size(), 0);
@@ -45,13 +45,12 @@ std::vector<std::uint64_t> file_fingerprints(const std::vector<io::FrameRef>& fr
   for (long i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     std::ifstream in(frames[k].path, std::ios::binary);
-    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in.good() && !in.eof()) {
+    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if ((!in.good() && !in.eof()) || bytes.empty()) {
       failed[k] = 1;
       continue;
     }
-    if (bytes.empty()) failed[k] = 1;
-    out[k] = fnv1a(bytes);
+    out[k] = fingerprint(bytes);
   }
   for (std::size_t k = 0; k < frames.size(); ++k) {
     if (failed[k])

@@ -47,6 +47,9 @@ struct Pairing {
 // are read in parallel. Throws io::DatasetError when a file cannot be read.
 std::vector<std::uint64_t> file_fingerprints(const std::vector<io::FrameRef>& frames);
 
+// The same fingerprint of bytes already read.
+std::uint64_t fingerprint(const std::vector<unsigned char>& bytes);
+
 // repeat[i] is true when frame i has the same fingerprint as frame i-1 (a frame delivered again).
 std::vector<bool> repeats_of(const std::vector<std::uint64_t>& fingerprints);
 
