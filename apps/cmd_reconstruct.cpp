@@ -10,6 +10,7 @@
 #include "pipeline/io/transform_io.hpp"
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/reconstruct.hpp"
+#include "pipeline/model/reference_eval.hpp"
 #include "reports/csv.hpp"
 
 namespace tb::app {
@@ -138,14 +139,10 @@ int write_outputs(const ReconstructArgs& a, const std::string& method,
                f.identity_flag ? " [identity result]" : "");
   }
   // Against the reference scan, when the dataset has one with its transform.
-  if (fs::exists(patient.paths().reference_ply) &&
-      fs::exists(patient.paths().T_frontal_reference_txt) && r.model.size() > 0) {
-    io::Mesh ref = io::read_ply(patient.paths().reference_ply);
-    const Eigen::Matrix4d T = io::read_transform_txt(patient.paths().T_frontal_reference_txt);
-    for (auto& p : ref.vertices) p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
-    const std::vector<Eigen::Vector3i> no_faces;
-    const eval::Comparison c = eval::compare_surfaces(
-        {ref.vertices, ref.faces}, {r.model.points, no_faces}, eval::DistanceOptions{});
+  const std::optional<model::ReferenceScan> ref = model::load_reference(patient);
+  if (ref && r.model.size() > 0) {
+    const eval::Comparison c =
+        model::compare_with_reference(*ref, r.model, r.views[1].depth_frame_id);
     reports::CsvTable m;
     m.header = {"mean_ref_to_model_mm", "mean_model_to_ref_mm", "hausdorff_ref_to_model_mm",
                 "hausdorff_model_to_ref_mm", "hausdorff_mm"};

@@ -9,8 +9,7 @@
 #include "commands.hpp"
 #include "eval/masks.hpp"
 #include "eval/summary.hpp"
-#include "pipeline/io/patient.hpp"
-#include "pipeline/segmentation/segmentation.hpp"
+#include "pipeline/model/segmentation_eval.hpp"
 #include "reports/csv.hpp"
 
 namespace tb::app {
@@ -25,8 +24,7 @@ struct SegmentArgs {
   seg::SegmentationParams params;
 };
 
-// The four evaluated segments, in the column order of thesis tables B.3-B.5.
-const std::array<const char*, 4> kSegments = {"wPC_F", "rPC_F", "rPC_R", "rPC_L"};
+const auto& kSegments = model::kEvaluatedSegments;
 
 struct PatientRow {
   std::string id, site, status = "ok", message;
@@ -71,70 +69,25 @@ void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& d
   const auto t0 = std::chrono::steady_clock::now();
   const io::Patient patient = io::Patient::open(args.dataset, row.id);
   row.site = patient.info().site;
-  if (!patient.has_pose_annotations())
-    throw std::runtime_error("no annotations/poses.yaml: the manual picks are needed");
-  const io::PoseAnnotations poses = patient.read_pose_annotations();
-  if (!poses.manual) {
-    throw std::runtime_error((patient.paths().poses_yaml).string() +
-                             ": no `manual` picks to segment");
-  }
-  std::array<cv::Mat, 3> depth;
-  for (const io::View v : io::kViews) {
-    const std::int64_t id = (*poses.manual)[static_cast<std::size_t>(v)];
-    const auto index = patient.depth_index(id);
-    if (!index) {
-      throw std::runtime_error(patient.paths().poses_yaml.string() + ": manual " + io::view_key(v) +
-                               " frame " + std::to_string(id) + " is not a depth frame");
-    }
-    depth[static_cast<std::size_t>(v)] = patient.read_depth(*index);
-  }
-  const seg::FrontalSegmentation f = seg::segment_frontal(depth[1], args.params);
+  const model::SegmentationEvaluation e = model::evaluate_segmentation(patient, args.params);
+  const seg::FrontalSegmentation& f = e.frontal;
   row.top = f.top;
   row.bottom = f.bottom;
-  std::array<cv::Mat, 4> automatic;  // kSegments order
-  std::array<std::vector<const seg::TorsoEdge*>, 4> edges;
-  std::array<seg::LateralSegmentation, 2> lateral;
-  std::string failures;
-  if (f.ok()) {
-    automatic[0] = f.wpc;
-    automatic[1] = f.rpc;
-    edges[0] = edges[1] = {&f.left_edge, &f.right_edge};
-  } else {
-    failures = std::string("frontal: ") + f.message;
-  }
-  const std::array<std::pair<io::View, int>, 2> laterals = {
-      {{io::View::Right, 2}, {io::View::Left, 3}}};
-  for (const auto& [view, k] : laterals) {
-    if (!f.ok()) break;
-    seg::LateralSegmentation& l = lateral[static_cast<std::size_t>(k - 2)];
-    l = seg::segment_lateral(depth[static_cast<std::size_t>(view)], f.top, f.bottom, args.params);
-    edges[static_cast<std::size_t>(k)] = {&l.edge};
-    if (l.ok()) {
-      automatic[static_cast<std::size_t>(k)] = l.rpc;
-    } else {
-      failures +=
-          (failures.empty() ? "" : "; ") + std::string(io::view_key(view)) + ": " + l.message;
-    }
-  }
-  for (std::size_t k = 0; k < kSegments.size(); ++k) {
-    if (automatic[k].empty() || !patient.has_mask(kSegments[k])) continue;
-    row.scores[k] = eval::compare_masks(patient.read_mask(kSegments[k]), automatic[k]);
-  }
-  if (!failures.empty()) {
-    row.status = "failed";
-    row.message = failures;
-  }
+  row.scores = e.scores;
+  row.status = e.status;
+  row.message = e.message;
   if (!debug_dir.empty()) {
-    const std::array<std::pair<const char*, io::View>, 4> views = {{{"wPC_F", io::View::Frontal},
-                                                                    {"rPC_F", io::View::Frontal},
-                                                                    {"rPC_R", io::View::Right},
-                                                                    {"rPC_L", io::View::Left}}};
+    const std::array<std::vector<const seg::TorsoEdge*>, 4> edges = {
+        {{&f.left_edge, &f.right_edge}, {&f.left_edge, &f.right_edge}, {&e.lateral[0].edge},
+         {&e.lateral[1].edge}}};
+    const std::array<io::View, 4> views = {io::View::Frontal, io::View::Frontal, io::View::Right,
+                                           io::View::Left};
     for (std::size_t k = 0; k < views.size(); ++k) {
-      const cv::Mat manual =
-          patient.has_mask(views[k].first) ? patient.read_mask(views[k].first) : cv::Mat();
-      const cv::Mat img = overlay(depth[static_cast<std::size_t>(views[k].second)], automatic[k],
+      const char* name = kSegments[k];
+      const cv::Mat manual = patient.has_mask(name) ? patient.read_mask(name) : cv::Mat();
+      const cv::Mat img = overlay(e.depth[static_cast<std::size_t>(views[k])], e.automatic[k],
                                   manual, f.top, f.bottom, edges[k]);
-      cv::imwrite((debug_dir / (row.id + "_" + views[k].first + ".png")).string(), img);
+      cv::imwrite((debug_dir / (row.id + "_" + name + ".png")).string(), img);
     }
   }
   row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -18,5 +18,8 @@ Runner add_poses_command(CLI::App& app);
 Runner add_segment_command(CLI::App& app);
 Runner add_methods_command(CLI::App& app);
 Runner add_reconstruct_command(CLI::App& app);
+Runner add_sweep_command(CLI::App& app);
+Runner add_report_command(CLI::App& app);
+Runner add_check_command(CLI::App& app);
 
 }  // namespace tb::app

@@ -27,6 +27,9 @@ int main(int argc, char** argv) {
   add(&tb::app::add_segment_command);
   add(&tb::app::add_methods_command);
   add(&tb::app::add_reconstruct_command);
+  add(&tb::app::add_sweep_command);
+  add(&tb::app::add_report_command);
+  add(&tb::app::add_check_command);
 
   try {
     app.parse(argc, argv);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 #include "eval/summary.hpp"
@@ -39,6 +40,69 @@ void write_csv(const std::filesystem::path& file, const CsvTable& table) {
     if (!out) throw std::runtime_error(file.string() + ": cannot write the CSV file");
   }
   std::filesystem::rename(tmp, file);
+}
+
+CsvTable parse_csv(const std::string& text, const std::string& source) {
+  std::vector<CsvRow> rows;
+  std::vector<std::size_t> lines;  // the line each row starts on
+  CsvRow row;
+  std::string cell;
+  bool quoted = false, any = false;
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (!any) lines.push_back(line);
+    any = true;
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        cell += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        if (c == '\n') ++line;
+        cell += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      row.push_back(std::move(cell));
+      cell.clear();
+    } else if (c == '\n' || c == '\r') {
+      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      row.push_back(std::move(cell));
+      cell.clear();
+      rows.push_back(std::move(row));
+      row.clear();
+      any = false;
+      ++line;
+    } else {
+      cell += c;
+    }
+  }
+  if (quoted) throw std::runtime_error(source + ": an unterminated quoted cell at the end");
+  if (any) {
+    row.push_back(std::move(cell));
+    rows.push_back(std::move(row));
+  }
+  if (rows.empty()) throw std::runtime_error(source + ": empty, expected a header row");
+  CsvTable t;
+  t.header = std::move(rows.front());
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    if (rows[r].size() != t.header.size()) {
+      throw std::runtime_error(fmt::format("{}: line {} has {} cells, the header has {}", source,
+                                           lines[r], rows[r].size(), t.header.size()));
+    }
+    t.rows.push_back(std::move(rows[r]));
+  }
+  return t;
+}
+
+CsvTable read_csv(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open the CSV file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parse_csv(text, file.string());
 }
 
 std::string fixed(std::optional<double> v, int decimals) {

@@ -22,6 +22,12 @@ std::string to_csv(const CsvTable& table);
 // Writes atomically (temporary file, then rename); throws std::runtime_error naming the file.
 void write_csv(const std::filesystem::path& file, const CsvTable& table);
 
+// Parses CSV text (RFC 4180 quoting; \n or \r\n line ends). The first row is the header; a row
+// whose cell count differs from the header's is an error naming `source` and the line.
+CsvTable parse_csv(const std::string& text, const std::string& source);
+// Reads and parses a CSV file; throws std::runtime_error naming the file.
+CsvTable read_csv(const std::filesystem::path& file);
+
 // A number with `decimals` fixed decimals; empty for nullopt or a non-finite value.
 std::string fixed(std::optional<double> value, int decimals);
 

@@ -75,6 +75,10 @@ cv::Mat grabcut_refine(const cv::Mat& aligned, const cv::Mat& depth_mask, const 
   cv::Mat sub = gc(r).clone();
   if (cv::countNonZero(sub == cv::GC_BGD) == 0) return depth_mask.clone();
   cv::Mat bgd, fgd;
+  // GrabCut seeds its colour models with k-means on OpenCV's thread-local RNG, whose state
+  // depends on what the thread ran before: reset it so that the same view always gives the same
+  // mask, whichever sweep worker computes it (a resumed sweep must equal an uninterrupted one).
+  cv::theRNG().state = 0x2545F4914F6CDD1DULL;
   cv::grabCut(aligned(r), sub, cv::Rect(), bgd, fgd, p.iterations, cv::GC_INIT_WITH_MASK);
   cv::Mat out = cv::Mat::zeros(depth_mask.size(), CV_8UC1);
   out(r).setTo(255, (sub == cv::GC_FGD) | (sub == cv::GC_PR_FGD));

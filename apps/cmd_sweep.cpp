@@ -1,0 +1,84 @@
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.hpp"
+#include "scenarios/runner.hpp"
+
+namespace tb::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SweepArgs {
+  std::string dataset, sweep = "thesis", out;
+  int jobs = 2;
+  bool resume = false, fresh = false, no_models = false;
+};
+
+std::string duration_text(double s) {
+  if (s < 0) return "?";
+  const int t = static_cast<int>(s + 0.5);
+  return t >= 3600 ? fmt::format("{}h{:02d}m", t / 3600, t / 60 % 60)
+                   : fmt::format("{}m{:02d}s", t / 60, t % 60);
+}
+
+int run_sweep_command(const SweepArgs& a) {
+  sweep::SweepOptions o;
+  o.dataset = a.dataset;
+  o.out = a.out;
+  o.config = scenarios::load_sweep(scenarios::sweep_file(a.sweep));
+  o.jobs = a.jobs;
+  o.resume = a.resume;
+  o.fresh = a.fresh;
+  o.save_models = !a.no_models;
+  const bool tty = isatty(fileno(stderr)) != 0;
+  o.on_log = [tty](const std::string& line) {
+    // The per-cell lines go to the log file; on a terminal the bar shows them instead.
+    if (tty && line.rfind('[', 0) == 0) return;
+    fmt::print(tty ? "\r\033[K{}\n" : "{}\n", line);
+    std::fflush(stdout);
+  };
+  if (tty) {
+    o.on_progress = [](const sweep::Progress& p) {
+      const int width = 30;
+      const int filled = p.total > 0 ? width * p.done / p.total : width;
+      fmt::print(stderr, "\r\033[K[{}{}] {}/{} ETA {}  {} {}", std::string(filled, '#'),
+                 std::string(width - filled, '.'), p.done, p.total, duration_text(p.eta_seconds),
+                 p.cell, p.status);
+      std::fflush(stderr);
+    };
+  }
+  const sweep::SweepOutcome r = sweep::run_sweep(o);
+  if (tty) fmt::print(stderr, "\n");
+  fmt::print("wrote {} ({} cells: {} computed, {} resumed; {} failed) in {}\n", r.results.string(),
+             r.cells, r.computed, r.resumed, r.failed, duration_text(r.seconds));
+  return 0;  // failed cells are data (rows with their message), not a failure of the sweep
+}
+
+}  // namespace
+
+Runner add_sweep_command(CLI::App& app) {
+  auto a = std::make_shared<SweepArgs>();
+  auto* cmd = app.add_subcommand(
+      "sweep",
+      "Run every patient x scenario x method cell of a sweep (scenarios/thesis.yaml, ci.yaml) "
+      "into OUT/results.csv, with the models and a log");
+  cmd->add_option("--dataset", a->dataset, "dataset folder")->required();
+  cmd->add_option("--sweep", a->sweep,
+                  "sweep name (thesis, ci: from the scenarios folder) or a YAML file")
+      ->capture_default_str();
+  cmd->add_option("--out", a->out, "run folder (created), e.g. runs/NAME")->required();
+  cmd->add_option("--jobs", a->jobs, "cells run in parallel")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  auto* resume = cmd->add_flag("--resume", a->resume,
+                               "keep the finished cells of OUT/results.csv, compute the rest");
+  cmd->add_flag("--fresh", a->fresh, "replace an existing OUT/results.csv")->excludes(resume);
+  cmd->add_flag("--no-models", a->no_models, "do not write OUT/models/<patient>/*.ply");
+  return [a] { return run_sweep_command(*a); };
+}
+
+}  // namespace tb::app

@@ -1,0 +1,36 @@
+#pragma once
+
+// The model against the reference scan (thesis §5.3: the 3dMD model against the Kinect model),
+// in both directions, with the Hausdorff distance. The reference is placed into the model's frame
+// with the dataset's own transform: T_frontal_reference maps it into the camera frame of the
+// manually picked frontal frame; when the model was built on another frontal frame and the
+// dataset has ground_truth/frames.csv, the body's true motion between the two frames is chained
+// in (T_cam_body(model) T_cam_body(manual)^-1), so the distances measure the reconstruction, not
+// the distance between two frontal frames. Without the transform there is no comparison.
+
+#include <optional>
+
+#include "eval/distances.hpp"
+#include "pipeline/cloud/point_cloud.hpp"
+#include "pipeline/io/frame_truth.hpp"
+#include "pipeline/io/patient.hpp"
+#include "pipeline/io/ply.hpp"
+
+namespace tb::model {
+
+struct ReferenceScan {
+  io::Mesh mesh;                     // in the camera frame of `frame_id`
+  std::int64_t frame_id = -1;        // the manual frontal pick; -1 when the dataset has none
+  std::vector<io::FrameTruth> truth;  // frames.csv, when present
+};
+
+// nullopt when the patient has no reference.ply or no T_frontal_reference.txt. Throws the
+// loader's error naming the file when one of them is unreadable.
+std::optional<ReferenceScan> load_reference(const io::Patient& patient);
+
+// `model` lives in the camera frame of depth frame `model_frontal_frame`.
+eval::Comparison compare_with_reference(const ReferenceScan& reference,
+                                        const cloud::ViewCloud& model,
+                                        std::int64_t model_frontal_frame);
+
+}  // namespace tb::model

@@ -1,0 +1,724 @@
+#include "reports/report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+
+#include "eval/pose_hits.hpp"
+#include "eval/summary.hpp"
+#include "reports/csv.hpp"
+#include "reports/plot.hpp"
+#include "reports/results.hpp"
+#include "reports/thesis_reference.hpp"
+
+namespace tb::reports {
+namespace {
+
+namespace fs = std::filesystem;
+using Opt = std::optional<double>;
+
+// ---------------------------------------------------------------------------------------------
+// The run, indexed.
+
+struct Run {
+  std::vector<ResultRow> rows;
+  std::vector<std::string> patients, scenarios, methods;  // in order of first appearance
+  std::map<std::string, std::string> manifest;            // run.yaml, when present
+  std::map<std::string, const ResultRow*> by_key;
+
+  const ResultRow* cell(const std::string& p, const std::string& s, const std::string& m) const {
+    const auto it = by_key.find(p + "/" + s + "/" + m);
+    return it == by_key.end() ? nullptr : it->second;
+  }
+  // The patient-level columns (poses, segmentation) are the same in every row of a patient;
+  // a row that has them, else the first one.
+  const ResultRow* patient_row(const std::string& p) const {
+    const ResultRow* first = nullptr;
+    for (const auto& r : rows) {
+      if (r.text("patient") != p) continue;
+      if (!first) first = &r;
+      if (!r.text("footage_frames").empty()) return &r;
+    }
+    return first;
+  }
+};
+
+void add_unique(std::vector<std::string>& v, const std::string& s) {
+  if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
+}
+
+std::map<std::string, std::string> read_manifest(const fs::path& file) {
+  std::map<std::string, std::string> m;
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string v = line.substr(colon + 1);
+    while (!v.empty() && v.front() == ' ') v.erase(v.begin());
+    if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+    m[line.substr(0, colon)] = v;
+  }
+  return m;
+}
+
+Run load_run(const fs::path& dir) {
+  Run run;
+  run.rows = read_results(dir / "results.csv");
+  for (const auto& r : run.rows) {
+    add_unique(run.patients, r.text("patient"));
+    add_unique(run.scenarios, r.text("scenario"));
+    add_unique(run.methods, r.text("method"));
+  }
+  for (const auto& r : run.rows) run.by_key[r.key()] = &r;
+  if (fs::exists(dir / "run.yaml")) run.manifest = read_manifest(dir / "run.yaml");
+  return run;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Small helpers.
+
+std::string f2(Opt v, int d = 2) { return v ? fixed(v, d) : "–"; }
+std::string pm(Opt mean, Opt sd, int d = 2) {
+  if (!mean) return "–";
+  return sd ? fmt::format("{:.{}f} ± {:.{}f}", *mean, d, *sd, d) : fixed(mean, d);
+}
+std::string diff(Opt ours, Opt thesis, int d = 2) {
+  if (!ours || !thesis) return "–";
+  return fmt::format("{:+.{}f}", *ours - *thesis, d);
+}
+
+Opt mean_of(const std::vector<double>& v) {
+  return v.empty() ? Opt() : Opt(eval::table_summary(v).average);
+}
+
+// A Markdown/HTML document as a list of blocks, rendered twice.
+struct Block {
+  enum Kind { Heading, Text, Table, Image } kind = Text;
+  int level = 2;
+  std::string text;
+  CsvTable table;
+};
+
+std::string md_cell(std::string s) {
+  std::string o;
+  for (const char c : s) o += c == '|' ? std::string("\\|") : std::string(1, c);
+  return o;
+}
+
+std::string render_markdown(const std::vector<Block>& doc) {
+  std::string o;
+  for (const auto& b : doc) {
+    switch (b.kind) {
+      case Block::Heading:
+        o += std::string(static_cast<std::size_t>(b.level), '#') + " " + b.text + "\n\n";
+        break;
+      case Block::Text:
+        o += b.text + "\n\n";
+        break;
+      case Block::Image:
+        o += "![" + b.text + "](" + b.table.header.at(0) + ")\n\n";
+        break;
+      case Block::Table: {
+        if (!b.text.empty()) o += b.text + "\n\n";
+        o += "|";
+        for (const auto& h : b.table.header) o += " " + md_cell(h) + " |";
+        o += "\n|";
+        for (std::size_t i = 0; i < b.table.header.size(); ++i) o += i < 1 ? " --- |" : " ---: |";
+        o += "\n";
+        for (const auto& r : b.table.rows) {
+          o += "|";
+          for (const auto& c : r) o += " " + md_cell(c) + " |";
+          o += "\n";
+        }
+        o += "\n";
+        break;
+      }
+    }
+  }
+  return o;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (const char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+
+// Markdown's `code` and **bold** in our text blocks, as HTML.
+std::string html_inline(const std::string& s) {
+  std::string o, e = html_escape(s);
+  bool code = false, bold = false;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    if (e[i] == '`') {
+      o += code ? "</code>" : "<code>";
+      code = !code;
+    } else if (!code && e.compare(i, 2, "**") == 0) {
+      o += bold ? "</b>" : "<b>";
+      bold = !bold;
+      ++i;
+    } else {
+      o += e[i];
+    }
+  }
+  return o;
+}
+
+std::string render_html(const std::vector<Block>& doc, const std::string& title) {
+  std::string o =
+      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
+      "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;}"
+      "table{border-collapse:collapse;margin:0 0 1.5em;}td,th{border:1px solid #bbb;padding:2px "
+      "8px;text-align:right;}td:first-child,th:first-child{text-align:left;}"
+      "tr.failed td{background:#fde0e0;}img{max-width:100%;}</style></head><body>\n";
+  for (const auto& b : doc) {
+    switch (b.kind) {
+      case Block::Heading:
+        o += fmt::format("<h{0}>{1}</h{0}>\n", b.level, html_inline(b.text));
+        break;
+      case Block::Text: {
+        std::string t = b.text;
+        if (t.rfind("- ", 0) == 0) {  // a list
+          o += "<ul>";
+          std::size_t start = 0;
+          while (start < t.size()) {
+            auto end = t.find('\n', start);
+            if (end == std::string::npos) end = t.size();
+            o += "<li>" + html_inline(t.substr(start + 2, end - start - 2)) + "</li>";
+            start = end + 1;
+          }
+          o += "</ul>\n";
+        } else {
+          o += "<p>" + html_inline(t) + "</p>\n";
+        }
+        break;
+      }
+      case Block::Image:
+        o += "<p><img src=\"" + html_escape(b.table.header.at(0)) + "\" alt=\"" +
+             html_escape(b.text) + "\"></p>\n";
+        break;
+      case Block::Table: {
+        if (!b.text.empty()) o += "<p>" + html_inline(b.text) + "</p>\n";
+        o += "<table><tr>";
+        for (const auto& h : b.table.header) o += "<th>" + html_escape(h) + "</th>";
+        o += "</tr>\n";
+        for (const auto& r : b.table.rows) {
+          const bool failed = std::find(r.begin(), r.end(), "FAILED") != r.end();
+          o += failed ? "<tr class=\"failed\">" : "<tr>";
+          for (const auto& c : r) o += "<td>" + html_escape(c) + "</td>";
+          o += "</tr>\n";
+        }
+        o += "</table>\n";
+        break;
+      }
+    }
+  }
+  return o + "</body></html>\n";
+}
+
+// ---------------------------------------------------------------------------------------------
+// The report itself.
+
+struct Writer {
+  const Run& run;
+  fs::path out, tables, figures;
+  fs::path ref_dir;
+  ThesisSet set;
+  std::vector<Block> doc;
+  ReportOutcome outcome;
+
+  void heading(const std::string& t, int level = 2) { doc.push_back({Block::Heading, level, t, {}}); }
+  void text(const std::string& t) { doc.push_back({Block::Text, 0, t, {}}); }
+  void table(const std::string& caption, CsvTable t) {
+    doc.push_back({Block::Table, 0, caption, std::move(t)});
+  }
+  void image(const std::string& alt, const std::string& path) {
+    CsvTable t;
+    t.header = {path};
+    doc.push_back({Block::Image, 0, alt, t});
+  }
+  void write_table(const std::string& name, const CsvTable& t) {
+    write_csv(tables / (name + ".csv"), t);
+    ++outcome.tables;
+  }
+  std::optional<ReferenceTable> reference(const std::string& id) const {
+    try {
+      return read_reference_table(ref_dir, id);
+    } catch (const std::exception&) {
+      return std::nullopt;  // the comparison column stays empty; our table is still written
+    }
+  }
+  std::string site(const std::string& p) const {
+    const ResultRow* r = run.patient_row(p);
+    return r ? r->text("site") : "";
+  }
+  // A patient whose shared work failed (no pose columns): its status and message.
+  std::pair<std::string, std::string> patient_status(const std::string& p) const {
+    const ResultRow* r = run.patient_row(p);
+    if (!r || r->text("footage_frames").empty())
+      return {"failed", r ? r->text("message") : "no rows"};
+    return {"ok", ""};
+  }
+
+  void poses();
+  void segmentation();
+  void registration_tables();
+  void extra_tables();
+  void failed_cells();
+};
+
+const char* kViewNames[3] = {"left", "frontal", "right"};
+
+void Writer::poses() {
+  const bool ind = set == ThesisSet::Independent;
+  const std::string b_id = ind ? "B_2" : "B_1", s_id = ind ? "5_4" : "5_1";
+  ThesisTable b;
+  b.header = {"patient", "from", "left", "frontal", "right", "frames", "processing_time_s"};
+  b.extra_header = {"status", "message", "left_frame", "frontal_frame", "right_frame"};
+  std::array<std::vector<eval::PoseHit>, 3> hits;
+  for (const auto& p : run.patients) {
+    const ResultRow* r = run.patient_row(p);
+    ThesisTable::Row row;
+    row.labels = {p, site(p)};
+    for (int v = 0; v < 3; ++v) {
+      const std::string n = kViewNames[v];
+      const Opt hit = r->number("pose_hit_" + n);
+      const Opt dist = r->number("pose_distance_" + n + "_frames");
+      row.values.push_back(hit && *hit == 0.0 ? dist : Opt());
+      if (hit) {
+        eval::PoseHit h;
+        h.hit = *hit != 0.0;
+        h.selected = dist.has_value();
+        h.distance_frames = dist ? static_cast<std::int64_t>(*dist) : 0;
+        h.distance_pct = r->number("pose_distance_" + n + "_pct").value_or(0.0);
+        hits[static_cast<std::size_t>(v)].push_back(h);
+      } else if (patient_status(p).first != "ok") {
+        hits[static_cast<std::size_t>(v)].push_back(eval::no_selection());
+      }
+    }
+    row.values.push_back(r->number("footage_frames"));
+    const Opt t = r->number("time_poses_ms");
+    row.values.push_back(t ? Opt(*t / 1000.0) : Opt());
+    const auto [status, message] = patient_status(p);
+    row.extra = {status, message, r->text("frame_left"), r->text("frame_frontal"),
+                 r->text("frame_right")};
+    b.patients.push_back(row);
+  }
+  write_table("table_" + b_id, b.build());
+
+  CsvTable s;
+  s.header = {"pose", "success_rate_pct", "distance_error_mean_pct", "distance_error_std_pct",
+              "patients"};
+  CsvTable cmp;
+  cmp.header = {"pose", "success (%)", "thesis", "Δ", "distance error (%)", "thesis"};
+  const auto ref = reference(s_id);
+  for (const int v : {1, 2, 0}) {  // Frontal, Right, Left: the thesis's row order
+    const eval::PoseRate rate = eval::summarise_poses(hits[static_cast<std::size_t>(v)]);
+    const std::string name = v == 1 ? "Frontal" : v == 2 ? "Right" : "Left";
+    s.rows.push_back({name, fixed(rate.success_rate_pct, 1),
+                      fixed(rate.distance_error_mean_pct, 1), fixed(rate.distance_error_std_pct, 1),
+                      std::to_string(rate.patients)});
+    Opt t_rate;
+    std::string t_err = "–";
+    if (ref) {
+      if (const auto* row = ref->row(name)) {
+        if (row->size() > 1) t_rate = parse_plus_minus((*row)[1]).first;
+        if (row->size() > 2) t_err = (*row)[2];
+      }
+    }
+    cmp.rows.push_back({name, fixed(rate.success_rate_pct, 1), f2(t_rate, 1),
+                        diff(rate.success_rate_pct, t_rate, 1),
+                        pm(rate.distance_error_mean_pct, rate.distance_error_std_pct, 1), t_err});
+  }
+  write_table("table_" + s_id, s);
+  heading(fmt::format("Pose selection (thesis table {})", ind ? "5.4" : "5.1"));
+  table(fmt::format("Success: the selected frame lies in the annotated interval; the distance "
+                    "error of the misses is a percentage of the footage (per patient: "
+                    "`tables/table_{}.csv`, as thesis table {}).",
+                    b_id, ind ? "B.2" : "B.1"),
+        cmp);
+}
+
+void Writer::segmentation() {
+  const bool ind = set == ThesisSet::Independent;
+  const std::array<std::string, 3> ids =
+      ind ? std::array<std::string, 3>{"B_6", "B_7", "B_8"}
+          : std::array<std::string, 3>{"B_3", "B_4", "B_5"};
+  const std::array<std::string, 3> metrics = {"jaccard", "dice", "missing_area"};
+  const std::array<std::string, 4> segs = {"wPC_F", "rPC_F", "rPC_R", "rPC_L"};
+  // per metric, per segment: the patients' values
+  std::array<std::array<std::vector<double>, 4>, 3> values;
+  for (std::size_t m = 0; m < 3; ++m) {
+    ThesisTable t;
+    t.header = {"patient", "from", "wPC_F", "rPC_F", "rPC_R", "rPC_L"};
+    t.extra_header = {"status", "message"};
+    for (const auto& p : run.patients) {
+      const ResultRow* r = run.patient_row(p);
+      ThesisTable::Row row;
+      row.labels = {p, site(p)};
+      for (std::size_t k = 0; k < 4; ++k) {
+        const std::string col =
+            metrics[m] + "_" + segs[k] + (metrics[m] == "missing_area" ? "_pct" : "");
+        const Opt v = r->number(col);
+        row.values.push_back(v);
+        if (v) values[m][k].push_back(*v);
+      }
+      const auto [status, message] = patient_status(p);
+      row.extra = {status, message};
+      t.patients.push_back(row);
+    }
+    write_table("table_" + ids[m], t.build());
+  }
+  // Summary (thesis table 5.2 / 5.5 layout; the thesis's values from the per-patient tables,
+  // whose lateral labels are consistent with their rows; see thesis_reference/README.md).
+  CsvTable s;
+  s.header = {"segment",  "jaccard_mean",          "jaccard_std",          "dice_mean",
+              "dice_std", "missing_area_mean_pct", "missing_area_std_pct", "patients"};
+  CsvTable cmp;
+  cmp.header = {"segment", "Jaccard", "thesis", "Δ", "Dice", "thesis", "Δ", "missing (%)",
+                "thesis", "Δ"};
+  std::array<std::optional<ReferenceTable>, 3> refs = {reference(ids[0]), reference(ids[1]),
+                                                       reference(ids[2])};
+  for (const std::size_t k : {std::size_t{0}, std::size_t{1}, std::size_t{3}, std::size_t{2}}) {
+    CsvRow row = {segs[k]}, c = {segs[k]};
+    for (std::size_t m = 0; m < 3; ++m) {
+      const auto& v = values[m][k];
+      const eval::TableSummary sum = eval::table_summary(v);
+      const Opt mean = v.empty() ? Opt() : Opt(sum.average);
+      const Opt sd = v.empty() ? Opt() : Opt(sum.std);
+      const int d = m == 2 ? 2 : 4;
+      row.push_back(fixed(mean, d));
+      row.push_back(fixed(sd, d));
+      Opt t_mean, t_sd;
+      if (refs[m]) {
+        const int col = static_cast<int>(k) + 2;  // patient, from, then the four segments
+        t_mean = refs[m]->number("Average", col);
+        t_sd = refs[m]->number("Standard deviation", col);
+      }
+      const int shown = m == 2 ? 1 : 2;
+      c.push_back(pm(mean, sd, shown));
+      c.push_back(pm(t_mean, t_sd, shown));
+      c.push_back(diff(mean, t_mean, shown));
+    }
+    row.push_back(std::to_string(values[0][k].size()));
+    s.rows.push_back(row);
+    cmp.rows.push_back(c);
+  }
+  write_table(ind ? "table_5_5" : "table_5_2", s);
+  heading(fmt::format("Segmentation (thesis table {})", ind ? "5.5" : "5.2"));
+  table(fmt::format("The automatic segmentation on the manually picked frames against the manual "
+                    "masks, mean ± population standard deviation over the patients (per patient: "
+                    "`tables/table_{}.csv` … `table_{}.csv`). The thesis's values are those of "
+                    "its tables {} … {}.",
+                    ids[0], ids[2], ind ? "B.6" : "B.3", ind ? "B.8" : "B.5"),
+        cmp);
+}
+
+struct RegMetric {
+  const char* first_table;  // B.9, B.13, B.17, B.21: the S1 table; S2-S4 follow
+  int first_number;
+  const char* column;
+  double scale;  // results.csv unit -> the thesis's unit
+  const char* title;
+  const char* unit;
+  const char* figure;
+};
+
+const RegMetric kRegMetrics[] = {
+    {"B_9", 9, "time_registration_ms", 1e-3, "Registration time", "s", "fig_5_1"},
+    {"B_13", 13, "mean_ref_to_model_mm", 1.0, "Mean distance, reference (3dMD) to model", "mm",
+     "fig_5_2"},
+    {"B_17", 17, "mean_model_to_ref_mm", 1.0, "Mean distance, model to reference (3dMD)", "mm",
+     "fig_5_3"},
+    {"B_21", 21, "hausdorff_ref_to_model_mm", 1.0, "Hausdorff distance, reference (3dMD) to model",
+     "mm", "fig_5_4"},
+};
+
+// "S1".."S4" -> 0..3; -1 for a scenario the thesis did not have.
+int thesis_scenario(const std::string& s) {
+  if (s.size() == 2 && s[0] == 'S' && s[1] >= '1' && s[1] <= '4') return s[1] - '1';
+  return -1;
+}
+
+void Writer::registration_tables() {
+  heading("Registration and the model against the reference (thesis tables B.9–B.24, figures "
+          "5.1–5.4)");
+  text("Per patient and method, one table per scenario and metric in `tables/` (thesis layout: a "
+       "row per patient, then Average / Median / Standard deviation; a failed cell is empty and "
+       "named in the `failed` column). Below: the Average and Median rows beside the thesis's. "
+       "Times are the registration of both lateral views (pre-alignment, coarse and fine ICP), in "
+       "seconds.");
+  for (const RegMetric& rm : kRegMetrics) {
+    CsvTable cmp;
+    cmp.header = {"scenario", "method", "average", "thesis", "Δ", "median", "thesis", "Δ",
+                  "cells"};
+    BarChart chart;
+    chart.title = std::string(rm.title) + " (" + rm.unit + "), average over patients";
+    chart.y_label = rm.unit;
+    chart.groups = run.methods;
+    for (const auto& sc : run.scenarios) {
+      const int k = thesis_scenario(sc);
+      const std::string id = k >= 0 ? fmt::format("B_{}", rm.first_number + k)
+                                    : std::string(rm.column) + "_" + sc;
+      ThesisTable t;
+      t.header = {"patient", "from"};
+      t.header.insert(t.header.end(), run.methods.begin(), run.methods.end());
+      t.extra_header = {"failed"};
+      t.decimals = rm.scale == 1.0 ? 3 : 2;
+      std::vector<std::vector<double>> per_method(run.methods.size());
+      for (const auto& p : run.patients) {
+        ThesisTable::Row row;
+        row.labels = {p, site(p)};
+        std::string failed;
+        for (std::size_t m = 0; m < run.methods.size(); ++m) {
+          const ResultRow* c = run.cell(p, sc, run.methods[m]);
+          Opt v;
+          if (c && c->text("status") == "ok") {
+            v = c->number(rm.column);
+            if (v) *v *= rm.scale;
+          } else {
+            failed += (failed.empty() ? "" : "; ") + run.methods[m] + ": " +
+                      (c ? c->text("message") : "missing");
+          }
+          row.values.push_back(v);
+          if (v) per_method[m].push_back(*v);
+        }
+        row.extra = {failed};
+        t.patients.push_back(row);
+      }
+      write_table("table_" + id, t.build());
+      const auto ref = k >= 0 ? reference(id) : std::nullopt;
+      std::vector<double> bars;
+      for (std::size_t m = 0; m < run.methods.size(); ++m) {
+        const auto& v = per_method[m];
+        const eval::TableSummary sum = eval::table_summary(v);
+        const Opt avg = v.empty() ? Opt() : Opt(sum.average), med = v.empty() ? Opt() : Opt(sum.median);
+        Opt t_avg, t_med;
+        if (ref) {
+          const int col = ref->column(run.methods[m]);
+          t_avg = ref->number("Average", col);
+          t_med = ref->number("Median", col);
+        }
+        const int d = rm.scale == 1.0 ? 2 : 1;
+        cmp.rows.push_back({sc, run.methods[m], f2(avg, d), f2(t_avg, d), diff(avg, t_avg, d),
+                            f2(med, d), f2(t_med, d), diff(med, t_med, d),
+                            fmt::format("{}/{}", v.size(), run.patients.size())});
+        bars.push_back(avg ? *avg : NAN);
+      }
+      chart.series.push_back(sc);
+      chart.values.push_back(bars);
+    }
+    write_bar_chart(figures / rm.figure, chart);
+    outcome.figures += 2;
+    heading(std::string(rm.title) + " (" + rm.unit + ")", 3);
+    table(fmt::format("Thesis tables B.{}–B.{}; figure `figures/{}.svg`.", rm.first_number,
+                      rm.first_number + 3, rm.figure),
+          cmp);
+    image(rm.title, std::string("figures/") + rm.figure + ".png");
+  }
+}
+
+void Writer::extra_tables() {
+  heading("Beyond the thesis: transform errors and distance percentiles");
+  text("The synthetic datasets know the true motion of every view (`ground_truth/frames.csv`): "
+       "the rotation error of each lateral view's estimated transform, and its translation error "
+       "at the lateral cloud's centroid. Over the lateral views (two per patient) of the cells "
+       "that finished.");
+  CsvTable te;
+  te.header = {"scenario", "method", "views", "rotation_error_mean_deg",
+               "rotation_error_median_deg", "rotation_error_p90_deg", "translation_error_mean_mm",
+               "translation_error_median_mm", "translation_error_p90_mm",
+               "views_within_2deg_10mm"};
+  CsvTable pc;
+  pc.header = {"scenario", "method", "cells", "median_ref_to_model_mm", "p95_ref_to_model_mm",
+               "rms_ref_to_model_mm", "median_model_to_ref_mm", "p95_model_to_ref_mm",
+               "hausdorff_mm"};
+  for (const auto& sc : run.scenarios) {
+    for (const auto& m : run.methods) {
+      std::vector<double> rot, tr;
+      int within = 0;
+      std::map<std::string, std::vector<double>> d;
+      for (const auto& p : run.patients) {
+        const ResultRow* c = run.cell(p, sc, m);
+        if (!c || c->text("status") != "ok") continue;
+        for (const char* side : {"left", "right"}) {
+          const Opt r = c->number(std::string("rotation_error_") + side + "_deg");
+          const Opt t = c->number(std::string("translation_error_") + side + "_mm");
+          if (!r || !t) continue;
+          rot.push_back(*r);
+          tr.push_back(*t);
+          if (*r <= 2.0 && *t <= 10.0) ++within;
+        }
+        for (const char* col : {"median_ref_to_model_mm", "p95_ref_to_model_mm",
+                                "rms_ref_to_model_mm", "median_model_to_ref_mm",
+                                "p95_model_to_ref_mm", "hausdorff_mm"}) {
+          if (const Opt v = c->number(col)) d[col].push_back(*v);
+        }
+      }
+      auto stat = [](std::vector<double> v, double q) -> Opt {
+        if (v.empty()) return std::nullopt;
+        std::sort(v.begin(), v.end());
+        return eval::percentile_sorted(v, q);
+      };
+      te.rows.push_back({sc, m, std::to_string(rot.size()), fixed(mean_of(rot), 2),
+                         fixed(stat(rot, 50), 2), fixed(stat(rot, 90), 2), fixed(mean_of(tr), 2),
+                         fixed(stat(tr, 50), 2), fixed(stat(tr, 90), 2),
+                         rot.empty() ? "" : fmt::format("{}/{}", within, rot.size())});
+      pc.rows.push_back({sc, m, std::to_string(d["hausdorff_mm"].size()),
+                         fixed(mean_of(d["median_ref_to_model_mm"]), 2),
+                         fixed(mean_of(d["p95_ref_to_model_mm"]), 2),
+                         fixed(mean_of(d["rms_ref_to_model_mm"]), 2),
+                         fixed(mean_of(d["median_model_to_ref_mm"]), 2),
+                         fixed(mean_of(d["p95_model_to_ref_mm"]), 2),
+                         fixed(mean_of(d["hausdorff_mm"]), 2)});
+    }
+  }
+  write_table("transform_errors", te);
+  write_table("distance_percentiles", pc);
+  table("Transform errors per scenario and method (`tables/transform_errors.csv`).", te);
+  table("Distance percentiles, averaged over the patients (`tables/distance_percentiles.csv`): "
+        "the thesis gave only the means and the Hausdorff distance.",
+        pc);
+}
+
+void Writer::failed_cells() {
+  CsvTable f;
+  f.header = {"patient", "scenario", "method", "status", "message"};
+  for (const auto& r : run.rows) {
+    if (r.text("status") == "ok") continue;
+    f.rows.push_back({r.text("patient"), r.text("scenario"), r.text("method"), r.text("status"),
+                      r.text("message")});
+  }
+  outcome.failed_cells = static_cast<int>(f.rows.size());
+  write_table("failed_cells", f);
+  heading("Failed cells");
+  if (f.rows.empty()) {
+    text("None: every cell finished.");
+    return;
+  }
+  // One line per patient and message, so a broken patient does not fill pages.
+  CsvTable shown;
+  shown.header = {"patient", "status", "cells", "message"};
+  std::map<std::pair<std::string, std::string>, std::vector<std::string>> groups;
+  std::vector<std::pair<std::string, std::string>> order;
+  for (const auto& r : f.rows) {
+    const auto key = std::make_pair(r[0], r[4]);
+    if (!groups.count(key)) order.push_back(key);
+    groups[key].push_back(r[1] + "/" + r[2]);
+  }
+  for (const auto& key : order) {
+    const auto& cells = groups[key];
+    std::string list = cells.size() > 6 ? fmt::format("{} cells", cells.size()) : "";
+    if (list.empty()) {
+      for (const auto& c : cells) list += (list.empty() ? "" : ", ") + c;
+    }
+    shown.rows.push_back({key.first, "FAILED", list, key.second});
+  }
+  table(fmt::format("**{} of {} cells failed** (`tables/failed_cells.csv`); their metrics are "
+                    "left out of every table and marked in the per-patient tables.",
+                    f.rows.size(), run.rows.size()),
+        shown);
+}
+
+CsvTable headline(const Run& run, const fs::path& ref_dir) {
+  CsvTable t;
+  t.header = {"mean ref→model (mm)"};
+  t.header.insert(t.header.end(), run.methods.begin(), run.methods.end());
+  for (const auto& sc : run.scenarios) {
+    CsvRow row = {sc};
+    const int k = thesis_scenario(sc);
+    std::optional<ReferenceTable> ref;
+    if (k >= 0) {
+      try {
+        ref = read_reference_table(ref_dir, fmt::format("B_{}", 13 + k));
+      } catch (const std::exception&) {
+      }
+    }
+    for (const auto& m : run.methods) {
+      std::vector<double> v;
+      for (const auto& p : run.patients) {
+        const ResultRow* c = run.cell(p, sc, m);
+        if (c && c->text("status") == "ok") {
+          if (const Opt d = c->number("mean_ref_to_model_mm")) v.push_back(*d);
+        }
+      }
+      const Opt thesis = ref ? ref->number("Average", ref->column(m)) : Opt();
+      row.push_back(f2(mean_of(v)) + (thesis ? " (" + f2(thesis) + ")" : ""));
+    }
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+}  // namespace
+
+ReportOutcome write_report(const ReportOptions& options) {
+  const Run run = load_run(options.run);
+  if (run.rows.empty()) {
+    throw std::runtime_error((options.run / "results.csv").string() + ": no rows to report");
+  }
+  Writer w{run, options.out.empty() ? options.run : options.out, {}, {}, {}, ThesisSet::Main, {}, {}};
+  w.tables = w.out / "tables";
+  w.figures = w.out / "figures";
+  fs::create_directories(w.tables);
+  fs::create_directories(w.figures);
+  w.ref_dir = options.reference_dir.empty() ? default_reference_dir() : options.reference_dir;
+  const std::string dataset_name =
+      run.manifest.count("dataset_name") ? run.manifest.at("dataset_name") : "";
+  if (options.set == "independent" ||
+      (options.set == "auto" && dataset_name.find("independent") != std::string::npos)) {
+    w.set = ThesisSet::Independent;
+  } else if (options.set != "main" && options.set != "auto") {
+    throw std::invalid_argument("--set " + options.set + ": expected auto, main or independent");
+  }
+  const auto get = [&](const char* k) {
+    return run.manifest.count(k) ? run.manifest.at(k) : std::string("?");
+  };
+  const std::string title = "torsobench report: " + get("sweep") + " on " + dataset_name;
+  w.heading(title, 1);
+  w.text(fmt::format(
+      "- run folder: `{}`\n- sweep: `{}` ({}), configuration hash `{}`\n- dataset: `{}` ({} "
+      "patients)\n- torsobench revision: `{}`\n- cells: {} ({} scenarios × {} methods × {} "
+      "patients)\n- compared with the thesis's {} tables (`reports/thesis_reference/`)",
+      options.run.string(), get("sweep"), get("sweep_file"), get("config_hash"), get("dataset"),
+      run.patients.size(), get("git_revision"), run.rows.size(), run.scenarios.size(),
+      run.methods.size(), run.patients.size(),
+      w.set == ThesisSet::Independent ? "independent-set" : "main-set"));
+  w.text("Δ is ours minus the thesis's. The thesis measured real patients; a synthetic dataset "
+         "is not those patients, so the differences say how our data and pipeline compare with "
+         "its recordings, not whether either is right.");
+  w.failed_cells();
+  w.poses();
+  w.segmentation();
+  w.registration_tables();
+  w.extra_tables();
+  const CsvTable head = headline(run, w.ref_dir);
+  w.heading("Headline");
+  w.table("Mean distance from the reference to the model (mm), average over the patients' "
+          "finished cells; the thesis's in brackets (tables B.13–B.16).",
+          head);
+  w.outcome.headline = render_markdown({Block{Block::Table, 0, "", head}});
+  w.outcome.markdown = w.out / "report.md";
+  w.outcome.html = w.out / "report.html";
+  for (const auto& [file, text] :
+       {std::pair<fs::path, std::string>{w.outcome.markdown, render_markdown(w.doc)},
+        {w.outcome.html, render_html(w.doc, title)}}) {
+    std::ofstream o(file, std::ios::binary | std::ios::trunc);
+    o << text;
+    if (!o) throw std::runtime_error(file.string() + ": cannot write the report");
+  }
+  return w.outcome;
+}
+
+}  // namespace tb::reports

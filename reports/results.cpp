@@ -1,0 +1,158 @@
+#include "reports/results.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+
+#include "pipeline/io/yaml_util.hpp"
+
+namespace tb::reports {
+namespace {
+
+std::vector<std::string> make_columns() {
+  std::vector<std::string> c = {"patient",        "scenario",     "method",        "status",
+                                "message",        "site",         "profile",       "schema_version",
+                                "git_revision",   "config_hash",  "footage_frames"};
+  for (const char* v : {"left", "frontal", "right"}) c.push_back(std::string("frame_") + v);
+  for (const char* v : {"left", "frontal", "right"}) c.push_back(std::string("pose_hit_") + v);
+  for (const char* v : {"left", "frontal", "right"})
+    c.push_back(std::string("pose_distance_") + v + "_frames");
+  for (const char* v : {"left", "frontal", "right"})
+    c.push_back(std::string("pose_distance_") + v + "_pct");
+  for (const char* m : {"jaccard", "dice", "missing_area"}) {
+    for (const char* s : {"wPC_F", "rPC_F", "rPC_R", "rPC_L"}) {
+      c.push_back(std::string(m) + "_" + s + (std::string(m) == "missing_area" ? "_pct" : ""));
+    }
+  }
+  for (const char* dir : {"ref_to_model", "model_to_ref"}) {
+    for (const char* stat : {"mean", "median", "rms", "p95", "hausdorff"})
+      c.push_back(std::string(stat) + "_" + dir + "_mm");
+  }
+  c.push_back("hausdorff_mm");
+  c.push_back("model_points");
+  for (const char* side : {"left", "right"}) {
+    const std::string s = side;
+    for (const std::string& n :
+         {"rotation_error_" + s + "_deg", "translation_error_" + s + "_mm",
+          "pre_rotation_error_" + s + "_deg", "pre_translation_error_" + s + "_mm",
+          "coarse_rotation_error_" + s + "_deg", "coarse_translation_error_" + s + "_mm",
+          "converged_" + s, "reason_" + s, "iterations_" + s, "fitness_" + s + "_mm2",
+          "inlier_rms_" + s + "_mm", "identity_flag_" + s, "iteration_cap_hit_" + s,
+          "coarse_accepted_" + s, "keypoints_" + s})
+      c.push_back(n);
+  }
+  for (const char* t : {"poses", "segmentation", "clouds", "registration", "registration_left",
+                        "registration_right", "model", "evaluation", "cell"})
+    c.push_back(std::string("time_") + t + "_ms");
+  return c;
+}
+
+const std::string kEmpty;
+
+}  // namespace
+
+const std::vector<std::string>& results_columns() {
+  static const std::vector<std::string> columns = make_columns();
+  return columns;
+}
+
+bool is_timing_column(const std::string& column) { return column.rfind("time_", 0) == 0; }
+
+void ResultRow::set(const std::string& column, std::string value) {
+  const auto& cols = results_columns();
+  if (std::find(cols.begin(), cols.end(), column) == cols.end()) {
+    throw std::logic_error("results.csv has no column '" + column + "'");
+  }
+  cells_[column] = std::move(value);
+}
+
+void ResultRow::set(const std::string& column, std::optional<double> value) {
+  set(column, value && std::isfinite(*value) ? io::shortest(*value) : std::string());
+}
+
+void ResultRow::set_flag(const std::string& column, std::optional<bool> value) {
+  set(column, value ? std::string(*value ? "true" : "false") : std::string());
+}
+
+const std::string& ResultRow::text(const std::string& column) const {
+  const auto it = cells_.find(column);
+  return it == cells_.end() ? kEmpty : it->second;
+}
+
+std::optional<double> ResultRow::number(const std::string& column) const {
+  const std::string& t = text(column);
+  if (t == "true") return 1.0;
+  if (t == "false") return 0.0;
+  double v = 0.0;
+  if (t.empty() || !io::parse_number(t, v)) return std::nullopt;
+  return v;
+}
+
+std::string ResultRow::key() const {
+  return text("patient") + "/" + text("scenario") + "/" + text("method");
+}
+
+CsvRow ResultRow::cells() const {
+  CsvRow out;
+  for (const auto& c : results_columns()) out.push_back(text(c));
+  return out;
+}
+
+ResultRow ResultRow::from_cells(const CsvRow& header, const CsvRow& cells) {
+  ResultRow r;
+  for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) r.cells_[header[i]] = cells[i];
+  return r;
+}
+
+std::string results_line(const ResultRow& row) {
+  CsvTable t;
+  for (std::string cell : row.cells()) {
+    std::replace(cell.begin(), cell.end(), '\n', ' ');
+    std::replace(cell.begin(), cell.end(), '\r', ' ');
+    t.header.push_back(std::move(cell));
+  }
+  return to_csv(t);
+}
+
+std::string results_header_line() {
+  CsvTable t;
+  t.header = results_columns();
+  return to_csv(t);
+}
+
+std::vector<ResultRow> read_results(const std::filesystem::path& file, bool drop_torn_tail) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open results.csv");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (drop_torn_tail && !text.empty() && text.back() != '\n') {
+    const auto last = text.find_last_of('\n');
+    text.erase(last == std::string::npos ? 0 : last + 1);
+  }
+  const CsvTable t = parse_csv(text, file.string());
+  if (t.header != results_columns()) {
+    throw std::runtime_error(file.string() + ": not a results.csv of schema version " +
+                             std::to_string(kResultsSchemaVersion) +
+                             " (its header differs from this torsobench's columns)");
+  }
+  std::vector<ResultRow> rows;
+  for (const auto& cells : t.rows) rows.push_back(ResultRow::from_cells(t.header, cells));
+  return rows;
+}
+
+void write_results(const std::filesystem::path& file, const std::vector<ResultRow>& rows) {
+  CsvTable t;
+  t.header = results_columns();
+  for (const auto& r : rows) {
+    CsvRow cells = r.cells();
+    for (auto& cell : cells) {
+      std::replace(cell.begin(), cell.end(), '\n', ' ');
+      std::replace(cell.begin(), cell.end(), '\r', ' ');
+    }
+    t.rows.push_back(std::move(cells));
+  }
+  write_csv(file, t);
+}
+
+}  // namespace tb::reports

@@ -1,0 +1,54 @@
+#pragma once
+
+// results.csv, the run's long-format table (DESIGN.md "Results"): one row per patient x scenario
+// x method with every metric. Every other table and figure is derived from it. This header is
+// its schema: the column names, in order, and a row type keyed by them.
+//
+// The first columns are patient,scenario,method,status,message; metric columns carry their unit
+// in the name. Columns named time_* are timings (they differ between two runs of the same
+// configuration; everything else must not).
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "reports/csv.hpp"
+
+namespace tb::reports {
+
+inline constexpr int kResultsSchemaVersion = 1;
+
+// Every column of results.csv, in file order.
+const std::vector<std::string>& results_columns();
+bool is_timing_column(const std::string& column);
+
+// One row: cells by column name; an absent or empty cell is "no value".
+class ResultRow {
+ public:
+  void set(const std::string& column, std::string value);  // throws on an unknown column
+  void set(const std::string& column, std::optional<double> value);  // shortest round-trip text
+  void set_flag(const std::string& column, std::optional<bool> value);  // "true" / "false"
+  const std::string& text(const std::string& column) const;
+  std::optional<double> number(const std::string& column) const;  // empty or unparsable: nullopt
+  std::string key() const;  // patient/scenario/method
+  CsvRow cells() const;     // in results_columns() order
+  static ResultRow from_cells(const CsvRow& header, const CsvRow& cells);
+
+ private:
+  std::map<std::string, std::string> cells_;
+};
+
+// One CSV line (with its "\n") for `row`; newlines in messages become spaces so that every row
+// is one line, which is what makes an append-only file safe to resume after a kill.
+std::string results_line(const ResultRow& row);
+std::string results_header_line();
+
+// Reads results.csv. A file whose header is not this schema's is an error naming the file; a
+// torn last line (no newline: the writer was killed mid-row) is dropped when `drop_torn_tail`.
+std::vector<ResultRow> read_results(const std::filesystem::path& file, bool drop_torn_tail = false);
+// Writes the rows (atomically), in the given order.
+void write_results(const std::filesystem::path& file, const std::vector<ResultRow>& rows);
+
+}  // namespace tb::reports

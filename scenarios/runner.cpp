@@ -1,0 +1,503 @@
+#include "scenarios/runner.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <thread>
+
+#include "eval/pose_hits.hpp"
+#include "pipeline/io/dataset.hpp"
+#include "pipeline/io/ply.hpp"
+#include "pipeline/io/yaml_util.hpp"
+#include "pipeline/model/reference_eval.hpp"
+#include "pipeline/model/segmentation_eval.hpp"
+#include "pipeline/registration/method.hpp"
+#include "reports/results.hpp"
+
+namespace tb::sweep {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using reports::ResultRow;
+
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+std::string one_line(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  std::replace(s.begin(), s.end(), '\r', ' ');
+  return s;
+}
+
+// What a patient's cells share: computed once by the first worker that needs it.
+struct PatientContext {
+  std::mutex mutex;
+  bool ready = false;
+  std::string error;  // non-empty: the patient cannot be run; every cell fails with it
+  std::optional<io::Patient> patient;
+  std::optional<pose::PatientPoses> poses;
+  std::optional<model::ReferenceScan> reference;
+  ResultRow base;  // the patient-level columns (site, pose hits, segmentation scores)
+  double time_poses_ms = 0.0;
+  int groups_left = 0;  // (patient, scenario) groups still to run; at 0 the context is freed
+};
+
+void fill_patient(PatientContext& c, const fs::path& dataset, const std::string& id,
+                  const model::ReconstructOptions& o) {
+  c.patient.emplace(io::Patient::open(dataset, id));
+  const io::Patient& p = *c.patient;
+  c.base.set("site", p.info().site);
+  const auto frames = static_cast<std::int64_t>(p.depth_frames().size());
+  c.base.set("footage_frames", std::to_string(frames));
+  const auto t = Clock::now();
+  c.poses = pose::select_patient_poses(p, o.pose, o.pairing);
+  c.time_poses_ms = ms_since(t);
+  const char* names[3] = {"left", "frontal", "right"};
+  if (p.has_pose_annotations()) {
+    const io::PoseAnnotations a = p.read_pose_annotations();
+    for (const io::View v : io::kViews) {
+      const auto k = static_cast<std::size_t>(v);
+      const std::string n = names[k];
+      if (!c.poses->selection.ok()) {
+        c.base.set_flag("pose_hit_" + n, false);  // a failed selection misses every pose
+        continue;
+      }
+      const auto& iv = a.interval(v);
+      const eval::PoseHit h = eval::evaluate_pose(c.poses->frame_ids[k], iv.first, iv.last, frames);
+      c.base.set_flag("pose_hit_" + n, h.hit);
+      c.base.set("pose_distance_" + n + "_frames", static_cast<double>(h.distance_frames));
+      c.base.set("pose_distance_" + n + "_pct", h.distance_pct);
+    }
+  }
+  if (p.has_pose_annotations() && p.read_pose_annotations().manual) {
+    const model::SegmentationEvaluation e = model::evaluate_segmentation(p, o.segmentation);
+    for (std::size_t k = 0; k < model::kEvaluatedSegments.size(); ++k) {
+      if (!e.scores[k]) continue;
+      const std::string s = model::kEvaluatedSegments[k];
+      c.base.set("jaccard_" + s, e.scores[k]->jaccard);
+      c.base.set("dice_" + s, e.scores[k]->dice);
+      c.base.set("missing_area_" + s + "_pct", e.scores[k]->missing_pct);
+    }
+  }
+  c.reference = model::load_reference(p);
+}
+
+void set_registration(ResultRow& row, const std::string& side, const model::LateralResult& lr) {
+  const reg::ViewRegistration& v = lr.registration;
+  row.set("rotation_error_" + side + "_deg", lr.rotation_error_deg);
+  row.set("translation_error_" + side + "_mm", lr.translation_error_mm);
+  row.set("pre_rotation_error_" + side + "_deg", lr.pre_rotation_error_deg);
+  row.set("pre_translation_error_" + side + "_mm", lr.pre_translation_error_mm);
+  row.set("coarse_rotation_error_" + side + "_deg", lr.coarse_rotation_error_deg);
+  row.set("coarse_translation_error_" + side + "_mm", lr.coarse_translation_error_mm);
+  row.set_flag("converged_" + side, v.fine.converged);
+  row.set("reason_" + side, v.fine.reason);
+  row.set("iterations_" + side, std::to_string(v.fine.iterations));
+  row.set("fitness_" + side + "_mm2", v.fine.fitness);
+  row.set("inlier_rms_" + side + "_mm", v.fine.inlier_rms_mm);
+  row.set_flag("identity_flag_" + side, v.fine.identity_flag);
+  row.set_flag("iteration_cap_hit_" + side, v.fine.iteration_cap_hit);
+  row.set_flag("coarse_accepted_" + side, v.coarse_accepted);
+  row.set("keypoints_" + side, std::to_string(v.keypoints_source));
+  row.set("time_registration_" + side + "_ms", v.time_ms);
+}
+
+void set_comparison(ResultRow& row, const eval::Comparison& c) {
+  for (const auto& [dir, side] :
+       {std::pair<std::string, const eval::OneSided*>{"ref_to_model", &c.reference_to_model},
+        {"model_to_ref", &c.model_to_reference}}) {
+    row.set("mean_" + dir + "_mm", side->stats.mean);
+    row.set("median_" + dir + "_mm", side->stats.median);
+    row.set("rms_" + dir + "_mm", side->stats.rms);
+    row.set("p95_" + dir + "_mm", side->stats.p95);
+    row.set("hausdorff_" + dir + "_mm", side->stats.max);
+  }
+  row.set("hausdorff_mm", c.hausdorff_mm);
+}
+
+std::string now_text() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+struct Cell {
+  std::string patient;
+  std::size_t scenario = 0, method = 0;
+};
+
+class Runner {
+ public:
+  explicit Runner(const SweepOptions& o) : o_(o), c_(o.config) {}
+
+  SweepOutcome run();
+
+ private:
+  void log(const std::string& line);
+  void plan();
+  void open_results();
+  void worker();
+  void run_group(const std::string& patient, std::size_t scenario,
+                 const std::vector<std::size_t>& methods);
+  std::shared_ptr<PatientContext> context(const std::string& patient);
+  void release(const std::string& patient);
+  void finish(ResultRow row, double seconds);
+  ResultRow row_for(const std::string& patient, std::size_t scenario, std::size_t method) const;
+
+  const SweepOptions& o_;
+  const scenarios::SweepConfig& c_;
+  std::vector<std::string> patients_;
+  std::vector<reg::MethodConfig> method_configs_;
+  std::string hash_, revision_;
+  fs::path results_file_;
+  std::set<std::string> done_keys_;
+  struct Group {
+    std::string patient;
+    std::size_t scenario;
+    std::vector<std::size_t> methods;
+  };
+  std::deque<Group> queue_;
+  std::map<std::string, std::shared_ptr<PatientContext>> contexts_;
+  std::mutex queue_mutex_, context_mutex_, out_mutex_;
+  std::ofstream results_, log_;
+  SweepOutcome outcome_;
+  int done_ = 0;
+  Clock::time_point start_;
+};
+
+void Runner::log(const std::string& line) {
+  const std::string l = now_text() + " " + line;
+  if (log_) {
+    log_ << l << "\n";
+    log_.flush();
+  }
+  if (o_.on_log) o_.on_log(line);
+}
+
+void Runner::plan() {
+  const io::DatasetInfo info = io::read_dataset_info(o_.dataset);
+  if (c_.patients.empty()) {
+    patients_ = info.patients;
+  } else {
+    for (const auto& id : c_.patients) {
+      if (std::find(info.patients.begin(), info.patients.end(), id) == info.patients.end()) {
+        throw std::invalid_argument(c_.file.string() + ": patients: '" + id +
+                                    "' is not a patient of " +
+                                    (o_.dataset / "dataset.yaml").string());
+      }
+    }
+    patients_ = c_.patients;
+  }
+  // Every method and parameter is checked before any work.
+  for (const auto& m : c_.methods) {
+    reg::MethodConfig mc;
+    mc.profile = c_.profile;
+    for (const auto& [k, v] : c_.overrides_for(m)) mc.overrides[k] = v;
+    const double half_cap = c_.cell_time_cap_s / 2.0;
+    const auto it = mc.overrides.find("time_cap_s");
+    mc.overrides["time_cap_s"] = it == mc.overrides.end() ? half_cap : std::min(it->second, half_cap);
+    try {
+      (void)reg::make_method(m, mc);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(c_.file.string() + ": methods: " + e.what());
+    }
+    method_configs_.push_back(mc);
+  }
+}
+
+void Runner::open_results() {
+  fs::create_directories(o_.out);
+  results_file_ = o_.out / "results.csv";
+  std::vector<ResultRow> kept;
+  if (fs::exists(results_file_)) {
+    if (!o_.resume && !o_.fresh) {
+      throw std::invalid_argument(results_file_.string() +
+                                  " exists: pass --resume to compute only the missing cells, or "
+                                  "--fresh to start over");
+    }
+    if (o_.resume) {
+      std::set<std::string> planned;
+      for (const auto& p : patients_)
+        for (const auto& s : c_.scenarios)
+          for (const auto& m : c_.methods) planned.insert(p + "/" + s.name + "/" + m);
+      for (auto& row : reports::read_results(results_file_, true)) {
+        if (row.text("config_hash") != hash_) {
+          throw std::invalid_argument(
+              results_file_.string() + ": made with configuration " + row.text("config_hash") +
+              ", this sweep's is " + hash_ + " (" + c_.file.string() +
+              "): resume it with the same sweep, or pass --fresh");
+        }
+        if (planned.count(row.key()) && done_keys_.insert(row.key()).second) {
+          kept.push_back(std::move(row));
+        }
+      }
+    }
+  }
+  // Start from a clean file holding the kept rows (a torn last line is gone), then append.
+  reports::write_results(results_file_, kept);
+  results_.open(results_file_, std::ios::binary | std::ios::app);
+  if (!results_) throw std::runtime_error(results_file_.string() + ": cannot append");
+  for (const auto& r : kept) {
+    if (r.text("status") != "ok") ++outcome_.failed;
+  }
+  outcome_.resumed = static_cast<int>(kept.size());
+}
+
+std::shared_ptr<PatientContext> Runner::context(const std::string& patient) {
+  std::shared_ptr<PatientContext> c;
+  {
+    std::lock_guard<std::mutex> lock(context_mutex_);
+    c = contexts_.at(patient);
+  }
+  std::lock_guard<std::mutex> lock(c->mutex);
+  if (!c->ready) {
+    const auto t = Clock::now();
+    try {
+      fill_patient(*c, o_.dataset, patient, o_.reconstruct);
+    } catch (const std::exception& e) {
+      c->error = one_line(e.what());
+    }
+    c->ready = true;
+    log(fmt::format("{}: patient prepared in {:.1f} s{}", patient, ms_since(t) / 1000.0,
+                    c->error.empty() ? "" : " -- FAILED: " + c->error));
+  }
+  return c;
+}
+
+void Runner::release(const std::string& patient) {
+  std::lock_guard<std::mutex> lock(context_mutex_);
+  auto it = contexts_.find(patient);
+  if (it != contexts_.end() && --it->second->groups_left == 0) contexts_.erase(it);
+}
+
+ResultRow Runner::row_for(const std::string& patient, std::size_t scenario,
+                          std::size_t method) const {
+  ResultRow row;
+  row.set("patient", patient);
+  row.set("scenario", c_.scenarios[scenario].name);
+  row.set("method", c_.methods[method]);
+  row.set("status", std::string("ok"));
+  row.set("profile", c_.profile);
+  row.set("schema_version", std::to_string(reports::kResultsSchemaVersion));
+  row.set("git_revision", revision_);
+  row.set("config_hash", hash_);
+  return row;
+}
+
+void Runner::finish(ResultRow row, double seconds) {
+  std::lock_guard<std::mutex> lock(out_mutex_);
+  results_ << reports::results_line(row);
+  results_.flush();
+  ++done_;
+  ++outcome_.computed;
+  const std::string status = row.text("status");
+  if (status != "ok") ++outcome_.failed;
+  log(fmt::format("[{}/{}] {} {} ({:.1f} s){}", done_ + outcome_.resumed, outcome_.cells, row.key(),
+                  status, seconds, status == "ok" ? "" : ": " + row.text("message")));
+  if (o_.on_progress) {
+    Progress p;
+    p.done = done_ + outcome_.resumed;
+    p.total = outcome_.cells;
+    p.cell = row.key();
+    p.status = status;
+    p.cell_seconds = seconds;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    const int left = outcome_.cells - p.done;
+    p.eta_seconds = done_ > 0 ? elapsed / done_ * left : -1.0;
+    o_.on_progress(p);
+  }
+}
+
+void Runner::run_group(const std::string& patient, std::size_t scenario,
+                       const std::vector<std::size_t>& methods) {
+  const auto t_group = Clock::now();
+  const std::shared_ptr<PatientContext> ctx = context(patient);
+  auto fail_all = [&](const std::string& message, const std::vector<std::size_t>& which) {
+    for (const std::size_t m : which) {
+      ResultRow row = ctx->base;
+      const ResultRow id = row_for(patient, scenario, m);
+      for (const char* k : {"patient", "scenario", "method", "profile", "schema_version",
+                            "git_revision", "config_hash"})
+        row.set(k, id.text(k));
+      row.set("status", std::string("failed"));
+      row.set("message", one_line(message));
+      finish(std::move(row), ms_since(t_group) / 1000.0);
+    }
+  };
+  if (!ctx->error.empty()) {
+    fail_all(ctx->error, methods);
+    return;
+  }
+  const io::Patient& p = *ctx->patient;
+  const scenarios::Scenario& sc = c_.scenarios[scenario];
+  model::Reconstruction views;
+  try {
+    views = model::prepare_views(p, sc, o_.reconstruct, &*ctx->poses);
+  } catch (const std::exception& e) {
+    fail_all(e.what(), methods);
+    return;
+  }
+  for (const std::size_t m : methods) {
+    const auto t_cell = Clock::now();
+    ResultRow row = ctx->base;
+    const ResultRow id = row_for(patient, scenario, m);
+    for (const char* k : {"patient", "scenario", "method", "status", "profile", "schema_version",
+                          "git_revision", "config_hash"})
+      row.set(k, id.text(k));
+    row.set("time_poses_ms", ctx->time_poses_ms);
+    row.set("time_segmentation_ms", views.time_segmentation_ms);
+    row.set("time_clouds_ms", views.time_clouds_ms);
+    try {
+      if (views.status != "ok") throw std::runtime_error(views.message);
+      const auto method = reg::make_method(c_.methods[m], method_configs_[m]);
+      const model::Reconstruction r = model::register_and_merge(p, views, *method, o_.reconstruct);
+      row.set("frame_left", std::to_string(r.views[0].depth_frame_id));
+      row.set("frame_frontal", std::to_string(r.views[1].depth_frame_id));
+      row.set("frame_right", std::to_string(r.views[2].depth_frame_id));
+      set_registration(row, "left", r.left);
+      set_registration(row, "right", r.right);
+      row.set("model_points", std::to_string(r.model.size()));
+      row.set("time_registration_ms", r.time_registration_ms);
+      row.set("time_model_ms", r.time_model_ms);
+      const auto t_eval = Clock::now();
+      if (ctx->reference && r.model.size() > 0) {
+        set_comparison(row, model::compare_with_reference(*ctx->reference, r.model,
+                                                          r.views[1].depth_frame_id));
+      }
+      row.set("time_evaluation_ms", ms_since(t_eval));
+      if (o_.save_models && r.model.size() > 0) {
+        const fs::path dir = o_.out / "models" / patient;
+        fs::create_directories(dir);
+        io::Mesh mesh;
+        mesh.vertices = r.model.points;
+        if (r.model.rgb.size() == r.model.points.size()) mesh.colors = r.model.rgb;
+        io::write_ply(dir / (sc.name + "_" + c_.methods[m] + ".ply"), mesh);
+      }
+      if (r.status != "ok") {
+        row.set("status", r.status);
+        row.set("message", one_line(r.message));
+      }
+    } catch (const std::exception& e) {
+      row.set("status", std::string("failed"));
+      row.set("message", one_line(e.what()));
+    }
+    row.set("time_cell_ms", ms_since(t_cell));
+    finish(std::move(row), ms_since(t_cell) / 1000.0);
+  }
+}
+
+void Runner::worker() {
+  if (o_.jobs > 1) {
+    // Workers share the cores: each one's OpenMP regions get its share of them.
+    omp_set_num_threads(std::max(1, omp_get_num_procs() / o_.jobs));
+  }
+  for (;;) {
+    Group g;
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex_);
+      if (queue_.empty()) return;
+      g = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    try {
+      run_group(g.patient, g.scenario, g.methods);
+    } catch (const std::exception& e) {  // a bug, not a data problem: still only this group
+      log(fmt::format("{} {}: unexpected error: {}", g.patient, c_.scenarios[g.scenario].name,
+                      e.what()));
+    }
+    release(g.patient);
+  }
+}
+
+SweepOutcome Runner::run() {
+  start_ = Clock::now();
+  hash_ = c_.config_hash();
+  revision_ = git_revision();
+  plan();
+  open_results();
+  log_.open(o_.out / "sweep.log", std::ios::app);
+  outcome_.cells = static_cast<int>(patients_.size() * c_.scenarios.size() * c_.methods.size());
+  outcome_.results = results_file_;
+  for (const auto& patient : patients_) {
+    for (std::size_t s = 0; s < c_.scenarios.size(); ++s) {
+      Group g{patient, s, {}};
+      for (std::size_t m = 0; m < c_.methods.size(); ++m) {
+        if (!done_keys_.count(patient + "/" + c_.scenarios[s].name + "/" + c_.methods[m]))
+          g.methods.push_back(m);
+      }
+      if (g.methods.empty()) continue;
+      queue_.push_back(std::move(g));
+      auto& ctx = contexts_[patient];
+      if (!ctx) ctx = std::make_shared<PatientContext>();
+      ++ctx->groups_left;
+    }
+  }
+  // The run's manifest, for the report.
+  io::write_text_file(
+      o_.out / "run.yaml",
+      fmt::format("format: torsobench-run/1\nsweep: {}\nsweep_file: {}\ndataset: {}\n"
+                  "dataset_name: {}\nconfig_hash: {}\ngit_revision: {}\njobs: {}\nstarted: {}\n"
+                  "cells: {}\n",
+                  c_.name, c_.file.string(), fs::absolute(o_.dataset).string(),
+                  io::read_dataset_info(o_.dataset).name, hash_, revision_, o_.jobs, now_text(),
+                  outcome_.cells));
+  log(fmt::format("sweep {} ({}) on {}: {} cells, {} already in results.csv, {} groups on {} "
+                  "worker(s); configuration {}, revision {}",
+                  c_.name, c_.file.string(), o_.dataset.string(), outcome_.cells, outcome_.resumed,
+                  queue_.size(), o_.jobs, hash_, revision_));
+  std::vector<std::thread> workers;
+  for (int j = 0; j < std::max(1, o_.jobs); ++j) workers.emplace_back([this] { worker(); });
+  for (auto& w : workers) w.join();
+  results_.close();
+  // Sweep order, so that the file does not depend on which worker finished first.
+  std::vector<ResultRow> rows = reports::read_results(results_file_, true);
+  std::map<std::string, std::size_t> order;
+  for (const auto& p : patients_)
+    for (const auto& s : c_.scenarios)
+      for (const auto& m : c_.methods) order.emplace(p + "/" + s.name + "/" + m, order.size());
+  std::stable_sort(rows.begin(), rows.end(), [&](const ResultRow& a, const ResultRow& b) {
+    return order[a.key()] < order[b.key()];
+  });
+  reports::write_results(results_file_, rows);
+  outcome_.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
+  log(fmt::format("sweep {} finished: {} cells ({} computed, {} resumed), {} failed, {:.1f} s",
+                  c_.name, outcome_.cells, outcome_.computed, outcome_.resumed, outcome_.failed,
+                  outcome_.seconds));
+  return outcome_;
+}
+
+}  // namespace
+
+std::string git_revision() {
+  if (const char* env = std::getenv("TORSOBENCH_GIT_REVISION")) return env;
+  const std::string cmd = std::string("git -C '") + TORSOBENCH_SOURCE_DIR +
+                          "' describe --always --dirty --exclude='*' 2>/dev/null";
+  std::string out;
+  if (FILE* f = popen(cmd.c_str(), "r")) {
+    char buf[128];
+    while (std::fgets(buf, sizeof buf, f)) out += buf;
+    pclose(f);
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out.empty() ? "unknown" : out;
+}
+
+SweepOutcome run_sweep(const SweepOptions& options) { return Runner(options).run(); }
+
+}  // namespace tb::sweep
