@@ -50,17 +50,22 @@ class Target {
   const std::vector<Eigen::Vector3f>* vertices_ = nullptr;
 };
 
-OneSided measure(const std::vector<Eigen::Vector3f>& source, const Target& target,
-                 const DistanceOptions& options, const std::string& direction) {
+template <typename DistanceTo>
+OneSided measure_with(const std::vector<Eigen::Vector3f>& source, bool to_mesh,
+                      const DistanceTo& distance, const DistanceOptions& options,
+                      const std::string& direction) {
+  if (options.limit != LimitMode::None && !(options.max_mm > 0.0)) {
+    throw std::invalid_argument("a distance limit needs max_mm > 0");
+  }
   OneSided out;
   out.direction = direction;
-  out.to_mesh = target.to_mesh();
+  out.to_mesh = to_mesh;
   out.distances.resize(source.size());
   const auto n = static_cast<long>(source.size());
 #pragma omp parallel for schedule(static, 256)
   for (long i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    out.distances[k] = target.distance(source[k]);
+    out.distances[k] = distance(source[k]);
   }
   std::vector<double> kept;
   kept.reserve(out.distances.size());
@@ -79,7 +84,21 @@ OneSided measure(const std::vector<Eigen::Vector3f>& source, const Target& targe
   return out;
 }
 
+OneSided measure(const std::vector<Eigen::Vector3f>& source, const Target& target,
+                 const DistanceOptions& options, const std::string& direction) {
+  return measure_with(
+      source, target.to_mesh(), [&](const Eigen::Vector3f& q) { return target.distance(q); },
+      options, direction);
+}
+
 }  // namespace
+
+OneSided one_sided_distances(const std::vector<Eigen::Vector3f>& source, const MeshDistance& target,
+                             const DistanceOptions& options, const std::string& direction) {
+  return measure_with(
+      source, true, [&](const Eigen::Vector3f& q) { return target.distance(q.cast<double>()); },
+      options, direction);
+}
 
 OneSided one_sided_distances(const std::vector<Eigen::Vector3f>& source, const Surface& target,
                              const DistanceOptions& options, const std::string& direction) {

@@ -46,6 +46,13 @@ struct OneSided {
 OneSided one_sided_distances(const std::vector<Eigen::Vector3f>& source, const Surface& target,
                              const DistanceOptions& options, const std::string& direction);
 
+class MeshDistance;
+
+// The same against a mesh prepared once (MeshDistance) and queried for many sources: the sweep
+// measures every model of a patient against one reference scan.
+OneSided one_sided_distances(const std::vector<Eigen::Vector3f>& source, const MeshDistance& target,
+                             const DistanceOptions& options, const std::string& direction);
+
 struct Comparison {
   OneSided reference_to_model;
   OneSided model_to_reference;

@@ -207,7 +207,11 @@ int update_baseline(const fs::path& run_dir, const fs::path& baseline_file) {
   }
   std::ifstream manifest(run_dir / "run.yaml");
   for (std::string line; std::getline(manifest, line);) {
-    if (line.rfind("sweep: ", 0) == 0) sweep = line.substr(7);
+    if (line.rfind("sweep: ", 0) == 0) {
+      sweep = line.substr(7);
+      if (sweep.size() >= 2 && sweep.front() == '"' && sweep.back() == '"')
+        sweep = sweep.substr(1, sweep.size() - 2);
+    }
   }
   std::string o =
       "# The CI accuracy baseline: `torsobench check --run RUN --baseline THIS` fails when a cell\n"

@@ -1,8 +1,26 @@
 #!/usr/bin/env bash
-# Builds torsobench and runs the whole test suite through ctest.
+# The README's test command (and CI's, through .ci/run): builds torsobench, runs the unit and
+# integration tests through ctest, then the `ci` sweep on the `ci` synthetic preset and the
+# accuracy gate against the committed baseline (reports/baselines/ci.yaml).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$root/build}"
+tb="$build_dir/apps/torsobench"
 
 "$root/scripts/build.sh"
 ctest --test-dir "$build_dir" --output-on-failure --parallel "$(nproc)"
+
+# The ci dataset, made again when the generator changed (the marker names the git tree of
+# ground_truth/).
+dataset="$build_dir/ci-dataset"
+generator=$(git -C "$root" rev-parse --short HEAD:ground_truth 2>/dev/null || echo unknown)
+marker="$dataset/.complete-ci-$generator"
+if [ ! -f "$marker" ]; then
+  rm -rf "$dataset"
+  "$tb" synth --preset ci --seed 1 --out "$dataset"
+  touch "$marker"
+fi
+run="$build_dir/runs/ci"
+"$tb" sweep --dataset "$dataset" --sweep ci --out "$run" --jobs "$(nproc)" --fresh --no-models
+"$tb" report --run "$run" >/dev/null
+"$tb" check --run "$run" --baseline "$root/reports/baselines/ci.yaml"

@@ -1,5 +1,6 @@
 #include "pipeline/model/reference_eval.hpp"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "pipeline/io/transform_io.hpp"
@@ -27,6 +28,9 @@ std::optional<ReferenceScan> load_reference(const io::Patient& patient) {
   const Eigen::Matrix4d T = io::read_transform_txt(paths.T_frontal_reference_txt);
   for (auto& p : ref.mesh.vertices) p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
   ref.mesh.normals.clear();
+  if (!ref.mesh.faces.empty()) {  // a mesh: distances to its triangles; a cloud: to its points
+    ref.index = std::make_shared<const eval::MeshDistance>(ref.mesh.vertices, ref.mesh.faces);
+  }
   if (patient.has_pose_annotations()) {
     const io::PoseAnnotations a = patient.read_pose_annotations();
     if (a.manual) ref.frame_id = (*a.manual)[1];
@@ -41,17 +45,29 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
   const std::vector<Eigen::Vector3i> no_faces;
   const Eigen::Matrix4d* T_model = body_pose(reference.truth, model_frontal_frame);
   const Eigen::Matrix4d* T_ref = body_pose(reference.truth, reference.frame_id);
-  if (model_frontal_frame == reference.frame_id || !T_model || !T_ref) {
-    return eval::compare_surfaces({reference.mesh.vertices, reference.mesh.faces},
-                                  {model.points, no_faces}, eval::DistanceOptions{});
-  }
-  const Eigen::Matrix4d T = *T_model * T_ref->inverse();
   std::vector<Eigen::Vector3f> moved;
-  moved.reserve(reference.mesh.vertices.size());
-  for (const auto& p : reference.mesh.vertices)
-    moved.push_back((T * p.cast<double>().homogeneous()).head<3>().cast<float>());
-  return eval::compare_surfaces({moved, reference.mesh.faces}, {model.points, no_faces},
-                                eval::DistanceOptions{});
+  const std::vector<Eigen::Vector3f>* points = &model.points;
+  if (model_frontal_frame != reference.frame_id && T_model && T_ref) {
+    // The model's frame -> the reference's: (T_cam_body(model) T_cam_body(ref)^-1)^-1.
+    const Eigen::Matrix4d T = *T_ref * T_model->inverse();
+    moved.reserve(model.points.size());
+    for (const auto& p : model.points)
+      moved.push_back((T * p.cast<double>().homogeneous()).head<3>().cast<float>());
+    points = &moved;
+  }
+  const eval::DistanceOptions options;
+  eval::Comparison c;
+  c.reference_to_model = eval::one_sided_distances(
+      reference.mesh.vertices, eval::Surface{*points, no_faces}, options, "reference_to_model");
+  c.model_to_reference =
+      reference.index
+          ? eval::one_sided_distances(*points, *reference.index, options, "model_to_reference")
+          : eval::one_sided_distances(*points,
+                                      eval::Surface{reference.mesh.vertices, reference.mesh.faces},
+                                      options, "model_to_reference");
+  c.hausdorff_mm = std::max(c.reference_to_model.stats.max, c.model_to_reference.stats.max);
+  c.chamfer_mm = c.reference_to_model.stats.mean + c.model_to_reference.stats.mean;
+  return c;
 }
 
 }  // namespace tb::model

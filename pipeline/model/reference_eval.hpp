@@ -8,9 +8,11 @@
 // in (T_cam_body(model) T_cam_body(manual)^-1), so the distances measure the reconstruction, not
 // the distance between two frontal frames. Without the transform there is no comparison.
 
+#include <memory>
 #include <optional>
 
 #include "eval/distances.hpp"
+#include "eval/mesh_distance.hpp"
 #include "pipeline/cloud/point_cloud.hpp"
 #include "pipeline/io/frame_truth.hpp"
 #include "pipeline/io/patient.hpp"
@@ -20,6 +22,7 @@ namespace tb::model {
 
 struct ReferenceScan {
   io::Mesh mesh;                     // in the camera frame of `frame_id`
+  std::shared_ptr<const eval::MeshDistance> index;  // its triangles prepared once (null: a cloud)
   std::int64_t frame_id = -1;        // the manual frontal pick; -1 when the dataset has none
   std::vector<io::FrameTruth> truth;  // frames.csv, when present
 };
@@ -28,7 +31,9 @@ struct ReferenceScan {
 // loader's error naming the file when one of them is unreadable.
 std::optional<ReferenceScan> load_reference(const io::Patient& patient);
 
-// `model` lives in the camera frame of depth frame `model_frontal_frame`.
+// `model` lives in the camera frame of depth frame `model_frontal_frame`. The model is moved into
+// the reference's frame (distances do not change under a rigid motion), so the reference's
+// search structure is built once per patient.
 eval::Comparison compare_with_reference(const ReferenceScan& reference,
                                         const cloud::ViewCloud& model,
                                         std::int64_t model_frontal_frame);

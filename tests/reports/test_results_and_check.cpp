@@ -1,0 +1,194 @@
+// results.csv (schema, torn tails), the CSV reader, the thesis reference tables and the CI gate.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "reports/check.hpp"
+#include "reports/csv.hpp"
+#include "reports/results.hpp"
+#include "reports/thesis_reference.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace tb::reports {
+namespace {
+
+namespace fs = std::filesystem;
+
+void write_text(const fs::path& f, const std::string& s) {
+  std::ofstream o(f, std::ios::binary);
+  o << s;
+}
+
+ResultRow cell(const std::string& patient, const std::string& method, double mean_mm,
+               bool frontal_hit = true) {
+  ResultRow r;
+  r.set("patient", patient);
+  r.set("scenario", std::string("S2"));
+  r.set("method", method);
+  r.set("status", std::string("ok"));
+  r.set("config_hash", std::string("abc"));
+  r.set("mean_ref_to_model_mm", mean_mm);
+  r.set("jaccard_rPC_F", 0.80);
+  r.set_flag("pose_hit_frontal", frontal_hit);
+  r.set("rotation_error_left_deg", 1.0);
+  r.set("time_cell_ms", 1234.0);
+  return r;
+}
+
+TEST(Csv, ParsesQuotesCommasAndNewlinesInCells) {
+  const CsvTable t = parse_csv("a,b\n\"x, \"\"y\"\"\",\"two\nlines\"\r\n3,\n", "mem");
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(t.rows[0][0], "x, \"y\"");
+  EXPECT_EQ(t.rows[0][1], "two\nlines");
+  EXPECT_EQ(t.rows[1][1], "");
+  // The writer's escaping reads back to the same cells.
+  EXPECT_EQ(parse_csv(to_csv(t), "mem").rows, t.rows);
+}
+
+TEST(Csv, ARowOfTheWrongWidthIsAnErrorNamingTheLine) {
+  try {
+    parse_csv("a,b\n1,2\n3\n", "results.csv");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("results.csv: line 3 has 1 cells, the header has 2"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Results, FirstColumnsAndUnitsAreTheContract) {
+  const auto& c = results_columns();
+  ASSERT_GE(c.size(), 5u);
+  EXPECT_EQ(std::vector<std::string>(c.begin(), c.begin() + 5),
+            (std::vector<std::string>{"patient", "scenario", "method", "status", "message"}));
+  for (const char* name : {"mean_ref_to_model_mm", "hausdorff_ref_to_model_mm",
+                           "time_registration_ms", "jaccard_wPC_F", "rotation_error_left_deg",
+                           "config_hash", "git_revision", "schema_version"}) {
+    EXPECT_NE(std::find(c.begin(), c.end(), name), c.end()) << name;
+  }
+  ResultRow r;
+  EXPECT_THROW(r.set("no_such_column", std::string("1")), std::logic_error);
+}
+
+TEST(Results, ATornLastLineIsDroppedOnResumeAndMessagesStayOnOneLine) {
+  tb::testing::TempDir dir;
+  ResultRow a = cell("P1", "M3", 2.5);
+  a.set("message", std::string("two\nlines"));
+  const ResultRow b = cell("P2", "M3", 3.0);
+  const std::string whole = results_header_line() + results_line(a) + results_line(b);
+  EXPECT_EQ(std::count(whole.begin(), whole.end(), '\n'), 3);
+  // Killed in the middle of writing b's line.
+  write_text(dir / "results.csv", whole.substr(0, whole.size() - 20));
+  EXPECT_THROW(read_results(dir / "results.csv"), std::runtime_error);
+  const auto rows = read_results(dir / "results.csv", true);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].key(), "P1/S2/M3");
+  EXPECT_EQ(rows[0].text("message"), "two lines");
+  EXPECT_DOUBLE_EQ(*rows[0].number("mean_ref_to_model_mm"), 2.5);
+}
+
+TEST(Results, AFileOfAnotherSchemaIsRefusedByName) {
+  tb::testing::TempDir dir;
+  write_text(dir / "results.csv", "patient,scenario\nP1,S1\n");
+  try {
+    read_results(dir / "results.csv");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("results.csv: not a results.csv of schema version"),
+              std::string::npos);
+  }
+}
+
+TEST(ThesisReference, ReadsTheTranscribedSummaryRows) {
+  // Thesis table B.13 (S1, mean distance 3dMD -> Kinect): Average 2.66 for M1, 2.5 for M4.
+  const ReferenceTable t = read_reference_table(default_reference_dir(), "B_13");
+  EXPECT_DOUBLE_EQ(*t.number("Average", t.column("M1")), 2.66);
+  EXPECT_DOUBLE_EQ(*t.number("Average", t.column("M4")), 2.5);
+  EXPECT_DOUBLE_EQ(*t.number("Median", t.column("M2")), 4.471);
+  const auto [m, s] = parse_plus_minus("13.4 \u00b1 10.4");
+  EXPECT_DOUBLE_EQ(*m, 13.4);
+  EXPECT_DOUBLE_EQ(*s, 10.4);
+  EXPECT_FALSE(parse_plus_minus("–").first);
+}
+
+// The gate: a baseline written from one run, then a run with changes.
+struct Gate : ::testing::Test {
+  tb::testing::TempDir dir;
+  fs::path base_run = dir / "base", run = dir / "run", baseline = dir / "baseline.yaml";
+  void SetUp() override {
+    fs::create_directories(base_run);
+    fs::create_directories(run);
+    write_results(base_run / "results.csv", {cell("P1", "M3", 2.50), cell("P2", "M3", 3.00),
+                                             cell("P1", "M4", 2.60)});
+    ASSERT_EQ(update_baseline(base_run, baseline), 3);
+  }
+};
+
+TEST_F(Gate, TheSameResultsPass) {
+  const CheckOutcome c = check_run(base_run, baseline);
+  EXPECT_TRUE(c.passed()) << c.table;
+  EXPECT_EQ(c.cells_compared, 3);
+  EXPECT_GT(c.metrics_compared, 6);
+}
+
+TEST_F(Gate, AChangeWithinToleranceAndTimingsPass) {
+  ResultRow a = cell("P1", "M3", 2.65);  // +0.15 mm of the 0.2 mm allowed
+  a.set("time_cell_ms", 99999.0);
+  write_results(run / "results.csv", {a, cell("P2", "M3", 3.0), cell("P1", "M4", 2.6)});
+  EXPECT_TRUE(check_run(run, baseline).passed());
+}
+
+TEST_F(Gate, AWorseMetricFailsNamingCellMetricAndAmounts) {
+  write_results(run / "results.csv",
+                {cell("P1", "M3", 2.95), cell("P2", "M3", 3.0), cell("P1", "M4", 2.6)});
+  const CheckOutcome c = check_run(run, baseline);
+  EXPECT_FALSE(c.passed());
+  ASSERT_EQ(c.regressions, 1);
+  const CheckFinding& f = c.findings.front();
+  EXPECT_EQ(f.cell, "P1/S2/M3");
+  EXPECT_EQ(f.metric, "mean_ref_to_model_mm");
+  EXPECT_NEAR(f.change, 0.45, 1e-9);
+  EXPECT_DOUBLE_EQ(f.tolerance, 0.2);
+  EXPECT_NE(c.table.find("REGRESSION  P1/S2/M3  mean_ref_to_model_mm  2.5"), std::string::npos)
+      << c.table;
+  EXPECT_NE(c.table.find("+0.45"), std::string::npos) << c.table;
+}
+
+TEST_F(Gate, ANewlyFailingCellAMissingCellAndAMissedPoseFail) {
+  ResultRow failed = cell("P2", "M3", 3.0);
+  failed.set("status", std::string("failed"));
+  failed.set("message", std::string("depth/0001_66.png: truncated PNG"));
+  write_results(run / "results.csv", {cell("P1", "M3", 2.5, /*frontal_hit=*/false), failed});
+  const CheckOutcome c = check_run(run, baseline);
+  EXPECT_EQ(c.regressions, 3) << c.table;
+  std::set<std::string> what;
+  for (const auto& f : c.findings)
+    if (f.regression) what.insert(f.cell + " " + f.metric);
+  EXPECT_EQ(what, (std::set<std::string>{"P1/S2/M3 pose_hit_frontal", "P2/S2/M3 status",
+                                         "P1/S2/M4 cell"}));
+}
+
+TEST_F(Gate, ABetterRunPassesAndReportsTheImprovement) {
+  write_results(run / "results.csv",
+                {cell("P1", "M3", 1.9), cell("P2", "M3", 3.0), cell("P1", "M4", 2.6)});
+  const CheckOutcome c = check_run(run, baseline);
+  EXPECT_TRUE(c.passed());
+  EXPECT_EQ(c.improvements, 1);
+}
+
+TEST_F(Gate, ABadBaselineIsAnErrorNamingTheFileAndKey) {
+  write_text(baseline, "format: torsobench-baseline/1\ntolerances:\n  mean_mm: {worse: higher, "
+                       "tolerance: 1}\ncells: {}\n");
+  try {
+    check_run(base_run, baseline);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("baseline.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tolerances.mean_mm: not a results.csv column"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace tb::reports

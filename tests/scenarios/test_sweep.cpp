@@ -1,0 +1,195 @@
+// The sweep definition's validation, and the runner end to end on two short synthetic patients,
+// one of them with a corrupt frame: failed rows for that patient only, and a resumed run that
+// equals an uninterrupted one.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "ground_truth/synth.hpp"
+#include "pipeline/io/dataset.hpp"
+#include "reports/results.hpp"
+#include "scenarios/runner.hpp"
+#include "scenarios/sweep.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace tb {
+namespace {
+
+namespace fs = std::filesystem;
+
+void write_text(const fs::path& f, const std::string& s) {
+  std::ofstream o(f, std::ios::binary);
+  o << s;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kSweep =
+    "name: t\npatients: all\nscenarios: [S1]\nmethods: [M3, M4]\nprofile: default\n"
+    "cell_time_cap_s: 60\n";
+
+struct SweepFile : ::testing::Test {
+  tb::testing::TempDir dir;
+  fs::path file = dir / "t.yaml";
+  void SetUp() override {
+    for (const char* s : {"S1", "S2"}) {
+      fs::copy_file(scenarios::default_scenario_dir() / (std::string(s) + ".yaml"),
+                    dir / (std::string(s) + ".yaml"));
+    }
+  }
+};
+
+TEST_F(SweepFile, ReadsTheRepositorysSweeps) {
+  const auto thesis = scenarios::load_sweep(scenarios::sweep_file("thesis"));
+  EXPECT_EQ(thesis.scenarios.size(), 4u);
+  EXPECT_EQ(thesis.methods, (std::vector<std::string>{"M1", "M2", "M3", "M4", "M5"}));
+  EXPECT_TRUE(thesis.patients.empty());  // all
+  const auto ci = scenarios::load_sweep(scenarios::sweep_file("ci"));
+  EXPECT_EQ(ci.name, "ci");
+  // The hash covers what decides the results, not the name: the two differ only in their
+  // datasets today.
+  EXPECT_EQ(thesis.config_hash(), ci.config_hash());
+}
+
+TEST_F(SweepFile, OverridesAndTheirHash) {
+  write_text(file, std::string(kSweep) + "params: {max_iterations: 50}\nmethod_params: {M3: "
+                                         "{max_iterations: 2}}\n");
+  const auto c = scenarios::load_sweep(file);
+  EXPECT_EQ(c.overrides_for("M3").at("max_iterations"), 2.0);
+  EXPECT_EQ(c.overrides_for("M4").at("max_iterations"), 50.0);
+  write_text(file, kSweep);
+  EXPECT_NE(scenarios::load_sweep(file).config_hash(), c.config_hash());
+}
+
+TEST_F(SweepFile, BadValuesAreErrorsNamingTheFileAndKey) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {std::string(kSweep) + "jobs: 3\n", "unknown key 'jobs'"},
+      {"name: t\npatients: all\nscenarios: [S9]\nmethods: [M3]\n", "scenarios: 'S9'"},
+      {"name: t\npatients: all\nscenarios: [S1, S1]\nmethods: [M3]\n", "scenarios: 'S1' twice"},
+      {"name: t\npatients: all\nscenarios: [S1]\nmethods: [M3]\nprofile: fast\n",
+       "profile: 'fast'"},
+      {std::string(kSweep) + "method_params: {M5: {max_iterations: 2}}\n",
+       "method_params.M5: not one of the sweep's methods"},
+      {"name: t\npatients: all\nscenarios: [S1]\nmethods: []\n", "methods: must be a non-empty"},
+  };
+  for (const auto& [text, expected] : cases) {
+    write_text(file, text);
+    const std::string e = error_of([&] { scenarios::load_sweep(file); });
+    EXPECT_NE(e.find(file.string()), std::string::npos) << text << " -> " << e;
+    EXPECT_NE(e.find(expected), std::string::npos) << text << " -> " << e;
+  }
+}
+
+// Two short synthetic patients; the second one's first depth frame is cut short.
+struct TwoPatients {
+  tb::testing::TempDir dir{"torsobench_sweep"};
+  fs::path corrupt_file;
+  TwoPatients() {
+    io::DatasetInfo info;
+    info.name = "sweep test";
+    info.patients = {"SW_1", "SW_2"};
+    io::write_dataset_info(dir.path(), info);
+    gt::SynthOptions o;
+    for (int i = 0; i < 2; ++i) {
+      gt::synthesize_patient(dir.path(), gt::PatientSpec{info.patients[static_cast<std::size_t>(i)],
+                                                         "test", 100, 7, i},
+                             o);
+    }
+    for (const auto& e : fs::directory_iterator(dir.path() / "SW_2" / "depth")) {
+      if (corrupt_file.empty() || e.path() < corrupt_file) corrupt_file = e.path();
+    }
+    fs::resize_file(corrupt_file, 100);
+  }
+};
+
+const TwoPatients& data() {
+  static const TwoPatients d;
+  return d;
+}
+
+sweep::SweepOptions options(const fs::path& sweep_file, const fs::path& out, int jobs) {
+  sweep::SweepOptions o;
+  o.dataset = data().dir.path();
+  o.out = out;
+  o.config = scenarios::load_sweep(sweep_file);
+  o.jobs = jobs;
+  o.save_models = false;
+  return o;
+}
+
+// Every column except the timings.
+std::vector<std::vector<std::string>> comparable(const fs::path& results) {
+  std::vector<std::vector<std::string>> out;
+  for (const auto& r : reports::read_results(results)) {
+    std::vector<std::string> cells;
+    for (const auto& c : reports::results_columns()) {
+      if (!reports::is_timing_column(c)) cells.push_back(r.text(c));
+    }
+    out.push_back(cells);
+  }
+  return out;
+}
+
+TEST_F(SweepFile, ACorruptPatientFailsAloneAndAResumedRunEqualsAnUninterruptedOne) {
+  write_text(file, kSweep);
+  // Uninterrupted, two workers.
+  const sweep::SweepOutcome full = sweep::run_sweep(options(file, dir / "full", 2));
+  EXPECT_EQ(full.cells, 4);
+  EXPECT_EQ(full.failed, 2);
+  const auto rows = reports::read_results(dir / "full" / "results.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  for (const auto& r : rows) {
+    if (r.text("patient") == "SW_1") {
+      EXPECT_EQ(r.text("status"), "ok") << r.text("message");
+      EXPECT_TRUE(r.number("mean_ref_to_model_mm")) << r.key();
+      EXPECT_TRUE(r.number("rotation_error_left_deg")) << r.key();
+      EXPECT_TRUE(r.number("jaccard_wPC_F")) << r.key();
+    } else {
+      EXPECT_EQ(r.text("status"), "failed");
+      // The loader's message, naming the broken file.
+      EXPECT_NE(r.text("message").find(data().corrupt_file.filename().string()),
+                std::string::npos)
+          << r.text("message");
+    }
+  }
+  // A kill after the first cell, in the middle of writing the second: keep the header, one row
+  // and half of the next.
+  fs::create_directories(dir / "resumed");
+  std::ifstream in(dir / "full" / "results.csv");
+  std::string header, first, second;
+  std::getline(in, header);
+  std::getline(in, first);
+  std::getline(in, second);
+  write_text(dir / "resumed" / "results.csv",
+             header + "\n" + first + "\n" + second.substr(0, second.size() / 2));
+  sweep::SweepOptions again = options(file, dir / "resumed", 1);
+  EXPECT_NE(error_of([&] { sweep::run_sweep(again); }).find("pass --resume"), std::string::npos);
+  again.resume = true;
+  const sweep::SweepOutcome resumed = sweep::run_sweep(again);
+  EXPECT_EQ(resumed.resumed, 1);
+  EXPECT_EQ(resumed.computed, 3);
+  EXPECT_EQ(comparable(dir / "resumed" / "results.csv"), comparable(dir / "full" / "results.csv"));
+  // Resuming a finished run computes nothing.
+  EXPECT_EQ(sweep::run_sweep(again).computed, 0);
+}
+
+TEST_F(SweepFile, AnUnknownMethodOrParameterFailsBeforeAnyWork) {
+  write_text(file, "name: t\npatients: all\nscenarios: [S1]\nmethods: [M3, M9]\n");
+  std::string e = error_of([&] { sweep::run_sweep(options(file, dir / "out", 1)); });
+  EXPECT_NE(e.find(file.string() + ": methods: "), std::string::npos) << e;
+  EXPECT_NE(e.find("M9"), std::string::npos) << e;
+  write_text(file, std::string(kSweep) + "params: {max_iteratons: 5}\n");
+  e = error_of([&] { sweep::run_sweep(options(file, dir / "out", 1)); });
+  EXPECT_NE(e.find("max_iteratons"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(dir / "out" / "results.csv"));
+}
+
+}  // namespace
+}  // namespace tb
