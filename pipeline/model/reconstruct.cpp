@@ -163,7 +163,7 @@ Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r,
   // 4. Registration of each lateral view to the frontal one.
   auto t = Clock::now();
   const auto pre = reg::choose_pre_alignments(r.views[0].rpc, r.views[2].rpc, r.views[1].rpc,
-                                              o.coarse.pre_rotation_deg);
+                                              o.coarse.pre_rotation_deg, o.coarse.sides);
   r.left.registration =
       reg::register_lateral(r.views[0].rpc, r.views[1].rpc, fine, o.coarse, pre[0]);
   r.right.registration =

@@ -1,6 +1,7 @@
 #include "pipeline/registration/view_registration.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -87,15 +88,33 @@ std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral,
 
 namespace {
 
-// The slope dz/dx of a least-squares plane z = a + b x through a cloud: negative when the +x
-// side of the surface is nearer the camera.
+// The slope dz/dx of a least-squares plane z = a + b x through the cloud's surface: negative when
+// the +x side of the surface is nearer the camera. Only points within 150 mm of the median depth
+// count: a registration segment without outlier removal (S2, S3) keeps flying pixels half-way to
+// the wall, and a few of them at 0.8 m behind the body outweigh the body's own slope.
 double depth_slope_along_x(const cloud::ViewCloud& c) {
-  const Eigen::Vector3f m = c.centroid();
+  if (c.points.empty()) return 0.0;
+  std::vector<float> z;
+  z.reserve(c.points.size());
+  for (const auto& p : c.points) z.push_back(p.z());
+  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+  const float z_med = z[z.size() / 2];
+  double n = 0.0, mx = 0.0, mz = 0.0;
+  for (const auto& p : c.points) {
+    if (std::abs(p.z() - z_med) > 150.0f) continue;
+    n += 1.0;
+    mx += p.x();
+    mz += p.z();
+  }
+  if (n < 3.0) return 0.0;
+  mx /= n;
+  mz /= n;
   double sxx = 0.0, sxz = 0.0;
   for (const auto& p : c.points) {
-    const double dx = p.x() - m.x();
+    if (std::abs(p.z() - z_med) > 150.0f) continue;
+    const double dx = p.x() - mx;
     sxx += dx * dx;
-    sxz += dx * (p.z() - m.z());
+    sxz += dx * (p.z() - mz);
   }
   return sxx > 0.0 ? sxz / sxx : 0.0;
 }
@@ -105,9 +124,12 @@ double depth_slope_along_x(const cloud::ViewCloud& c) {
 std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left,
                                                   const cloud::ViewCloud& right,
                                                   const cloud::ViewCloud& frontal,
-                                                  double pre_rotation_deg) {
+                                                  double pre_rotation_deg, LateralSides sides) {
   const auto l = pre_alignments(left, frontal, pre_rotation_deg);
   const auto r = pre_alignments(right, frontal, pre_rotation_deg);
+  // pre_alignments' order: {+x half, +rot}, {+x, -rot}, {-x, +rot}, {-x, -rot}.
+  if (sides == LateralSides::LeftAtPositiveX) return {l[1], r[2]};
+  if (sides == LateralSides::LeftAtNegativeX) return {l[2], r[1]};
   // The geometry decides first: a lateral view's side turned towards the camera is nearer in
   // depth; it is the same image side of the body as in the frontal view (mirrored or not), so
   // that half of the frontal view is its match, and the pre-rotation turns that side away from

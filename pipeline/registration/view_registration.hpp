@@ -13,6 +13,20 @@
 
 namespace tb::reg {
 
+// Which half of the frontal view each lateral view faces, and so the pre-rotation's direction.
+enum class LateralSides {
+  // The left view (the patient's left side towards the camera) matches the frontal half at +x:
+  // a patient facing an unmirrored camera has her left side on the image's right. It turns
+  // towards the frontal view by -pre_rotation about the camera's y axis (pointing down); the
+  // right view mirrors it. The thesis's protocol and camera; checked on the synthetic S1 runs.
+  LeftAtPositiveX,
+  LeftAtNegativeX,  // the same for mirrored images
+  // From the clouds alone: each view's side nearer in depth picks its half (see
+  // choose_pre_alignments). For recordings of unknown convention; weak at large yaw, where the
+  // visible surface of a turned torso is a dome with no clear depth slope.
+  Geometry,
+};
+
 struct CoarseParams {
   // Pre-rotation about the vertical axis through the lateral cloud's centroid (thesis: 25°, "the
   // average rotation difference between lateral and frontal poses"), then the lateral centroid
@@ -23,6 +37,7 @@ struct CoarseParams {
   std::string method = "M1";
   double max_correspondence_mm = 100.0;
   bool keypoints = true;  // false: coarse ICP on the whole clouds
+  LateralSides sides = LateralSides::LeftAtPositiveX;
 
   void validate() const;
 };
@@ -51,16 +66,16 @@ std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral,
                                            const cloud::ViewCloud& frontal,
                                            double pre_rotation_deg);
 
-// The turn's direction and which half of the frontal view each lateral view faces are not known
-// in advance (they depend on the protocol's direction and on whether the images are mirrored).
-// Each lateral view's side turned towards the camera is nearer in depth: that side's half of the
-// frontal view is its match and the pre-rotation turns that side away. When both views point
+// The pre-alignment of each lateral view, {left, right}. With LateralSides::Geometry: each
+// lateral view's side turned towards the camera is nearer in depth, so that side's half of the
+// frontal view is its match and the pre-rotation turns that side away; when both views point
 // the same way, of the joint choices with opposite halves and directions the one with the
-// smaller summed nearest-neighbour RMS is taken. Returns {left, right}.
+// smaller summed nearest-neighbour RMS is taken.
 std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left,
                                                   const cloud::ViewCloud& right,
                                                   const cloud::ViewCloud& frontal,
-                                                  double pre_rotation_deg);
+                                                  double pre_rotation_deg,
+                                                  LateralSides sides = LateralSides::LeftAtPositiveX);
 
 // `lateral` and `frontal` are the rPC clouds, each in its own depth camera frame; `pre` the
 // lateral view's pre-alignment.
