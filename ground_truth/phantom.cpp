@@ -380,14 +380,20 @@ BodyMesh Phantom::arm(int side, const BodyState& s) const {
   const Eigen::Vector3d hand = Eigen::Vector3d(sx * (waist.a + 0.42 * p_.arm_radius_mm), 0.60 * H_, 8.0) +
                                (side == 0 ? s.hand_offset_left : s.hand_offset_right);
   const double l1 = 0.188 * H_, l2 = 0.145 * H_;
-  // Two-bone IK: the elbow on the circle of solutions, on the side of the pole (out and back).
+  // Two-bone IK: the elbow on the circle of solutions, on the side of the pole: out to the side
+  // and 12-26° back (more lateral the further the elbow stands out), as hands on hips hold it.
+  // The pole used to point 29-56° back; the elbows then hid behind the torso as she turned, the
+  // closest depth class stayed on the chest until ~50° of yaw, and the automatic lateral poses
+  // came out at |yaw| 46-60° (thesis7 lateral hits 29 / 43 %). With the arm ahead of the chest
+  // from ~25° on, as the thesis describes ("for a lateral view, the closest body part will
+  // usually be the arm"), they are at 44-47° (hits 100 / 100 %).
   Eigen::Vector3d d = hand - shoulder;
   double dist = std::min(d.norm(), 0.98 * (l1 + l2));
   const Eigen::Vector3d dir = d.normalized();
   const double along = (l1 * l1 - l2 * l2 + dist * dist) / (2.0 * dist);
   const double radius = std::sqrt(std::max(0.0, l1 * l1 - along * along));
   const double out = std::clamp((p_.elbow_out_mm - 100.0) / 150.0, 0.0, 1.0);
-  Eigen::Vector3d pole = Eigen::Vector3d(sx * (0.5 + 0.5 * out), 0.0, -(0.9 - 0.5 * out)).normalized();
+  Eigen::Vector3d pole = Eigen::Vector3d(sx * (0.8 + 0.2 * out), 0.0, -(0.45 - 0.3 * out)).normalized();
   pole = (pole - pole.dot(dir) * dir).normalized();
   const double swing = (side == 0 ? s.elbow_swing_left_deg : s.elbow_swing_right_deg) * kPi / 180.0;
   pole = Eigen::AngleAxisd(swing, dir) * pole;

@@ -178,7 +178,7 @@ class Runner {
   };
   std::deque<Group> queue_;
   std::map<std::string, std::shared_ptr<PatientContext>> contexts_;
-  std::mutex queue_mutex_, context_mutex_, out_mutex_;
+  std::mutex queue_mutex_, context_mutex_, out_mutex_, log_mutex_;
   std::ofstream results_, log_;
   SweepOutcome outcome_;
   int done_ = 0;
@@ -186,6 +186,7 @@ class Runner {
 };
 
 void Runner::log(const std::string& line) {
+  std::lock_guard<std::mutex> lock(log_mutex_);
   const std::string l = now_text() + " " + line;
   if (log_) {
     log_ << l << "\n";
