@@ -40,7 +40,7 @@ std::vector<std::string> make_columns() {
           "coarse_rotation_error_" + s + "_deg", "coarse_translation_error_" + s + "_mm",
           "converged_" + s, "reason_" + s, "iterations_" + s, "fitness_" + s + "_mm2",
           "inlier_rms_" + s + "_mm", "identity_flag_" + s, "iteration_cap_hit_" + s,
-          "coarse_accepted_" + s, "keypoints_" + s})
+          "coarse_accepted_" + s, "coarse_turn_" + s + "_deg", "keypoints_" + s})
       c.push_back(n);
   }
   for (const char* t : {"poses", "segmentation", "clouds", "registration", "registration_left",

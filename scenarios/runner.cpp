@@ -113,6 +113,7 @@ void set_registration(ResultRow& row, const std::string& side, const model::Late
   row.set_flag("identity_flag_" + side, v.fine.identity_flag);
   row.set_flag("iteration_cap_hit_" + side, v.fine.iteration_cap_hit);
   row.set_flag("coarse_accepted_" + side, v.coarse_accepted);
+  row.set("coarse_turn_" + side + "_deg", v.coarse_turn_deg);
   row.set("keypoints_" + side, std::to_string(v.keypoints_source));
   row.set("time_registration_" + side + "_ms", v.time_ms);
 }

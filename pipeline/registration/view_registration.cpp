@@ -17,6 +17,8 @@ void CoarseParams::validate() const {
     throw std::invalid_argument("coarse.pre_rotation_deg must be in [-90, 90]");
   if (!(max_correspondence_mm > 0.0))
     throw std::invalid_argument("coarse.max_correspondence_mm must be > 0");
+  if (!(max_coarse_turn_deg >= 0.0 && max_coarse_turn_deg <= 180.0))
+    throw std::invalid_argument("coarse.max_coarse_turn_deg must be in [0, 180]");
   (void)method_info(method);
 }
 
@@ -198,8 +200,12 @@ ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::
   Eigen::Matrix4d T_coarse = v.T_pre;
   if (v.coarse.ok()) {
     const eval::NearestNeighbors nn(best_half.points);
-    v.coarse_accepted = alignment_rms(transformed(lateral, v.coarse.T_target_source), nn) <
-                        alignment_rms(transformed(lateral, v.T_pre), nn);
+    const Eigen::Matrix3d dR = v.coarse.T_target_source.topLeftCorner<3, 3>() *
+                               v.T_pre.topLeftCorner<3, 3>().transpose();
+    v.coarse_turn_deg = Eigen::AngleAxisd(dR).angle() * 180.0 / M_PI;
+    v.coarse_accepted = v.coarse_turn_deg <= p.max_coarse_turn_deg &&
+                        alignment_rms(transformed(lateral, v.coarse.T_target_source), nn) <
+                            alignment_rms(transformed(lateral, v.T_pre), nn);
     if (v.coarse_accepted) T_coarse = v.coarse.T_target_source;
   }
   v.fine = fine.align(lateral, best_half, T_coarse);

@@ -37,6 +37,12 @@ struct CoarseParams {
   std::string method = "M1";
   double max_correspondence_mm = 100.0;
   bool keypoints = true;  // false: coarse ICP on the whole clouds
+  // The coarse result is rejected when it turns the view by more than this away from the
+  // pre-alignment: the pre-rotation (25°) and the lateral poses (20-50° from frontal) leave at most
+  // ~30° to correct, and on the filtered clouds of S3/S4 the sparse hull keypoints let ICP slide
+  // 30-45° further (thesis7: pre-alignment 20-30° off, coarse result 57-66° off, "improving" the
+  // capped RMS all the same).
+  double max_coarse_turn_deg = 30.0;
   LateralSides sides = LateralSides::LeftAtPositiveX;
 
   void validate() const;
@@ -49,6 +55,7 @@ struct ViewRegistration {
   std::size_t keypoints_source = 0, keypoints_target = 0;
   RegistrationResult coarse, fine;
   bool coarse_accepted = false;  // the coarse result improved on the pre-alignment and was used
+  double coarse_turn_deg = 0.0;  // the coarse result's rotation relative to the pre-alignment
   Eigen::Matrix4d T_frontal_lateral = Eigen::Matrix4d::Identity();  // the final estimate (= fine's)
   double time_ms = 0.0;                                             // pre-alignment + coarse + fine
 };
