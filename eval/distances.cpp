@@ -93,7 +93,8 @@ OneSided measure(const std::vector<Eigen::Vector3f>& source, const Target& targe
 
 }  // namespace
 
-OneSided one_sided_distances(const std::vector<Eigen::Vector3f>& source, const MeshDistance& target,
+OneSided one_sided_distances_to_mesh(const std::vector<Eigen::Vector3f>& source,
+                                      const MeshDistance& target,
                              const DistanceOptions& options, const std::string& direction) {
   return measure_with(
       source, true, [&](const Eigen::Vector3f& q) { return target.distance(q.cast<double>()); },

@@ -61,7 +61,8 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
       reference.mesh.vertices, eval::Surface{*points, no_faces}, options, "reference_to_model");
   c.model_to_reference =
       reference.index
-          ? eval::one_sided_distances(*points, *reference.index, options, "model_to_reference")
+          ? eval::one_sided_distances_to_mesh(*points, *reference.index, options,
+                                                "model_to_reference")
           : eval::one_sided_distances(*points,
                                       eval::Surface{reference.mesh.vertices, reference.mesh.faces},
                                       options, "model_to_reference");

@@ -64,6 +64,10 @@ TEST(Distances, ConcentricSpheres) {
   const OneSided c2m = one_sided_distances(outer.vertices, surface(inner), {}, "outer_to_inner");
   EXPECT_NEAR(c2m.stats.min, 3.0, 1e-4);
   EXPECT_NEAR(c2m.stats.max, 3.0, 1e-4);
+  // The same against the mesh prepared once (the sweep's path): the same distances.
+  const MeshDistance prepared(inner.vertices, inner.faces);
+  const OneSided again = one_sided_distances_to_mesh(outer.vertices, prepared, {}, "outer_to_inner");
+  EXPECT_EQ(again.distances, c2m.distances);
   // Inner points to the outer mesh: 3 mm less the outer facets' sag, at most r(1 - cos(Δ/2)) for
   // a facet diagonal of Δ = √2° (1° rings and segments): 103·(1 - cos 0.707°) = 0.0078 mm.
   const OneSided back = one_sided_distances(inner.vertices, surface(outer), {}, "inner_to_outer");
