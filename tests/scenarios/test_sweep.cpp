@@ -181,12 +181,24 @@ TEST_F(SweepFile, ACorruptPatientFailsAloneAndAResumedRunEqualsAnUninterruptedOn
 }
 
 TEST_F(SweepFile, AnUnknownMethodOrParameterFailsBeforeAnyWork) {
+  // A dataset of one patient that is never opened: the configuration fails first.
+  io::DatasetInfo info;
+  info.name = "never opened";
+  info.patients = {"NOBODY"};
+  io::write_dataset_info(dir / "dataset", info);
+  auto opts = [&] {
+    sweep::SweepOptions o;
+    o.dataset = dir / "dataset";
+    o.out = dir / "out";
+    o.config = scenarios::load_sweep(file);
+    return o;
+  };
   write_text(file, "name: t\npatients: all\nscenarios: [S1]\nmethods: [M3, M9]\n");
-  std::string e = error_of([&] { sweep::run_sweep(options(file, dir / "out", 1)); });
+  std::string e = error_of([&] { sweep::run_sweep(opts()); });
   EXPECT_NE(e.find(file.string() + ": methods: "), std::string::npos) << e;
   EXPECT_NE(e.find("M9"), std::string::npos) << e;
   write_text(file, std::string(kSweep) + "params: {max_iteratons: 5}\n");
-  e = error_of([&] { sweep::run_sweep(options(file, dir / "out", 1)); });
+  e = error_of([&] { sweep::run_sweep(opts()); });
   EXPECT_NE(e.find("max_iteratons"), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(dir / "out" / "results.csv"));
 }
