@@ -162,6 +162,29 @@ Eigen::Matrix4d random_rigid(Rng& rng) {
   return T;
 }
 
+// The operator sets the camera so that the whole patient stays in the frame while she turns
+// (protocol, appendix A): when the sampled distance would let her elbows or hips reach a side
+// border (a patient with her elbows out can span 0.9 m), the camera moves back just enough,
+// with a 25 mm margin, checked on the posed body at 24 instants of the turn.
+void fit_in_frame(SceneParams& scene, const Phantom& phantom, const Motion& motion,
+                  const io::Intrinsics& depth, double duration_ms) {
+  const double tan_left = depth.cx / depth.fx, tan_right = (depth.width - depth.cx) / depth.fx;
+  const Eigen::Matrix4d T_depth_world = T_world_depth_camera(scene).inverse();
+  double back = 0.0;
+  for (int k = 0; k < 24; ++k) {
+    const double t = duration_ms / 1000.0 * k / 23.0;
+    const BodyMesh mesh = phantom.pose(motion.state(t));
+    const Eigen::Matrix4d T = T_depth_world * motion.T_world_body(t);
+    for (const auto& v : mesh.vertices) {
+      const Eigen::Vector3d p = (T * v.cast<double>().homogeneous()).head<3>();
+      if (p.z() <= 0.0) continue;
+      const double need = (p.x() < 0.0 ? (-p.x() + 25.0) / tan_left : (p.x() + 25.0) / tan_right) - p.z();
+      back = std::max(back, need);
+    }
+  }
+  scene.camera_distance_mm += back;
+}
+
 }  // namespace
 
 const std::vector<Preset>& presets() {
@@ -211,7 +234,7 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   breathing.chest_mm = body_rng.uniform(2.0, 8.0);
   breathing.abdomen_mm = body_rng.uniform(2.0, 8.0);
   const Phantom phantom(body, breathing);
-  const SceneParams scene = sample_scene(scene_rng, body.height_mm);
+  SceneParams scene = sample_scene(scene_rng, body.height_mm);
 
   PatientSummary summary;
   summary.id = spec.id;
@@ -225,6 +248,7 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
                       0.52 * body.height_mm);
 
   const io::Calibration calib = io::kinect_v1_default_calibration();
+  fit_in_frame(scene, phantom, motion, calib.depth, static_cast<double>(depth.back().timestamp_ms) - t0);
   const io::CameraModel depth_cam(calib.depth), color_cam(calib.color);
   const io::DepthRayTable depth_rays(depth_cam), color_rays(color_cam);
   const Eigen::Matrix4d T_depth_world = T_world_depth_camera(scene).inverse();
