@@ -287,6 +287,11 @@ std::shared_ptr<PatientContext> Runner::context(const std::string& patient) {
       fill_patient(*c, o_.dataset, patient, o_.reconstruct);
     } catch (const std::exception& e) {
       c->error = one_line(e.what());
+      // Only the site survives: the report reads an empty footage_frames as "the patient's
+      // shared work failed", and half-filled patient columns would read as results.
+      ResultRow base;
+      base.set("site", c->base.text("site"));
+      c->base = base;
     }
     c->ready = true;
     log(fmt::format("{}: patient prepared in {:.1f} s{}", patient, ms_since(t) / 1000.0,

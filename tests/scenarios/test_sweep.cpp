@@ -7,6 +7,8 @@
 
 #include "ground_truth/synth.hpp"
 #include "pipeline/io/dataset.hpp"
+#include "reports/csv.hpp"
+#include "reports/report.hpp"
 #include "reports/results.hpp"
 #include "scenarios/runner.hpp"
 #include "scenarios/sweep.hpp"
@@ -159,6 +161,15 @@ TEST_F(SweepFile, ACorruptPatientFailsAloneAndAResumedRunEqualsAnUninterruptedOn
           << r.text("message");
     }
   }
+  // The report marks the broken patient: in the failed cells, and as failed in the pose table
+  // (where it counts as a miss), with the loader's message.
+  const reports::ReportOutcome rep = reports::write_report({dir / "full", {}, {}, "auto"});
+  EXPECT_EQ(rep.failed_cells, 2);
+  const reports::CsvTable b1 = reports::read_csv(dir / "full" / "tables" / "table_B_1.csv");
+  ASSERT_GE(b1.rows.size(), 2u);
+  EXPECT_EQ(b1.rows[1][0], "SW_2");
+  EXPECT_EQ(b1.rows[1][7], "failed");
+  EXPECT_NE(b1.rows[1][8].find(data().corrupt_file.filename().string()), std::string::npos);
   // A kill after the first cell, in the middle of writing the second: keep the header, one row
   // and half of the next.
   fs::create_directories(dir / "resumed");
