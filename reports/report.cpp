@@ -698,16 +698,16 @@ ReportOutcome write_report(const ReportOptions& options) {
   w.text("Δ is ours minus the thesis's. The thesis measured real patients; a synthetic dataset "
          "is not those patients, so the differences say how our data and pipeline compare with "
          "its recordings, not whether either is right.");
-  w.failed_cells();
-  w.poses();
-  w.segmentation();
-  w.registration_tables();
-  w.extra_tables();
   const CsvTable head = headline(run, w.ref_dir);
   w.heading("Headline");
   w.table("Mean distance from the reference to the model (mm), average over the patients' "
           "finished cells; the thesis's in brackets (tables B.13–B.16).",
           head);
+  w.failed_cells();
+  w.poses();
+  w.segmentation();
+  w.registration_tables();
+  w.extra_tables();
   w.outcome.headline = render_markdown({Block{Block::Table, 0, "", head}});
   w.outcome.markdown = w.out / "report.md";
   w.outcome.html = w.out / "report.html";
