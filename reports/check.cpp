@@ -83,15 +83,6 @@ std::optional<double> as_number(const std::string& t) {
   return v;
 }
 
-std::string yaml_quote(const std::string& s) {
-  std::string o = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
-
 std::string findings_table(const std::vector<CheckFinding>& f) {
   std::vector<std::array<std::string, 7>> rows = {
       {"verdict", "cell", "metric", "baseline", "run", "change", "tolerance"}};
@@ -219,9 +210,9 @@ int update_baseline(const fs::path& run_dir, const fs::path& baseline_file) {
       "# tolerance. Rewrite it only on purpose: `torsobench check --run RUN --baseline THIS\n"
       "# --update` (README, \"Updating the baseline\").\n"
       "format: torsobench-baseline/1\n";
-  o += "sweep: " + yaml_quote(sweep) + "\n";
-  o += "config_hash: " + yaml_quote(rows.front().text("config_hash")) + "\n";
-  o += "git_revision: " + yaml_quote(rows.front().text("git_revision")) + "\n";
+  o += "sweep: " + io::yaml_quoted(sweep) + "\n";
+  o += "config_hash: " + io::yaml_quoted(rows.front().text("config_hash")) + "\n";
+  o += "git_revision: " + io::yaml_quoted(rows.front().text("git_revision")) + "\n";
   o += "tolerances:\n";
   for (const auto& t : tolerances) {
     o += fmt::format("  {}: {{worse: {}, tolerance: {}}}\n", t.metric,
@@ -229,8 +220,8 @@ int update_baseline(const fs::path& run_dir, const fs::path& baseline_file) {
   }
   o += "cells:\n";
   for (const auto& r : rows) {
-    o += "  " + r.key() + ":\n    status: " + yaml_quote(r.text("status")) + "\n";
-    if (!r.text("message").empty()) o += "    message: " + yaml_quote(r.text("message")) + "\n";
+    o += "  " + r.key() + ":\n    status: " + io::yaml_quoted(r.text("status")) + "\n";
+    if (!r.text("message").empty()) o += "    message: " + io::yaml_quoted(r.text("message")) + "\n";
     for (const auto& t : tolerances) {
       if (!r.text(t.metric).empty()) o += "    " + t.metric + ": " + r.text(t.metric) + "\n";
     }

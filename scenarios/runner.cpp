@@ -138,15 +138,6 @@ std::string now_text() {
   return buf;
 }
 
-std::string yaml_quoted(const std::string& s) {
-  std::string o = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
-
 class Runner {
  public:
   explicit Runner(const SweepOptions& o) : o_(o), c_(o.config) {}
@@ -240,7 +231,7 @@ void Runner::open_results() {
     if (o_.resume) {
       std::ifstream manifest(o_.out / "run.yaml");
       for (std::string line; std::getline(manifest, line);) {
-        const std::string here = yaml_quoted(fs::absolute(o_.dataset).string());
+        const std::string here = io::yaml_quoted(fs::absolute(o_.dataset).string());
         if (line.rfind("dataset: ", 0) == 0 && line.substr(9) != here) {
           throw std::invalid_argument((o_.out / "run.yaml").string() + ": this run is of dataset " +
                                       line.substr(9) + ", not " + here +
@@ -474,10 +465,10 @@ SweepOutcome Runner::run() {
       fmt::format("format: torsobench-run/1\nsweep: {}\nsweep_file: {}\ndataset: {}\n"
                   "dataset_name: {}\nconfig_hash: {}\ngit_revision: {}\njobs: {}\nstarted: {}\n"
                   "cells: {}\n",
-                  yaml_quoted(c_.name), yaml_quoted(c_.file.string()),
-                  yaml_quoted(fs::absolute(o_.dataset).string()),
-                  yaml_quoted(io::read_dataset_info(o_.dataset).name), hash_,
-                  yaml_quoted(revision_), o_.jobs, now_text(), outcome_.cells));
+                  io::yaml_quoted(c_.name), io::yaml_quoted(c_.file.string()),
+                  io::yaml_quoted(fs::absolute(o_.dataset).string()),
+                  io::yaml_quoted(io::read_dataset_info(o_.dataset).name), hash_,
+                  io::yaml_quoted(revision_), o_.jobs, now_text(), outcome_.cells));
   log(fmt::format("sweep {} ({}) on {}: {} cells, {} already in results.csv, {} groups on {} "
                   "worker(s); configuration {}, revision {}",
                   c_.name, c_.file.string(), o_.dataset.string(), outcome_.cells, outcome_.resumed,

@@ -9,19 +9,7 @@
 namespace tb::io {
 namespace {
 
-// Quotes a YAML scalar so ids like 007 stay text.
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
+std::string quoted(const std::string& s) { return yaml_quoted(s); }  // ids like 007 stay text
 
 bool valid_patient_id(const std::string& id) {
   if (id.empty() || id == "." || id == "..") return false;

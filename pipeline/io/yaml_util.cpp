@@ -164,4 +164,17 @@ std::string shortest_text(T v) {
 
 std::string shortest(double v) { return shortest_text(v); }
 std::string shortest(float v) { return shortest_text(v); }
+std::string yaml_quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
 }  // namespace tb::io

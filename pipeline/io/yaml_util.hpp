@@ -39,6 +39,10 @@ void reject_unknown_keys(const YAML::Node& map, const std::vector<std::string>& 
 // Writes text atomically enough for our use (write to file, fail loudly).
 void write_text_file(const std::filesystem::path& file, const std::string& text);
 
+// A double-quoted YAML scalar (backslash, quote and newline escaped), so that ids like 007 and
+// texts with ': ' stay text.
+std::string yaml_quoted(const std::string& s);
+
 // Parses a whole string as a number (no trailing characters); false when it is not one.
 bool parse_number(const std::string& text, double& value);
 
