@@ -9,5 +9,5 @@ add_executable(torsobench
   cmd_segment.cpp
   cmd_sweep.cpp
   cmd_synth.cpp)
-target_link_libraries(torsobench PRIVATE torsobench::io torsobench::eval torsobench::ground_truth torsobench::pose torsobench::segmentation torsobench::registration torsobench::model torsobench::scenarios torsobench::sweep torsobench::reports opencv_imgproc opencv_imgcodecs CLI11::CLI11 fmt::fmt opencv_core)
+target_link_libraries(torsobench PRIVATE torsobench::io torsobench::eval torsobench::ground_truth torsobench::pose torsobench::segmentation torsobench::registration torsobench::model torsobench::scenarios torsobench::sweep torsobench::reports opencv_imgproc opencv_imgcodecs CLI11::CLI11 fmt::fmt opencv_core OpenMP::OpenMP_CXX)
 torsobench_warnings(torsobench)

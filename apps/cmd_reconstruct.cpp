@@ -1,8 +1,12 @@
 #include <fmt/format.h>
 
+#include <omp.h>
+
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <thread>
 
 #include "commands.hpp"
 #include "eval/distances.hpp"
@@ -38,7 +42,7 @@ std::string opt(const std::optional<double>& v) { return v ? num(*v) : ""; }
 
 // Writes one method's outputs into `out` and prints its summary; returns the status.
 int write_outputs(const ReconstructArgs& a, const std::string& method,
-                  const scenarios::Scenario& sc, const io::Patient& patient,
+                  const scenarios::Scenario& sc, const std::optional<model::ReferenceScan>& ref,
                   const model::Reconstruction& r, const fs::path& out) {
   fs::create_directories(out);
   reports::CsvTable t;
@@ -139,7 +143,6 @@ int write_outputs(const ReconstructArgs& a, const std::string& method,
                f.identity_flag ? " [identity result]" : "");
   }
   // Against the reference scan, when the dataset has one with its transform.
-  const std::optional<model::ReferenceScan> ref = model::load_reference(patient);
   if (ref && r.model.size() > 0) {
     const eval::Comparison c =
         model::compare_with_reference(*ref, r.model, r.views[1].depth_frame_id);
@@ -182,11 +185,33 @@ int run_reconstruct(const ReconstructArgs& a) {
   const model::ReconstructOptions options;
   // Poses, segmentation and clouds once; registration and model once per method.
   const model::Reconstruction views = model::prepare_views(patient, sc, options);
+  const std::optional<model::ReferenceScan> ref = model::load_reference(patient);  // once
+  // The methods register the same views side by side, one per core (each with its share of the
+  // cores for OpenMP); their outputs are written afterwards, in the order given.
+  std::vector<model::Reconstruction> results(methods.size());
+  std::vector<std::string> errors(methods.size());
+  const int procs = omp_get_num_procs();
+  const int workers = std::max(1, std::min<int>(procs, static_cast<int>(methods.size())));
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) {
+    pool.emplace_back([&] {
+      omp_set_num_threads(std::max(1, procs / workers));
+      for (std::size_t i = next++; i < methods.size(); i = next++) {
+        try {
+          results[i] = model::register_and_merge(patient, views, *methods[i], options);
+        } catch (const std::exception& e) {
+          errors[i] = e.what();
+        }
+      }
+    });
+  }
+  for (auto& t : pool) t.join();
   int status = 0;
   for (std::size_t i = 0; i < methods.size(); ++i) {
-    const model::Reconstruction r = model::register_and_merge(patient, views, *methods[i], options);
+    if (!errors[i].empty()) throw std::runtime_error(a.methods[i] + ": " + errors[i]);
     const fs::path out = methods.size() == 1 ? fs::path(a.out) : fs::path(a.out) / a.methods[i];
-    status = std::max(status, write_outputs(a, a.methods[i], sc, patient, r, out));
+    status = std::max(status, write_outputs(a, a.methods[i], sc, ref, results[i], out));
   }
   if (methods.size() > 1) {
     fmt::print("{} methods in {:.1f} s\n", methods.size(),
