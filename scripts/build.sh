@@ -7,6 +7,11 @@ build_dir="${BUILD_DIR:-$root/build}"
 
 "$root/scripts/install-deps.sh"
 
+# ccache (when installed, CMakeLists.txt uses it) keys on paths relative to the checkout, so
+# a second clone on the same machine reuses the first one's compiled objects.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}"
+export CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"
+
 generator=()
 if command -v ninja >/dev/null 2>&1 && [ ! -f "$build_dir/Makefile" ]; then generator=(-G Ninja); fi
 cmake -S "$root" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release >/dev/null
