@@ -14,7 +14,7 @@ out="${OUT_DIR:-$root/runs/default}"
 preset="${PRESET:-thesis7}"
 tb="$build_dir/apps/torsobench"
 
-"$root/scripts/build.sh"
+"$root/scripts/build.sh" torsobench  # the tests and benchmarks are test.sh's
 
 dataset="$out/dataset"
 # The marker names the generator's version (the git tree of ground_truth/), so a dataset left by
