@@ -196,14 +196,8 @@ int update_baseline(const fs::path& run_dir, const fs::path& baseline_file) {
     tolerances = old.tolerances;
     sweep = old.sweep;
   }
-  std::ifstream manifest(run_dir / "run.yaml");
-  for (std::string line; std::getline(manifest, line);) {
-    if (line.rfind("sweep: ", 0) == 0) {
-      sweep = line.substr(7);
-      if (sweep.size() >= 2 && sweep.front() == '"' && sweep.back() == '"')
-        sweep = sweep.substr(1, sweep.size() - 2);
-    }
-  }
+  const auto manifest = read_run_manifest(run_dir);
+  if (manifest.count("sweep")) sweep = manifest.at("sweep");
   std::string o =
       "# The CI accuracy baseline: `torsobench check --run RUN --baseline THIS` fails when a cell\n"
       "# newly fails or goes missing, or a metric gets worse than below by more than its\n"

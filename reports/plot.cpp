@@ -102,17 +102,6 @@ struct BarLayout {
 const unsigned char kPalette[][3] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44}, {40, 39, 214},
                                      {189, 103, 148}, {75, 86, 140}, {194, 119, 227}};
 
-std::string svg_escape(const std::string& s) {
-  std::string o;
-  for (const char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
-  }
-  return o;
-}
-
 }  // namespace
 
 void write_bar_chart(const std::filesystem::path& stem, const BarChart& c) {
@@ -156,14 +145,14 @@ void write_bar_chart(const std::filesystem::path& stem, const BarChart& c) {
           "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" "
           "fill=\"#{:02x}{:02x}{:02x}\"><title>{} {}: {:g}</title></rect>\n",
           x0, y0, bar_w - 1, L.top + L.h - y0, col[2], col[1], col[0],
-          svg_escape(s < c.series.size() ? c.series[s] : ""), svg_escape(c.groups[g]), v);
+          xml_escape(s < c.series.size() ? c.series[s] : ""), xml_escape(c.groups[g]), v);
     }
   }
   for (std::size_t g = 0; g < c.groups.size(); ++g) {
     const int x = static_cast<int>(L.group_x(g, ng));
     cv::putText(img, c.groups[g], {x - 10, L.top + L.h + 20}, font, 0.5, black, 1, cv::LINE_AA);
     svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", x,
-                       L.top + L.h + 20, svg_escape(c.groups[g]));
+                       L.top + L.h + 20, xml_escape(c.groups[g]));
   }
   for (std::size_t s = 0; s < c.series.size(); ++s) {
     const unsigned char* col = kPalette[s % (sizeof kPalette / sizeof kPalette[0])];
@@ -174,7 +163,7 @@ void write_bar_chart(const std::filesystem::path& stem, const BarChart& c) {
     svg += fmt::format(
         "<rect x=\"{}\" y=\"{}\" width=\"14\" height=\"12\" fill=\"#{:02x}{:02x}{:02x}\"/>"
         "<text x=\"{}\" y=\"{}\">{}</text>\n",
-        x, y - 10, col[2], col[1], col[0], x + 20, y, svg_escape(c.series[s]));
+        x, y - 10, col[2], col[1], col[0], x + 20, y, xml_escape(c.series[s]));
   }
   cv::rectangle(img, {L.left, L.top}, {L.left + L.w, L.top + L.h}, black, 1);
   cv::putText(img, c.title, {L.left, 25}, font, 0.55, black, 1, cv::LINE_AA);
@@ -183,13 +172,25 @@ void write_bar_chart(const std::filesystem::path& stem, const BarChart& c) {
       "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>\n"
       "<text x=\"{}\" y=\"25\" font-size=\"15\">{}</text>\n<text x=\"6\" y=\"{}\">{}</text>\n"
       "</svg>\n",
-      L.left, L.top, L.w, L.h, L.left, svg_escape(c.title), L.top - 8, svg_escape(c.y_label));
+      L.left, L.top, L.w, L.h, L.left, xml_escape(c.title), L.top - 8, xml_escape(c.y_label));
   const std::string png = stem.string() + ".png";
   if (!cv::imwrite(png, img)) throw std::runtime_error(png + ": cannot write the PNG figure");
   const std::string svg_file = stem.string() + ".svg";
   std::ofstream out(svg_file, std::ios::binary | std::ios::trunc);
   out << svg;
   if (!out) throw std::runtime_error(svg_file + ": cannot write the SVG figure");
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (const char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else if (c == '"') o += "&quot;";
+    else o += c;
+  }
+  return o;
 }
 
 }  // namespace tb::reports

@@ -41,6 +41,9 @@ struct BarChart {
   int width = 900, height = 460;
 };
 
+// Text for SVG or HTML: <, >, & and " as entities (the SVG figures and the HTML report share it).
+std::string xml_escape(const std::string& s);
+
 // Writes <stem>.png (OpenCV) and <stem>.svg (vector, the same drawing); throws naming the file.
 void write_bar_chart(const std::filesystem::path& stem, const BarChart& chart);
 

@@ -53,21 +53,6 @@ void add_unique(std::vector<std::string>& v, const std::string& s) {
   if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
 }
 
-std::map<std::string, std::string> read_manifest(const fs::path& file) {
-  std::map<std::string, std::string> m;
-  std::ifstream in(file);
-  std::string line;
-  while (std::getline(in, line)) {
-    const auto colon = line.find(':');
-    if (colon == std::string::npos) continue;
-    std::string v = line.substr(colon + 1);
-    while (!v.empty() && v.front() == ' ') v.erase(v.begin());
-    if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
-    m[line.substr(0, colon)] = v;
-  }
-  return m;
-}
-
 Run load_run(const fs::path& dir) {
   Run run;
   run.rows = read_results(dir / "results.csv");
@@ -77,7 +62,7 @@ Run load_run(const fs::path& dir) {
     add_unique(run.methods, r.text("method"));
   }
   for (const auto& r : run.rows) run.by_key[r.key()] = &r;
-  if (fs::exists(dir / "run.yaml")) run.manifest = read_manifest(dir / "run.yaml");
+  run.manifest = read_run_manifest(dir);
   return run;
 }
 
@@ -145,20 +130,9 @@ std::string render_markdown(const std::vector<Block>& doc) {
   return o;
 }
 
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (const char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
-  }
-  return o;
-}
-
 // Markdown's `code` and **bold** in our text blocks, as HTML.
 std::string html_inline(const std::string& s) {
-  std::string o, e = html_escape(s);
+  std::string o, e = xml_escape(s);
   bool code = false, bold = false;
   for (std::size_t i = 0; i < e.size(); ++i) {
     if (e[i] == '`') {
@@ -177,7 +151,7 @@ std::string html_inline(const std::string& s) {
 
 std::string render_html(const std::vector<Block>& doc, const std::string& title) {
   std::string o =
-      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
+      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + xml_escape(title) +
       "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;}"
       "table{border-collapse:collapse;margin:0 0 1.5em;}td,th{border:1px solid #bbb;padding:2px "
       "8px;text-align:right;}td:first-child,th:first-child{text-align:left;}"
@@ -205,18 +179,18 @@ std::string render_html(const std::vector<Block>& doc, const std::string& title)
         break;
       }
       case Block::Image:
-        o += "<p><img src=\"" + html_escape(b.table.header.at(0)) + "\" alt=\"" +
-             html_escape(b.text) + "\"></p>\n";
+        o += "<p><img src=\"" + xml_escape(b.table.header.at(0)) + "\" alt=\"" +
+             xml_escape(b.text) + "\"></p>\n";
         break;
       case Block::Table: {
         if (!b.text.empty()) o += "<p>" + html_inline(b.text) + "</p>\n";
         o += "<table><tr>";
-        for (const auto& h : b.table.header) o += "<th>" + html_escape(h) + "</th>";
+        for (const auto& h : b.table.header) o += "<th>" + xml_escape(h) + "</th>";
         o += "</tr>\n";
         for (const auto& r : b.table.rows) {
           const bool failed = std::find(r.begin(), r.end(), "FAILED") != r.end();
           o += failed ? "<tr class=\"failed\">" : "<tr>";
-          for (const auto& c : r) o += "<td>" + html_escape(c) + "</td>";
+          for (const auto& c : r) o += "<td>" + xml_escape(c) + "</td>";
           o += "</tr>\n";
         }
         o += "</table>\n";

@@ -155,4 +155,20 @@ void write_results(const std::filesystem::path& file, const std::vector<ResultRo
   write_csv(file, t);
 }
 
+std::map<std::string, std::string> read_run_manifest(const std::filesystem::path& run_dir) {
+  const std::filesystem::path file = run_dir / "run.yaml";
+  std::map<std::string, std::string> m;
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string v = line.substr(colon + 1);
+    while (!v.empty() && v.front() == ' ') v.erase(v.begin());
+    if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+    m[line.substr(0, colon)] = v;
+  }
+  return m;
+}
+
 }  // namespace tb::reports

@@ -51,4 +51,8 @@ std::vector<ResultRow> read_results(const std::filesystem::path& file, bool drop
 // Writes the rows (atomically), in the given order.
 void write_results(const std::filesystem::path& file, const std::vector<ResultRow>& rows);
 
+// The run's manifest, OUT/run.yaml (written by the sweep): its top-level `key: value` lines,
+// quotes removed. Empty when the file is absent.
+std::map<std::string, std::string> read_run_manifest(const std::filesystem::path& run_dir);
+
 }  // namespace tb::reports

@@ -68,8 +68,11 @@ void fill_patient(PatientContext& c, const fs::path& dataset, const std::string&
   c.poses = pose::select_patient_poses(p, o.pose, o.pairing);
   c.time_poses_ms = ms_since(t);
   const char* names[3] = {"left", "frontal", "right"};
-  if (p.has_pose_annotations()) {
-    const io::PoseAnnotations a = p.read_pose_annotations();
+  const std::optional<io::PoseAnnotations> annotations =
+      p.has_pose_annotations() ? std::optional<io::PoseAnnotations>(p.read_pose_annotations())
+                               : std::nullopt;
+  if (annotations) {
+    const io::PoseAnnotations& a = *annotations;
     for (const io::View v : io::kViews) {
       const auto k = static_cast<std::size_t>(v);
       const std::string n = names[k];
@@ -84,7 +87,7 @@ void fill_patient(PatientContext& c, const fs::path& dataset, const std::string&
       c.base.set("pose_distance_" + n + "_pct", h.distance_pct);
     }
   }
-  if (p.has_pose_annotations() && p.read_pose_annotations().manual) {
+  if (annotations && annotations->manual) {
     const model::SegmentationEvaluation e = model::evaluate_segmentation(p, o.segmentation);
     for (std::size_t k = 0; k < model::kEvaluatedSegments.size(); ++k) {
       if (!e.scores[k]) continue;
