@@ -123,8 +123,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
         const float th = theta[k];
         const float sigma = static_cast<float>(p.lateral_scale) *
                             (0.8f + 0.035f * th / std::max(0.02f, 1.5707963f - th)) * kNorm;
-        const int su = std::clamp(static_cast<int>(std::floor(static_cast<float>(u) + sigma * ox + 0.5f)), 0, W - 1);
-        const int sv = std::clamp(static_cast<int>(std::floor(static_cast<float>(v) + sigma * oy + 0.5f)), 0, H - 1);
+        const int su = std::clamp(floor_int(static_cast<float>(u) + sigma * ox + 0.5f), 0, W - 1);
+        const int sv = std::clamp(floor_int(static_cast<float>(v) + sigma * oy + 0.5f), 0, H - 1);
         const std::size_t src = seen.index(su, sv);
         z2[k] = z[src];
         t2[k] = theta[src];
@@ -171,8 +171,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
         }
         if (std::max(d0, d1) <= can_shadow) continue;
         const float lo = std::min(p0, p1), hi = std::max(p0, p1);
-        const int a = std::max(static_cast<int>(std::ceil(lo)), -margin);
-        const int b = std::min(static_cast<int>(std::floor(hi)), W);
+        const int a = std::max(ceil_int(lo), -margin);
+        const int b = std::min(floor_int(hi), W);
         const float slope = hi > lo ? (d1 - d0) / (p1 - p0) : 0.0f;
         for (int c = a; c <= b; ++c) L[c] = std::max(L[c], d0 + slope * (static_cast<float>(c) - p0));
       }
@@ -180,7 +180,7 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       for (int u = 0; u < W; ++u) {
         const float d = D[u];
         if (d <= 0.0f) continue;
-        const int c = static_cast<int>(std::floor(static_cast<float>(u) - d + 0.5f));
+        const int c = floor_int(static_cast<float>(u) - d + 0.5f);
         if (c < -margin || c > W) continue;
         // Shadowed when something at least max(15 mm, 1.5 %) nearer lights this column.
         const float tol = d * std::max(15.0f / zr[u], 0.015f);
@@ -245,6 +245,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
     z = z_buf.data();
   }
 
+  const float z_max = *std::max_element(z, z + N);  // z is final from here on
+
   // Dropout at grazing incidence.
   if (p.grazing_dropout) {
     const float a0 = static_cast<float>(p.grazing_start_deg * kPi / 180.0);
@@ -264,7 +266,6 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
                                                     : p.speckle_fraction * std::pow(r, p.speckle_exponent);
       return std::min(0.5, frac / kMeanBlob);
     };
-    const float z_max = *std::max_element(z, z + N);
     const double p_max = z_max > 0.0f ? rate(z_max) : 0.0;
     const int du[4][4] = {{0, 0, 0, 0}, {0, 1, 1, 1}, {0, 1, 0, 1}, {0, 1, 0, -1}};
     const int dv[4][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 1, 1}, {0, 0, 1, 0}};
@@ -297,8 +298,7 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
     // depth (incidence up to 60°; beyond, the full model), and the depth of each disparity step.
     thread_local std::vector<float> sigma_px;
     thread_local std::vector<std::uint16_t> step_depth;
-    const float z_top = *std::max_element(z, z + N);
-    sigma_px.resize(static_cast<std::size_t>(std::ceil(std::max(0.0f, z_top))) + 2);
+    sigma_px.resize(static_cast<std::size_t>(std::ceil(std::max(0.0f, z_max))) + 2);
     for (std::size_t d = 1; d < sigma_px.size(); ++d) {
       const double zm = static_cast<double>(d) * 0.001 - 0.4;
       sigma_px[d] = static_cast<float>(base_scale * (0.0012 + 0.0019 * zm * zm) * bf / (static_cast<double>(d) * d));
@@ -321,7 +321,7 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
         const float sigma = theta[k] > t60
                                 ? static_cast<float>(p.axial_sigma_mm(depth, theta[k]) * bf) / (depth * depth)
                                 : sigma_px[static_cast<std::size_t>(depth + 0.5f)];
-        const int q = static_cast<int>(std::floor((d0 + rng.fast_normal() * sigma) * fsteps + 0.5f));
+        const int q = floor_int((d0 + rng.fast_normal() * sigma) * fsteps + 0.5f);
         if (q <= 0) continue;
         if (static_cast<std::size_t>(q) < step_depth.size()) {
           row[u] = step_depth[static_cast<std::size_t>(q)];

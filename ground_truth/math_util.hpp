@@ -12,4 +12,16 @@ inline double smoothstep(double e0, double e1, double x) {
   return t * t * (3.0 - 2.0 * t);
 }
 
+// floor and ceil to int for finite values within int range. Without SSE4.1 (the baseline
+// x86-64 target) std::floor(float) is a libm call; on the sensor model's per-pixel paths it
+// took ~9 % of the time. These give the same integers.
+inline int floor_int(float x) {
+  const int i = static_cast<int>(x);  // truncates towards zero
+  return i - (x < static_cast<float>(i));
+}
+inline int ceil_int(float x) {
+  const int i = static_cast<int>(x);
+  return i + (x > static_cast<float>(i));
+}
+
 }  // namespace tb::gt

@@ -151,14 +151,4 @@ void add_background(const SceneParams& s, const Eigen::Matrix4d& T_camera_world,
   }
 }
 
-void composite_background(const RenderOutput& bg, RenderOutput& out) {
-  for (std::size_t k = 0; k < out.z.size(); ++k) {
-    if (bg.z[k] <= 0.0f || (out.z[k] != 0.0f && out.z[k] <= bg.z[k])) continue;
-    out.z[k] = bg.z[k];
-    out.normal[k] = bg.normal[k];
-    out.label[k] = bg.label[k];
-    out.albedo[k] = bg.albedo[k];
-  }
-}
-
 }  // namespace tb::gt

@@ -58,8 +58,4 @@ Eigen::Matrix4d T_world_depth_camera(const SceneParams& scene);
 void add_background(const SceneParams& scene, const Eigen::Matrix4d& T_camera_world,
                     const io::DepthRayTable& rays, RenderOutput& out);
 
-// The same from a background rendered once (the room does not move): where `background` is
-// nearer than `out` or `out` is empty, its pixel is copied.
-void composite_background(const RenderOutput& background, RenderOutput& out);
-
 }  // namespace tb::gt

@@ -289,11 +289,12 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       const Eigen::Matrix4d T_world_body = motion.T_world_body(t);
       const Eigen::Matrix4d T_depth_body = T_depth_world * T_world_body;
       const BodyMesh mesh = phantom.pose(motion.state(t));
+      // The room first, the body over it by the z-test: one copy instead of a clear and a
+      // composite pass. The room's label is 0, so the label image is the body's alone.
       RenderOutput& seen = seen_buf[static_cast<std::size_t>(omp_get_thread_num())];
-      seen.reset(calib.depth.width, calib.depth.height);
+      seen = depth_room;
       rasterize(mesh, T_depth_body, depth_cam, seen, true);
       const cv::Mat labels = to_label_image(seen);
-      composite_background(depth_room, seen);
       // A repeated image reuses the noise of the frame it repeats: the same image, byte for byte.
       long source = i;
       while (source > 0 && depth[static_cast<std::size_t>(source)].repeat) --source;
@@ -320,9 +321,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       const double t = f.content_time_s;
       const BodyMesh mesh = phantom.pose(motion.state(t));
       RenderOutput& seen = seen_buf[static_cast<std::size_t>(omp_get_thread_num())];
-      seen.reset(calib.color.width, calib.color.height);
+      seen = color_room;
       rasterize(mesh, T_color_world * motion.T_world_body(t), color_cam, seen, true);
-      composite_background(color_room, seen);
       Rng noise = stream(kColorNoise, static_cast<std::uint64_t>(source));
       const cv::Mat img = shade_color(seen, light_color, scene.ambient, o.color, noise);
       io::write_color_image(paths.color_dir / io::frame_file_name(f.id_text, f.timestamp_ms, o.jpeg_color ? ".jpg" : ".png"),

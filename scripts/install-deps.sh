@@ -7,7 +7,7 @@ packages=(
   cmake g++ make ninja-build ccache pkg-config
   libeigen3-dev
   libopencv-dev
-  libpng-dev         # depth PNGs written with a fixed row filter
+  libdeflate-dev     # fast DEFLATE for the PNGs the generator writes
   libpcl-dev
   libcgal-dev
   libnanoflann-dev   # exact nearest-neighbour k-d tree for the distances

@@ -16,5 +16,5 @@ add_library(torsobench::io ALIAS tb_io)
 target_include_directories(tb_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tb_io
   PUBLIC Eigen3::Eigen opencv_core yaml-cpp
-  PRIVATE opencv_imgcodecs opencv_imgproc PNG::PNG OpenMP::OpenMP_CXX)
+  PRIVATE opencv_imgcodecs opencv_imgproc PkgConfig::libdeflate OpenMP::OpenMP_CXX)
 torsobench_warnings(tb_io)

@@ -24,7 +24,8 @@ cv::Mat read_mask_png(const std::filesystem::path& file,
 cv::Mat read_label_png(const std::filesystem::path& file,
                        std::optional<cv::Size> expected = std::nullopt);
 
-// PNG compression level 0..9; 1 is fast and still roughly halves a depth frame.
+// DEFLATE level 1..12 (libdeflate; lower values count as 1): 1 is fast and still shrinks a
+// noisy depth frame to about a fifth.
 void write_depth_png(const std::filesystem::path& file, const cv::Mat& depth_mm,
                      int png_compression = 1);
 // Writes PNG or JPEG by the file's extension; jpeg_quality 0..100.

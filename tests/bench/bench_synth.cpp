@@ -26,11 +26,10 @@ struct Frame {
   Frame() {
     scene.camera_height_mm = 0.75 * body.height_mm;
     T_depth_world = T_world_depth_camera(scene).inverse();
-    seen.reset(640, 480);
     room.reset(640, 480);
     add_background(scene, T_depth_world, rays, room);
+    seen = room;
     rasterize(mesh, T_depth_world, cam, seen, true);
-    composite_background(room, seen);
   }
 };
 
