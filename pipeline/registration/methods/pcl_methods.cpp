@@ -9,11 +9,13 @@
 namespace tb::reg {
 namespace {
 
-// Point-to-point pairs between partly overlapping views: with one-way nearest neighbours the
-// lateral view's points beyond the frontal half all pull towards its border and the estimate
-// stalls 5-12° off (measured on thesis7, S2); mutual nearest neighbours only (PCL's reciprocal
-// correspondences) leave those out. The default profile uses them; the thesis profile keeps
-// PCL's default (one-way).
+// Pairs between partly overlapping views: with one-way nearest neighbours the lateral view's
+// points beyond the frontal half all pull towards its border. Point-to-point ICP then stalls
+// 5-12° off (measured on thesis7, S2). Point-to-plane slides less along the surface but is biased
+// the same way: M3 on thesis7 S2 had a mean rotation error over the 14 lateral views of 1.14°
+// one-way and 0.84° mutual, with 12 and 13 views within 2°. Mutual nearest neighbours only (PCL's
+// reciprocal correspondences) leave those points out. The default profile uses them for M1, M2,
+// M3 and M5; the thesis profile keeps PCL's default (one-way). GICP (M4) has no such switch.
 ParamSpec reciprocal_param() {
   return {"reciprocal", "0/1", "1: only mutual nearest neighbours are pairs", 1, 0, 0, 1};
 }
@@ -61,11 +63,14 @@ MethodInfo make_info_M3() {
   using Reg = pcl::IterativeClosestPointWithNormals<PointN, PointN, double>;
   auto params = common_params();
   params.push_back(detail::normal_k_param());
+  params.push_back(reciprocal_param());
   return {"M3",
           "point-to-plane ICP (Chen & Medioni; linear least squares), "
           "pcl::IterativeClosestPointWithNormals",
           params, [](const Params& p) -> std::unique_ptr<Method> {
-            return std::make_unique<NormalMethod<Reg>>(p, [](Reg&, const Params&) {});
+            return std::make_unique<NormalMethod<Reg>>(p, [](Reg& r, const Params& q) {
+              r.setUseReciprocalCorrespondences(q.get("reciprocal") > 0.5);
+            });
           }};
 }
 
@@ -103,11 +108,13 @@ MethodInfo make_info_M5() {
   using Reg = pcl::IterativeClosestPoint<PointN, PointN, double>;
   auto params = common_params();
   params.push_back(detail::normal_k_param());
+  params.push_back(reciprocal_param());
   return {"M5",
           "point-to-plane ICP with Levenberg-Marquardt estimation, "
           "pcl::TransformationEstimationPointToPlane",
           params, [](const Params& p) -> std::unique_ptr<Method> {
-            return std::make_unique<NormalMethod<Reg>>(p, [](Reg& r, const Params&) {
+            return std::make_unique<NormalMethod<Reg>>(p, [](Reg& r, const Params& q) {
+              r.setUseReciprocalCorrespondences(q.get("reciprocal") > 0.5);
               r.setTransformationEstimation(
                   std::make_shared<pcl::registration::TransformationEstimationPointToPlane<
                       PointN, PointN, double>>());
