@@ -5,7 +5,7 @@
 format: torsobench-baseline/1
 sweep: "ci"
 config_hash: "5ae2282a39ec963f"
-git_revision: "9c08777"
+git_revision: "a598456"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -56,9 +56,9 @@ cells:
     translation_error_right_mm: 1.2298632916888401
   CI_001/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 2.7365004846160397
-    mean_model_to_ref_mm: 32.300835602689155
-    hausdorff_ref_to_model_mm: 45.39735272989341
+    mean_ref_to_model_mm: 2.7907275939587484
+    mean_model_to_ref_mm: 32.295336165417375
+    hausdorff_ref_to_model_mm: 45.992138053177115
     jaccard_wPC_F: 0.9336423231066211
     jaccard_rPC_F: 0.7507175071750718
     jaccard_rPC_R: 0.6829167913798264
@@ -66,10 +66,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.1708326171990477
-    translation_error_left_mm: 4.535027128865674
-    rotation_error_right_deg: 0.7551908238537588
-    translation_error_right_mm: 1.0550104229000499
+    rotation_error_left_deg: 2.118245098238863
+    translation_error_left_mm: 4.437178057562025
+    rotation_error_right_deg: 0.637582642582079
+    translation_error_right_mm: 1.0158446438095956
   CI_001/S1/M4:
     status: "ok"
     mean_ref_to_model_mm: 2.792748251455238
@@ -88,9 +88,9 @@ cells:
     translation_error_right_mm: 1.0001348285786957
   CI_001/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 2.736500550822532
-    mean_model_to_ref_mm: 32.30083591083842
-    hausdorff_ref_to_model_mm: 45.39734953860426
+    mean_ref_to_model_mm: 2.790662590386004
+    mean_model_to_ref_mm: 32.2951760147643
+    hausdorff_ref_to_model_mm: 45.99215471952952
     jaccard_wPC_F: 0.9336423231066211
     jaccard_rPC_F: 0.7507175071750718
     jaccard_rPC_R: 0.6829167913798264
@@ -98,10 +98,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.1708330415755386
-    translation_error_left_mm: 4.535026261620445
-    rotation_error_right_deg: 0.7551908716046982
-    translation_error_right_mm: 1.0550123668961169
+    rotation_error_left_deg: 2.118294793321077
+    translation_error_left_mm: 4.437204390712081
+    rotation_error_right_deg: 0.6377219910236351
+    translation_error_right_mm: 1.0153894486770985
   CI_001/S2/M1:
     status: "ok"
     mean_ref_to_model_mm: 3.6222806235323883
@@ -136,9 +136,9 @@ cells:
     translation_error_right_mm: 4.724006558858529
   CI_001/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.582769717205291
-    mean_model_to_ref_mm: 33.19635908983908
-    hausdorff_ref_to_model_mm: 53.210417184955716
+    mean_ref_to_model_mm: 3.36190200878804
+    mean_model_to_ref_mm: 32.91119899689021
+    hausdorff_ref_to_model_mm: 53.745883753653814
     jaccard_wPC_F: 0.9336423231066211
     jaccard_rPC_F: 0.7507175071750718
     jaccard_rPC_R: 0.6829167913798264
@@ -146,10 +146,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.2390442186105837
-    translation_error_left_mm: 3.865931158969127
-    rotation_error_right_deg: 1.9719278704228778
-    translation_error_right_mm: 3.135472393638565
+    rotation_error_left_deg: 1.6823356040590238
+    translation_error_left_mm: 4.027040622631224
+    rotation_error_right_deg: 1.1709001713958143
+    translation_error_right_mm: 2.5908736877415994
   CI_001/S2/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.3844523874136114
@@ -168,9 +168,9 @@ cells:
     translation_error_right_mm: 2.6014331308585623
   CI_001/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.581796807620873
-    mean_model_to_ref_mm: 33.19623212569132
-    hausdorff_ref_to_model_mm: 53.210417184955716
+    mean_ref_to_model_mm: 3.366234471102239
+    mean_model_to_ref_mm: 32.91475352889901
+    hausdorff_ref_to_model_mm: 53.85507432027909
     jaccard_wPC_F: 0.9336423231066211
     jaccard_rPC_F: 0.7507175071750718
     jaccard_rPC_R: 0.6829167913798264
@@ -178,10 +178,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.239042048728773
-    translation_error_left_mm: 3.86593424639991
-    rotation_error_right_deg: 1.9702145855869142
-    translation_error_right_mm: 3.1367326361031793
+    rotation_error_left_deg: 1.685481954272231
+    translation_error_left_mm: 4.026034758230273
+    rotation_error_right_deg: 1.1195721771196536
+    translation_error_right_mm: 2.571117345242042
   CI_001/S3/M1:
     status: "ok"
     mean_ref_to_model_mm: 3.3963593297363053
@@ -216,9 +216,9 @@ cells:
     translation_error_right_mm: 2.6429731092597812
   CI_001/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.8580312567714357
-    mean_model_to_ref_mm: 33.301273445594255
-    hausdorff_ref_to_model_mm: 57.68387280362801
+    mean_ref_to_model_mm: 3.390859206769013
+    mean_model_to_ref_mm: 32.948616356418825
+    hausdorff_ref_to_model_mm: 54.256482144854616
     jaccard_wPC_F: 0.9336423231066211
     jaccard_rPC_F: 0.7507175071750718
     jaccard_rPC_R: 0.6829167913798264
@@ -226,10 +226,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.032580908499601
-    translation_error_left_mm: 4.584809027250924
-    rotation_error_right_deg: 2.0813300271050688
-    translation_error_right_mm: 3.3438491627360434
+    rotation_error_left_deg: 1.581866367429212
+    translation_error_left_mm: 4.047578806475451
+    rotation_error_right_deg: 1.0608569209024712
+    translation_error_right_mm: 2.563595607822807
   CI_001/S3/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.339636378171843
@@ -248,9 +248,9 @@ cells:
     translation_error_right_mm: 2.5507566238402486
   CI_001/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8580192245665015
-    mean_model_to_ref_mm: 33.30124775567978
-    hausdorff_ref_to_model_mm: 57.68378178861211
+    mean_ref_to_model_mm: 3.3908841561662104
+    mean_model_to_ref_mm: 32.94774822607048
+    hausdorff_ref_to_model_mm: 54.257780130688154
     jaccard_wPC_F: 0.9336423231066211
     jaccard_rPC_F: 0.7507175071750718
     jaccard_rPC_R: 0.6829167913798264
@@ -258,10 +258,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.0325826155391087
-    translation_error_left_mm: 4.584811935316321
-    rotation_error_right_deg: 2.081326921029929
-    translation_error_right_mm: 3.3438123914102578
+    rotation_error_left_deg: 1.5824758648712747
+    translation_error_left_mm: 4.048677410198739
+    rotation_error_right_deg: 1.0599733546229237
+    translation_error_right_mm: 2.5642880384103344
   CI_001/S4/M1:
     status: "ok"
     mean_ref_to_model_mm: 3.604239277306018
@@ -296,9 +296,9 @@ cells:
     translation_error_right_mm: 2.7317079639679442
   CI_001/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 4.046755248628882
-    mean_model_to_ref_mm: 33.3902068674257
-    hausdorff_ref_to_model_mm: 58.6660129598744
+    mean_ref_to_model_mm: 3.4519177608147045
+    mean_model_to_ref_mm: 32.96199960608029
+    hausdorff_ref_to_model_mm: 54.26312699086582
     jaccard_wPC_F: 0.9336423231066211
     jaccard_rPC_F: 0.7507175071750718
     jaccard_rPC_R: 0.6829167913798264
@@ -306,10 +306,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.2389775024249725
-    translation_error_left_mm: 5.01213607714531
-    rotation_error_right_deg: 2.402657318538364
-    translation_error_right_mm: 4.7003566950065885
+    rotation_error_left_deg: 1.5057610331038
+    translation_error_left_mm: 4.0554109776696885
+    rotation_error_right_deg: 1.0326768741151005
+    translation_error_right_mm: 2.6085520982475523
   CI_001/S4/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.391153719007407
@@ -328,9 +328,9 @@ cells:
     translation_error_right_mm: 2.6529658753277663
   CI_001/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 4.045616708426166
-    mean_model_to_ref_mm: 33.389409767734776
-    hausdorff_ref_to_model_mm: 58.66602720635378
+    mean_ref_to_model_mm: 3.451537080661602
+    mean_model_to_ref_mm: 32.96149843558293
+    hausdorff_ref_to_model_mm: 54.26247925690247
     jaccard_wPC_F: 0.9336423231066211
     jaccard_rPC_F: 0.7507175071750718
     jaccard_rPC_R: 0.6829167913798264
@@ -338,10 +338,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.2389784892911115
-    translation_error_left_mm: 5.012140026642782
-    rotation_error_right_deg: 2.401165694237861
-    translation_error_right_mm: 4.700683759585668
+    rotation_error_left_deg: 1.5052441302255728
+    translation_error_left_mm: 4.055300340824111
+    rotation_error_right_deg: 1.0322093752597385
+    translation_error_right_mm: 2.6068386589958745
   CI_002/S1/M1:
     status: "ok"
     mean_ref_to_model_mm: 3.0414133388396154
@@ -376,9 +376,9 @@ cells:
     translation_error_right_mm: 0.4770692510756003
   CI_002/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 2.982845685190107
-    mean_model_to_ref_mm: 36.0407936067996
-    hausdorff_ref_to_model_mm: 48.94592077394075
+    mean_ref_to_model_mm: 3.0411064236331535
+    mean_model_to_ref_mm: 36.17501398226745
+    hausdorff_ref_to_model_mm: 49.44395549867062
     jaccard_wPC_F: 0.9354635153740248
     jaccard_rPC_F: 0.7359179019384264
     jaccard_rPC_R: 0.6496965957009153
@@ -386,10 +386,10 @@ cells:
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.5409729609972636
-    translation_error_left_mm: 2.2793815792980827
-    rotation_error_right_deg: 0.6934720415508645
-    translation_error_right_mm: 1.3609103089751438
+    rotation_error_left_deg: 0.8543687106396698
+    translation_error_left_mm: 2.2659834561975085
+    rotation_error_right_deg: 0.2712571610243283
+    translation_error_right_mm: 0.20238567259943116
   CI_002/S1/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.0880285749436136
@@ -408,9 +408,9 @@ cells:
     translation_error_right_mm: 0.34548932340742095
   CI_002/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 2.9827744985341087
-    mean_model_to_ref_mm: 36.040897023254566
-    hausdorff_ref_to_model_mm: 48.94212761420494
+    mean_ref_to_model_mm: 3.041192850697549
+    mean_model_to_ref_mm: 36.17538300475267
+    hausdorff_ref_to_model_mm: 49.44395549867062
     jaccard_wPC_F: 0.9354635153740248
     jaccard_rPC_F: 0.7359179019384264
     jaccard_rPC_R: 0.6496965957009153
@@ -418,10 +418,10 @@ cells:
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.5437124864691149
-    translation_error_left_mm: 2.283166037791057
-    rotation_error_right_deg: 0.6934751941890349
-    translation_error_right_mm: 1.360907770247753
+    rotation_error_left_deg: 0.8543187554457317
+    translation_error_left_mm: 2.2652059511357856
+    rotation_error_right_deg: 0.270719619048304
+    translation_error_right_mm: 0.20168556171347887
   CI_002/S2/M1:
     status: "ok"
     mean_ref_to_model_mm: 12.763031207314476
@@ -456,8 +456,8 @@ cells:
     translation_error_right_mm: 3.152899885892263
   CI_002/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 13.108986531649723
-    mean_model_to_ref_mm: 58.21691355326378
+    mean_ref_to_model_mm: 12.855219443317452
+    mean_model_to_ref_mm: 52.773689460779586
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
     jaccard_rPC_F: 0.7359179019384264
@@ -466,10 +466,10 @@ cells:
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 40.010452569994726
-    translation_error_left_mm: 239.2792380997383
-    rotation_error_right_deg: 1.8440290351934359
-    translation_error_right_mm: 2.461793765118756
+    rotation_error_left_deg: 41.65945624787963
+    translation_error_left_mm: 221.03379073386498
+    rotation_error_right_deg: 0.6974783234521167
+    translation_error_right_mm: 1.9286579660440453
   CI_002/S2/M4:
     status: "ok"
     mean_ref_to_model_mm: 12.909061579111519
@@ -488,8 +488,8 @@ cells:
     translation_error_right_mm: 2.0687846342607097
   CI_002/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 13.108275588488368
-    mean_model_to_ref_mm: 58.271637626473954
+    mean_ref_to_model_mm: 12.853091389545568
+    mean_model_to_ref_mm: 51.82004733206012
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
     jaccard_rPC_F: 0.7359179019384264
@@ -498,10 +498,10 @@ cells:
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 40.059780599594326
-    translation_error_left_mm: 239.20675398692237
-    rotation_error_right_deg: 1.844028087651964
-    translation_error_right_mm: 2.461796438527342
+    rotation_error_left_deg: 42.250511904423824
+    translation_error_left_mm: 218.87568084050366
+    rotation_error_right_deg: 0.6995736907805344
+    translation_error_right_mm: 1.9277506526824753
   CI_002/S3/M1:
     status: "ok"
     mean_ref_to_model_mm: 13.135248392036864
@@ -536,8 +536,8 @@ cells:
     translation_error_right_mm: 3.5439730341572235
   CI_002/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 13.46565839635035
-    mean_model_to_ref_mm: 61.87844679418233
+    mean_ref_to_model_mm: 13.110107919790826
+    mean_model_to_ref_mm: 39.82067677991378
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
     jaccard_rPC_F: 0.7359179019384264
@@ -546,10 +546,10 @@ cells:
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 40.523545499352416
-    translation_error_left_mm: 237.5410459180383
-    rotation_error_right_deg: 5.587028968973842
-    translation_error_right_mm: 4.718821341670281
+    rotation_error_left_deg: 57.676268353742884
+    translation_error_left_mm: 203.10261149321892
+    rotation_error_right_deg: 0.8603041093003375
+    translation_error_right_mm: 2.311839642897836
   CI_002/S3/M4:
     status: "ok"
     mean_ref_to_model_mm: 13.179500369922884
@@ -568,8 +568,8 @@ cells:
     translation_error_right_mm: 2.7278167547203642
   CI_002/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 13.514579943003902
-    mean_model_to_ref_mm: 58.89939663327901
+    mean_ref_to_model_mm: 13.11105272825232
+    mean_model_to_ref_mm: 39.91724587762917
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
     jaccard_rPC_F: 0.7359179019384264
@@ -578,10 +578,10 @@ cells:
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 38.511791402431754
-    translation_error_left_mm: 241.02528710644583
-    rotation_error_right_deg: 5.586920899739664
-    translation_error_right_mm: 4.717983733279768
+    rotation_error_left_deg: 57.207793022032654
+    translation_error_left_mm: 202.77340288290927
+    rotation_error_right_deg: 0.8604526720609682
+    translation_error_right_mm: 2.3121447172368326
   CI_002/S4/M1:
     status: "ok"
     mean_ref_to_model_mm: 13.340259174898048
@@ -616,8 +616,8 @@ cells:
     translation_error_right_mm: 3.608443619093112
   CI_002/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 13.542462076479127
-    mean_model_to_ref_mm: 60.25196150723961
+    mean_ref_to_model_mm: 12.873155351906657
+    mean_model_to_ref_mm: 61.38078808415475
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
     jaccard_rPC_F: 0.7359179019384264
@@ -626,10 +626,10 @@ cells:
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 39.183246019433476
-    translation_error_left_mm: 241.00811850346886
-    rotation_error_right_deg: 5.841611207453545
-    translation_error_right_mm: 4.788965923571918
+    rotation_error_left_deg: 44.320231206295816
+    translation_error_left_mm: 236.75546511841952
+    rotation_error_right_deg: 0.8677957172289573
+    translation_error_right_mm: 2.3227821642794724
   CI_002/S4/M4:
     status: "ok"
     mean_ref_to_model_mm: 13.17594832035287
@@ -648,9 +648,9 @@ cells:
     translation_error_right_mm: 2.9458190701729428
   CI_002/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 13.564069043859657
-    mean_model_to_ref_mm: 58.90551923760055
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 11.511326786607727
+    mean_model_to_ref_mm: 38.62871789866063
+    hausdorff_ref_to_model_mm: 117.01299720989749
     jaccard_wPC_F: 0.9354635153740248
     jaccard_rPC_F: 0.7359179019384264
     jaccard_rPC_R: 0.6496965957009153
@@ -658,10 +658,10 @@ cells:
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 38.446959731384766
-    translation_error_left_mm: 242.36523020959552
-    rotation_error_right_deg: 5.842075796672142
-    translation_error_right_mm: 4.7893724083806255
+    rotation_error_left_deg: 42.252203968982165
+    translation_error_left_mm: 283.83334887597374
+    rotation_error_right_deg: 0.8508380800478055
+    translation_error_right_mm: 2.3027465114092425
   CI_003/S1/M1:
     status: "ok"
     mean_ref_to_model_mm: 4.707955847094979
@@ -696,9 +696,9 @@ cells:
     translation_error_right_mm: 4.627995642380555
   CI_003/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.1124911763912113
-    mean_model_to_ref_mm: 34.891888756570864
-    hausdorff_ref_to_model_mm: 48.32961770769546
+    mean_ref_to_model_mm: 3.2145232558813195
+    mean_model_to_ref_mm: 34.93599740826765
+    hausdorff_ref_to_model_mm: 48.49161457648426
     jaccard_wPC_F: 0.9409939226757468
     jaccard_rPC_F: 0.7244619476975162
     jaccard_rPC_R: 0.5330128600188997
@@ -706,10 +706,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.193145057039578
-    translation_error_left_mm: 7.267406951352628
-    rotation_error_right_deg: 1.329287414341514
-    translation_error_right_mm: 4.835550335969545
+    rotation_error_left_deg: 2.362583224690299
+    translation_error_left_mm: 6.972617731869931
+    rotation_error_right_deg: 1.538208339994728
+    translation_error_right_mm: 4.969040638704305
   CI_003/S1/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.1948024441319154
@@ -728,9 +728,9 @@ cells:
     translation_error_right_mm: 4.778378658099332
   CI_003/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.1128028842909816
-    mean_model_to_ref_mm: 34.892250233331325
-    hausdorff_ref_to_model_mm: 48.32960761052081
+    mean_ref_to_model_mm: 3.213262342384316
+    mean_model_to_ref_mm: 34.93420923438736
+    hausdorff_ref_to_model_mm: 48.49633670627969
     jaccard_wPC_F: 0.9409939226757468
     jaccard_rPC_F: 0.7244619476975162
     jaccard_rPC_R: 0.5330128600188997
@@ -738,10 +738,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.1941815447510122
-    translation_error_left_mm: 7.269733650661135
-    rotation_error_right_deg: 1.3292847128029097
-    translation_error_right_mm: 4.835590593326907
+    rotation_error_left_deg: 2.359350561385872
+    translation_error_left_mm: 6.970594869496162
+    rotation_error_right_deg: 1.5381145631569835
+    translation_error_right_mm: 4.967830271798219
   CI_003/S2/M1:
     status: "ok"
     mean_ref_to_model_mm: 19.518831093409162
@@ -776,9 +776,9 @@ cells:
     translation_error_right_mm: 140.84735784857702
   CI_003/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 19.580220125449088
-    mean_model_to_ref_mm: 79.32573950949937
-    hausdorff_ref_to_model_mm: 149.66509732184514
+    mean_ref_to_model_mm: 19.33724230373677
+    mean_model_to_ref_mm: 71.44380593901334
+    hausdorff_ref_to_model_mm: 148.8698765016181
     jaccard_wPC_F: 0.9409939226757468
     jaccard_rPC_F: 0.7244619476975162
     jaccard_rPC_R: 0.5330128600188997
@@ -786,10 +786,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 63.7320897008666
-    translation_error_left_mm: 262.17295952451025
-    rotation_error_right_deg: 82.22293243678672
-    translation_error_right_mm: 165.014366974954
+    rotation_error_left_deg: 39.9536847806165
+    translation_error_left_mm: 246.28840518579764
+    rotation_error_right_deg: 87.31447858107397
+    translation_error_right_mm: 163.5877880493856
   CI_003/S2/M4:
     status: "ok"
     mean_ref_to_model_mm: 19.374259628168133
@@ -808,9 +808,9 @@ cells:
     translation_error_right_mm: 162.85076395934877
   CI_003/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 19.049281127401862
-    mean_model_to_ref_mm: 52.835254417968905
-    hausdorff_ref_to_model_mm: 149.66509286178652
+    mean_ref_to_model_mm: 19.292966048478185
+    mean_model_to_ref_mm: 72.18864692835155
+    hausdorff_ref_to_model_mm: 148.8698765016181
     jaccard_wPC_F: 0.9409939226757468
     jaccard_rPC_F: 0.7244619476975162
     jaccard_rPC_R: 0.5330128600188997
@@ -818,10 +818,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 100.3004653072032
-    translation_error_left_mm: 240.71989255605462
-    rotation_error_right_deg: 82.22292678793772
-    translation_error_right_mm: 165.01439660657977
+    rotation_error_left_deg: 40.16394979999707
+    translation_error_left_mm: 245.87628549961016
+    rotation_error_right_deg: 87.72353150448976
+    translation_error_right_mm: 163.84539632527176
   CI_003/S3/M1:
     status: "ok"
     mean_ref_to_model_mm: 19.879947304610187
@@ -856,9 +856,9 @@ cells:
     translation_error_right_mm: 172.56128023527725
   CI_003/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 19.396410579669997
-    mean_model_to_ref_mm: 67.12692911142436
-    hausdorff_ref_to_model_mm: 148.8698765016181
+    mean_ref_to_model_mm: 19.080544170574466
+    mean_model_to_ref_mm: 50.35118298385521
+    hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
     jaccard_rPC_F: 0.7244619476975162
     jaccard_rPC_R: 0.5330128600188997
@@ -866,10 +866,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 32.61605997440032
-    translation_error_left_mm: 206.47882561651548
-    rotation_error_right_deg: 84.50318788423128
-    translation_error_right_mm: 182.31904155618
+    rotation_error_left_deg: 3.018000350633264
+    translation_error_left_mm: 9.52186644220648
+    rotation_error_right_deg: 74.40721258457498
+    translation_error_right_mm: 205.10761410421284
   CI_003/S3/M4:
     status: "ok"
     mean_ref_to_model_mm: 20.334640561680416
@@ -888,9 +888,9 @@ cells:
     translation_error_right_mm: 184.9658438994533
   CI_003/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 19.395143520605597
-    mean_model_to_ref_mm: 66.7792703762994
-    hausdorff_ref_to_model_mm: 148.8698765016181
+    mean_ref_to_model_mm: 19.106917017488552
+    mean_model_to_ref_mm: 50.365260045040394
+    hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
     jaccard_rPC_F: 0.7244619476975162
     jaccard_rPC_R: 0.5330128600188997
@@ -898,10 +898,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 31.667228933873414
-    translation_error_left_mm: 207.65507641466093
-    rotation_error_right_deg: 84.51708443614594
-    translation_error_right_mm: 182.3424494529981
+    rotation_error_left_deg: 3.017923471844973
+    translation_error_left_mm: 9.52177928895688
+    rotation_error_right_deg: 74.43488666692991
+    translation_error_right_mm: 205.0236865132272
   CI_003/S4/M1:
     status: "ok"
     mean_ref_to_model_mm: 19.586209629117477
@@ -936,9 +936,9 @@ cells:
     translation_error_right_mm: 165.83147101272874
   CI_003/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 19.40008482068877
-    mean_model_to_ref_mm: 66.70380619606797
-    hausdorff_ref_to_model_mm: 148.8698765016181
+    mean_ref_to_model_mm: 20.063659859712686
+    mean_model_to_ref_mm: 52.42198532495423
+    hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
     jaccard_rPC_F: 0.7244619476975162
     jaccard_rPC_R: 0.5330128600188997
@@ -946,10 +946,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 33.6142923577301
-    translation_error_left_mm: 209.98972744479823
-    rotation_error_right_deg: 84.63291092042886
-    translation_error_right_mm: 185.3816013886068
+    rotation_error_left_deg: 3.01977433351009
+    translation_error_left_mm: 9.358553016778902
+    rotation_error_right_deg: 89.76968037627931
+    translation_error_right_mm: 188.28993331160964
   CI_003/S4/M4:
     status: "ok"
     mean_ref_to_model_mm: 20.31430797997578
@@ -968,9 +968,9 @@ cells:
     translation_error_right_mm: 189.99097342763508
   CI_003/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 19.39952190992152
-    mean_model_to_ref_mm: 66.7538944909989
-    hausdorff_ref_to_model_mm: 148.8698765016181
+    mean_ref_to_model_mm: 20.063677233055362
+    mean_model_to_ref_mm: 52.39881890065342
+    hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
     jaccard_rPC_F: 0.7244619476975162
     jaccard_rPC_R: 0.5330128600188997
@@ -978,7 +978,7 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 33.70542793358872
-    translation_error_left_mm: 209.6710118542645
-    rotation_error_right_deg: 84.63256317469555
-    translation_error_right_mm: 185.37016162326256
+    rotation_error_left_deg: 3.020191880363388
+    translation_error_left_mm: 9.358477252066686
+    rotation_error_right_deg: 89.73532087467883
+    translation_error_right_mm: 188.2317149414894
