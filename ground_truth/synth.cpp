@@ -250,7 +250,9 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   const io::Calibration calib = io::kinect_v1_default_calibration();
   fit_in_frame(scene, phantom, motion, calib.depth, static_cast<double>(depth.back().timestamp_ms) - t0);
   const io::CameraModel depth_cam(calib.depth), color_cam(calib.color);
-  const io::DepthRayTable depth_rays(depth_cam), color_rays(color_cam);
+  const auto depth_rays_table = io::DepthRayTable::shared(depth_cam);
+  const auto color_rays_table = io::DepthRayTable::shared(color_cam);
+  const io::DepthRayTable &depth_rays = *depth_rays_table, &color_rays = *color_rays_table;
   const Eigen::Matrix4d T_depth_world = T_world_depth_camera(scene).inverse();
   const Eigen::Matrix4d T_color_world = calib.T_color_depth * T_depth_world;
   const Eigen::Vector3d light_color = T_color_world.topLeftCorner<3, 3>() * scene.light_dir_world;

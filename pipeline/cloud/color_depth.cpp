@@ -12,7 +12,8 @@ cv::Mat align_color_to_depth(const cv::Mat& depth, const cv::Mat& color,
                              const io::Calibration& calib, cv::Mat* valid) {
   CV_Assert(depth.type() == CV_16UC1 && color.type() == CV_8UC3);
   const io::CameraModel depth_cam(calib.depth), color_cam(calib.color);
-  const io::DepthRayTable rays(depth_cam);  // the rays back_project() uses, computed once
+  const auto rays_table = io::DepthRayTable::shared(depth_cam);  // the rays back_project() uses
+  const io::DepthRayTable& rays = *rays_table;
   const Eigen::Matrix3d R = calib.T_color_depth.topLeftCorner<3, 3>();
   const Eigen::Vector3d t = calib.T_color_depth.topRightCorner<3, 1>();
   cv::Mat out = cv::Mat::zeros(depth.size(), CV_8UC3);

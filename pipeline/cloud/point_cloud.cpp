@@ -17,7 +17,8 @@ ViewCloud back_project(const cv::Mat& depth, const cv::Mat& mask, const io::Cali
   CV_Assert(mask.empty() || (mask.type() == CV_8UC1 && mask.size() == depth.size()));
   CV_Assert(aligned.empty() || (aligned.type() == CV_8UC3 && aligned.size() == depth.size()));
   const io::CameraModel cam(calib.depth);
-  const io::DepthRayTable rays(cam);
+  const auto rays_table = io::DepthRayTable::shared(cam);
+  const io::DepthRayTable& rays = *rays_table;
   ViewCloud c;
   for (int y = 0; y < depth.rows; ++y) {
     for (int x = 0; x < depth.cols; ++x) {

@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <mutex>
+#include <utility>
 
 namespace tb::io {
 
@@ -92,6 +94,30 @@ DepthRayTable::DepthRayTable(const CameraModel& camera)
       unit_rays_[static_cast<std::size_t>(v) * width_ + u] = Eigen::Vector3d(r.x(), r.y(), 1.0).normalized().cast<float>();
     }
   }
+}
+
+std::shared_ptr<const DepthRayTable> DepthRayTable::shared(const CameraModel& camera) {
+  const Intrinsics& k = camera.intrinsics();
+  auto same = [&](const Intrinsics& o) {
+    return o.width == k.width && o.height == k.height && o.fx == k.fx && o.fy == k.fy &&
+           o.cx == k.cx && o.cy == k.cy && o.distortion == k.distortion;
+  };
+  static std::mutex mutex;
+  static std::vector<std::pair<Intrinsics, std::shared_ptr<const DepthRayTable>>> tables;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& [intrinsics, table] : tables) {
+      if (same(intrinsics)) return table;
+    }
+  }
+  auto table = std::make_shared<const DepthRayTable>(camera);  // outside the lock: ~0.2 s
+  const std::lock_guard<std::mutex> lock(mutex);
+  for (const auto& [intrinsics, existing] : tables) {
+    if (same(intrinsics)) return existing;  // another thread built it meanwhile
+  }
+  if (tables.size() >= 16) tables.erase(tables.begin());  // bounded: calibrations are few
+  tables.emplace_back(k, table);
+  return table;
 }
 
 }  // namespace tb::io

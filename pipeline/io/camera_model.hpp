@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <vector>
 
 namespace tb::io {
@@ -55,6 +56,11 @@ class CameraModel {
 class DepthRayTable {
  public:
   explicit DepthRayTable(const CameraModel& camera);
+
+  // The table of `camera`'s intrinsics, built on first use and kept: every view of every
+  // patient of a dataset usually shares one calibration, and a table costs ~0.2 s of iterative
+  // undistortion. Thread-safe; the table is immutable.
+  static std::shared_ptr<const DepthRayTable> shared(const CameraModel& camera);
 
   int width() const { return width_; }
   int height() const { return height_; }
