@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "pipeline/io/hash.hpp"
 #include "pipeline/io/yaml_util.hpp"
 
 namespace tb::scenarios {
@@ -75,12 +76,8 @@ std::string SweepConfig::canonical_text() const {
 }
 
 std::string SweepConfig::config_hash() const {
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a, 64 bit
-  for (const unsigned char c : canonical_text()) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return fmt::format("{:016x}", h);
+  const std::string text = canonical_text();
+  return fmt::format("{:016x}", io::fnv1a64(text.data(), text.size()));
 }
 
 SweepConfig load_sweep(const fs::path& file) {

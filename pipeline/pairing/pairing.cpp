@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "pipeline/io/errors.hpp"
+#include "pipeline/io/hash.hpp"
 
 namespace tb::pairing {
 
@@ -24,17 +25,8 @@ std::string PairingReport::to_string() const {
          std::to_string(color_repeats_dropped) + " color)";
 }
 
-namespace {
-
-}  // namespace
-
 std::uint64_t fingerprint(const std::vector<unsigned char>& bytes) {
-  std::uint64_t h = 1469598103934665603ull;  // 64-bit FNV-1a
-  for (const unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
+  return io::fnv1a64(bytes.data(), bytes.size());
 }
 
 std::vector<std::uint64_t> file_fingerprints(const std::vector<io::FrameRef>& frames) {
