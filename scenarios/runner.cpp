@@ -52,6 +52,7 @@ struct PatientContext {
   std::optional<io::Patient> patient;
   std::optional<pose::PatientPoses> poses;
   std::optional<model::ReferenceScan> reference;
+  model::ViewCache cloud_cache;  // clouds the patient's scenarios share (S2-S4: the same wPC)
   ResultRow base;  // the patient-level columns (site, pose hits, segmentation scores)
   double time_poses_ms = 0.0;
   int groups_left = 0;  // (patient, scenario) groups still to run; at 0 the context is freed
@@ -362,7 +363,7 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
   const scenarios::Scenario& sc = c_.scenarios[scenario];
   model::Reconstruction views;
   try {
-    views = model::prepare_views(p, sc, o_.reconstruct, &*ctx->poses);
+    views = model::prepare_views(p, sc, o_.reconstruct, &*ctx->poses, &ctx->cloud_cache);
   } catch (const std::exception& e) {
     fail_all(e.what(), methods);
     return;

@@ -3,8 +3,11 @@
 #include <chrono>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "eval/transform_error.hpp"
 #include "pipeline/io/frame_truth.hpp"
+#include "pipeline/io/hash.hpp"
 #include "pipeline/segmentation/vertical_cut.hpp"
 
 namespace tb::model {
@@ -45,7 +48,59 @@ void set_errors(LateralResult& lr, const Eigen::Matrix4d& T_true, const Eigen::V
   lr.coarse_translation_error_mm.emplace(ec.translation_mm);
 }
 
+// A cache key's part for a mask: its size and a fingerprint of its pixels.
+std::string mask_key(const cv::Mat& mask) {
+  std::uint64_t h = io::kFnv1aOffset;
+  for (int y = 0; y < mask.rows; ++y) h = io::fnv1a64(mask.ptr(y), mask.cols * mask.elemSize(), h);
+  return fmt::format("{}x{}:{:016x}", mask.cols, mask.rows, h);
+}
+
+std::string steps_key(const scenarios::CloudSteps& s) {
+  return fmt::format("b{}c{}g{}o{}", int{s.bilateral}, int{s.closing}, int{s.grabcut},
+                     int{s.outlier_removal});
+}
+
 }  // namespace
+
+template <class T>
+T ViewCache::get(std::map<std::string, std::shared_future<T>>& table, const std::string& key,
+                 const std::function<T()>& make) {
+  std::shared_future<T> made;
+  std::promise<T> promise;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = table.find(key);
+    if (it != table.end()) {
+      ++hits_;
+      made = it->second;
+    } else {
+      table.emplace(key, promise.get_future().share());
+    }
+  }
+  if (made.valid()) return made.get();  // waits, outside the lock, if still being made
+  try {
+    T value = make();
+    promise.set_value(value);
+    return value;
+  } catch (...) {
+    promise.set_exception(std::current_exception());
+    throw;
+  }
+}
+
+cloud::ViewCloud ViewCache::cloud(const std::string& key,
+                                  const std::function<cloud::ViewCloud()>& make) {
+  return get(clouds_, key, make);
+}
+
+cv::Mat ViewCache::aligned(const std::string& key, const std::function<cv::Mat()>& make) {
+  return get(aligned_, key, make);
+}
+
+int ViewCache::hits() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return hits_;
+}
 
 cloud::ViewCloud make_cloud(const cv::Mat& depth, const cv::Mat& mask, const cv::Mat& aligned,
                             const io::Calibration& calib, const scenarios::CloudSteps& steps,
@@ -66,7 +121,8 @@ cloud::ViewCloud make_cloud(const cv::Mat& depth, const cv::Mat& mask, const cv:
 }
 
 Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenario& sc,
-                             const ReconstructOptions& o, const pose::PatientPoses* given_poses) {
+                             const ReconstructOptions& o, const pose::PatientPoses* given_poses,
+                             ViewCache* cache) {
   Reconstruction r;
   auto fail = [&](const std::string& message) {
     r.status = "failed";
@@ -143,15 +199,27 @@ Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenar
   for (const io::View v : io::kViews) {
     const auto k = static_cast<std::size_t>(v);
     const auto c = nearest_color(patient, index[k], o.pairing.max_gap_ms);
+    View& view = r.views[k];
+    const std::string frames = fmt::format("d{}/c{}", view.depth_frame_id, c);
     if (c >= 0) {
-      r.views[k].color_frame_id = patient.color_frames()[static_cast<std::size_t>(c)].id;
-      aligned[k] = cloud::align_color_to_depth(
-          depth[k], patient.read_color(static_cast<std::size_t>(c)), patient.calibration());
+      view.color_frame_id = patient.color_frames()[static_cast<std::size_t>(c)].id;
+      auto align = [&] {
+        return cloud::align_color_to_depth(
+            depth[k], patient.read_color(static_cast<std::size_t>(c)), patient.calibration());
+      };
+      aligned[k] = cache ? cache->aligned(frames, align) : align();
     }
-    r.views[k].rpc = make_cloud(depth[k], r.views[k].rpc_mask, aligned[k], patient.calibration(),
-                                sc.rpc, o, false);
-    r.views[k].wpc = make_cloud(depth[k], r.views[k].wpc_mask, aligned[k], patient.calibration(),
-                                sc.wpc, o, true);
+    auto cloud_of = [&](const cv::Mat& mask, const scenarios::CloudSteps& steps, bool whole) {
+      auto make = [&] {
+        return make_cloud(depth[k], mask, aligned[k], patient.calibration(), steps, o, whole);
+      };
+      if (!cache) return make();
+      return cache->cloud(
+          fmt::format("{}/{}/{}/{}", frames, mask_key(mask), steps_key(steps), whole ? "w" : "r"),
+          make);
+    };
+    view.rpc = cloud_of(view.rpc_mask, sc.rpc, false);
+    view.wpc = cloud_of(view.wpc_mask, sc.wpc, true);
   }
   r.time_clouds_ms = ms_since(t);
   return r;

@@ -5,6 +5,10 @@
 // one, and the merged model (thesis §4.2-4.5). Reads like the pipeline; the stages are calls.
 
 #include <array>
+#include <functional>
+#include <future>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -57,6 +61,28 @@ struct Reconstruction {
          time_model_ms = 0;
 };
 
+// The clouds and color alignments already made for one patient, shared between scenarios whose
+// steps agree: S2, S3 and S4 make the same wPC clouds from the same frames and masks, and the
+// same aligned color images. Keyed by the frames, a fingerprint of the mask and the steps, so a
+// hit is the same computation. Thread-safe: a second caller of a key that is being computed
+// waits for that result (or its exception) instead of computing it again.
+class ViewCache {
+ public:
+  cloud::ViewCloud cloud(const std::string& key, const std::function<cloud::ViewCloud()>& make);
+  // The returned image shares its pixels with the cache: read it, never write it.
+  cv::Mat aligned(const std::string& key, const std::function<cv::Mat()>& make);
+  int hits() const;
+
+ private:
+  template <class T>
+  T get(std::map<std::string, std::shared_future<T>>& table, const std::string& key,
+        const std::function<T()>& make);
+  mutable std::mutex mutex_;
+  std::map<std::string, std::shared_future<cloud::ViewCloud>> clouds_;
+  std::map<std::string, std::shared_future<cv::Mat>> aligned_;
+  int hits_ = 0;
+};
+
 // `poses`: the patient's pose selection when the caller already has it (the runner shares it).
 // Data errors (a file that cannot be read) throw io::DatasetError; a stage that cannot go on
 // (no person, no torso edge, ...) returns status failed with the stage's message.
@@ -67,9 +93,11 @@ Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario
 // The two halves of reconstruct(), for callers that register the same views with several
 // methods (the clouds are made once): steps 1-3 (poses, segmentation, clouds), then steps 4-5
 // (registration, model) on a copy of those views.
+// `cache`: clouds shared with the patient's other scenarios (the runner's), or none.
 Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenario& scenario,
                              const ReconstructOptions& options,
-                             const pose::PatientPoses* poses = nullptr);
+                             const pose::PatientPoses* poses = nullptr,
+                             ViewCache* cache = nullptr);
 Reconstruction register_and_merge(const io::Patient& patient, Reconstruction views,
                                   const reg::Method& fine, const ReconstructOptions& options);
 
