@@ -64,8 +64,9 @@ struct Reconstruction {
 // The clouds and color alignments already made for one patient, shared between scenarios whose
 // steps agree: S2, S3 and S4 make the same wPC clouds from the same frames and masks, and the
 // same aligned color images. Keyed by the frames, a fingerprint of the mask and the steps, so a
-// hit is the same computation. Thread-safe: a second caller of a key that is being computed
-// waits for that result (or its exception) instead of computing it again.
+// hit is the same computation — provided one cache serves one patient and one set of
+// ReconstructOptions, as the runner's does. Thread-safe: a second caller of a key that is being
+// computed waits for that result (or its exception) instead of computing it again.
 class ViewCache {
  public:
   cloud::ViewCloud cloud(const std::string& key, const std::function<cloud::ViewCloud()>& make);
