@@ -215,32 +215,47 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
   if (p.edge_band || p.flying_pixels) {
     float* z_edge = z2_buf.data();
     std::copy(z, z + N, z_edge);
-    auto scan = [&](int du, int dv, int length, int count, double band_scale) {
-      for (int line = 0; line < count; ++line) {
-        for (int s = 0; s + 1 < length; ++s) {
-          const int u0 = du ? s : line, v0 = du ? line : s;
-          const std::size_t k0 = seen.index(u0, v0), k1 = seen.index(u0 + du, v0 + dv);
-          if (!is_edge(z[k0], z[k1], p)) continue;
-          const bool first_near = z[k0] < z[k1];
-          const int sign = first_near ? 1 : -1;  // direction from the edge into the far side
-          const int far_u = first_near ? u0 + du : u0, far_v = first_near ? v0 + dv : v0;
-          if (p.edge_band) {
-            const int w = static_cast<int>(std::lround(band_scale * rng.uniform(p.edge_band_min_px, p.edge_band_max_px)));
-            for (int i = 0; i < w; ++i) {
-              const int x = far_u + sign * du * i, y = far_v + sign * dv * i;
-              if (x < 0 || y < 0 || x >= W || y >= H) break;
-              invalid[seen.index(x, y)] = 1;
-            }
-          }
-          if (p.flying_pixels && rng.chance(p.flying_probability)) {
-            const std::size_t near_k = first_near ? k0 : k1, far_k = first_near ? k1 : k0;
-            z_edge[near_k] = z[near_k] + static_cast<float>(rng.uniform(0.1, 0.7)) * (z[far_k] - z[near_k]);
-          }
+    // One depth edge between (u0, v0) and (u0 + du, v0 + dv).
+    auto edge = [&](int u0, int v0, int du, int dv, double band_scale) {
+      const std::size_t k0 = seen.index(u0, v0), k1 = seen.index(u0 + du, v0 + dv);
+      const bool first_near = z[k0] < z[k1];
+      const int sign = first_near ? 1 : -1;  // direction from the edge into the far side
+      const int far_u = first_near ? u0 + du : u0, far_v = first_near ? v0 + dv : v0;
+      if (p.edge_band) {
+        const int w = static_cast<int>(std::lround(band_scale * rng.uniform(p.edge_band_min_px, p.edge_band_max_px)));
+        for (int i = 0; i < w; ++i) {
+          const int x = far_u + sign * du * i, y = far_v + sign * dv * i;
+          if (x < 0 || y < 0 || x >= W || y >= H) break;
+          invalid[seen.index(x, y)] = 1;
         }
       }
+      if (p.flying_pixels && rng.chance(p.flying_probability)) {
+        const std::size_t near_k = first_near ? k0 : k1, far_k = first_near ? k1 : k0;
+        z_edge[near_k] = z[near_k] + static_cast<float>(rng.uniform(0.1, 0.7)) * (z[far_k] - z[near_k]);
+      }
     };
-    scan(1, 0, W, H, 1.0);  // along rows
-    scan(0, 1, H, W, 0.5);  // along columns: the window is as tall, the measured bands are per row
+    // Along rows, then along columns (the window is as tall; the measured bands are per row,
+    // hence half the width), each edge drawing its random numbers in that order. The vertical
+    // edges are found in memory order and then visited column by column: walking the image
+    // down its columns directly cost a cache miss per pixel.
+    for (int v = 0; v < H; ++v) {
+      for (int u = 0; u + 1 < W; ++u) {
+        if (is_edge(z[seen.index(u, v)], z[seen.index(u + 1, v)], p)) edge(u, v, 1, 0, 1.0);
+      }
+    }
+    thread_local std::vector<std::uint32_t> vertical;  // u * H + v: sorted, the column order
+    vertical.clear();
+    for (int v = 0; v + 1 < H; ++v) {
+      for (int u = 0; u < W; ++u) {
+        const std::size_t k = seen.index(u, v);
+        if (is_edge(z[k], z[k + static_cast<std::size_t>(W)], p))
+          vertical.push_back(static_cast<std::uint32_t>(u) * static_cast<std::uint32_t>(H) + static_cast<std::uint32_t>(v));
+      }
+    }
+    std::sort(vertical.begin(), vertical.end());
+    for (const std::uint32_t e : vertical) {
+      edge(static_cast<int>(e / static_cast<std::uint32_t>(H)), static_cast<int>(e % static_cast<std::uint32_t>(H)), 0, 1, 0.5);
+    }
     z_buf.swap(z2_buf);
     z = z_buf.data();
   }
