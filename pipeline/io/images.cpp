@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 
 #include "pipeline/io/errors.hpp"
@@ -242,11 +243,22 @@ std::vector<unsigned char> encode_gray_png(const cv::Mat& m, int level) {
       }
     }
   }
-  libdeflate_compressor* c = libdeflate_alloc_compressor(std::clamp(level, 1, 12));
-  if (!c) throw std::runtime_error("libdeflate: cannot create a compressor");
+  // One compressor per thread, kept from frame to frame (it holds ~1 MB of tables).
+  struct Compressor {
+    int level = 0;
+    std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> c{
+        nullptr, libdeflate_free_compressor};
+  };
+  thread_local Compressor compressor;
+  level = std::clamp(level, 1, 12);
+  if (!compressor.c || compressor.level != level) {
+    compressor.c.reset(libdeflate_alloc_compressor(level));
+    compressor.level = level;
+    if (!compressor.c) throw std::runtime_error("libdeflate: cannot create a compressor");
+  }
+  libdeflate_compressor* c = compressor.c.get();
   packed.resize(libdeflate_zlib_compress_bound(c, raw.size()));
   const std::size_t n = libdeflate_zlib_compress(c, raw.data(), raw.size(), packed.data(), packed.size());
-  libdeflate_free_compressor(c);
   if (n == 0) throw std::runtime_error("libdeflate: compression failed");
 
   std::vector<unsigned char> out(std::begin(kPngSignature), std::end(kPngSignature));
@@ -266,7 +278,7 @@ void write_gray_png(const std::filesystem::path& file, const cv::Mat& m, int lev
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
   std::vector<unsigned char> buf;
   try {
-    buf = encode_gray_png(m.isContinuous() ? m : m.clone(), level);
+    buf = encode_gray_png(m, level);  // row by row: any stride
   } catch (const std::exception& e) {
     throw DatasetError(file, e.what());
   }
