@@ -71,7 +71,6 @@ T ViewCache::get(std::map<std::string, std::shared_future<T>>& table, const std:
     const std::lock_guard<std::mutex> lock(mutex_);
     const auto it = table.find(key);
     if (it != table.end()) {
-      ++hits_;
       made = it->second;
     } else {
       table.emplace(key, promise.get_future().share());
@@ -95,11 +94,6 @@ cloud::ViewCloud ViewCache::cloud(const std::string& key,
 
 cv::Mat ViewCache::aligned(const std::string& key, const std::function<cv::Mat()>& make) {
   return get(aligned_, key, make);
-}
-
-int ViewCache::hits() const {
-  const std::lock_guard<std::mutex> lock(mutex_);
-  return hits_;
 }
 
 cloud::ViewCloud make_cloud(const cv::Mat& depth, const cv::Mat& mask, const cv::Mat& aligned,

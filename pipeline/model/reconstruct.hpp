@@ -72,16 +72,14 @@ class ViewCache {
   cloud::ViewCloud cloud(const std::string& key, const std::function<cloud::ViewCloud()>& make);
   // The returned image shares its pixels with the cache: read it, never write it.
   cv::Mat aligned(const std::string& key, const std::function<cv::Mat()>& make);
-  int hits() const;
 
  private:
   template <class T>
   T get(std::map<std::string, std::shared_future<T>>& table, const std::string& key,
         const std::function<T()>& make);
-  mutable std::mutex mutex_;
+  std::mutex mutex_;
   std::map<std::string, std::shared_future<cloud::ViewCloud>> clouds_;
   std::map<std::string, std::shared_future<cv::Mat>> aligned_;
-  int hits_ = 0;
 };
 
 // `poses`: the patient's pose selection when the caller already has it (the runner shares it).

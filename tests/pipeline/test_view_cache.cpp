@@ -33,7 +33,6 @@ TEST(ViewCache, MakesEachKeyOnceAndKeepsKeysApart) {
   EXPECT_EQ(cache.cloud("a", make(2.0f)).points[0].x(), 1.0f);  // the first result, not made again
   EXPECT_EQ(cache.cloud("b", make(3.0f)).points[0].x(), 3.0f);
   EXPECT_EQ(made, 2);
-  EXPECT_EQ(cache.hits(), 1);
 }
 
 TEST(ViewCache, ConcurrentCallersOfOneKeyWaitForOneComputation) {
