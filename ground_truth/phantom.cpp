@@ -195,6 +195,7 @@ Phantom::Phantom(const BodyParams& params, const BreathingParams& breathing,
   std::vector<double> thetas(static_cast<std::size_t>(res_.torso_cols));
   for (int c = 0; c < res_.torso_cols; ++c) thetas[static_cast<std::size_t>(c)] = -kPi + 2 * kPi * c / res_.torso_cols;
   render_grid_ = build_grid(torso_rows(0.44 * H_, 0.885 * H_, res_.torso_rows), thetas, true);
+  head_ = head();
 }
 
 Phantom::Section Phantom::section(double y) const {
@@ -356,7 +357,17 @@ Phantom::Grid Phantom::build_grid(const std::vector<double>& ys, const std::vect
 }
 
 BodyMesh Phantom::deform(const Grid& g, double phase, double twist_deg) const {
-  BodyMesh m = g.rest;
+  BodyMesh m;
+  deform(g, phase, twist_deg, m);
+  return m;
+}
+
+void Phantom::deform(const Grid& g, double phase, double twist_deg, BodyMesh& m) const {
+  m.vertices.assign(g.rest.vertices.begin(), g.rest.vertices.end());
+  m.normals.assign(g.rest.normals.begin(), g.rest.normals.end());
+  m.faces.assign(g.rest.faces.begin(), g.rest.faces.end());
+  m.labels.assign(g.rest.labels.begin(), g.rest.labels.end());
+  m.albedo.assign(g.rest.albedo.begin(), g.rest.albedo.end());
   const double breath = 0.5 * std::sin(phase);
   const double twist = twist_deg * kPi / 180.0;
   for (std::size_t i = 0; i < m.vertices.size(); ++i) {
@@ -370,7 +381,6 @@ BodyMesh Phantom::deform(const Grid& g, double phase, double twist_deg) const {
     }
     m.vertices[i] = p.cast<float>();
   }
-  return m;
 }
 
 BodyMesh Phantom::arm(int side, const BodyState& s) const {
@@ -467,13 +477,18 @@ BodyMesh Phantom::head() const {
 }
 
 BodyMesh Phantom::pose(const BodyState& s) const {
-  BodyMesh m = deform(render_grid_, s.breathing_phase, s.twist_deg);
-  m.append(head());
+  BodyMesh m;
+  pose(s, m);
+  return m;
+}
+
+void Phantom::pose(const BodyState& s, BodyMesh& m) const {
+  deform(render_grid_, s.breathing_phase, s.twist_deg, m);
+  m.append(head_);
   m.append(arm(0, s));
   m.append(arm(1, s));
   m.append(leg(0, s));
   m.append(leg(1, s));
-  return m;
 }
 
 BodyMesh Phantom::reference_surface(double breathing_phase, double twist_deg, int rows, int cols) const {

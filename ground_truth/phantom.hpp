@@ -82,6 +82,8 @@ class Phantom {
   const BodyParams& params() const { return p_; }
   // The whole body in the given state, in body coordinates.
   BodyMesh pose(const BodyState& state) const;
+  // The same into `out`, reusing its storage (per-frame rendering: no fresh pages each time).
+  void pose(const BodyState& state, BodyMesh& out) const;
 
   // The "3dMD" reference surface: the torso from the hips to the neck over the front ~200°, no
   // arms, no legs, no head, at the given breathing phase; ≥ 200k triangles at the default size.
@@ -116,6 +118,7 @@ class Phantom {
   double breast_height(int side, double x, double y, double& areola, bool& inside) const;
   Grid build_grid(const std::vector<double>& ys, const std::vector<double>& thetas, bool closed) const;
   BodyMesh deform(const Grid& grid, double breathing_phase, double twist_deg) const;
+  void deform(const Grid& grid, double breathing_phase, double twist_deg, BodyMesh& out) const;
   std::vector<double> torso_rows(double y0, double y1, int rows) const;
   BodyMesh arm(int side, const BodyState& s) const;
   BodyMesh leg(int side, const BodyState& s) const;
@@ -128,6 +131,7 @@ class Phantom {
   std::vector<double> key_y_, key_a_, key_bf_, key_bb_, key_cz_, key_n_;
   double y_imf_, y_armpit_, y_neck_base_, y_bust_, x_armpit_;
   Grid render_grid_;  // the torso at rendering resolution, built once
+  BodyMesh head_;     // the head, which does not move relative to the torso
 };
 
 }  // namespace tb::gt

@@ -263,6 +263,7 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   add_background(scene, T_color_world, color_rays, color_room);
   // Render buffers per thread, reused across frames.
   std::vector<RenderOutput> seen_buf(static_cast<std::size_t>(omp_get_max_threads()));
+  std::vector<BodyMesh> mesh_buf(seen_buf.size());
 
   const io::PatientPaths paths(dataset_dir / spec.id);
   fs::create_directories(paths.depth_dir);
@@ -290,7 +291,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       const double t = f.content_time_s;
       const Eigen::Matrix4d T_world_body = motion.T_world_body(t);
       const Eigen::Matrix4d T_depth_body = T_depth_world * T_world_body;
-      const BodyMesh mesh = phantom.pose(motion.state(t));
+      BodyMesh& mesh = mesh_buf[static_cast<std::size_t>(omp_get_thread_num())];
+      phantom.pose(motion.state(t), mesh);
       // The room first, the body over it by the z-test: one copy instead of a clear and a
       // composite pass. The room's label is 0, so the label image is the body's alone.
       RenderOutput& seen = seen_buf[static_cast<std::size_t>(omp_get_thread_num())];
@@ -321,7 +323,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       long source = i;
       while (source > 0 && color[static_cast<std::size_t>(source)].repeat) --source;
       const double t = f.content_time_s;
-      const BodyMesh mesh = phantom.pose(motion.state(t));
+      BodyMesh& mesh = mesh_buf[static_cast<std::size_t>(omp_get_thread_num())];
+      phantom.pose(motion.state(t), mesh);
       RenderOutput& seen = seen_buf[static_cast<std::size_t>(omp_get_thread_num())];
       seen = color_room;
       rasterize(mesh, T_color_world * motion.T_world_body(t), color_cam, seen, true);
