@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include "ground_truth/body_params.hpp"
+#include "ground_truth/color_model.hpp"
 #include "ground_truth/kinect_model.hpp"
 #include "ground_truth/phantom.hpp"
 #include "ground_truth/render.hpp"
@@ -51,7 +52,11 @@ BENCHMARK(BM_Rasterize)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 void BM_Pose(benchmark::State& state) {
   const Frame& f = frame();
-  for (auto _ : state) benchmark::DoNotOptimize(f.phantom.pose(BodyState{}).vertices.data());
+  BodyMesh mesh;  // reused, as synth does per thread
+  for (auto _ : state) {
+    f.phantom.pose(BodyState{}, mesh);
+    benchmark::DoNotOptimize(mesh.vertices.data());
+  }
 }
 BENCHMARK(BM_Pose)->Unit(benchmark::kMillisecond);
 
@@ -72,6 +77,15 @@ void BM_SensorModel(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(simulate_depth(f.seen, f.rays, f.calib.depth.fx, p, rng).data);
 }
 BENCHMARK(BM_SensorModel)->DenseRange(-1, 5)->Unit(benchmark::kMillisecond);
+
+// The color camera's shading, noise and blur (on the depth camera's render: same size).
+void BM_ShadeColor(benchmark::State& state) {
+  const Frame& f = frame();
+  Rng rng(1);
+  const Eigen::Vector3d light = T_world_depth_camera(f.scene).inverse().topLeftCorner<3, 3>() * f.scene.light_dir_world;
+  for (auto _ : state) benchmark::DoNotOptimize(shade_color(f.seen, light, f.scene.ambient, ColorParams{}, rng).data);
+}
+BENCHMARK(BM_ShadeColor)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
