@@ -18,9 +18,10 @@ endfunction()
 
 torsobench_test(test_io
   io/test_camera_model.cpp
+  io/test_deflate.cpp
   io/test_roundtrip.cpp
   io/test_errors.cpp)
-target_link_libraries(test_io PRIVATE opencv_imgcodecs opencv_imgproc)
+target_link_libraries(test_io PRIVATE opencv_imgcodecs opencv_imgproc PkgConfig::libdeflate)
 target_compile_definitions(test_io PRIVATE TORSOBENCH_CLI="$<TARGET_FILE:torsobench>")
 add_dependencies(test_io torsobench)
 

@@ -3,6 +3,7 @@ add_library(tb_io
   calibration.cpp
   camera_model.cpp
   dataset.cpp
+  deflate.cpp
   errors.cpp
   frame_truth.cpp
   frames.cpp

@@ -9,6 +9,7 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 
+#include "pipeline/io/deflate.hpp"
 #include "pipeline/io/errors.hpp"
 
 namespace tb::io {
@@ -199,7 +200,8 @@ cv::Mat read_label_png(const std::filesystem::path& file, std::optional<cv::Size
 namespace {
 
 // A grayscale PNG (8 or 16 bits) written directly: one IDAT chunk holding the rows under the
-// SUB filter, compressed by libdeflate. OpenCV's encoder runs libpng's adaptive filtering
+// SUB filter, compressed by libdeflate (level 1..12) or, at level 0, by the run encoder of
+// deflate.hpp (label images). OpenCV's encoder runs libpng's adaptive filtering
 // (all five filters tried on every row) through zlib; on a noisy 640x480 depth frame that took
 // ~8 ms, where this takes ~3.5 ms and comes out ~20 % smaller (SUB suits depth rows better than
 // UP). Any PNG decoder reads the result.
@@ -214,6 +216,28 @@ void put_chunk(std::vector<unsigned char>& out, const char type[4], const unsign
   out.insert(out.end(), type, type + 4);
   out.insert(out.end(), data, data + n);
   put_be32(out, libdeflate_crc32(0, out.data() + at, n + 4));
+}
+
+// zlib stream of `raw` by libdeflate at `level` (1..12) into `packed`; returns its size.
+std::size_t libdeflate_compress(const std::vector<unsigned char>& raw, int level, std::vector<unsigned char>& packed) {
+  // One compressor per thread, kept from frame to frame (it holds ~1 MB of tables).
+  struct Compressor {
+    int level = 0;
+    std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> c{
+        nullptr, libdeflate_free_compressor};
+  };
+  thread_local Compressor compressor;
+  level = std::clamp(level, 1, 12);
+  if (!compressor.c || compressor.level != level) {
+    compressor.c.reset(libdeflate_alloc_compressor(level));
+    compressor.level = level;
+    if (!compressor.c) throw std::runtime_error("libdeflate: cannot create a compressor");
+  }
+  libdeflate_compressor* c = compressor.c.get();
+  packed.resize(libdeflate_zlib_compress_bound(c, raw.size()));
+  const std::size_t n = libdeflate_zlib_compress(c, raw.data(), raw.size(), packed.data(), packed.size());
+  if (n == 0) throw std::runtime_error("libdeflate: compression failed");
+  return n;
 }
 
 std::vector<unsigned char> encode_gray_png(const cv::Mat& m, int level) {
@@ -243,23 +267,14 @@ std::vector<unsigned char> encode_gray_png(const cv::Mat& m, int level) {
       }
     }
   }
-  // One compressor per thread, kept from frame to frame (it holds ~1 MB of tables).
-  struct Compressor {
-    int level = 0;
-    std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> c{
-        nullptr, libdeflate_free_compressor};
-  };
-  thread_local Compressor compressor;
-  level = std::clamp(level, 1, 12);
-  if (!compressor.c || compressor.level != level) {
-    compressor.c.reset(libdeflate_alloc_compressor(level));
-    compressor.level = level;
-    if (!compressor.c) throw std::runtime_error("libdeflate: cannot create a compressor");
+  std::size_t n = 0;
+  if (level <= 0) {
+    packed.clear();
+    zlib_compress_runs(raw.data(), raw.size(), packed);
+    n = packed.size();
+  } else {
+    n = libdeflate_compress(raw, level, packed);
   }
-  libdeflate_compressor* c = compressor.c.get();
-  packed.resize(libdeflate_zlib_compress_bound(c, raw.size()));
-  const std::size_t n = libdeflate_zlib_compress(c, raw.data(), raw.size(), packed.data(), packed.size());
-  if (n == 0) throw std::runtime_error("libdeflate: compression failed");
 
   std::vector<unsigned char> out(std::begin(kPngSignature), std::end(kPngSignature));
   out.reserve(8 + 25 + n + 12 + 12);
@@ -310,7 +325,7 @@ void write_mask_png(const std::filesystem::path& file, const cv::Mat& mask) {
 
 void write_label_png(const std::filesystem::path& file, const cv::Mat& labels) {
   if (labels.type() != CV_8UC1) throw DatasetError(file, "label image to write must be CV_8UC1");
-  write_gray_png(file, labels, 1);
+  write_gray_png(file, labels, 0);  // long runs: the run encoder
 }
 
 }  // namespace tb::io

@@ -24,14 +24,15 @@ cv::Mat read_mask_png(const std::filesystem::path& file,
 cv::Mat read_label_png(const std::filesystem::path& file,
                        std::optional<cv::Size> expected = std::nullopt);
 
-// DEFLATE level 1..12 (libdeflate; lower values count as 1): 1 is fast and still shrinks a
-// noisy depth frame to about a fifth.
+// DEFLATE level 1..12 (libdeflate): 1 is fast and still shrinks a noisy depth frame to about a
+// fifth. 0 (or less): the run encoder of deflate.hpp, fastest, for images of long runs.
 void write_depth_png(const std::filesystem::path& file, const cv::Mat& depth_mm,
                      int png_compression = 1);
 // Writes PNG or JPEG by the file's extension; jpeg_quality 0..100.
 void write_color_image(const std::filesystem::path& file, const cv::Mat& bgr,
                        int jpeg_quality = 95);
 void write_mask_png(const std::filesystem::path& file, const cv::Mat& mask);
+// Label images are written by the run encoder (deflate.hpp).
 void write_label_png(const std::filesystem::path& file, const cv::Mat& labels);
 
 // Whole file as bytes; DatasetError when missing or unreadable.
