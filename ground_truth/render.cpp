@@ -23,9 +23,25 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
   const Eigen::Matrix3f R = T.topLeftCorner<3, 3>().cast<float>();
   const Eigen::Vector3f t = T.topRightCorner<3, 1>().cast<float>();
   const std::size_t n = mesh.vertices.size();
-  std::vector<Eigen::Vector3f> pc(n), nc(n);
-  std::vector<Eigen::Vector2f> px(n);
-  std::vector<char> facing(n), usable(n);
+  // Per vertex, reused from call to call: camera-frame position and normal, 1/z, the pixel, and
+  // whether it faces the camera and projects. The loops below use raw pointers: the byte
+  // stores into the labels would otherwise force reloads of every array.
+  thread_local std::vector<Eigen::Vector3f> pc_buf, nc_buf;
+  thread_local std::vector<Eigen::Vector2f> px_buf;
+  thread_local std::vector<float> wz_buf;
+  thread_local std::vector<char> facing_buf, usable_buf;
+  pc_buf.resize(n);
+  nc_buf.resize(n);
+  px_buf.resize(n);
+  wz_buf.resize(n);
+  facing_buf.resize(n);
+  usable_buf.resize(n);
+  Eigen::Vector3f* pc = pc_buf.data();
+  Eigen::Vector3f* nc = nc_buf.data();
+  Eigen::Vector2f* px = px_buf.data();
+  float* wz = wz_buf.data();
+  char* facing = facing_buf.data();
+  char* usable = usable_buf.data();
   for (std::size_t i = 0; i < n; ++i) {
     pc[i] = R * mesh.vertices[i] + t;
     nc[i] = R * mesh.normals[i];
@@ -33,9 +49,11 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
     Eigen::Vector2d q;
     usable[i] = pc[i].z() > 1.0f && camera.project_in_model(pc[i].cast<double>(), q);
     px[i] = usable[i] ? q.cast<float>() : Eigen::Vector2f(-1e9f, -1e9f);
+    wz[i] = 1.0f / pc[i].z();
   }
+  const std::uint8_t* labels = mesh.labels.data();
+  const std::array<std::uint8_t, 3>* albedo = mesh.albedo.data();
   const int W = out.width, H = out.height;
-  // Raw pointers: byte stores into the labels would otherwise force reloads of every buffer.
   float* Z = out.z.data();
   Eigen::Vector3f* N = out.normal.data();
   std::uint8_t* Lb = out.label.data();
@@ -53,7 +71,7 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
     const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y(), b.y(), c.y()}))));
     const int v1 = std::min(H - 1, static_cast<int>(std::floor(std::max({a.y(), b.y(), c.y()}))));
     if (u0 > u1 || v0 > v1) continue;
-    const float w0z = 1.0f / pc[i0].z(), w1z = 1.0f / pc[i1].z(), w2z = 1.0f / pc[i2].z();
+    const float w0z = wz[i0], w1z = wz[i1], w2z = wz[i2];
     const float inv_area = 1.0f / area;
     // Barycentrics as linear functions of the offset from vertex a (small numbers, so no
     // cancellation): l0 = 1 + A0 du + B0 dv, l1 = A1 du + B1 dv.
@@ -79,8 +97,8 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
         const std::size_t k = static_cast<std::size_t>(v) * W + u;
         N[k] = ((l0 * w0z) * nc[i0] + (l1 * w1z) * nc[i1] + (l2 * w2z) * nc[i2]).normalized();
         const std::size_t nearest = l0 >= l1 && l0 >= l2 ? i0 : (l1 >= l2 ? i1 : i2);
-        Lb[k] = mesh.labels[nearest];
-        Al[k] = mesh.albedo[nearest];
+        Lb[k] = labels[nearest];
+        Al[k] = albedo[nearest];
       }
     }
   }
