@@ -52,12 +52,11 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
   const std::size_t N = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
   // Per-thread scratch buffers, reused from frame to frame; the loops below work on raw
   // pointers so that byte stores into the masks do not force reloads of the other arrays.
-  thread_local std::vector<float> z_buf, z2_buf, theta_buf, t2_buf;
+  thread_local std::vector<float> z_buf, z2_buf, theta_buf;
   thread_local std::vector<std::uint8_t> invalid_buf, shadow_buf;
   z_buf.assign(seen.z.begin(), seen.z.end());
   theta_buf.assign(N, 0.0f);
   z2_buf.resize(N);
-  t2_buf.resize(N);
   invalid_buf.assign(N, 0);
   shadow_buf.assign(N, 0);
   float* z = z_buf.data();
@@ -76,16 +75,36 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
   // pixels within 4 px of an edge are resampled; elsewhere the shift would move along a smooth
   // surface and is left to the axial noise.
   if (p.lateral_noise) {
-    thread_local std::vector<std::uint8_t> near_edge_buf;
+    thread_local std::vector<std::uint8_t> near_edge_buf, edge_buf;
     near_edge_buf.assign(N, 0);
+    edge_buf.resize(N);
     std::uint8_t* near_edge = near_edge_buf.data();
+    std::uint8_t* edge_at = edge_buf.data();
+    // Where an edge starts (to the right or below): the depth jumps, or the data begins or
+    // ends. is_edge's test without branches, so that the rows vectorise.
+    const float jump_min = static_cast<float>(p.edge_jump_mm);
+    auto edge_between = [jump_min](float a, float b) {
+      const bool va = a > 0.0f, vb = b > 0.0f;
+      const float jump = std::max(jump_min, 0.04f * std::min(a, b));
+      return static_cast<std::uint8_t>((va != vb) | (va & vb & (std::abs(a - b) > jump)));
+    };
+    for (int v = 0; v < H; ++v) {
+      const float* zr = z + seen.index(0, v);
+      std::uint8_t* er = edge_at + seen.index(0, v);
+      if (v + 1 < H) {
+        const float* below = zr + W;
+        for (int u = 0; u + 1 < W; ++u) er[u] = edge_between(zr[u], zr[u + 1]) | edge_between(zr[u], below[u]);
+        er[W - 1] = edge_between(zr[W - 1], below[W - 1]);
+      } else {
+        for (int u = 0; u + 1 < W; ++u) er[u] = edge_between(zr[u], zr[u + 1]);
+        er[W - 1] = 0;
+      }
+    }
     constexpr int kReach = 4;
     for (int v = 0; v < H; ++v) {
+      const std::uint8_t* er = edge_at + seen.index(0, v);
       for (int u = 0; u < W; ++u) {
-        const std::size_t k = seen.index(u, v);
-        const bool edge = (u + 1 < W && (is_edge(z[k], z[k + 1], p) || (z[k] > 0.0f) != (z[k + 1] > 0.0f))) ||
-                          (v + 1 < H && (is_edge(z[k], z[k + W], p) || (z[k] > 0.0f) != (z[k + W] > 0.0f)));
-        if (!edge) continue;
+        if (!er[u]) continue;
         for (int y = std::max(0, v - kReach); y <= std::min(H - 1, v + kReach + 1); ++y) {
           std::fill(near_edge + seen.index(std::max(0, u - kReach), y),
                     near_edge + seen.index(std::min(W - 1, u + kReach + 1), y) + 1, std::uint8_t{1});
@@ -99,41 +118,45 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       gx[i] = rng.fast_normal();
       gy[i] = rng.fast_normal();
     }
-    float* z2 = z2_buf.data();
-    float* t2 = t2_buf.data();
+    // The resampled values, gathered from the unchanged image and then written: only the pixels
+    // near an edge move.
+    struct Moved {
+      std::uint32_t k;
+      float z, theta;
+    };
+    thread_local std::vector<Moved> moved;
+    moved.clear();
     // Bilinear interpolation of unit nodes has a mean variance of (2/3)²; 1.5 restores unit σ.
     constexpr float kNorm = 1.5f;
     const float inv_cell = 1.0f / static_cast<float>(cell);
+    const auto lateral_scale = static_cast<float>(p.lateral_scale);
     for (int v = 0; v < H; ++v) {
       const float fy = static_cast<float>(v) * inv_cell;
       const int iy = static_cast<int>(fy);
       const float ay = fy - static_cast<float>(iy);
       const float* gx0 = gx.data() + iy * gw;
       const float* gy0 = gy.data() + iy * gw;
+      const std::uint8_t* nr = near_edge + seen.index(0, v);
       for (int u = 0; u < W; ++u) {
+        if (!nr[u]) continue;
         const std::size_t k = seen.index(u, v);
-        z2[k] = z[k];
-        t2[k] = theta[k];
-        if (!near_edge[k]) continue;
         const float fx = static_cast<float>(u) * inv_cell;
         const int ix = static_cast<int>(fx);
         const float ax = fx - static_cast<float>(ix);
         const float ox = (1 - ay) * ((1 - ax) * gx0[ix] + ax * gx0[ix + 1]) + ay * ((1 - ax) * gx0[ix + gw] + ax * gx0[ix + gw + 1]);
         const float oy = (1 - ay) * ((1 - ax) * gy0[ix] + ax * gy0[ix + 1]) + ay * ((1 - ax) * gy0[ix + gw] + ax * gy0[ix + gw + 1]);
         const float th = theta[k];
-        const float sigma = static_cast<float>(p.lateral_scale) *
-                            (0.8f + 0.035f * th / std::max(0.02f, 1.5707963f - th)) * kNorm;
+        const float sigma = lateral_scale * (0.8f + 0.035f * th / std::max(0.02f, 1.5707963f - th)) * kNorm;
         const int su = std::clamp(floor_int(static_cast<float>(u) + sigma * ox + 0.5f), 0, W - 1);
         const int sv = std::clamp(floor_int(static_cast<float>(v) + sigma * oy + 0.5f), 0, H - 1);
         const std::size_t src = seen.index(su, sv);
-        z2[k] = z[src];
-        t2[k] = theta[src];
+        if (src != k) moved.push_back({static_cast<std::uint32_t>(k), z[src], theta[src]});
       }
     }
-    z_buf.swap(z2_buf);
-    theta_buf.swap(t2_buf);
-    z = z_buf.data();
-    theta = theta_buf.data();
+    for (const Moved& m : moved) {
+      z[m.k] = m.z;
+      theta[m.k] = m.theta;
+    }
   }
 
   for (std::size_t k = 0; k < N; ++k) invalid[k] = z[k] <= 0.0f;
