@@ -8,8 +8,9 @@
 namespace tb::gt {
 namespace {
 
-double incidence(const RenderOutput& r, const io::DepthRayTable& rays, int u, int v) {
-  const double c = std::clamp(static_cast<double>(std::abs(r.normal[r.index(u, v)].dot(rays.unit_ray(u, v)))), 0.0, 1.0);
+// The angle between a unit normal and a unit ray.
+double incidence(const Eigen::Vector3f& normal, const Eigen::Vector3f& ray) {
+  const double c = std::clamp(static_cast<double>(std::abs(normal.dot(ray))), 0.0, 1.0);
   // acos by Abramowitz & Stegun 4.4.45 (|error| <= 6.7e-5 rad): plenty for a noise model, and
   // several times cheaper than std::acos on every pixel.
   return std::sqrt(1.0 - c) * (1.5707288 + c * (-0.2121144 + c * (0.0742610 - 0.0187293 * c)));
@@ -55,7 +56,7 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
   thread_local std::vector<float> z_buf, z2_buf, theta_buf;
   thread_local std::vector<std::uint8_t> invalid_buf, shadow_buf;
   z_buf.assign(seen.z.begin(), seen.z.end());
-  theta_buf.assign(N, 0.0f);
+  theta_buf.resize(N);
   z2_buf.resize(N);
   invalid_buf.assign(N, 0);
   shadow_buf.assign(N, 0);
@@ -63,11 +64,13 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
   float* theta = theta_buf.data();
   std::uint8_t* invalid = invalid_buf.data();
   std::uint8_t* shadow = shadow_buf.data();
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      const std::size_t k = seen.index(u, v);
-      if (z[k] > 0.0f) theta[k] = static_cast<float>(incidence(seen, rays, u, v));
-    }
+  // The incidence everywhere (an empty pixel's zero normal gives a harmless value) and then
+  // zero where nothing is seen: no branch, so the loop vectorises.
+  const Eigen::Vector3f* normal = seen.normal.data();
+  const Eigen::Vector3f* ray = &rays.unit_ray(0, 0);
+  for (std::size_t k = 0; k < N; ++k) {
+    const auto th = static_cast<float>(incidence(normal[k], ray[k]));
+    theta[k] = z[k] > 0.0f ? th : 0.0f;
   }
 
   // Lateral noise: resample through a smooth random displacement field (σL per pixel). A shift
@@ -175,8 +178,12 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       std::fill(lit.begin(), lit.end(), 0.0f);
       const float* zr = z + static_cast<std::size_t>(v) * W;
       float d_far = INFINITY;
+      for (int u = 0; u < W; ++u) {  // the division always, on a safe value: the row vectorises
+        const bool valid = zr[u] > 0.0f;
+        const float d = fb / (valid ? zr[u] : 1.0f);
+        D[u] = valid ? d : 0.0f;
+      }
       for (int u = 0; u < W; ++u) {
-        D[u] = zr[u] > 0.0f ? fb / zr[u] : 0.0f;
         if (D[u] > 0.0f) d_far = std::min(d_far, D[u]);
       }
       // Only a surface nearer than the row's farthest one by the shadow tolerance can shadow
@@ -186,6 +193,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       for (int u = 0; u + 1 < W; ++u) {
         const float d0 = D[u];
         if (d0 <= 0.0f) continue;
+        // d1 below is d0 or D[u + 1]: when neither is near enough, the edge test is not needed.
+        if (std::max(d0, D[u + 1]) <= can_shadow) continue;
         const float p0 = static_cast<float>(u) - d0;
         float d1 = d0, p1 = p0;
         if (D[u + 1] > 0.0f && !is_edge(zr[u], zr[u + 1], p)) {
