@@ -18,10 +18,11 @@ double incidence(const Eigen::Vector3f& normal, const Eigen::Vector3f& ray) {
 
 int round_int(double x) { return static_cast<int>(std::floor(x + 0.5)); }
 
-bool is_edge(float a, float b, const SensorParams& p) {
-  if (a <= 0.0f || b <= 0.0f) return false;
-  const float jump = std::max(static_cast<float>(p.edge_jump_mm), 0.04f * std::min(a, b));
-  return std::abs(a - b) > jump;
+// Whether the depths of two neighbours make a depth edge: both valid, and farther apart than
+// max(edge_jump_mm, 4 % of the nearer). No branches, so that loops over a row vectorise.
+std::uint8_t is_edge(float a, float b, float jump_mm) {
+  const float jump = std::max(jump_mm, 0.04f * std::min(a, b));
+  return static_cast<std::uint8_t>((a > 0.0f) & (b > 0.0f) & (std::abs(a - b) > jump));
 }
 
 }  // namespace
@@ -64,6 +65,7 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
   float* theta = theta_buf.data();
   std::uint8_t* invalid = invalid_buf.data();
   std::uint8_t* shadow = shadow_buf.data();
+  const auto jump_mm = static_cast<float>(p.edge_jump_mm);
   // The incidence everywhere (an empty pixel's zero normal gives a harmless value) and then
   // zero where nothing is seen: no branch, so the loop vectorises.
   const Eigen::Vector3f* normal = seen.normal.data();
@@ -84,12 +86,9 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
     std::uint8_t* near_edge = near_edge_buf.data();
     std::uint8_t* edge_at = edge_buf.data();
     // Where an edge starts (to the right or below): the depth jumps, or the data begins or
-    // ends. is_edge's test without branches, so that the rows vectorise.
-    const float jump_min = static_cast<float>(p.edge_jump_mm);
-    auto edge_between = [jump_min](float a, float b) {
-      const bool va = a > 0.0f, vb = b > 0.0f;
-      const float jump = std::max(jump_min, 0.04f * std::min(a, b));
-      return static_cast<std::uint8_t>((va != vb) | (va & vb & (std::abs(a - b) > jump)));
+    // ends.
+    auto edge_between = [jump_mm](float a, float b) {
+      return static_cast<std::uint8_t>(((a > 0.0f) != (b > 0.0f)) | is_edge(a, b, jump_mm));
     };
     for (int v = 0; v < H; ++v) {
       const float* zr = z + seen.index(0, v);
@@ -197,7 +196,7 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
         if (std::max(d0, D[u + 1]) <= can_shadow) continue;
         const float p0 = static_cast<float>(u) - d0;
         float d1 = d0, p1 = p0;
-        if (D[u + 1] > 0.0f && !is_edge(zr[u], zr[u + 1], p)) {
+        if (D[u + 1] > 0.0f && !is_edge(zr[u], zr[u + 1], jump_mm)) {
           d1 = D[u + 1];
           p1 = static_cast<float>(u + 1) - d1;
         }
@@ -270,18 +269,25 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
     // hence half the width), each edge drawing its random numbers in that order. The vertical
     // edges are found in memory order and then visited column by column: walking the image
     // down its columns directly cost a cache miss per pixel.
+    // Each row's edges are flagged first (a loop that vectorises), then visited.
+    thread_local std::vector<std::uint8_t> flags_buf;
+    flags_buf.resize(static_cast<std::size_t>(W));
+    std::uint8_t* flags = flags_buf.data();
     for (int v = 0; v < H; ++v) {
+      const float* zr = z + seen.index(0, v);
+      for (int u = 0; u + 1 < W; ++u) flags[u] = is_edge(zr[u], zr[u + 1], jump_mm);
       for (int u = 0; u + 1 < W; ++u) {
-        if (is_edge(z[seen.index(u, v)], z[seen.index(u + 1, v)], p)) edge(u, v, 1, 0, 1.0);
+        if (flags[u]) edge(u, v, 1, 0, 1.0);
       }
     }
     thread_local std::vector<std::uint32_t> vertical;  // u * H + v: sorted, the column order
     vertical.clear();
     for (int v = 0; v + 1 < H; ++v) {
+      const float* zr = z + seen.index(0, v);
+      const float* below = zr + W;
+      for (int u = 0; u < W; ++u) flags[u] = is_edge(zr[u], below[u], jump_mm);
       for (int u = 0; u < W; ++u) {
-        const std::size_t k = seen.index(u, v);
-        if (is_edge(z[k], z[k + static_cast<std::size_t>(W)], p))
-          vertical.push_back(static_cast<std::uint32_t>(u) * static_cast<std::uint32_t>(H) + static_cast<std::uint32_t>(v));
+        if (flags[u]) vertical.push_back(static_cast<std::uint32_t>(u) * static_cast<std::uint32_t>(H) + static_cast<std::uint32_t>(v));
       }
     }
     std::sort(vertical.begin(), vertical.end());
