@@ -52,14 +52,22 @@ BodyMesh tube(const std::vector<Eigen::Vector3d>& path, const std::vector<double
   const std::size_t rings = path.size();
   Eigen::Vector3d t0 = (path[1] - path[0]).normalized();
   Eigen::Vector3d u = t0.unitOrthogonal();
+  std::vector<double> cos_j(static_cast<std::size_t>(segments)), sin_j(cos_j.size());  // the same on every ring
+  for (int j = 0; j < segments; ++j) {
+    const double ang = 2 * kPi * j / segments;
+    cos_j[static_cast<std::size_t>(j)] = std::cos(ang);
+    sin_j[static_cast<std::size_t>(j)] = std::sin(ang);
+  }
+  m.vertices.reserve(rings * static_cast<std::size_t>(segments) + 2);
+  m.normals.reserve(m.vertices.capacity());
   for (std::size_t i = 0; i < rings; ++i) {
     const Eigen::Vector3d t = (i + 1 < rings ? path[i + 1] - path[i] : path[i] - path[i - 1]).normalized();
     u = (u - u.dot(t) * t).normalized();  // parallel transport
     const Eigen::Vector3d w = t.cross(u);
     for (int j = 0; j < segments; ++j) {
-      const double ang = 2 * kPi * j / segments;
-      const Eigen::Vector3d dir = std::cos(ang) * u + std::sin(ang) * w * flatten[i];
-      const Eigen::Vector3d nrm = (std::cos(ang) * u + std::sin(ang) * w / std::max(0.2, flatten[i])).normalized();
+      const double c = cos_j[static_cast<std::size_t>(j)], s = sin_j[static_cast<std::size_t>(j)];
+      const Eigen::Vector3d dir = c * u + s * w * flatten[i];
+      const Eigen::Vector3d nrm = (c * u + s * w / std::max(0.2, flatten[i])).normalized();
       m.vertices.push_back((path[i] + radii[i] * dir).cast<float>());
       m.normals.push_back(nrm.cast<float>());
     }
@@ -370,12 +378,19 @@ void Phantom::deform(const Grid& g, double phase, double twist_deg, BodyMesh& m)
   m.albedo.assign(g.rest.albedo.begin(), g.rest.albedo.end());
   const double breath = 0.5 * std::sin(phase);
   const double twist = twist_deg * kPi / 180.0;
+  // The twist weight depends on the height alone, so a grid row shares one rotation: it is
+  // made again only when the weight changes.
+  double R_weight = -1.0;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   for (std::size_t i = 0; i < m.vertices.size(); ++i) {
     const Eigen::Vector3f n = m.normals[i];
     const double d = breath * (breathing_.chest_mm * g.w_chest[i] + breathing_.abdomen_mm * g.w_abdomen[i]);
     Eigen::Vector3d p = m.vertices[i].cast<double>() + d * n.cast<double>();
     if (g.w_twist[i] > 0 && twist != 0.0) {
-      const Eigen::AngleAxisd R(twist * g.w_twist[i], Eigen::Vector3d::UnitY());
+      if (g.w_twist[i] != R_weight) {
+        R = Eigen::AngleAxisd(twist * g.w_twist[i], Eigen::Vector3d::UnitY()).toRotationMatrix();
+        R_weight = g.w_twist[i];
+      }
       p = R * p;
       m.normals[i] = (R * n.cast<double>()).cast<float>();
     }
@@ -441,7 +456,7 @@ BodyMesh Phantom::leg(int side, const BodyState& s) const {
   resample(dense, dense_r, 6.0, path, rr);
   BodyMesh m = tube(path, rr, 24, static_cast<std::uint8_t>(BodyPart::Legs), rgb(p_.skin_rgb, 0.95),
                     std::vector<double>(path.size(), 1.0));
-  const Eigen::AngleAxisd twist(s.twist_deg * kPi / 180.0, Eigen::Vector3d::UnitY());
+  const Eigen::Matrix3d twist = Eigen::AngleAxisd(s.twist_deg * kPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
   for (auto& v : m.vertices) v = (twist * v.cast<double>()).cast<float>();
   for (auto& n : m.normals) n = (twist * n.cast<double>()).cast<float>();
   return m;

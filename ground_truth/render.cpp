@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "ground_truth/math_util.hpp"
 
@@ -16,6 +17,20 @@ void RenderOutput::reset(int w, int h) {
   normal.assign(n, Eigen::Vector3f::Zero());
   label.assign(n, 0);
   albedo.assign(n, {0, 0, 0});
+}
+
+void RenderOutput::copy_from(const RenderOutput& o) {
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "normals must be packed");
+  width = o.width;
+  height = o.height;
+  z.resize(o.z.size());
+  normal.resize(o.normal.size());
+  label.resize(o.label.size());
+  albedo.resize(o.albedo.size());
+  std::memcpy(z.data(), o.z.data(), o.z.size() * sizeof(float));
+  std::memcpy(static_cast<void*>(normal.data()), o.normal.data(), o.normal.size() * sizeof(Eigen::Vector3f));
+  std::memcpy(label.data(), o.label.data(), o.label.size());
+  std::memcpy(albedo.data(), o.albedo.data(), o.albedo.size() * sizeof(albedo[0]));
 }
 
 void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraModel& camera,

@@ -24,6 +24,9 @@ struct RenderOutput {
   std::vector<std::array<std::uint8_t, 3>> albedo;  // sRGB
 
   void reset(int w, int h);
+  // The same as `*this = o`, by memcpy per channel into the storage already there (a vector of
+  // Eigen vectors is otherwise copied element by element).
+  void copy_from(const RenderOutput& o);
   std::size_t index(int u, int v) const { return static_cast<std::size_t>(v) * width + u; }
 };
 
