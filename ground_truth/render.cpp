@@ -61,6 +61,17 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
     pc[i] = R * mesh.vertices[i] + t;
     nc[i] = R * mesh.normals[i];
     facing[i] = nc[i].dot(pc[i]) < 0.0f;  // normal towards the camera
+    usable[i] = 0;
+  }
+  // Only the vertices of faces that are not culled go through the lens model (the costly part
+  // of this loop): about half of them.
+  for (const auto& f : mesh.faces) {
+    const auto i0 = static_cast<std::size_t>(f[0]), i1 = static_cast<std::size_t>(f[1]),
+               i2 = static_cast<std::size_t>(f[2]);
+    if (facing[i0] || facing[i1] || facing[i2]) usable[i0] = usable[i1] = usable[i2] = 1;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i]) continue;  // no face drawn uses it
     Eigen::Vector2d q;
     usable[i] = pc[i].z() > 1.0f && camera.project_in_model(pc[i].cast<double>(), q);
     px[i] = usable[i] ? q.cast<float>() : Eigen::Vector2f(-1e9f, -1e9f);
