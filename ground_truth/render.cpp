@@ -12,6 +12,9 @@ namespace tb::gt {
 void RenderOutput::reset(int w, int h) {
   width = w;
   height = h;
+  base_ = nullptr;
+  dirty_u0 = dirty_v0 = 0;
+  dirty_u1 = dirty_v1 = -1;
   const auto n = static_cast<std::size_t>(w) * h;
   z.assign(n, 0.0f);
   normal.assign(n, Eigen::Vector3f::Zero());
@@ -19,18 +22,29 @@ void RenderOutput::reset(int w, int h) {
   albedo.assign(n, {0, 0, 0});
 }
 
-void RenderOutput::copy_from(const RenderOutput& o) {
+void RenderOutput::reset_to(const RenderOutput& o) {
   static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "normals must be packed");
-  width = o.width;
-  height = o.height;
-  z.resize(o.z.size());
-  normal.resize(o.normal.size());
-  label.resize(o.label.size());
-  albedo.resize(o.albedo.size());
-  std::memcpy(z.data(), o.z.data(), o.z.size() * sizeof(float));
-  std::memcpy(static_cast<void*>(normal.data()), o.normal.data(), o.normal.size() * sizeof(Eigen::Vector3f));
-  std::memcpy(label.data(), o.label.data(), o.label.size());
-  std::memcpy(albedo.data(), o.albedo.data(), o.albedo.size() * sizeof(albedo[0]));
+  // By memcpy per channel: a vector of Eigen vectors is otherwise copied element by element.
+  auto copy = [&](std::size_t from, std::size_t n) {
+    std::memcpy(z.data() + from, o.z.data() + from, n * sizeof(float));
+    std::memcpy(static_cast<void*>(normal.data() + from), o.normal.data() + from, n * sizeof(Eigen::Vector3f));
+    std::memcpy(label.data() + from, o.label.data() + from, n);
+    std::memcpy(albedo.data() + from, o.albedo.data() + from, n * sizeof(albedo[0]));
+  };
+  if (base_ != &o || width != o.width || height != o.height) {
+    width = o.width;
+    height = o.height;
+    z.resize(o.z.size());
+    normal.resize(o.normal.size());
+    label.resize(o.label.size());
+    albedo.resize(o.albedo.size());
+    copy(0, o.z.size());
+    base_ = &o;
+  } else if (dirty_u1 >= dirty_u0) {
+    for (int v = dirty_v0; v <= dirty_v1; ++v) copy(index(dirty_u0, v), static_cast<std::size_t>(dirty_u1 - dirty_u0 + 1));
+  }
+  dirty_u0 = dirty_v0 = 0;
+  dirty_u1 = dirty_v1 = -1;
 }
 
 void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraModel& camera,
@@ -97,6 +111,17 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
     const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y(), b.y(), c.y()}))));
     const int v1 = std::min(H - 1, static_cast<int>(std::floor(std::max({a.y(), b.y(), c.y()}))));
     if (u0 > u1 || v0 > v1) continue;
+    if (out.dirty_u1 < out.dirty_u0) {
+      out.dirty_u0 = u0;
+      out.dirty_u1 = u1;
+      out.dirty_v0 = v0;
+      out.dirty_v1 = v1;
+    } else {
+      out.dirty_u0 = std::min(out.dirty_u0, u0);
+      out.dirty_u1 = std::max(out.dirty_u1, u1);
+      out.dirty_v0 = std::min(out.dirty_v0, v0);
+      out.dirty_v1 = std::max(out.dirty_v1, v1);
+    }
     const float w0z = wz[i0], w1z = wz[i1], w2z = wz[i2];
     const float inv_area = 1.0f / area;
     // Barycentrics as linear functions of the offset from vertex a (small numbers, so no

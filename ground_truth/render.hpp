@@ -23,11 +23,18 @@ struct RenderOutput {
   std::vector<std::uint8_t> label;                  // BodyPart (0 for wall, floor, nothing)
   std::vector<std::array<std::uint8_t, 3>> albedo;  // sRGB
 
+  // The box rasterize() has drawn into since reset_to() (empty when dirty_u1 < dirty_u0).
+  int dirty_u0 = 0, dirty_v0 = 0, dirty_u1 = -1, dirty_v1 = -1;
+
   void reset(int w, int h);
-  // The same as `*this = o`, by memcpy per channel into the storage already there (a vector of
-  // Eigen vectors is otherwise copied element by element).
-  void copy_from(const RenderOutput& o);
+  // Makes this equal to `base` (the room, for each frame): all of it the first time, and then
+  // only the box that rasterize() drew into since — as long as nothing else writes into this
+  // and `base` does not change.
+  void reset_to(const RenderOutput& base);
   std::size_t index(int u, int v) const { return static_cast<std::size_t>(v) * width + u; }
+
+ private:
+  const RenderOutput* base_ = nullptr;  // what reset_to() last copied
 };
 
 // Rasterises `mesh` (body frame) seen through `camera` placed by T_camera_body. Depth is

@@ -296,7 +296,7 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       // The room first, the body over it by the z-test: one copy instead of a clear and a
       // composite pass. The room's label is 0, so the label image is the body's alone.
       RenderOutput& seen = seen_buf[static_cast<std::size_t>(omp_get_thread_num())];
-      seen.copy_from(depth_room);
+      seen.reset_to(depth_room);
       rasterize(mesh, T_depth_body, depth_cam, seen, true);
       const cv::Mat labels = to_label_image(seen);
       // A repeated image reuses the noise of the frame it repeats: the same image, byte for byte.
@@ -326,7 +326,7 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       BodyMesh& mesh = mesh_buf[static_cast<std::size_t>(omp_get_thread_num())];
       phantom.pose(motion.state(t), mesh);
       RenderOutput& seen = seen_buf[static_cast<std::size_t>(omp_get_thread_num())];
-      seen.copy_from(color_room);
+      seen.reset_to(color_room);
       rasterize(mesh, T_color_world * motion.T_world_body(t), color_cam, seen, true);
       Rng noise = stream(kColorNoise, static_cast<std::uint64_t>(source));
       const cv::Mat img = shade_color(seen, light_color, scene.ambient, o.color, noise);
