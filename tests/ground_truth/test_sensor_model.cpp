@@ -60,6 +60,61 @@ TEST(Render, NoiseFreeSphereMatchesExactDepth) {
   EXPECT_LT(worst, 0.5);
 }
 
+// synth renders every frame into one buffer per thread and puts the room back by copying only
+// the box the body was drawn into: after any sequence of frames, the buffer must hold exactly
+// what a fresh copy of the room with that frame drawn over it holds.
+TEST(Render, ResetToTheRoomGivesWhatAFreshCopyGives) {
+  const io::CameraModel cam(calib().depth);
+  const io::DepthRayTable rays(cam);
+  SceneParams scene;
+  const Eigen::Matrix4d T = T_world_depth_camera(scene).inverse();
+  RenderOutput room;
+  room.reset(640, 480);
+  add_background(scene, T, rays, room);
+  auto same = [](const RenderOutput& a, const RenderOutput& b) {
+    return a.z == b.z && a.normal == b.normal && a.label == b.label && a.albedo == b.albedo;
+  };
+  RenderOutput reused;
+  const Eigen::Vector3d centres[] = {{-200.0, 0.0, 900.0}, {250.0, 120.0, 1100.0}, {0.0, -150.0, 800.0}};
+  for (const auto& c : centres) {
+    reused.reset_to(room);
+    rasterize(sphere_mesh(120.0, c), Eigen::Matrix4d::Identity(), cam, reused, true);
+    RenderOutput fresh = room;
+    rasterize(sphere_mesh(120.0, c), Eigen::Matrix4d::Identity(), cam, fresh, true);
+    EXPECT_TRUE(same(reused, fresh)) << "sphere at " << c.transpose();
+  }
+  reused.reset_to(room);
+  EXPECT_TRUE(same(reused, room));
+  // Another room (another camera pose) is copied whole.
+  scene.camera_height_mm += 100.0;
+  RenderOutput other;
+  other.reset(640, 480);
+  add_background(scene, T_world_depth_camera(scene).inverse(), rays, other);
+  reused.reset_to(other);
+  EXPECT_TRUE(same(reused, other));
+}
+
+// Posing into a mesh that is reused from frame to frame gives what a fresh pose gives.
+TEST(Render, PosingIntoAReusedMeshGivesAFreshPose) {
+  Rng rng(5);
+  const Phantom phantom(sample_body_params(rng), BreathingParams{});
+  BodyMesh reused;
+  for (double t : {0.0, 1.3, 2.9}) {
+    BodyState s;
+    s.breathing_phase = t;
+    s.twist_deg = 4.0 * std::sin(t);
+    s.elbow_swing_left_deg = 3.0 * t;
+    s.step_right_mm = 10.0 * t;
+    phantom.pose(s, reused);
+    const BodyMesh fresh = phantom.pose(s);
+    EXPECT_EQ(reused.vertices, fresh.vertices) << t;
+    EXPECT_EQ(reused.normals, fresh.normals) << t;
+    EXPECT_EQ(reused.faces, fresh.faces) << t;
+    EXPECT_EQ(reused.labels, fresh.labels) << t;
+    EXPECT_EQ(reused.albedo, fresh.albedo) << t;
+  }
+}
+
 TEST(Render, NoiseFreeSensorReturnsExactDepthRoundedToTheMillimetre) {
   const io::CameraModel cam(calib().depth);
   const io::DepthRayTable rays(cam);
