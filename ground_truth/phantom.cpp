@@ -197,6 +197,7 @@ Phantom::Phantom(const BodyParams& params, const BreathingParams& breathing,
   y_bust_ = 0.722 * H_;
   y_armpit_ = 0.75 * H_;
   y_neck_base_ = 0.838 * H_;
+  y_shoulder_ = 0.805 * H_;  // acromion
   x_armpit_ = section(y_armpit_).a * 0.93;
   y_imf_ = std::min(y_bust_ - p_.breast_left.nipple_drop_mm - p_.breast_left.lower_mm,
                     y_bust_ - p_.breast_right.nipple_drop_mm - p_.breast_right.lower_mm);
@@ -279,6 +280,11 @@ Phantom::SurfacePoint Phantom::torso_point(double y, double theta) const {
     label = static_cast<std::uint8_t>(BodyPart::NeckHead);
   } else if (y > y_armpit_ - 40.0 && std::abs(x) - x_armpit_ > (y - y_armpit_)) {
     label = static_cast<std::uint8_t>(x > 0 ? BodyPart::ArmLeft : BodyPart::ArmRight);  // shoulder cap
+  } else if (y > y_shoulder_) {
+    // Above the shoulder line, up to the neck base: the root of the neck and the upper
+    // trapezius, which the head and the arms move. The rigid torso is the part between the
+    // shoulders and the fold (thesis §4.3: TL at the shoulders).
+    label = static_cast<std::uint8_t>(BodyPart::NeckHead);
   } else if (y < 0.47 * H_) {
     label = static_cast<std::uint8_t>(BodyPart::Legs);
   } else if (y < y_imf_) {

@@ -20,12 +20,13 @@ namespace tb::gt {
 // Label codes written into the label images (ground_truth/labels/<id>.png). 0 is background.
 enum class BodyPart : std::uint8_t {
   Background = 0,
-  TorsoRigid = 1,   // between the shoulders (45° cuts from the armpits) and the infra-mammary fold
+  TorsoRigid = 1,   // from the shoulder line down to the infra-mammary fold, within 45° cuts up
+                    // from the armpits
   BreastLeft = 2,
   BreastRight = 3,
   ArmLeft = 4,      // including the shoulder cap outside the 45° cut
   ArmRight = 5,
-  NeckHead = 6,
+  NeckHead = 6,     // and, above the shoulder line, the neck's root and the upper trapezius
   Abdomen = 7,      // below the infra-mammary fold down to the crotch
   Legs = 8,
 };
@@ -94,6 +95,7 @@ class Phantom {
   double y_imf() const { return y_imf_; }              // lowest point of the infra-mammary folds
   double y_armpit() const { return y_armpit_; }
   double y_neck_base() const { return y_neck_base_; }
+  double y_shoulder() const { return y_shoulder_; }    // the shoulder line (acromion)
   double y_bust() const { return y_bust_; }
 
  private:
@@ -129,7 +131,7 @@ class Phantom {
   MeshResolution res_;
   double H_;
   std::vector<double> key_y_, key_a_, key_bf_, key_bb_, key_cz_, key_n_;
-  double y_imf_, y_armpit_, y_neck_base_, y_bust_, x_armpit_;
+  double y_imf_, y_armpit_, y_neck_base_, y_shoulder_, y_bust_, x_armpit_;
   Grid render_grid_;  // the torso at rendering resolution, built once
   BodyMesh head_;     // the head, which does not move relative to the torso
 };

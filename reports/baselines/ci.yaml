@@ -5,7 +5,7 @@
 format: torsobench-baseline/1
 sweep: "ci"
 config_hash: "5ae2282a39ec963f"
-git_revision: "a598456"
+git_revision: "47ce901-dirty"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -24,93 +24,93 @@ tolerances:
 cells:
   CI_001/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 2.7763797024840238
-    mean_model_to_ref_mm: 32.38129645207568
-    hausdorff_ref_to_model_mm: 45.543454495646245
+    mean_ref_to_model_mm: 2.8215208604146635
+    mean_model_to_ref_mm: 32.233241370952186
+    hausdorff_ref_to_model_mm: 45.46890133296101
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.0904120354163176
-    translation_error_left_mm: 4.449394489412082
-    rotation_error_right_deg: 0.6772805624301909
-    translation_error_right_mm: 1.2302039006176628
+    rotation_error_left_deg: 1.6599464258470285
+    translation_error_left_mm: 5.2216446070953975
+    rotation_error_right_deg: 0.7056534965325062
+    translation_error_right_mm: 1.4744001400695934
   CI_001/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 2.7768869404319094
-    mean_model_to_ref_mm: 32.3838986968152
-    hausdorff_ref_to_model_mm: 45.54135070791793
+    mean_ref_to_model_mm: 2.8189216296253212
+    mean_model_to_ref_mm: 32.22990405086682
+    hausdorff_ref_to_model_mm: 45.47749329140353
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.0919036056231803
-    translation_error_left_mm: 4.452155077304464
-    rotation_error_right_deg: 0.6767909122595884
-    translation_error_right_mm: 1.2298632916888401
+    rotation_error_left_deg: 1.6604597806941717
+    translation_error_left_mm: 5.21476260013295
+    rotation_error_right_deg: 0.693767967321075
+    translation_error_right_mm: 1.4597893046722352
   CI_001/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 2.7907275939587484
-    mean_model_to_ref_mm: 32.295336165417375
-    hausdorff_ref_to_model_mm: 45.992138053177115
+    mean_ref_to_model_mm: 2.7541808648181485
+    mean_model_to_ref_mm: 32.072970777474694
+    hausdorff_ref_to_model_mm: 45.90913580524402
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.118245098238863
-    translation_error_left_mm: 4.437178057562025
-    rotation_error_right_deg: 0.637582642582079
-    translation_error_right_mm: 1.0158446438095956
+    rotation_error_left_deg: 1.669042328475719
+    translation_error_left_mm: 5.029962488776352
+    rotation_error_right_deg: 0.5711398536025727
+    translation_error_right_mm: 1.308715734534934
   CI_001/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 2.792748251455238
-    mean_model_to_ref_mm: 32.23836731734636
-    hausdorff_ref_to_model_mm: 45.81221814783645
+    mean_ref_to_model_mm: 2.775286451547849
+    mean_model_to_ref_mm: 32.165786057538696
+    hausdorff_ref_to_model_mm: 45.86500331469132
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.058081584606242
-    translation_error_left_mm: 4.6321025191248255
-    rotation_error_right_deg: 0.49458423818617836
-    translation_error_right_mm: 1.0001348285786957
+    rotation_error_left_deg: 1.8583838234134322
+    translation_error_left_mm: 5.248662285780185
+    rotation_error_right_deg: 0.56023066016355
+    translation_error_right_mm: 1.2171647135298214
   CI_001/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 2.790662590386004
-    mean_model_to_ref_mm: 32.2951760147643
-    hausdorff_ref_to_model_mm: 45.99215471952952
+    mean_ref_to_model_mm: 2.7540354452523252
+    mean_model_to_ref_mm: 32.070058925345194
+    hausdorff_ref_to_model_mm: 45.90944462578202
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.118294793321077
-    translation_error_left_mm: 4.437204390712081
-    rotation_error_right_deg: 0.6377219910236351
-    translation_error_right_mm: 1.0153894486770985
+    rotation_error_left_deg: 1.6571308547965533
+    translation_error_left_mm: 5.024951506324076
+    rotation_error_right_deg: 0.5712648112954183
+    translation_error_right_mm: 1.3091029489638246
   CI_001/S2/M1:
     status: "ok"
     mean_ref_to_model_mm: 3.6222806235323883
     mean_model_to_ref_mm: 33.13981110894816
     hausdorff_ref_to_model_mm: 56.87953630235905
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -124,9 +124,9 @@ cells:
     mean_model_to_ref_mm: 33.14470544585454
     hausdorff_ref_to_model_mm: 56.95907642365411
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -140,9 +140,9 @@ cells:
     mean_model_to_ref_mm: 32.91119899689021
     hausdorff_ref_to_model_mm: 53.745883753653814
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -156,9 +156,9 @@ cells:
     mean_model_to_ref_mm: 32.94371580188437
     hausdorff_ref_to_model_mm: 53.75540098979774
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -172,9 +172,9 @@ cells:
     mean_model_to_ref_mm: 32.91475352889901
     hausdorff_ref_to_model_mm: 53.85507432027909
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -188,9 +188,9 @@ cells:
     mean_model_to_ref_mm: 32.934178703048005
     hausdorff_ref_to_model_mm: 54.54123889535884
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -204,9 +204,9 @@ cells:
     mean_model_to_ref_mm: 32.93417957300965
     hausdorff_ref_to_model_mm: 54.54134784587273
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -220,9 +220,9 @@ cells:
     mean_model_to_ref_mm: 32.948616356418825
     hausdorff_ref_to_model_mm: 54.256482144854616
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -236,9 +236,9 @@ cells:
     mean_model_to_ref_mm: 32.90084950163432
     hausdorff_ref_to_model_mm: 53.94542081244395
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -252,9 +252,9 @@ cells:
     mean_model_to_ref_mm: 32.94774822607048
     hausdorff_ref_to_model_mm: 54.257780130688154
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -268,9 +268,9 @@ cells:
     mean_model_to_ref_mm: 33.02567667458167
     hausdorff_ref_to_model_mm: 54.29170010379687
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -284,9 +284,9 @@ cells:
     mean_model_to_ref_mm: 33.02549621553524
     hausdorff_ref_to_model_mm: 54.28457279580422
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -300,9 +300,9 @@ cells:
     mean_model_to_ref_mm: 32.96199960608029
     hausdorff_ref_to_model_mm: 54.26312699086582
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -316,9 +316,9 @@ cells:
     mean_model_to_ref_mm: 32.98616729437696
     hausdorff_ref_to_model_mm: 54.27541503479638
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -332,9 +332,9 @@ cells:
     mean_model_to_ref_mm: 32.96149843558293
     hausdorff_ref_to_model_mm: 54.26247925690247
     jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.7507175071750718
-    jaccard_rPC_R: 0.6829167913798264
-    jaccard_rPC_L: 0.6594755361930295
+    jaccard_rPC_F: 0.823222896251361
+    jaccard_rPC_R: 0.7590993081517768
+    jaccard_rPC_L: 0.7046042421107087
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -344,93 +344,93 @@ cells:
     translation_error_right_mm: 2.6068386589958745
   CI_002/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.0414133388396154
-    mean_model_to_ref_mm: 36.18685274950175
-    hausdorff_ref_to_model_mm: 49.44395549867062
+    mean_ref_to_model_mm: 3.096178669212031
+    mean_model_to_ref_mm: 36.191992407392334
+    hausdorff_ref_to_model_mm: 49.638151423380975
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.8215311004601918
-    translation_error_left_mm: 2.335902803029543
-    rotation_error_right_deg: 0.34291345981566596
-    translation_error_right_mm: 0.477087738619001
+    rotation_error_left_deg: 0.6563556778225034
+    translation_error_left_mm: 2.708061655954425
+    rotation_error_right_deg: 0.27522473832967265
+    translation_error_right_mm: 0.6566104369523197
   CI_002/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.0413558583992653
-    mean_model_to_ref_mm: 36.186402135559874
-    hausdorff_ref_to_model_mm: 49.44395549867062
+    mean_ref_to_model_mm: 3.0979269791082857
+    mean_model_to_ref_mm: 36.195155431833776
+    hausdorff_ref_to_model_mm: 49.638151423380975
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.8210062354160574
-    translation_error_left_mm: 2.3353030754460016
-    rotation_error_right_deg: 0.34290476622182253
-    translation_error_right_mm: 0.4770692510756003
+    rotation_error_left_deg: 0.6572849307772549
+    translation_error_left_mm: 2.7078768367926314
+    rotation_error_right_deg: 0.28555065043894523
+    translation_error_right_mm: 0.6490309746578156
   CI_002/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.0411064236331535
-    mean_model_to_ref_mm: 36.17501398226745
-    hausdorff_ref_to_model_mm: 49.44395549867062
+    mean_ref_to_model_mm: 3.0638086302455037
+    mean_model_to_ref_mm: 36.12532738920947
+    hausdorff_ref_to_model_mm: 49.638151423380975
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.8543687106396698
-    translation_error_left_mm: 2.2659834561975085
-    rotation_error_right_deg: 0.2712571610243283
-    translation_error_right_mm: 0.20238567259943116
+    rotation_error_left_deg: 0.5420453667251278
+    translation_error_left_mm: 2.4277568753850223
+    rotation_error_right_deg: 0.2646226811650723
+    translation_error_right_mm: 0.24418711042025082
   CI_002/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.0880285749436136
-    mean_model_to_ref_mm: 36.22269003561484
+    mean_ref_to_model_mm: 3.096459468538332
+    mean_model_to_ref_mm: 36.12358344613497
     hausdorff_ref_to_model_mm: 49.44395549867062
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.1684838021717647
-    translation_error_left_mm: 2.777576620367797
-    rotation_error_right_deg: 0.34906889951821457
-    translation_error_right_mm: 0.34548932340742095
+    rotation_error_left_deg: 0.6720615648935911
+    translation_error_left_mm: 3.2298796915876786
+    rotation_error_right_deg: 0.2921308676774908
+    translation_error_right_mm: 0.2826524950098878
   CI_002/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.041192850697549
-    mean_model_to_ref_mm: 36.17538300475267
-    hausdorff_ref_to_model_mm: 49.44395549867062
+    mean_ref_to_model_mm: 3.063973446926773
+    mean_model_to_ref_mm: 36.12760704140332
+    hausdorff_ref_to_model_mm: 49.638151423380975
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.8543187554457317
-    translation_error_left_mm: 2.2652059511357856
-    rotation_error_right_deg: 0.270719619048304
-    translation_error_right_mm: 0.20168556171347887
+    rotation_error_left_deg: 0.5469764803436085
+    translation_error_left_mm: 2.425842677581795
+    rotation_error_right_deg: 0.26426098643069457
+    translation_error_right_mm: 0.23771604837882412
   CI_002/S2/M1:
     status: "ok"
     mean_ref_to_model_mm: 12.763031207314476
     mean_model_to_ref_mm: 42.51055479189187
     hausdorff_ref_to_model_mm: 120.73323269217103
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -444,9 +444,9 @@ cells:
     mean_model_to_ref_mm: 43.734810694066695
     hausdorff_ref_to_model_mm: 119.67680622715997
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -460,9 +460,9 @@ cells:
     mean_model_to_ref_mm: 52.773689460779586
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -476,9 +476,9 @@ cells:
     mean_model_to_ref_mm: 47.19162577905673
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -492,9 +492,9 @@ cells:
     mean_model_to_ref_mm: 51.82004733206012
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -508,9 +508,9 @@ cells:
     mean_model_to_ref_mm: 41.99612269109764
     hausdorff_ref_to_model_mm: 118.90933216351341
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -524,9 +524,9 @@ cells:
     mean_model_to_ref_mm: 41.87046425091898
     hausdorff_ref_to_model_mm: 118.98171255410521
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -540,9 +540,9 @@ cells:
     mean_model_to_ref_mm: 39.82067677991378
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -556,9 +556,9 @@ cells:
     mean_model_to_ref_mm: 46.60192231580759
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -572,9 +572,9 @@ cells:
     mean_model_to_ref_mm: 39.91724587762917
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -588,9 +588,9 @@ cells:
     mean_model_to_ref_mm: 48.246438510442275
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -604,9 +604,9 @@ cells:
     mean_model_to_ref_mm: 48.22692054981509
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -620,9 +620,9 @@ cells:
     mean_model_to_ref_mm: 61.38078808415475
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -636,9 +636,9 @@ cells:
     mean_model_to_ref_mm: 41.36254677060822
     hausdorff_ref_to_model_mm: 122.39470591004718
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -652,9 +652,9 @@ cells:
     mean_model_to_ref_mm: 38.62871789866063
     hausdorff_ref_to_model_mm: 117.01299720989749
     jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.7359179019384264
-    jaccard_rPC_R: 0.6496965957009153
-    jaccard_rPC_L: 0.5308726621719423
+    jaccard_rPC_F: 0.8215621643642828
+    jaccard_rPC_R: 0.7170820574440869
+    jaccard_rPC_L: 0.5662999664091367
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -664,93 +664,93 @@ cells:
     translation_error_right_mm: 2.3027465114092425
   CI_003/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.707955847094979
-    mean_model_to_ref_mm: 38.35979459162006
-    hausdorff_ref_to_model_mm: 57.61841753300124
+    mean_ref_to_model_mm: 4.876128916332794
+    mean_model_to_ref_mm: 40.52735924828762
+    hausdorff_ref_to_model_mm: 66.88220857839131
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 12.441813413514094
-    translation_error_left_mm: 31.559581642813345
-    rotation_error_right_deg: 1.6243854218193765
-    translation_error_right_mm: 4.683735204766396
+    rotation_error_left_deg: 17.673517652450737
+    translation_error_left_mm: 53.438791410982326
+    rotation_error_right_deg: 1.1294607940846757
+    translation_error_right_mm: 5.435232378124466
   CI_003/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.714621159597081
-    mean_model_to_ref_mm: 38.32833516092952
-    hausdorff_ref_to_model_mm: 57.58631526411462
+    mean_ref_to_model_mm: 4.876145468477367
+    mean_model_to_ref_mm: 40.52738696368904
+    hausdorff_ref_to_model_mm: 66.88249614229957
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 12.419203642598832
-    translation_error_left_mm: 31.51430852977611
-    rotation_error_right_deg: 1.5861003930930868
-    translation_error_right_mm: 4.627995642380555
+    rotation_error_left_deg: 17.673452893831488
+    translation_error_left_mm: 53.43886428808797
+    rotation_error_right_deg: 1.1294835740326077
+    translation_error_right_mm: 5.435209801418266
   CI_003/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.2145232558813195
-    mean_model_to_ref_mm: 34.93599740826765
-    hausdorff_ref_to_model_mm: 48.49161457648426
+    mean_ref_to_model_mm: 3.194810080860959
+    mean_model_to_ref_mm: 34.582520985974774
+    hausdorff_ref_to_model_mm: 47.768059155117065
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.362583224690299
-    translation_error_left_mm: 6.972617731869931
-    rotation_error_right_deg: 1.538208339994728
-    translation_error_right_mm: 4.969040638704305
+    rotation_error_left_deg: 2.4842949326178734
+    translation_error_left_mm: 7.343879231106604
+    rotation_error_right_deg: 1.0350493520423343
+    translation_error_right_mm: 5.597942944544388
   CI_003/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.1948024441319154
-    mean_model_to_ref_mm: 34.83540930646114
-    hausdorff_ref_to_model_mm: 48.94095823513168
+    mean_ref_to_model_mm: 3.3087660249330075
+    mean_model_to_ref_mm: 34.98385821924642
+    hausdorff_ref_to_model_mm: 48.423434151117505
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.547621433115478
-    translation_error_left_mm: 6.574407589057081
-    rotation_error_right_deg: 1.4521381954287336
-    translation_error_right_mm: 4.778378658099332
+    rotation_error_left_deg: 5.141833146000915
+    translation_error_left_mm: 9.941237913958547
+    rotation_error_right_deg: 0.9000448463379221
+    translation_error_right_mm: 5.18569605953199
   CI_003/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.213262342384316
-    mean_model_to_ref_mm: 34.93420923438736
-    hausdorff_ref_to_model_mm: 48.49633670627969
+    mean_ref_to_model_mm: 3.193028580605913
+    mean_model_to_ref_mm: 34.57387867632733
+    hausdorff_ref_to_model_mm: 47.75480856804122
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.359350561385872
-    translation_error_left_mm: 6.970594869496162
-    rotation_error_right_deg: 1.5381145631569835
-    translation_error_right_mm: 4.967830271798219
+    rotation_error_left_deg: 2.4841222057855714
+    translation_error_left_mm: 7.344564344470495
+    rotation_error_right_deg: 1.0055581584697446
+    translation_error_right_mm: 5.5741591033940825
   CI_003/S2/M1:
     status: "ok"
     mean_ref_to_model_mm: 19.518831093409162
     mean_model_to_ref_mm: 69.6256492902066
     hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -764,9 +764,9 @@ cells:
     mean_model_to_ref_mm: 69.49991135833486
     hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -780,9 +780,9 @@ cells:
     mean_model_to_ref_mm: 71.44380593901334
     hausdorff_ref_to_model_mm: 148.8698765016181
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -796,9 +796,9 @@ cells:
     mean_model_to_ref_mm: 79.38164701842692
     hausdorff_ref_to_model_mm: 148.8698765016181
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -812,9 +812,9 @@ cells:
     mean_model_to_ref_mm: 72.18864692835155
     hausdorff_ref_to_model_mm: 148.8698765016181
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -828,9 +828,9 @@ cells:
     mean_model_to_ref_mm: 72.15614476137617
     hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -844,9 +844,9 @@ cells:
     mean_model_to_ref_mm: 72.1902585102121
     hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -860,9 +860,9 @@ cells:
     mean_model_to_ref_mm: 50.35118298385521
     hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -876,9 +876,9 @@ cells:
     mean_model_to_ref_mm: 82.6804972452288
     hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -892,9 +892,9 @@ cells:
     mean_model_to_ref_mm: 50.365260045040394
     hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -908,9 +908,9 @@ cells:
     mean_model_to_ref_mm: 98.40857387589296
     hausdorff_ref_to_model_mm: 151.2002960080854
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -924,9 +924,9 @@ cells:
     mean_model_to_ref_mm: 98.54790246261747
     hausdorff_ref_to_model_mm: 151.27295520584403
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -940,9 +940,9 @@ cells:
     mean_model_to_ref_mm: 52.42198532495423
     hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -956,9 +956,9 @@ cells:
     mean_model_to_ref_mm: 85.08630623688202
     hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -972,9 +972,9 @@ cells:
     mean_model_to_ref_mm: 52.39881890065342
     hausdorff_ref_to_model_mm: 152.4796180619071
     jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7244619476975162
-    jaccard_rPC_R: 0.5330128600188997
-    jaccard_rPC_L: 0.6407137064071371
+    jaccard_rPC_F: 0.7850195683341729
+    jaccard_rPC_R: 0.5653362493165665
+    jaccard_rPC_L: 0.6746302616609784
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
