@@ -16,6 +16,8 @@ void PoseParams::validate() const {
   if (!(smoothing_sigma_frames > 0.0) || smoothing_sigma_frames > 1000.0) {
     throw std::invalid_argument("pose.smoothing_sigma_frames must be in (0, 1000]");
   }
+  if (!(person_depth_span_mm > 0.0))
+    throw std::invalid_argument("pose.person_depth_span_mm must be > 0");
 }
 
 std::size_t PoseParams::min_frames() const {
@@ -48,6 +50,17 @@ FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
       split.split && split.separation_mm >= p.foreground.min_separation_mm &&
       split.near_px >= p.foreground.min_foreground_fraction * static_cast<double>(depth.total());
   if (!m.person) return m;
+  // The foreground's median depth, from the histogram: the border test's depth limit.
+  double median_mm = split.lo_mm, below = 0.0;
+  for (int mm = split.lo_mm; mm <= split.limit_mm; ++mm) {
+    below += hist[static_cast<std::size_t>(mm)];
+    if (2.0 * below >= split.near_px) {
+      median_mm = mm;
+      break;
+    }
+  }
+  const auto border_limit = static_cast<std::uint16_t>(
+      std::min<double>(split.limit_mm, median_mm + p.person_depth_span_mm));
   double sx = 0.0, n = 0.0;
   const auto limit = static_cast<std::uint16_t>(split.limit_mm);
   for (int y = 0; y < depth.rows; ++y) {
@@ -59,7 +72,7 @@ FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
       count += fg;
       sum += fg ? x : 0;
     }
-    const auto at = [&](int x) { return d[x] != 0 && d[x] <= limit; };
+    const auto at = [&](int x) { return d[x] != 0 && d[x] <= border_limit; };
     if (at(0) || at(depth.cols - 1)) m.touches_side = true;
     n += count;
     sx += static_cast<double>(sum);

@@ -36,6 +36,11 @@ struct PoseParams {
   int kmeans_classes = 3;
   double smoothing_sigma_frames = 10.0;  // thesis §4.2.2
   LeftViewSide left_view_side = LeftViewSide::Right;
+  // The out-of-frame check: foreground on the left or right image border counts as the patient
+  // only within this depth behind the foreground's median depth. A person, elbows out, spans
+  // well under it; the floor the Otsu split keeps in a bottom corner (seen at 2 m behind a
+  // patient at 1 m with a low camera) lies beyond it.
+  double person_depth_span_mm = 600.0;
 
   void validate() const;  // throws std::invalid_argument naming the parameter
   // Frames the smoothing needs (a full kernel of +-3 sigma).
@@ -48,7 +53,8 @@ struct FrameMeasure {
   int foreground_px = 0;
   int closest_area_px = 0;    // pixels of the closest k-means class
   double centroid_x = 0.0;    // silhouette centroid column
-  bool touches_side = false;  // the silhouette reaches the left or right image border
+  bool touches_side = false;  // the patient reaches the left or right image border (see
+                              // PoseParams::person_depth_span_mm)
 };
 
 FrameMeasure measure_frame(const cv::Mat& depth_mm, const PoseParams& params);

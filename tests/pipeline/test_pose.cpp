@@ -72,6 +72,28 @@ TEST(MeasureFrame, ClosestRegionAreaAndCentroid) {
   EXPECT_FALSE(empty.has_depth);
 }
 
+// A low camera sees the floor behind the patient in the bottom rows, nearer than the Otsu
+// threshold between the patient and the wall: it reaches both side borders, and is not the
+// patient leaving the frame. A patient who does reach a border still does.
+TEST(MeasureFrame, TheFloorInTheBottomCornersIsNotThePatientLeavingTheFrame) {
+  auto scene = [](int x0) {
+    cv::Mat d(480, 640, CV_16UC1, cv::Scalar(3200));
+    d.rowRange(472, 480).setTo(1800);  // the floor, 0.9 m behind the patient
+    d(cv::Rect(x0, 60, 240, 410)).setTo(900);
+    return d;
+  };
+  const cv::Mat centred = scene(200);
+  const DepthSplit split = otsu_depth_split(depth_histogram_mm(centred), 256);
+  ASSERT_GE(split.limit_mm, 1800);  // the floor is in the Otsu foreground: the case to handle
+  EXPECT_FALSE(measure_frame(centred, PoseParams{}).touches_side);
+  EXPECT_TRUE(measure_frame(scene(400), PoseParams{}).touches_side);
+  PoseParams loose;
+  loose.person_depth_span_mm = 1000.0;  // a span that takes the floor for the patient
+  EXPECT_TRUE(measure_frame(centred, loose).touches_side);
+  loose.person_depth_span_mm = 0.0;
+  EXPECT_THROW(loose.validate(), std::invalid_argument);
+}
+
 // A turn: small areas at the lateral ends, large in the middle; the centroid drifts right to left.
 std::vector<FrameMeasure> turn(std::size_t n) {
   std::vector<FrameMeasure> ms(n);
