@@ -352,15 +352,55 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       pick(truth, poses.intervals[1], 0.0, annotator),
       pick(truth, poses.intervals[2], annotator.uniform(30.0, 40.0), annotator)};
   io::write_pose_annotations(paths.poses_yaml, poses);
-  auto labels_of = [&](io::View v) {
-    const auto& f = depth[static_cast<std::size_t>((*poses.manual)[static_cast<int>(v)])];
-    return io::read_label_png(paths.label(f.id_text));
+  // The thesis's manual masks were drawn in 3D, by removing points from the view's cloud, and
+  // then turned into depth masks (§5.2): a mask pixel is a point the sensor measured on the
+  // body. The annotator's imprecision moves the cuts; the kept pixels are those of the warped
+  // selection whose measured depth lies on the body: within kOnBodyMm of the body's true depth
+  // at the pixel or at one up to 2 px away (the sensor's edges wander by a pixel or two). Holes,
+  // the wall and the flying pixels between body and wall are not points of the body.
+  // Well above the depth error on the torso at 1 m (sigma ~1.3 mm, steps ~3 mm) and the
+  // body's depth change over 2 px at a grazing edge; mixed pixels lie up to metres behind.
+  constexpr float kOnBodyMm = 50.0f;
+  constexpr int kEdgeWander = 2;
+  struct ManualView {
+    cv::Mat labels, measured;
   };
-  const cv::Mat frontal = labels_of(io::View::Frontal);
-  io::write_mask_png(paths.mask("rPC_F"), annotate(mask_where(frontal, is_rigid_segment), annotator, 2.0));
-  io::write_mask_png(paths.mask("wPC_F"), annotate(mask_where(frontal, whole_view), annotator, 2.0));
-  io::write_mask_png(paths.mask("rPC_L"), annotate(mask_where(labels_of(io::View::Left), is_rigid_segment), annotator, 2.0));
-  io::write_mask_png(paths.mask("rPC_R"), annotate(mask_where(labels_of(io::View::Right), is_rigid_segment), annotator, 2.0));
+  auto view_of = [&](io::View v) {
+    const auto& f = depth[static_cast<std::size_t>((*poses.manual)[static_cast<int>(v)])];
+    ManualView m{io::read_label_png(paths.label(f.id_text)), cv::Mat()};
+    const cv::Mat d = io::read_depth_png(paths.depth_dir / io::frame_file_name(f.id_text, f.timestamp_ms, ".png"));
+    // The frame's true depth, rendered again as in the frame loop.
+    RenderOutput& seen = seen_buf.front();
+    phantom.pose(motion.state(f.content_time_s), mesh_buf.front());
+    seen.reset_to(depth_room);
+    rasterize(mesh_buf.front(), T_depth_world * motion.T_world_body(f.content_time_s), depth_cam, seen, true);
+    m.measured = cv::Mat(d.size(), CV_8UC1, cv::Scalar(0));
+    for (int y = 0; y < d.rows; ++y) {
+      for (int x = 0; x < d.cols; ++x) {
+        const float z = d.at<std::uint16_t>(y, x);
+        if (z <= 0.0f) continue;
+        bool on_body = false;
+        for (int dy = -kEdgeWander; dy <= kEdgeWander && !on_body; ++dy) {
+          for (int dx = -kEdgeWander; dx <= kEdgeWander && !on_body; ++dx) {
+            const int u = x + dx, w = y + dy;
+            if (u < 0 || w < 0 || u >= d.cols || w >= d.rows) continue;
+            const std::size_t k = seen.index(u, w);
+            on_body = seen.label[k] != 0 && std::abs(z - seen.z[k]) <= kOnBodyMm;
+          }
+        }
+        if (on_body) m.measured.at<std::uint8_t>(y, x) = 255;
+      }
+    }
+    return m;
+  };
+  auto manual_mask = [&](const ManualView& v, bool (*keep)(std::uint8_t)) {
+    return cv::Mat(annotate(mask_where(v.labels, keep), annotator, 2.0) & v.measured);
+  };
+  const ManualView frontal = view_of(io::View::Frontal);
+  io::write_mask_png(paths.mask("rPC_F"), manual_mask(frontal, is_rigid_segment));
+  io::write_mask_png(paths.mask("wPC_F"), manual_mask(frontal, whole_view));
+  io::write_mask_png(paths.mask("rPC_L"), manual_mask(view_of(io::View::Left), is_rigid_segment));
+  io::write_mask_png(paths.mask("rPC_R"), manual_mask(view_of(io::View::Right), is_rigid_segment));
 
   // The "3dMD" reference at the instant of the frontal pick, in a frame of its own.
   Rng ref_rng = stream(kReference);

@@ -5,7 +5,7 @@
 format: torsobench-baseline/1
 sweep: "ci"
 config_hash: "5ae2282a39ec963f"
-git_revision: "47ce901-dirty"
+git_revision: "23c19ad-dirty"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -24,93 +24,93 @@ tolerances:
 cells:
   CI_001/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 2.8215208604146635
-    mean_model_to_ref_mm: 32.233241370952186
-    hausdorff_ref_to_model_mm: 45.46890133296101
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    mean_ref_to_model_mm: 2.7147608541627766
+    mean_model_to_ref_mm: 32.04452206635909
+    hausdorff_ref_to_model_mm: 44.38253089039965
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.6599464258470285
-    translation_error_left_mm: 5.2216446070953975
-    rotation_error_right_deg: 0.7056534965325062
-    translation_error_right_mm: 1.4744001400695934
+    rotation_error_left_deg: 1.8073915071839364
+    translation_error_left_mm: 5.2900285065529955
+    rotation_error_right_deg: 1.1149668376479418
+    translation_error_right_mm: 3.400450914177092
   CI_001/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 2.8189216296253212
-    mean_model_to_ref_mm: 32.22990405086682
-    hausdorff_ref_to_model_mm: 45.47749329140353
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    mean_ref_to_model_mm: 2.714351073736792
+    mean_model_to_ref_mm: 32.04173326314498
+    hausdorff_ref_to_model_mm: 44.381867233511855
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.6604597806941717
-    translation_error_left_mm: 5.21476260013295
-    rotation_error_right_deg: 0.693767967321075
-    translation_error_right_mm: 1.4597893046722352
+    rotation_error_left_deg: 1.808266355073075
+    translation_error_left_mm: 5.291823106532969
+    rotation_error_right_deg: 1.089100309006967
+    translation_error_right_mm: 3.3878898665583925
   CI_001/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 2.7541808648181485
-    mean_model_to_ref_mm: 32.072970777474694
-    hausdorff_ref_to_model_mm: 45.90913580524402
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    mean_ref_to_model_mm: 2.748890887837452
+    mean_model_to_ref_mm: 31.823339660254796
+    hausdorff_ref_to_model_mm: 45.78234517294748
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.669042328475719
-    translation_error_left_mm: 5.029962488776352
-    rotation_error_right_deg: 0.5711398536025727
-    translation_error_right_mm: 1.308715734534934
+    rotation_error_left_deg: 1.6931548433748034
+    translation_error_left_mm: 5.021505933913377
+    rotation_error_right_deg: 0.5151014054673846
+    translation_error_right_mm: 1.2199941465792712
   CI_001/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 2.775286451547849
-    mean_model_to_ref_mm: 32.165786057538696
-    hausdorff_ref_to_model_mm: 45.86500331469132
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    mean_ref_to_model_mm: 2.761156691549429
+    mean_model_to_ref_mm: 31.904088568122905
+    hausdorff_ref_to_model_mm: 45.69174896011466
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.8583838234134322
-    translation_error_left_mm: 5.248662285780185
-    rotation_error_right_deg: 0.56023066016355
-    translation_error_right_mm: 1.2171647135298214
+    rotation_error_left_deg: 1.8832790521852005
+    translation_error_left_mm: 5.232432760769494
+    rotation_error_right_deg: 0.5203107428088378
+    translation_error_right_mm: 1.1766909383542001
   CI_001/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 2.7540354452523252
-    mean_model_to_ref_mm: 32.070058925345194
-    hausdorff_ref_to_model_mm: 45.90944462578202
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    mean_ref_to_model_mm: 2.748749578778429
+    mean_model_to_ref_mm: 31.819561589336114
+    hausdorff_ref_to_model_mm: 45.780064694196355
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.6571308547965533
-    translation_error_left_mm: 5.024951506324076
-    rotation_error_right_deg: 0.5712648112954183
-    translation_error_right_mm: 1.3091029489638246
+    rotation_error_left_deg: 1.6903311722879568
+    translation_error_left_mm: 5.016464468524462
+    rotation_error_right_deg: 0.5170964371001138
+    translation_error_right_mm: 1.2269330210877805
   CI_001/S2/M1:
     status: "ok"
     mean_ref_to_model_mm: 3.6222806235323883
     mean_model_to_ref_mm: 33.13981110894816
     hausdorff_ref_to_model_mm: 56.87953630235905
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -123,10 +123,10 @@ cells:
     mean_ref_to_model_mm: 3.6322132202833646
     mean_model_to_ref_mm: 33.14470544585454
     hausdorff_ref_to_model_mm: 56.95907642365411
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -139,10 +139,10 @@ cells:
     mean_ref_to_model_mm: 3.36190200878804
     mean_model_to_ref_mm: 32.91119899689021
     hausdorff_ref_to_model_mm: 53.745883753653814
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -155,10 +155,10 @@ cells:
     mean_ref_to_model_mm: 3.3844523874136114
     mean_model_to_ref_mm: 32.94371580188437
     hausdorff_ref_to_model_mm: 53.75540098979774
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -171,10 +171,10 @@ cells:
     mean_ref_to_model_mm: 3.366234471102239
     mean_model_to_ref_mm: 32.91475352889901
     hausdorff_ref_to_model_mm: 53.85507432027909
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -187,10 +187,10 @@ cells:
     mean_ref_to_model_mm: 3.3963593297363053
     mean_model_to_ref_mm: 32.934178703048005
     hausdorff_ref_to_model_mm: 54.54123889535884
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -203,10 +203,10 @@ cells:
     mean_ref_to_model_mm: 3.3963550335692614
     mean_model_to_ref_mm: 32.93417957300965
     hausdorff_ref_to_model_mm: 54.54134784587273
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -219,10 +219,10 @@ cells:
     mean_ref_to_model_mm: 3.390859206769013
     mean_model_to_ref_mm: 32.948616356418825
     hausdorff_ref_to_model_mm: 54.256482144854616
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -235,10 +235,10 @@ cells:
     mean_ref_to_model_mm: 3.339636378171843
     mean_model_to_ref_mm: 32.90084950163432
     hausdorff_ref_to_model_mm: 53.94542081244395
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -251,10 +251,10 @@ cells:
     mean_ref_to_model_mm: 3.3908841561662104
     mean_model_to_ref_mm: 32.94774822607048
     hausdorff_ref_to_model_mm: 54.257780130688154
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -267,10 +267,10 @@ cells:
     mean_ref_to_model_mm: 3.604239277306018
     mean_model_to_ref_mm: 33.02567667458167
     hausdorff_ref_to_model_mm: 54.29170010379687
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -283,10 +283,10 @@ cells:
     mean_ref_to_model_mm: 3.605178390141392
     mean_model_to_ref_mm: 33.02549621553524
     hausdorff_ref_to_model_mm: 54.28457279580422
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -299,10 +299,10 @@ cells:
     mean_ref_to_model_mm: 3.4519177608147045
     mean_model_to_ref_mm: 32.96199960608029
     hausdorff_ref_to_model_mm: 54.26312699086582
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -315,10 +315,10 @@ cells:
     mean_ref_to_model_mm: 3.391153719007407
     mean_model_to_ref_mm: 32.98616729437696
     hausdorff_ref_to_model_mm: 54.27541503479638
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -331,10 +331,10 @@ cells:
     mean_ref_to_model_mm: 3.451537080661602
     mean_model_to_ref_mm: 32.96149843558293
     hausdorff_ref_to_model_mm: 54.26247925690247
-    jaccard_wPC_F: 0.9336423231066211
-    jaccard_rPC_F: 0.823222896251361
-    jaccard_rPC_R: 0.7590993081517768
-    jaccard_rPC_L: 0.7046042421107087
+    jaccard_wPC_F: 0.955818294959552
+    jaccard_rPC_F: 0.8361840805846337
+    jaccard_rPC_R: 0.7669228431244844
+    jaccard_rPC_L: 0.7160883280757098
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -344,93 +344,93 @@ cells:
     translation_error_right_mm: 2.6068386589958745
   CI_002/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.096178669212031
-    mean_model_to_ref_mm: 36.191992407392334
-    hausdorff_ref_to_model_mm: 49.638151423380975
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    mean_ref_to_model_mm: 3.0534710518350203
+    mean_model_to_ref_mm: 35.72540226702737
+    hausdorff_ref_to_model_mm: 49.39822276026851
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.6563556778225034
-    translation_error_left_mm: 2.708061655954425
-    rotation_error_right_deg: 0.27522473832967265
-    translation_error_right_mm: 0.6566104369523197
+    rotation_error_left_deg: 0.9193614300290845
+    translation_error_left_mm: 2.547746501996958
+    rotation_error_right_deg: 0.45707125236707713
+    translation_error_right_mm: 0.7102981036222202
   CI_002/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.0979269791082857
-    mean_model_to_ref_mm: 36.195155431833776
-    hausdorff_ref_to_model_mm: 49.638151423380975
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    mean_ref_to_model_mm: 3.053265149352476
+    mean_model_to_ref_mm: 35.725195695117684
+    hausdorff_ref_to_model_mm: 49.398090994947516
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.6572849307772549
-    translation_error_left_mm: 2.7078768367926314
-    rotation_error_right_deg: 0.28555065043894523
-    translation_error_right_mm: 0.6490309746578156
+    rotation_error_left_deg: 0.9194293198310417
+    translation_error_left_mm: 2.5477888768915644
+    rotation_error_right_deg: 0.45132970797824
+    translation_error_right_mm: 0.7086441018221764
   CI_002/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.0638086302455037
-    mean_model_to_ref_mm: 36.12532738920947
+    mean_ref_to_model_mm: 3.058505416888564
+    mean_model_to_ref_mm: 35.84123056277558
     hausdorff_ref_to_model_mm: 49.638151423380975
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.5420453667251278
-    translation_error_left_mm: 2.4277568753850223
-    rotation_error_right_deg: 0.2646226811650723
-    translation_error_right_mm: 0.24418711042025082
+    rotation_error_left_deg: 0.5401364649924911
+    translation_error_left_mm: 2.3872243875758214
+    rotation_error_right_deg: 0.26466030223618425
+    translation_error_right_mm: 0.2520891837951791
   CI_002/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.096459468538332
-    mean_model_to_ref_mm: 36.12358344613497
+    mean_ref_to_model_mm: 3.068038245663709
+    mean_model_to_ref_mm: 35.78793585491541
     hausdorff_ref_to_model_mm: 49.44395549867062
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.6720615648935911
-    translation_error_left_mm: 3.2298796915876786
-    rotation_error_right_deg: 0.2921308676774908
-    translation_error_right_mm: 0.2826524950098878
+    rotation_error_left_deg: 0.5906665587097114
+    translation_error_left_mm: 2.634443547257167
+    rotation_error_right_deg: 0.25948087799203284
+    translation_error_right_mm: 0.40869775773681544
   CI_002/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.063973446926773
-    mean_model_to_ref_mm: 36.12760704140332
+    mean_ref_to_model_mm: 3.0582641814637745
+    mean_model_to_ref_mm: 35.84085809927369
     hausdorff_ref_to_model_mm: 49.638151423380975
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 0.5469764803436085
-    translation_error_left_mm: 2.425842677581795
-    rotation_error_right_deg: 0.26426098643069457
-    translation_error_right_mm: 0.23771604837882412
+    rotation_error_left_deg: 0.5403308496678214
+    translation_error_left_mm: 2.3868524698259597
+    rotation_error_right_deg: 0.2647472945438827
+    translation_error_right_mm: 0.2519303132312008
   CI_002/S2/M1:
     status: "ok"
     mean_ref_to_model_mm: 12.763031207314476
     mean_model_to_ref_mm: 42.51055479189187
     hausdorff_ref_to_model_mm: 120.73323269217103
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -443,10 +443,10 @@ cells:
     mean_ref_to_model_mm: 12.674730679954587
     mean_model_to_ref_mm: 43.734810694066695
     hausdorff_ref_to_model_mm: 119.67680622715997
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -459,10 +459,10 @@ cells:
     mean_ref_to_model_mm: 12.855219443317452
     mean_model_to_ref_mm: 52.773689460779586
     hausdorff_ref_to_model_mm: 122.39470591004718
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -475,10 +475,10 @@ cells:
     mean_ref_to_model_mm: 12.909061579111519
     mean_model_to_ref_mm: 47.19162577905673
     hausdorff_ref_to_model_mm: 122.39470591004718
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -491,10 +491,10 @@ cells:
     mean_ref_to_model_mm: 12.853091389545568
     mean_model_to_ref_mm: 51.82004733206012
     hausdorff_ref_to_model_mm: 122.39470591004718
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -507,10 +507,10 @@ cells:
     mean_ref_to_model_mm: 13.135248392036864
     mean_model_to_ref_mm: 41.99612269109764
     hausdorff_ref_to_model_mm: 118.90933216351341
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -523,10 +523,10 @@ cells:
     mean_ref_to_model_mm: 13.137992761616788
     mean_model_to_ref_mm: 41.87046425091898
     hausdorff_ref_to_model_mm: 118.98171255410521
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -539,10 +539,10 @@ cells:
     mean_ref_to_model_mm: 13.110107919790826
     mean_model_to_ref_mm: 39.82067677991378
     hausdorff_ref_to_model_mm: 122.39470591004718
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -555,10 +555,10 @@ cells:
     mean_ref_to_model_mm: 13.179500369922884
     mean_model_to_ref_mm: 46.60192231580759
     hausdorff_ref_to_model_mm: 122.39470591004718
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -571,10 +571,10 @@ cells:
     mean_ref_to_model_mm: 13.11105272825232
     mean_model_to_ref_mm: 39.91724587762917
     hausdorff_ref_to_model_mm: 122.39470591004718
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -587,10 +587,10 @@ cells:
     mean_ref_to_model_mm: 13.340259174898048
     mean_model_to_ref_mm: 48.246438510442275
     hausdorff_ref_to_model_mm: 122.39470591004718
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -603,10 +603,10 @@ cells:
     mean_ref_to_model_mm: 13.341693504638286
     mean_model_to_ref_mm: 48.22692054981509
     hausdorff_ref_to_model_mm: 122.39470591004718
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -619,10 +619,10 @@ cells:
     mean_ref_to_model_mm: 12.873155351906657
     mean_model_to_ref_mm: 61.38078808415475
     hausdorff_ref_to_model_mm: 122.39470591004718
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -635,10 +635,10 @@ cells:
     mean_ref_to_model_mm: 13.17594832035287
     mean_model_to_ref_mm: 41.36254677060822
     hausdorff_ref_to_model_mm: 122.39470591004718
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -651,10 +651,10 @@ cells:
     mean_ref_to_model_mm: 11.511326786607727
     mean_model_to_ref_mm: 38.62871789866063
     hausdorff_ref_to_model_mm: 117.01299720989749
-    jaccard_wPC_F: 0.9354635153740248
-    jaccard_rPC_F: 0.8215621643642828
-    jaccard_rPC_R: 0.7170820574440869
-    jaccard_rPC_L: 0.5662999664091367
+    jaccard_wPC_F: 0.957796278158668
+    jaccard_rPC_F: 0.8272235688980049
+    jaccard_rPC_R: 0.7329000554807007
+    jaccard_rPC_L: 0.605108407774835
     pose_hit_left: false
     pose_hit_frontal: false
     pose_hit_right: true
@@ -664,93 +664,93 @@ cells:
     translation_error_right_mm: 2.3027465114092425
   CI_003/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.876128916332794
-    mean_model_to_ref_mm: 40.52735924828762
-    hausdorff_ref_to_model_mm: 66.88220857839131
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    mean_ref_to_model_mm: 4.842599623788408
+    mean_model_to_ref_mm: 39.21614662918253
+    hausdorff_ref_to_model_mm: 62.58359427555847
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 17.673517652450737
-    translation_error_left_mm: 53.438791410982326
-    rotation_error_right_deg: 1.1294607940846757
-    translation_error_right_mm: 5.435232378124466
+    rotation_error_left_deg: 15.89145048640863
+    translation_error_left_mm: 41.1932666363314
+    rotation_error_right_deg: 1.7399867818992736
+    translation_error_right_mm: 5.305679838479205
   CI_003/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.876145468477367
-    mean_model_to_ref_mm: 40.52738696368904
-    hausdorff_ref_to_model_mm: 66.88249614229957
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    mean_ref_to_model_mm: 4.836260265082451
+    mean_model_to_ref_mm: 39.17689593446187
+    hausdorff_ref_to_model_mm: 62.363906593787256
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 17.673452893831488
-    translation_error_left_mm: 53.43886428808797
-    rotation_error_right_deg: 1.1294835740326077
-    translation_error_right_mm: 5.435209801418266
+    rotation_error_left_deg: 15.814008366791903
+    translation_error_left_mm: 40.94780734958057
+    rotation_error_right_deg: 1.7400098111008042
+    translation_error_right_mm: 5.3020539009361665
   CI_003/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.194810080860959
-    mean_model_to_ref_mm: 34.582520985974774
+    mean_ref_to_model_mm: 3.197791370268264
+    mean_model_to_ref_mm: 34.31843460948794
     hausdorff_ref_to_model_mm: 47.768059155117065
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.4842949326178734
-    translation_error_left_mm: 7.343879231106604
-    rotation_error_right_deg: 1.0350493520423343
-    translation_error_right_mm: 5.597942944544388
+    rotation_error_left_deg: 2.2604196847007803
+    translation_error_left_mm: 7.372435567999939
+    rotation_error_right_deg: 1.0758229573465856
+    translation_error_right_mm: 5.595168848004542
   CI_003/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.3087660249330075
-    mean_model_to_ref_mm: 34.98385821924642
-    hausdorff_ref_to_model_mm: 48.423434151117505
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    mean_ref_to_model_mm: 3.1955000833937457
+    mean_model_to_ref_mm: 34.36337871556587
+    hausdorff_ref_to_model_mm: 48.32169715697659
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 5.141833146000915
-    translation_error_left_mm: 9.941237913958547
-    rotation_error_right_deg: 0.9000448463379221
-    translation_error_right_mm: 5.18569605953199
+    rotation_error_left_deg: 2.904594873773004
+    translation_error_left_mm: 7.698088758614036
+    rotation_error_right_deg: 0.9033222623579695
+    translation_error_right_mm: 5.200306445357818
   CI_003/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.193028580605913
-    mean_model_to_ref_mm: 34.57387867632733
-    hausdorff_ref_to_model_mm: 47.75480856804122
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    mean_ref_to_model_mm: 3.1994885184010817
+    mean_model_to_ref_mm: 34.31716128601691
+    hausdorff_ref_to_model_mm: 47.768059155117065
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.4841222057855714
-    translation_error_left_mm: 7.344564344470495
-    rotation_error_right_deg: 1.0055581584697446
-    translation_error_right_mm: 5.5741591033940825
+    rotation_error_left_deg: 2.2678627794994255
+    translation_error_left_mm: 7.374896799459847
+    rotation_error_right_deg: 1.075813537933103
+    translation_error_right_mm: 5.595170662943975
   CI_003/S2/M1:
     status: "ok"
     mean_ref_to_model_mm: 19.518831093409162
     mean_model_to_ref_mm: 69.6256492902066
     hausdorff_ref_to_model_mm: 152.4796180619071
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -763,10 +763,10 @@ cells:
     mean_ref_to_model_mm: 19.506407360533565
     mean_model_to_ref_mm: 69.49991135833486
     hausdorff_ref_to_model_mm: 152.4796180619071
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -779,10 +779,10 @@ cells:
     mean_ref_to_model_mm: 19.33724230373677
     mean_model_to_ref_mm: 71.44380593901334
     hausdorff_ref_to_model_mm: 148.8698765016181
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -795,10 +795,10 @@ cells:
     mean_ref_to_model_mm: 19.374259628168133
     mean_model_to_ref_mm: 79.38164701842692
     hausdorff_ref_to_model_mm: 148.8698765016181
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -811,10 +811,10 @@ cells:
     mean_ref_to_model_mm: 19.292966048478185
     mean_model_to_ref_mm: 72.18864692835155
     hausdorff_ref_to_model_mm: 148.8698765016181
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -827,10 +827,10 @@ cells:
     mean_ref_to_model_mm: 19.879947304610187
     mean_model_to_ref_mm: 72.15614476137617
     hausdorff_ref_to_model_mm: 152.4796180619071
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -843,10 +843,10 @@ cells:
     mean_ref_to_model_mm: 19.879819393156428
     mean_model_to_ref_mm: 72.1902585102121
     hausdorff_ref_to_model_mm: 152.4796180619071
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -859,10 +859,10 @@ cells:
     mean_ref_to_model_mm: 19.080544170574466
     mean_model_to_ref_mm: 50.35118298385521
     hausdorff_ref_to_model_mm: 152.4796180619071
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -875,10 +875,10 @@ cells:
     mean_ref_to_model_mm: 20.334640561680416
     mean_model_to_ref_mm: 82.6804972452288
     hausdorff_ref_to_model_mm: 152.4796180619071
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -891,10 +891,10 @@ cells:
     mean_ref_to_model_mm: 19.106917017488552
     mean_model_to_ref_mm: 50.365260045040394
     hausdorff_ref_to_model_mm: 152.4796180619071
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -907,10 +907,10 @@ cells:
     mean_ref_to_model_mm: 19.586209629117477
     mean_model_to_ref_mm: 98.40857387589296
     hausdorff_ref_to_model_mm: 151.2002960080854
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -923,10 +923,10 @@ cells:
     mean_ref_to_model_mm: 19.58681388868871
     mean_model_to_ref_mm: 98.54790246261747
     hausdorff_ref_to_model_mm: 151.27295520584403
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -939,10 +939,10 @@ cells:
     mean_ref_to_model_mm: 20.063659859712686
     mean_model_to_ref_mm: 52.42198532495423
     hausdorff_ref_to_model_mm: 152.4796180619071
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -955,10 +955,10 @@ cells:
     mean_ref_to_model_mm: 20.31430797997578
     mean_model_to_ref_mm: 85.08630623688202
     hausdorff_ref_to_model_mm: 152.4796180619071
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -971,10 +971,10 @@ cells:
     mean_ref_to_model_mm: 20.063677233055362
     mean_model_to_ref_mm: 52.39881890065342
     hausdorff_ref_to_model_mm: 152.4796180619071
-    jaccard_wPC_F: 0.9409939226757468
-    jaccard_rPC_F: 0.7850195683341729
-    jaccard_rPC_R: 0.5653362493165665
-    jaccard_rPC_L: 0.6746302616609784
+    jaccard_wPC_F: 0.9622011309897814
+    jaccard_rPC_F: 0.7988564668769716
+    jaccard_rPC_R: 0.6138432614288541
+    jaccard_rPC_L: 0.6873007328889073
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true

@@ -141,6 +141,40 @@ TEST(Synth, ManualMasksCoverTheirBodyPartsUpToAnnotatorNoise) {
   EXPECT_LT(inter / uni, 1.0);
 }
 
+// The thesis's manual masks come from the view's point cloud (§5.2): a mask pixel is a point the
+// sensor measured on the body. With the full sensor model the depth has holes and shadow bands
+// on the body, and edge pixels that see the wall: the masks must skip them and still cover the
+// rest of their body parts. (The generator puts the wall at least 2.7 m from the camera and the
+// patient within about 1.3 m of it, so 2 m tells the body from the wall.)
+TEST(Synth, ManualMasksHoldOnlyPointsTheSensorMeasuredOnTheBody) {
+  const io::Patient p = io::Patient::open(generated().dir.path(), "S_NOISY");
+  const auto poses = p.read_pose_annotations();
+  const std::array<std::pair<const char*, int>, 4> masks{
+      {{"rPC_L", 0}, {"rPC_F", 1}, {"rPC_R", 2}, {"wPC_F", 1}}};
+  long unmeasured_rigid = 0;
+  for (const auto& [name, view] : masks) {
+    const auto index = p.depth_index((*poses.manual)[static_cast<std::size_t>(view)]);
+    ASSERT_TRUE(index) << name;
+    const cv::Mat d = p.read_depth(*index);
+    const cv::Mat l = io::read_label_png(p.paths().label(p.depth_frames()[*index].id_text), p.depth_size());
+    const cv::Mat manual = p.read_mask(name);
+    const cv::Mat on_body = (d > 0) & (d < 2000);
+    EXPECT_EQ(cv::countNonZero(manual & ~on_body), 0) << name << " has pixels with no point measured on the body";
+    if (std::string(name) == "wPC_F") continue;
+    cv::Mat rigid(l.size(), CV_8UC1, cv::Scalar(0));
+    for (int v = 0; v < l.rows; ++v) {
+      for (int u = 0; u < l.cols; ++u) rigid.at<std::uint8_t>(v, u) = is_rigid_segment(l.at<std::uint8_t>(v, u)) ? 255 : 0;
+    }
+    unmeasured_rigid += cv::countNonZero(rigid & ~on_body);
+    // Against the rigid pixels measured on the body, only the ±2 px annotator noise remains.
+    const cv::Mat truth = rigid & on_body;
+    const double inter = cv::countNonZero(truth & manual), uni = cv::countNonZero(truth | manual);
+    EXPECT_GT(inter / uni, 0.9) << name;
+  }
+  // The test means something only if the sensor left the rigid torso unmeasured somewhere.
+  EXPECT_GT(unmeasured_rigid, 100);
+}
+
 std::vector<std::pair<std::string, std::string>> read_tree(const fs::path& root) {
   std::vector<std::pair<std::string, std::string>> files;
   for (const auto& e : fs::recursive_directory_iterator(root)) {
