@@ -46,6 +46,7 @@ if(TORSOBENCH_BUILD_BENCHMARKS)
 endif()
 
 torsobench_test(test_ground_truth
+  ground_truth/test_motion.cpp
   ground_truth/test_sensor_model.cpp
   ground_truth/test_synth.cpp)
 target_link_libraries(test_ground_truth PRIVATE torsobench::ground_truth torsobench::eval opencv_imgproc)
