@@ -126,6 +126,32 @@ cv::Mat to_label_image(const RenderOutput& r) {
   return m;
 }
 
+// The thesis's manual masks were drawn in 3D, by removing points from the view's cloud, and then
+// turned into depth masks (§5.2): a mask pixel is a point the sensor measured on the body. This
+// marks the pixels of `measured` whose depth lies within `tolerance_mm` of the body's true depth
+// in `seen`, at the pixel or at one up to `wander_px` away (the sensor's edges wander by a pixel
+// or two). Holes, the wall and the flying pixels between body and wall are not points of the
+// body.
+cv::Mat measured_on_body(const cv::Mat& measured, const RenderOutput& seen, float tolerance_mm, int wander_px) {
+  cv::Mat out(measured.size(), CV_8UC1, cv::Scalar(0));
+  auto near_body = [&](int x, int y, float z) {
+    for (int w = std::max(0, y - wander_px); w <= std::min(measured.rows - 1, y + wander_px); ++w) {
+      for (int u = std::max(0, x - wander_px); u <= std::min(measured.cols - 1, x + wander_px); ++u) {
+        const std::size_t k = seen.index(u, w);
+        if (seen.label[k] != 0 && std::abs(z - seen.z[k]) <= tolerance_mm) return true;
+      }
+    }
+    return false;
+  };
+  for (int y = 0; y < measured.rows; ++y) {
+    for (int x = 0; x < measured.cols; ++x) {
+      const float z = measured.at<std::uint16_t>(y, x);
+      if (z > 0.0f && near_body(x, y, z)) out.at<std::uint8_t>(y, x) = 255;
+    }
+  }
+  return out;
+}
+
 // Picks the frame an annotator would: the one nearest `target_yaw` inside the interval, give or
 // take a couple of frames of human imprecision.
 std::int64_t pick(const std::vector<io::FrameTruth>& truth, const io::FrameInterval& iv,
@@ -264,6 +290,14 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   // Render buffers per thread, reused across frames.
   std::vector<RenderOutput> seen_buf(static_cast<std::size_t>(omp_get_max_threads()));
   std::vector<BodyMesh> mesh_buf(seen_buf.size());
+  // The body at time t over the room, as the depth camera sees it (exact depth and labels).
+  auto render_depth_view = [&](double t, RenderOutput& seen, BodyMesh& mesh) {
+    phantom.pose(motion.state(t), mesh);
+    // The room first, the body over it by the z-test: one copy instead of a clear and a
+    // composite pass. The room's label is 0, so the label image is the body's alone.
+    seen.reset_to(depth_room);
+    rasterize(mesh, T_depth_world * motion.T_world_body(t), depth_cam, seen, true);
+  };
 
   const io::PatientPaths paths(dataset_dir / spec.id);
   fs::create_directories(paths.depth_dir);
@@ -289,15 +323,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
     const Frame& f = depth[static_cast<std::size_t>(i)];
     try {
       const double t = f.content_time_s;
-      const Eigen::Matrix4d T_world_body = motion.T_world_body(t);
-      const Eigen::Matrix4d T_depth_body = T_depth_world * T_world_body;
-      BodyMesh& mesh = mesh_buf[static_cast<std::size_t>(omp_get_thread_num())];
-      phantom.pose(motion.state(t), mesh);
-      // The room first, the body over it by the z-test: one copy instead of a clear and a
-      // composite pass. The room's label is 0, so the label image is the body's alone.
       RenderOutput& seen = seen_buf[static_cast<std::size_t>(omp_get_thread_num())];
-      seen.reset_to(depth_room);
-      rasterize(mesh, T_depth_body, depth_cam, seen, true);
+      render_depth_view(t, seen, mesh_buf[static_cast<std::size_t>(omp_get_thread_num())]);
       const cv::Mat labels = to_label_image(seen);
       // A repeated image reuses the noise of the frame it repeats: the same image, byte for byte.
       long source = i;
@@ -310,7 +337,7 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       row.frame_id = i;
       row.yaw_deg = motion.yaw_deg(t);
       row.breathing_phase = motion.breathing_phase(t);
-      row.T_camera_body = T_depth_body;
+      row.T_camera_body = T_depth_world * motion.T_world_body(t);
     } catch (const std::exception& e) {
       errors[static_cast<std::size_t>(i)] = e.what();
     }
@@ -352,14 +379,10 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       pick(truth, poses.intervals[1], 0.0, annotator),
       pick(truth, poses.intervals[2], annotator.uniform(30.0, 40.0), annotator)};
   io::write_pose_annotations(paths.poses_yaml, poses);
-  // The thesis's manual masks were drawn in 3D, by removing points from the view's cloud, and
-  // then turned into depth masks (§5.2): a mask pixel is a point the sensor measured on the
-  // body. The annotator's imprecision moves the cuts; the kept pixels are those of the warped
-  // selection whose measured depth lies on the body: within kOnBodyMm of the body's true depth
-  // at the pixel or at one up to 2 px away (the sensor's edges wander by a pixel or two). Holes,
-  // the wall and the flying pixels between body and wall are not points of the body.
-  // Well above the depth error on the torso at 1 m (sigma ~1.3 mm, steps ~3 mm) and the
-  // body's depth change over 2 px at a grazing edge; mixed pixels lie up to metres behind.
+  // The annotator's masks: the labels, warped by the annotator's imprecision, kept where the
+  // depth frame measured the body (measured_on_body). The tolerance is well above the depth
+  // error on the torso at 1 m (sigma ~1.3 mm, steps ~3 mm) and the body's depth change over
+  // 2 px at a grazing edge; mixed pixels lie up to metres behind.
   constexpr float kOnBodyMm = 50.0f;
   constexpr int kEdgeWander = 2;
   struct ManualView {
@@ -367,31 +390,11 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   };
   auto view_of = [&](io::View v) {
     const auto& f = depth[static_cast<std::size_t>((*poses.manual)[static_cast<int>(v)])];
-    ManualView m{io::read_label_png(paths.label(f.id_text)), cv::Mat()};
-    const cv::Mat d = io::read_depth_png(paths.depth_dir / io::frame_file_name(f.id_text, f.timestamp_ms, ".png"));
-    // The frame's true depth, rendered again as in the frame loop.
+    // The frame rendered again as in the frame loop, for its labels and exact depth.
     RenderOutput& seen = seen_buf.front();
-    phantom.pose(motion.state(f.content_time_s), mesh_buf.front());
-    seen.reset_to(depth_room);
-    rasterize(mesh_buf.front(), T_depth_world * motion.T_world_body(f.content_time_s), depth_cam, seen, true);
-    m.measured = cv::Mat(d.size(), CV_8UC1, cv::Scalar(0));
-    for (int y = 0; y < d.rows; ++y) {
-      for (int x = 0; x < d.cols; ++x) {
-        const float z = d.at<std::uint16_t>(y, x);
-        if (z <= 0.0f) continue;
-        bool on_body = false;
-        for (int dy = -kEdgeWander; dy <= kEdgeWander && !on_body; ++dy) {
-          for (int dx = -kEdgeWander; dx <= kEdgeWander && !on_body; ++dx) {
-            const int u = x + dx, w = y + dy;
-            if (u < 0 || w < 0 || u >= d.cols || w >= d.rows) continue;
-            const std::size_t k = seen.index(u, w);
-            on_body = seen.label[k] != 0 && std::abs(z - seen.z[k]) <= kOnBodyMm;
-          }
-        }
-        if (on_body) m.measured.at<std::uint8_t>(y, x) = 255;
-      }
-    }
-    return m;
+    render_depth_view(f.content_time_s, seen, mesh_buf.front());
+    const cv::Mat d = io::read_depth_png(paths.depth_dir / io::frame_file_name(f.id_text, f.timestamp_ms, ".png"));
+    return ManualView{to_label_image(seen), measured_on_body(d, seen, kOnBodyMm, kEdgeWander)};
   };
   auto manual_mask = [&](const ManualView& v, bool (*keep)(std::uint8_t)) {
     return cv::Mat(annotate(mask_where(v.labels, keep), annotator, 2.0) & v.measured);
