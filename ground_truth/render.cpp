@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "ground_truth/math_util.hpp"
 
@@ -13,8 +14,7 @@ void RenderOutput::reset(int w, int h) {
   width = w;
   height = h;
   base_ = nullptr;
-  dirty_u0 = dirty_v0 = 0;
-  dirty_u1 = dirty_v1 = -1;
+  mark_clean();
   const auto n = static_cast<std::size_t>(w) * h;
   z.assign(n, 0.0f);
   normal.assign(n, Eigen::Vector3f::Zero());
@@ -43,7 +43,11 @@ void RenderOutput::reset_to(const RenderOutput& o) {
   } else if (dirty_u1 >= dirty_u0) {
     for (int v = dirty_v0; v <= dirty_v1; ++v) copy(index(dirty_u0, v), static_cast<std::size_t>(dirty_u1 - dirty_u0 + 1));
   }
-  dirty_u0 = dirty_v0 = 0;
+  mark_clean();
+}
+
+void RenderOutput::mark_clean() {
+  dirty_u0 = dirty_v0 = std::numeric_limits<int>::max();
   dirty_u1 = dirty_v1 = -1;
 }
 
@@ -111,17 +115,10 @@ void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T, const io::CameraM
     const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y(), b.y(), c.y()}))));
     const int v1 = std::min(H - 1, static_cast<int>(std::floor(std::max({a.y(), b.y(), c.y()}))));
     if (u0 > u1 || v0 > v1) continue;
-    if (out.dirty_u1 < out.dirty_u0) {
-      out.dirty_u0 = u0;
-      out.dirty_u1 = u1;
-      out.dirty_v0 = v0;
-      out.dirty_v1 = v1;
-    } else {
-      out.dirty_u0 = std::min(out.dirty_u0, u0);
-      out.dirty_u1 = std::max(out.dirty_u1, u1);
-      out.dirty_v0 = std::min(out.dirty_v0, v0);
-      out.dirty_v1 = std::max(out.dirty_v1, v1);
-    }
+    out.dirty_u0 = std::min(out.dirty_u0, u0);
+    out.dirty_u1 = std::max(out.dirty_u1, u1);
+    out.dirty_v0 = std::min(out.dirty_v0, v0);
+    out.dirty_v1 = std::max(out.dirty_v1, v1);
     const float w0z = wz[i0], w1z = wz[i1], w2z = wz[i2];
     const float inv_area = 1.0f / area;
     // Barycentrics as linear functions of the offset from vertex a (small numbers, so no

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "ground_truth/phantom.hpp"
@@ -23,8 +24,10 @@ struct RenderOutput {
   std::vector<std::uint8_t> label;                  // BodyPart (0 for wall, floor, nothing)
   std::vector<std::array<std::uint8_t, 3>> albedo;  // sRGB
 
-  // The box rasterize() has drawn into since reset_to() (empty when dirty_u1 < dirty_u0).
-  int dirty_u0 = 0, dirty_v0 = 0, dirty_u1 = -1, dirty_v1 = -1;
+  // The box rasterize() has drawn into since reset_to(); empty (dirty_u1 < dirty_u0) as set, so
+  // that drawing only ever widens it by min and max.
+  int dirty_u0 = std::numeric_limits<int>::max(), dirty_v0 = std::numeric_limits<int>::max();
+  int dirty_u1 = -1, dirty_v1 = -1;
 
   void reset(int w, int h);
   // Makes this equal to `base` (the room, for each frame): all of it the first time, and then
@@ -34,6 +37,7 @@ struct RenderOutput {
   std::size_t index(int u, int v) const { return static_cast<std::size_t>(v) * width + u; }
 
  private:
+  void mark_clean();
   const RenderOutput* base_ = nullptr;  // what reset_to() last copied
 };
 
