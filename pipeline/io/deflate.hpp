@@ -4,7 +4,8 @@
 // label images: runs of a repeated byte become (length, distance 1) matches and everything is
 // Huffman coded with dynamic codes per 64 KiB block; there is no general match search. On a
 // 640x480 label image under the SUB filter this takes ~0.1 ms where libdeflate's fastest level
-// takes ~1 ms, for the same size within 2 %. (On noisy depth rows the search pays for itself:
+// takes ~1 ms; the streams are ~11 % larger (T7_001's 522 label images: 2.64 MB against 2.38 MB
+// at level 1). (On noisy depth rows the search pays for itself:
 // libdeflate makes them ~20 % smaller in about the same time, so depth stays with it.)
 
 #include <cstddef>

@@ -52,23 +52,24 @@ TEST(RunEncoder, InflatesToItsInputForAllKindsOfData) {
     expect_round_trip(mixed, "mixed runs, n=" + std::to_string(n));
     expect_round_trip(skewed, "skewed, n=" + std::to_string(n));
   }
-  // Fibonacci-like frequencies give the deepest Huffman trees: the length limit must hold.
-  std::vector<std::uint8_t> fib;
-  std::uint64_t a = 1, b = 1;
-  for (int sym = 0; sym < 25; ++sym) {
-    fib.insert(fib.end(), a, static_cast<std::uint8_t>(sym));
-    fib.push_back(255);  // breaks the runs, so every byte is a literal
-    const std::uint64_t c = a + b;
-    a = b;
-    b = c;
-    if (fib.size() > 400000) break;
-  }
-  // Literals only: interleave so no run forms.
+  // Fibonacci frequencies give the deepest Huffman trees. Symbols 0..19 occur 1, 2, 3, 5, ...,
+  // 10946 times (with the end-of-block symbol's 1, a Fibonacci series), round robin, with a 255
+  // between two equal bytes so that no run forms: all literals, in one 64 KiB block, whose
+  // unlimited Huffman code would be 19 bits deep. The encoder must cap it at 15.
+  std::vector<std::size_t> left = {1, 2};
+  while (left.size() < 20) left.push_back(left[left.size() - 1] + left[left.size() - 2]);
   std::vector<std::uint8_t> fib_literals;
-  for (std::size_t i = 0; i < fib.size(); ++i) {
-    fib_literals.push_back(fib[i]);
-    fib_literals.push_back(static_cast<std::uint8_t>(128 + i % 2));
+  for (bool any = true; any;) {
+    any = false;
+    for (std::size_t sym = 0; sym < left.size(); ++sym) {
+      if (left[sym] == 0) continue;
+      if (!fib_literals.empty() && fib_literals.back() == sym) fib_literals.push_back(255);
+      fib_literals.push_back(static_cast<std::uint8_t>(sym));
+      --left[sym];
+      any = true;
+    }
   }
+  ASSERT_LE(fib_literals.size(), std::size_t{1} << 16);
   expect_round_trip(fib_literals, "Fibonacci frequencies");
 }
 
