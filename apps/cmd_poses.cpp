@@ -11,6 +11,7 @@
 #include "pipeline/pose/patient_poses.hpp"
 #include "reports/csv.hpp"
 #include "reports/plot.hpp"
+#include "reports/pose_summary.hpp"
 
 namespace tb::app {
 namespace {
@@ -191,20 +192,17 @@ int run_poses(const PosesArgs& a) {
 
   // pose_summary.csv: thesis table 5.1.
   reports::CsvTable summary;
-  summary.header = {"pose", "success_rate_pct", "distance_error_mean_pct", "distance_error_std_pct",
-                    "patients"};
-  fmt::print("\n  {:<8} {:>14} {:>26} {:>9}\n", "pose", "success (%)", "distance error (%)",
-             "patients");
+  summary.header = reports::pose_summary_header();
+  fmt::print("\n  {:<8} {:>14} {:>13} {:>26} {:>9}\n", "pose", "success (%)", "95 % interval",
+             "distance error (%)", "patients");
   for (const io::View v : {io::View::Frontal, io::View::Right, io::View::Left}) {
     const eval::PoseRate rate = eval::summarise_poses(per_view[static_cast<std::size_t>(v)]);
     const std::string name = v == io::View::Frontal ? "Frontal"
                              : v == io::View::Right ? "Right"
                                                     : "Left";
-    summary.rows.push_back({name, reports::fixed(rate.success_rate_pct, 1),
-                            reports::fixed(rate.distance_error_mean_pct, 1),
-                            reports::fixed(rate.distance_error_std_pct, 1),
-                            std::to_string(rate.patients)});
-    fmt::print("  {:<8} {:>14.1f} {:>19.1f} ± {:<4.1f} {:>9}\n", name, rate.success_rate_pct,
+    summary.rows.push_back(reports::pose_summary_row(name, rate));
+    fmt::print("  {:<8} {:>14.1f} {:>6.1f}-{:<6.1f} {:>19.1f} ± {:<4.1f} {:>9}\n", name,
+               rate.success_rate_pct, rate.success_ci95_lo_pct, rate.success_ci95_hi_pct,
                rate.distance_error_mean_pct, rate.distance_error_std_pct, rate.patients);
   }
   reports::write_csv(out / "pose_summary.csv", summary);

@@ -20,6 +20,17 @@ PoseHit evaluate_pose(std::int64_t selected, std::int64_t first, std::int64_t la
   return h;
 }
 
+Proportion wilson_interval(int hits, int n, double z) {
+  Proportion r;
+  if (n <= 0) return r;
+  const double p = static_cast<double>(hits) / n, z2n = z * z / n;
+  const double center = (p + z2n / 2.0) / (1.0 + z2n);
+  const double half = z / (1.0 + z2n) * std::sqrt(p * (1.0 - p) / n + z2n / (4.0 * n));
+  r.lo = std::max(0.0, center - half);
+  r.hi = std::min(1.0, center + half);
+  return r;
+}
+
 PoseRate summarise_poses(const std::vector<PoseHit>& hits) {
   PoseRate r;
   r.patients = static_cast<int>(hits.size());
@@ -36,6 +47,9 @@ PoseRate summarise_poses(const std::vector<PoseHit>& hits) {
     sum2 += h.distance_pct * h.distance_pct;
   }
   if (r.patients > 0) r.success_rate_pct = 100.0 * r.hits / r.patients;
+  const Proportion ci = wilson_interval(r.hits, r.patients);
+  r.success_ci95_lo_pct = 100.0 * ci.lo;
+  r.success_ci95_hi_pct = 100.0 * ci.hi;
   if (misses > 0) {
     r.distance_error_mean_pct = sum / misses;
     r.distance_error_std_pct = std::sqrt(

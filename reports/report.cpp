@@ -14,6 +14,7 @@
 #include "eval/summary.hpp"
 #include "reports/csv.hpp"
 #include "reports/plot.hpp"
+#include "reports/pose_summary.hpp"
 #include "reports/results.hpp"
 #include "reports/thesis_reference.hpp"
 
@@ -292,17 +293,15 @@ void Writer::poses() {
   write_table("table_" + b_id, b.build());
 
   CsvTable s;
-  s.header = {"pose", "success_rate_pct", "distance_error_mean_pct", "distance_error_std_pct",
-              "patients"};
+  s.header = pose_summary_header();
   CsvTable cmp;
-  cmp.header = {"pose", "success (%)", "thesis", "Δ", "distance error (%)", "thesis"};
+  cmp.header = {"pose", "success (%)",        "95 % interval", "thesis",
+                "Δ",    "distance error (%)", "thesis"};
   const auto ref = reference(s_id);
   for (const int v : {1, 2, 0}) {  // Frontal, Right, Left: the thesis's row order
     const eval::PoseRate rate = eval::summarise_poses(hits[static_cast<std::size_t>(v)]);
     const std::string name = v == 1 ? "Frontal" : v == 2 ? "Right" : "Left";
-    s.rows.push_back({name, fixed(rate.success_rate_pct, 1),
-                      fixed(rate.distance_error_mean_pct, 1), fixed(rate.distance_error_std_pct, 1),
-                      std::to_string(rate.patients)});
+    s.rows.push_back(pose_summary_row(name, rate));
     Opt t_rate;
     std::string t_err = "–";
     if (ref) {
@@ -311,15 +310,19 @@ void Writer::poses() {
         if (row->size() > 2) t_err = (*row)[2];
       }
     }
-    cmp.rows.push_back({name, fixed(rate.success_rate_pct, 1), f2(t_rate, 1),
-                        diff(rate.success_rate_pct, t_rate, 1),
-                        pm(rate.distance_error_mean_pct, rate.distance_error_std_pct, 1), t_err});
+    cmp.rows.push_back(
+        {name, fixed(rate.success_rate_pct, 1),
+         fixed(rate.success_ci95_lo_pct, 1) + "–" + fixed(rate.success_ci95_hi_pct, 1),
+         f2(t_rate, 1), diff(rate.success_rate_pct, t_rate, 1),
+         pm(rate.distance_error_mean_pct, rate.distance_error_std_pct, 1), t_err});
   }
   write_table("table_" + s_id, s);
   heading(fmt::format("Pose selection (thesis table {})", ind ? "5.4" : "5.1"));
-  table(fmt::format("Success: the selected frame lies in the annotated interval; the distance "
-                    "error of the misses is a percentage of the footage (per patient: "
-                    "`tables/table_{}.csv`, as thesis table {}).",
+  table(fmt::format("Success: the selected frame lies in the annotated interval; the 95 % "
+                    "interval of the rate is Wilson's (a thesis rate inside it is not a "
+                    "difference the patients can show); the distance error of the misses is a "
+                    "percentage of the footage (per patient: `tables/table_{}.csv`, as thesis "
+                    "table {}).",
                     b_id, ind ? "B.2" : "B.1"),
         cmp);
 }

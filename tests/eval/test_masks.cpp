@@ -38,6 +38,36 @@ TEST(PoseHits, HitsMissesAndTheirDistance) {
   EXPECT_EQ(evaluate_pose(4, 10, 20, 200).distance_frames, -6);
 }
 
+TEST(PoseHits, WilsonIntervalOfTheSuccessRate) {
+  // Closed form (Wilson 1927) at z = 1.96. 0 of 10: [0, 27.75 %], the textbook case where the
+  // normal approximation gives the empty [0, 0]; 23 of 23 likewise does not collapse to 100 %.
+  Proportion p = wilson_interval(0, 10);
+  EXPECT_NEAR(p.lo, 0.0, 1e-12);
+  EXPECT_NEAR(p.hi, 0.27753, 5e-5);
+  p = wilson_interval(23, 23);
+  EXPECT_NEAR(p.lo, 0.85688, 5e-5);
+  EXPECT_NEAR(p.hi, 1.0, 1e-12);
+  // 21 of 23 (91.3 %): [73.20, 97.58 %], which holds the thesis's 95.7 % (22 of 23).
+  p = wilson_interval(21, 23);
+  EXPECT_NEAR(p.lo, 0.73204, 5e-5);
+  EXPECT_NEAR(p.hi, 0.97582, 5e-5);
+  // Symmetric in hits and misses; no patients: no information.
+  const Proportion q = wilson_interval(2, 23);
+  EXPECT_NEAR(q.lo, 1.0 - p.hi, 1e-12);
+  EXPECT_NEAR(q.hi, 1.0 - p.lo, 1e-12);
+  p = wilson_interval(0, 0);
+  EXPECT_EQ(p.lo, 0.0);
+  EXPECT_EQ(p.hi, 1.0);
+  // summarise_poses reports it in percent.
+  std::vector<PoseHit> hits(21);
+  for (auto& h : hits) h.hit = true;
+  hits.push_back(evaluate_pose(5, 10, 20, 100));
+  hits.push_back(no_selection());
+  const PoseRate r = summarise_poses(hits);
+  EXPECT_NEAR(r.success_ci95_lo_pct, 73.204, 5e-3);
+  EXPECT_NEAR(r.success_ci95_hi_pct, 97.582, 5e-3);
+}
+
 TEST(PoseHits, RateAndErrorOverTheMissesAsThesisTable51) {
   // Thesis table B.1, right pose: misses of -61 (232 frames), -41 (314) and 4 (539) among 23
   // patients give table 5.1's 87.0 % and 13.4 ± 10.4 %.

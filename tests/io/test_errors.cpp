@@ -193,6 +193,41 @@ TEST_P(DamagedDataset, IsReportedInOneLineNamingTheFile) {
 INSTANTIATE_TEST_SUITE_P(EveryKind, DamagedDataset, ::testing::ValuesIn(damages()),
                          [](const auto& case_info) { return case_info.param.name; });
 
+std::vector<std::string> read_lines(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(PosesCommand, PatientsTooShortToSmoothFailEachInItsRowAndTheSummaryKeepsItsColumns) {
+  // The fixture's 20 frames are fewer than the sigma-10 smoothing's +-3 sigma: both patients get
+  // `too_few_frames`, the command still writes every table and exits 1 (a patient failed).
+  TempDir tmp;
+  tb::testing::write_fixture_dataset(tmp / "ds", {2, 20, true, 9, 1.0});
+  std::string out;
+  const int status =
+      run_cli("poses --dataset " + (tmp / "ds").string() + " --out " + (tmp / "out").string(), out);
+  ASSERT_TRUE(WIFEXITED(status)) << out;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+
+  const auto selection = read_lines(tmp / "out" / "pose_selection.csv");
+  ASSERT_GE(selection.size(), 3u) << out;
+  for (const int i : {1, 2})
+    EXPECT_NE(selection[static_cast<std::size_t>(i)].find(",too_few_frames,"), std::string::npos)
+        << selection[static_cast<std::size_t>(i)];
+
+  // The names the issue fixed, then the added interval; 0 of 2 hits: Wilson's [0, 65.8 %].
+  const auto summary = read_lines(tmp / "out" / "pose_summary.csv");
+  ASSERT_EQ(summary.size(), 4u) << out;
+  EXPECT_EQ(summary[0],
+            "pose,success_rate_pct,distance_error_mean_pct,distance_error_std_pct,patients,"
+            "success_ci95_lo_pct,success_ci95_hi_pct");
+  EXPECT_EQ(summary[1], "Frontal,0.0,0.0,0.0,2,0.0,65.8");
+  EXPECT_EQ(summary[2].substr(0, 6), "Right,");
+  EXPECT_EQ(summary[3].substr(0, 5), "Left,");
+}
+
 TEST(Inspect, ReportsEveryProblemNotJustTheFirst) {
   TempDir tmp;
   tb::testing::write_fixture_dataset(tmp.path(), {1, 6, true, 6, 1.0});
