@@ -176,7 +176,11 @@ Phantom::Phantom(const BodyParams& params, const BreathingParams& breathing,
     return Section{a, 2 * b * front_share, 2 * b * (1 - front_share), cz, n};
   };
   const double chest_wall = p_.underbust_circ_mm * 1.06;
-  key_y_ = {0.44 * H_, 0.505 * H_, 0.625 * H_, 0.705 * H_, 0.75 * H_, 0.805 * H_, 0.838 * H_, 0.87 * H_};
+  y_armpit_ = 0.75 * H_;
+  y_shoulder_ = 0.805 * H_;  // acromion
+  y_neck_base_ = 0.838 * H_;
+  key_y_ = {0.44 * H_, 0.505 * H_,  0.625 * H_,   0.705 * H_,
+            y_armpit_, y_shoulder_, y_neck_base_, 0.87 * H_};
   const std::vector<Section> key = {
       from_circ(p_.hip_circ_mm * 0.93, 0.78, 0.47, 0.0, 2.3),
       from_circ(p_.hip_circ_mm, 0.74, 0.45, 0.0, 2.4),
@@ -195,9 +199,6 @@ Phantom::Phantom(const BodyParams& params, const BreathingParams& breathing,
     key_n_.push_back(k.n);
   }
   y_bust_ = 0.722 * H_;
-  y_armpit_ = 0.75 * H_;
-  y_neck_base_ = 0.838 * H_;
-  y_shoulder_ = 0.805 * H_;  // acromion
   x_armpit_ = section(y_armpit_).a * 0.93;
   y_imf_ = std::min(y_bust_ - p_.breast_left.nipple_drop_mm - p_.breast_left.lower_mm,
                     y_bust_ - p_.breast_right.nipple_drop_mm - p_.breast_right.lower_mm);
@@ -406,7 +407,8 @@ void Phantom::deform(const Grid& g, double phase, double twist_deg, BodyMesh& m)
 
 BodyMesh Phantom::arm(int side, const BodyState& s) const {
   const double sx = side == 0 ? 1.0 : -1.0;
-  const Eigen::Vector3d shoulder(sx * (p_.shoulder_width_mm / 2.0 - 28.0), 0.805 * H_ - 38.0, -8.0);
+  const Eigen::Vector3d shoulder(sx * (p_.shoulder_width_mm / 2.0 - 28.0), y_shoulder_ - 38.0,
+                                 -8.0);
   const Section waist = section(0.60 * H_);
   const Eigen::Vector3d hand = Eigen::Vector3d(sx * (waist.a + 0.42 * p_.arm_radius_mm), 0.60 * H_, 8.0) +
                                (side == 0 ? s.hand_offset_left : s.hand_offset_right);
