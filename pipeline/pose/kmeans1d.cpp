@@ -5,6 +5,15 @@
 
 namespace tb::pose {
 
+std::size_t histogram_quantile(const std::vector<double>& h, double q, double total) {
+  double acc = 0.0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    acc += h[i];
+    if (acc >= q * total) return i;
+  }
+  return h.size();
+}
+
 KMeans1D kmeans_histogram(const std::vector<double>& h, double origin, int k, int max_iterations) {
   if (k < 1) throw std::invalid_argument("k-means needs at least one class");
   KMeans1D out;
@@ -18,15 +27,9 @@ KMeans1D kmeans_histogram(const std::vector<double>& h, double origin, int k, in
   k = std::min(k, distinct);
   // Quantile start.
   std::vector<double> c(static_cast<std::size_t>(k));
-  {
-    double acc = 0.0;
-    int j = 0;
-    for (std::size_t i = 0; i < h.size() && j < k; ++i) {
-      acc += h[i];
-      while (j < k && acc >= (j + 0.5) / k * total)
-        c[static_cast<std::size_t>(j++)] = origin + static_cast<double>(i);
-    }
-  }
+  for (int j = 0; j < k; ++j)
+    c[static_cast<std::size_t>(j)] =
+        origin + static_cast<double>(histogram_quantile(h, (j + 0.5) / k, total));
   // Equal starting centers (a spike in the histogram) are spread to distinct occupied values.
   for (std::size_t j = 1; j < c.size(); ++j) c[j] = std::max(c[j], c[j - 1] + 1.0);
   std::vector<double> b(static_cast<std::size_t>(k > 0 ? k - 1 : 0));

@@ -4,6 +4,7 @@
 // foreground depth of every frame into classes; in one dimension Lloyd's iterations on the
 // histogram give the same clusters as on the pixels, at the cost of the histogram's length).
 
+#include <cstddef>
 #include <vector>
 
 namespace tb::pose {
@@ -14,6 +15,10 @@ struct KMeans1D {
                                    // boundaries[i-1] < v <= boundaries[i]
   int iterations = 0;
 };
+
+// The first index i at which the running sum of histogram[0..i] reaches q * total (q in [0, 1];
+// `total` the histogram's sum): the q-quantile's bin. histogram.size() when it never does.
+std::size_t histogram_quantile(const std::vector<double>& histogram, double q, double total);
 
 // Clusters the values `origin + i` weighted by histogram[i] into k classes. Deterministic: the
 // centers start at the (j + 0.5)/k quantiles; iterations stop when no bin changes class (or

@@ -50,15 +50,11 @@ FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
       split.split && split.separation_mm >= p.foreground.min_separation_mm &&
       split.near_px >= p.foreground.min_foreground_fraction * static_cast<double>(depth.total());
   if (!m.person) return m;
-  // The foreground's median depth, from the histogram: the border test's depth limit.
-  double median_mm = split.lo_mm, below = 0.0;
-  for (int mm = split.lo_mm; mm <= split.limit_mm; ++mm) {
-    below += hist[static_cast<std::size_t>(mm)];
-    if (2.0 * below >= split.near_px) {
-      median_mm = mm;
-      break;
-    }
-  }
+  // The foreground's depths (k-means works on them too) and their median: the border test's
+  // depth limit.
+  const std::vector<double> near(hist.begin() + split.lo_mm, hist.begin() + split.limit_mm + 1);
+  const double median_mm =
+      split.lo_mm + static_cast<double>(histogram_quantile(near, 0.5, split.near_px));
   const auto border_limit = static_cast<std::uint16_t>(
       std::min<double>(split.limit_mm, median_mm + p.person_depth_span_mm));
   double sx = 0.0, n = 0.0;
@@ -78,7 +74,6 @@ FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
     sx += static_cast<double>(sum);
   }
   m.centroid_x = n > 0 ? sx / n : 0.0;
-  const std::vector<double> near(hist.begin() + split.lo_mm, hist.begin() + split.limit_mm + 1);
   const KMeans1D km = kmeans_histogram(near, split.lo_mm, p.kmeans_classes);
   const double boundary = km.boundaries.empty() ? split.limit_mm : km.boundaries.front();
   double area = 0.0;

@@ -24,6 +24,21 @@ TEST(Otsu, SplitsABimodalImageBetweenItsModes) {
   EXPECT_EQ(otsu_threshold_u8(cv::Mat(10, 10, CV_8UC1, cv::Scalar(7))), -1);  // one value: no split
 }
 
+TEST(KMeans1D, HistogramQuantileIsTheBinWhereTheRunningSumReachesIt) {
+  // 50 + 30 + 20 values at bins 10, 50, 90: the median is at 10 (50 reach half of 100), the 0.6
+  // quantile at 50, the 0.81 quantile at 90; a q beyond the total is never reached.
+  std::vector<double> h(100, 0.0);
+  h[10] = 50;
+  h[50] = 30;
+  h[90] = 20;
+  EXPECT_EQ(histogram_quantile(h, 0.0, 100.0), 0u);
+  EXPECT_EQ(histogram_quantile(h, 0.5, 100.0), 10u);
+  EXPECT_EQ(histogram_quantile(h, 0.6, 100.0), 50u);
+  EXPECT_EQ(histogram_quantile(h, 0.81, 100.0), 90u);
+  EXPECT_EQ(histogram_quantile(h, 1.0, 100.0), 90u);
+  EXPECT_EQ(histogram_quantile(h, 1.0, 101.0), h.size());
+}
+
 TEST(KMeans1D, FindsThreeSpikes) {
   std::vector<double> h(100, 0.0);
   h[10] = 50;
