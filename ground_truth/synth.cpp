@@ -290,13 +290,16 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   // Render buffers per thread, reused across frames.
   std::vector<RenderOutput> seen_buf(static_cast<std::size_t>(omp_get_max_threads()));
   std::vector<BodyMesh> mesh_buf(seen_buf.size());
-  // The body at time t over the room, as the depth camera sees it (exact depth and labels).
+  // The body at time t over the room, as the depth camera sees it (exact depth and labels);
+  // returns the body's pose in the depth camera.
   auto render_depth_view = [&](double t, RenderOutput& seen, BodyMesh& mesh) {
     phantom.pose(motion.state(t), mesh);
     // The room first, the body over it by the z-test: one copy instead of a clear and a
     // composite pass. The room's label is 0, so the label image is the body's alone.
     seen.reset_to(depth_room);
-    rasterize(mesh, T_depth_world * motion.T_world_body(t), depth_cam, seen, true);
+    const Eigen::Matrix4d T_depth_body = T_depth_world * motion.T_world_body(t);
+    rasterize(mesh, T_depth_body, depth_cam, seen, true);
+    return T_depth_body;
   };
 
   const io::PatientPaths paths(dataset_dir / spec.id);
@@ -324,7 +327,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
     try {
       const double t = f.content_time_s;
       RenderOutput& seen = seen_buf[static_cast<std::size_t>(omp_get_thread_num())];
-      render_depth_view(t, seen, mesh_buf[static_cast<std::size_t>(omp_get_thread_num())]);
+      const Eigen::Matrix4d T_depth_body =
+          render_depth_view(t, seen, mesh_buf[static_cast<std::size_t>(omp_get_thread_num())]);
       const cv::Mat labels = to_label_image(seen);
       // A repeated image reuses the noise of the frame it repeats: the same image, byte for byte.
       long source = i;
@@ -337,7 +341,7 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       row.frame_id = i;
       row.yaw_deg = motion.yaw_deg(t);
       row.breathing_phase = motion.breathing_phase(t);
-      row.T_camera_body = T_depth_world * motion.T_world_body(t);
+      row.T_camera_body = T_depth_body;
     } catch (const std::exception& e) {
       errors[static_cast<std::size_t>(i)] = e.what();
     }
