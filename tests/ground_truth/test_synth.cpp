@@ -125,15 +125,22 @@ TEST(Synth, TFrontalReferenceMapsTheReferenceOntoTheNoiseFreeFrontalRender) {
   EXPECT_LT(dist.stats.median, 0.6);
 }
 
+// 255 where a label image shows the rigid torso segment (the true rPC region), else 0.
+cv::Mat rigid_pixels(const cv::Mat& labels) {
+  cv::Mat out(labels.size(), CV_8UC1, cv::Scalar(0));
+  for (int v = 0; v < labels.rows; ++v) {
+    for (int u = 0; u < labels.cols; ++u)
+      out.at<std::uint8_t>(v, u) = is_rigid_segment(labels.at<std::uint8_t>(v, u)) ? 255 : 0;
+  }
+  return out;
+}
+
 TEST(Synth, ManualMasksCoverTheirBodyPartsUpToAnnotatorNoise) {
   const io::Patient p = io::Patient::open(generated().dir.path(), "S_CLEAN");
   const auto poses = p.read_pose_annotations();
   const std::size_t frontal = static_cast<std::size_t>((*poses.manual)[1]);
   const cv::Mat l = io::read_label_png(p.paths().label(p.depth_frames()[frontal].id_text), p.depth_size());
-  cv::Mat truth(l.size(), CV_8UC1, cv::Scalar(0));
-  for (int v = 0; v < l.rows; ++v) {
-    for (int u = 0; u < l.cols; ++u) truth.at<std::uint8_t>(v, u) = is_rigid_segment(l.at<std::uint8_t>(v, u)) ? 255 : 0;
-  }
+  const cv::Mat truth = rigid_pixels(l);
   const cv::Mat manual = p.read_mask("rPC_F");
   const double inter = cv::countNonZero(truth & manual), uni = cv::countNonZero(truth | manual);
   // ±2 px of boundary noise on a ~300 x 250 px region: Jaccard about 0.97; never exact.
@@ -161,10 +168,7 @@ TEST(Synth, ManualMasksHoldOnlyPointsTheSensorMeasuredOnTheBody) {
     const cv::Mat on_body = (d > 0) & (d < 2000);
     EXPECT_EQ(cv::countNonZero(manual & ~on_body), 0) << name << " has pixels with no point measured on the body";
     if (std::string(name) == "wPC_F") continue;
-    cv::Mat rigid(l.size(), CV_8UC1, cv::Scalar(0));
-    for (int v = 0; v < l.rows; ++v) {
-      for (int u = 0; u < l.cols; ++u) rigid.at<std::uint8_t>(v, u) = is_rigid_segment(l.at<std::uint8_t>(v, u)) ? 255 : 0;
-    }
+    const cv::Mat rigid = rigid_pixels(l);
     unmeasured_rigid += cv::countNonZero(rigid & ~on_body);
     // Against the rigid pixels measured on the body, only the ±2 px annotator noise remains.
     const cv::Mat truth = rigid & on_body;
