@@ -7,7 +7,8 @@ add_library(tb_ground_truth
   phantom.cpp
   preview.cpp
   render.cpp
-  synth.cpp)
+  synth.cpp
+  variation.cpp)
 add_library(torsobench::ground_truth ALIAS tb_ground_truth)
 target_include_directories(tb_ground_truth PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tb_ground_truth

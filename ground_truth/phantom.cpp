@@ -52,7 +52,8 @@ BodyMesh tube(const std::vector<Eigen::Vector3d>& path, const std::vector<double
   const std::size_t rings = path.size();
   Eigen::Vector3d t0 = (path[1] - path[0]).normalized();
   Eigen::Vector3d u = t0.unitOrthogonal();
-  std::vector<double> cos_j(static_cast<std::size_t>(segments)), sin_j(cos_j.size());  // the same on every ring
+  std::vector<double> cos_j(static_cast<std::size_t>(segments)),
+      sin_j(cos_j.size());  // the same on every ring
   for (int j = 0; j < segments; ++j) {
     const double ang = 2 * kPi * j / segments;
     cos_j[static_cast<std::size_t>(j)] = std::cos(ang);
@@ -61,7 +62,8 @@ BodyMesh tube(const std::vector<Eigen::Vector3d>& path, const std::vector<double
   m.vertices.reserve(rings * static_cast<std::size_t>(segments) + 2);
   m.normals.reserve(m.vertices.capacity());
   for (std::size_t i = 0; i < rings; ++i) {
-    const Eigen::Vector3d t = (i + 1 < rings ? path[i + 1] - path[i] : path[i] - path[i - 1]).normalized();
+    const Eigen::Vector3d t =
+        (i + 1 < rings ? path[i + 1] - path[i] : path[i] - path[i - 1]).normalized();
     u = (u - u.dot(t) * t).normalized();  // parallel transport
     const Eigen::Vector3d w = t.cross(u);
     for (int j = 0; j < segments; ++j) {
@@ -83,15 +85,18 @@ BodyMesh tube(const std::vector<Eigen::Vector3d>& path, const std::vector<double
   // End caps.
   for (const bool first : {true, false}) {
     const std::size_t ring = first ? 0 : rings - 1;
-    const Eigen::Vector3d t = first ? (path[0] - path[1]).normalized() : (path[rings - 1] - path[rings - 2]).normalized();
+    const Eigen::Vector3d t =
+        first ? (path[0] - path[1]).normalized() : (path[rings - 1] - path[rings - 2]).normalized();
     const int c = static_cast<int>(m.vertices.size());
     m.vertices.push_back(path[ring].cast<float>());
     m.normals.push_back(t.cast<float>());
     for (int j = 0; j < segments; ++j) {
       const int a = static_cast<int>(ring) * segments + j;
       const int b = static_cast<int>(ring) * segments + (j + 1) % segments;
-      if (first) m.faces.emplace_back(c, b, a);
-      else m.faces.emplace_back(c, a, b);
+      if (first)
+        m.faces.emplace_back(c, b, a);
+      else
+        m.faces.emplace_back(c, a, b);
     }
   }
   m.labels.assign(m.vertices.size(), label);
@@ -119,7 +124,8 @@ void resample(const std::vector<Eigen::Vector3d>& pts, const std::vector<double>
 
 // Catmull–Rom densification of control points (so tubes bend smoothly at the elbow).
 std::vector<Eigen::Vector3d> smooth_path(const std::vector<Eigen::Vector3d>& c, int per_span,
-                                         const std::vector<double>& cv, std::vector<double>& out_v) {
+                                         const std::vector<double>& cv,
+                                         std::vector<double>& out_v) {
   std::vector<Eigen::Vector3d> out;
   out_v.clear();
   for (std::size_t i = 0; i + 1 < c.size(); ++i) {
@@ -142,15 +148,24 @@ std::vector<Eigen::Vector3d> smooth_path(const std::vector<Eigen::Vector3d>& c, 
 
 const char* body_part_name(BodyPart p) {
   switch (p) {
-    case BodyPart::Background: return "background";
-    case BodyPart::TorsoRigid: return "torso_rigid";
-    case BodyPart::BreastLeft: return "breast_left";
-    case BodyPart::BreastRight: return "breast_right";
-    case BodyPart::ArmLeft: return "arm_left";
-    case BodyPart::ArmRight: return "arm_right";
-    case BodyPart::NeckHead: return "neck_head";
-    case BodyPart::Abdomen: return "abdomen";
-    case BodyPart::Legs: return "legs";
+    case BodyPart::Background:
+      return "background";
+    case BodyPart::TorsoRigid:
+      return "torso_rigid";
+    case BodyPart::BreastLeft:
+      return "breast_left";
+    case BodyPart::BreastRight:
+      return "breast_right";
+    case BodyPart::ArmLeft:
+      return "arm_left";
+    case BodyPart::ArmRight:
+      return "arm_right";
+    case BodyPart::NeckHead:
+      return "neck_head";
+    case BodyPart::Abdomen:
+      return "abdomen";
+    case BodyPart::Legs:
+      return "legs";
   }
   return "?";
 }
@@ -203,7 +218,8 @@ Phantom::Phantom(const BodyParams& params, const BreathingParams& breathing,
   y_imf_ = std::min(y_bust_ - p_.breast_left.nipple_drop_mm - p_.breast_left.lower_mm,
                     y_bust_ - p_.breast_right.nipple_drop_mm - p_.breast_right.lower_mm);
   std::vector<double> thetas(static_cast<std::size_t>(res_.torso_cols));
-  for (int c = 0; c < res_.torso_cols; ++c) thetas[static_cast<std::size_t>(c)] = -kPi + 2 * kPi * c / res_.torso_cols;
+  for (int c = 0; c < res_.torso_cols; ++c)
+    thetas[static_cast<std::size_t>(c)] = -kPi + 2 * kPi * c / res_.torso_cols;
   render_grid_ = build_grid(torso_rows(0.44 * H_, 0.885 * H_, res_.torso_rows), thetas, true);
   head_ = head();
 }
@@ -224,8 +240,10 @@ double Phantom::breast_height(int side, double x, double y, double& areola, bool
   areola = 0.0;
   inside = r2 < 1.0;
   if (!inside) return 0.0;
-  const bool treated = p_.treatment != Treatment::None && p_.treated_left == (side == 0);
-  if (treated && p_.treatment == Treatment::Mastectomy) return -3.0 * (1.0 - r2);  // flat, slightly hollow
+  const bool treated =
+      p_.treatment != Treatment::None && (p_.treated_both || p_.treated_left == (side == 0));
+  if (treated && p_.treatment == Treatment::Mastectomy)
+    return -3.0 * (1.0 - r2);  // flat, slightly hollow
   // Upper pole concave and gentle, lower pole full, ending in the fold: the exponent changes
   // smoothly from below to above the nipple.
   const double e = 0.55 + (1.8 - 0.55) * smoothstep(-0.3, 0.5, v / V);
@@ -238,7 +256,8 @@ double Phantom::breast_height(int side, double x, double y, double& areola, bool
     // Volume loss in the upper-outer quadrant, where most conservative surgery happens.
     const double cu = (side == 0 ? 1.0 : -1.0) * 0.45 * b.width_mm, cv = 0.35 * b.upper_mm;
     const double dd = (u - cu) * (u - cu) + (v - cv) * (v - cv);
-    h -= p_.lumpectomy_depth_mm * std::exp(-dd / (2.0 * p_.lumpectomy_radius_mm * p_.lumpectomy_radius_mm));
+    h -= p_.lumpectomy_depth_mm *
+         std::exp(-dd / (2.0 * p_.lumpectomy_radius_mm * p_.lumpectomy_radius_mm));
     h = std::max(h, -2.0);
   }
   return h;
@@ -273,14 +292,16 @@ Phantom::SurfacePoint Phantom::torso_point(double y, double theta) const {
     }
   }
   // Abdomen protrusion.
-  const double abd = p_.abdomen_protrusion_mm * std::exp(-std::pow((y - 0.585 * H_) / (0.06 * H_), 2.0));
+  const double abd =
+      p_.abdomen_protrusion_mm * std::exp(-std::pow((y - 0.585 * H_) / (0.06 * H_), 2.0));
   p.z() += abd * front * front;
 
   // Regions.
   if (y > y_neck_base_) {
     label = static_cast<std::uint8_t>(BodyPart::NeckHead);
   } else if (y > y_armpit_ - 40.0 && std::abs(x) - x_armpit_ > (y - y_armpit_)) {
-    label = static_cast<std::uint8_t>(x > 0 ? BodyPart::ArmLeft : BodyPart::ArmRight);  // shoulder cap
+    label =
+        static_cast<std::uint8_t>(x > 0 ? BodyPart::ArmLeft : BodyPart::ArmRight);  // shoulder cap
   } else if (y > y_shoulder_) {
     // Above the shoulder line, up to the neck base: the root of the neck and the upper
     // trapezius, which the head and the arms move. The rigid torso is the part between the
@@ -291,11 +312,22 @@ Phantom::SurfacePoint Phantom::torso_point(double y, double theta) const {
   } else if (y < y_imf_) {
     label = static_cast<std::uint8_t>(BodyPart::Abdomen);  // below the fold, breast or not
   }
+  double mix[3];
+  for (int c = 0; c < 3; ++c)
+    mix[c] = p_.skin_rgb[c] + (p_.areola_rgb[c] - p_.skin_rgb[c]) * areola_w;
+  out.albedo = rgb(mix);
+  const Clothing& cloth = p_.clothing;
+  const double band_top = cloth.waist_height_frac * H_;
+  if (cloth.waistband && y <= band_top) {
+    // The cloth stands off the skin, radially from the section's centre; the waistband itself,
+    // its top 35 mm, a little more.
+    const double rim = y > band_top - 35.0 ? 2.5 : 0.0;
+    const Eigen::Vector3d out_dir = Eigen::Vector3d(p.x(), 0.0, p.z() - s.cz).normalized();
+    p += (cloth.thickness_mm + rim) * out_dir;
+    out.albedo = rgb(cloth.rgb, rim > 0.0 ? 0.8 : 1.0);
+  }
   out.p = p;
   out.label = label;
-  double mix[3];
-  for (int c = 0; c < 3; ++c) mix[c] = p_.skin_rgb[c] + (p_.areola_rgb[c] - p_.skin_rgb[c]) * areola_w;
-  out.albedo = rgb(mix);
   // Breathing: the chest wall rises between the underbust and the armpits, the abdomen below.
   out.w_chest = smoothstep(0.66 * H_, 0.70 * H_, y) * (1.0 - smoothstep(0.77 * H_, 0.81 * H_, y)) *
                 (0.3 + 0.7 * front);
@@ -391,7 +423,8 @@ void Phantom::deform(const Grid& g, double phase, double twist_deg, BodyMesh& m)
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   for (std::size_t i = 0; i < m.vertices.size(); ++i) {
     const Eigen::Vector3f n = m.normals[i];
-    const double d = breath * (breathing_.chest_mm * g.w_chest[i] + breathing_.abdomen_mm * g.w_abdomen[i]);
+    const double d =
+        breath * (breathing_.chest_mm * g.w_chest[i] + breathing_.abdomen_mm * g.w_abdomen[i]);
     Eigen::Vector3d p = m.vertices[i].cast<double>() + d * n.cast<double>();
     if (g.w_twist[i] > 0 && twist != 0.0) {
       if (g.w_twist[i] != R_weight) {
@@ -410,9 +443,13 @@ BodyMesh Phantom::arm(int side, const BodyState& s) const {
   const Eigen::Vector3d shoulder(sx * (p_.shoulder_width_mm / 2.0 - 28.0), y_shoulder_ - 38.0,
                                  -8.0);
   const Section waist = section(0.60 * H_);
-  const Eigen::Vector3d hand = Eigen::Vector3d(sx * (waist.a + 0.42 * p_.arm_radius_mm), 0.60 * H_, 8.0) +
-                               (side == 0 ? s.hand_offset_left : s.hand_offset_right);
+  const Eigen::Vector3d hand =
+      Eigen::Vector3d(sx * (waist.a + 0.42 * p_.arm_radius_mm), 0.60 * H_, 8.0) +
+      (side == 0 ? s.hand_offset_left : s.hand_offset_right);
   const double l1 = 0.188 * H_, l2 = 0.145 * H_;
+  const ArmParams& ap = side == 0 ? p_.arm_left : p_.arm_right;
+  const double swing_deg = side == 0 ? s.elbow_swing_left_deg : s.elbow_swing_right_deg;
+  if (ap.posture == ArmPosture::Hanging) return hanging_arm(side, shoulder, ap, swing_deg);
   // Two-bone IK: the elbow on the circle of solutions, on the side of the pole: out to the side
   // and 12-26° back (more lateral the further the elbow stands out), as hands on hips hold it.
   // The pole used to point 29-56° back; the elbows then hid behind the torso as she turned, the
@@ -426,17 +463,53 @@ BodyMesh Phantom::arm(int side, const BodyState& s) const {
   const double along = (l1 * l1 - l2 * l2 + dist * dist) / (2.0 * dist);
   const double radius = std::sqrt(std::max(0.0, l1 * l1 - along * along));
   const double out = std::clamp((p_.elbow_out_mm - 100.0) / 150.0, 0.0, 1.0);
-  Eigen::Vector3d pole = Eigen::Vector3d(sx * (0.8 + 0.2 * out), 0.0, -(0.45 - 0.3 * out)).normalized();
+  Eigen::Vector3d pole =
+      Eigen::Vector3d(sx * (0.8 + 0.2 * out), 0.0, -(0.45 - 0.3 * out)).normalized();
+  if (ap.posture == ArmPosture::HipsElbowsBack) {
+    const double back = ap.elbow_back_deg * kPi / 180.0;
+    pole = Eigen::Vector3d(sx * std::cos(back), 0.0, -std::sin(back));
+  }
   pole = (pole - pole.dot(dir) * dir).normalized();
-  const double swing = (side == 0 ? s.elbow_swing_left_deg : s.elbow_swing_right_deg) * kPi / 180.0;
-  pole = Eigen::AngleAxisd(swing, dir) * pole;
+  pole = Eigen::AngleAxisd(swing_deg * kPi / 180.0, dir) * pole;
   const Eigen::Vector3d elbow = shoulder + along * dir + radius * pole;
   const Eigen::Vector3d wrist = shoulder + dir * dist;
-  const Eigen::Vector3d fingertips = wrist + Eigen::Vector3d(-sx * 0.35, -0.55, 0.75).normalized() * 85.0;
+  const Eigen::Vector3d fingertips =
+      wrist + Eigen::Vector3d(-sx * 0.35, -0.55, 0.75).normalized() * 85.0;
+  return arm_tube(side, shoulder, elbow, wrist, fingertips);
+}
+
+// The arm hanging down beside the torso (A-pose): the upper arm at `abduction_deg` (plus the
+// swing of the moment) from the vertical in the frontal plane and `flexion_deg` forward, the
+// forearm bent forward at the elbow. A small abduction lays the arm against the torso's side.
+BodyMesh Phantom::hanging_arm(int side, const Eigen::Vector3d& shoulder, const ArmParams& ap,
+                              double swing_deg) const {
+  const double sx = side == 0 ? 1.0 : -1.0, d2r = kPi / 180.0;
+  const double l1 = 0.188 * H_, l2 = 0.145 * H_;
+  const double a = (ap.abduction_deg + swing_deg) * d2r, f = ap.flexion_deg * d2r;
+  const Eigen::Vector3d upper =
+      Eigen::Vector3d(sx * std::sin(a) * std::cos(f), -std::cos(a) * std::cos(f), std::sin(f))
+          .normalized();
+  const Eigen::Vector3d elbow = shoulder + l1 * upper;
+  const Eigen::Vector3d forward = (Eigen::Vector3d::UnitZ() - upper.z() * upper).normalized();
+  const double b = ap.elbow_bend_deg * d2r;
+  const Eigen::Vector3d fore = (std::cos(b) * upper + std::sin(b) * forward).normalized();
+  const Eigen::Vector3d wrist = elbow + l2 * fore;
+  const Eigen::Vector3d fingertips =
+      wrist + (fore + Eigen::Vector3d(-sx * 0.15, 0.0, 0.1)).normalized() * 85.0;
+  return arm_tube(side, shoulder, elbow, wrist, fingertips);
+}
+
+BodyMesh Phantom::arm_tube(int side, const Eigen::Vector3d& shoulder, const Eigen::Vector3d& elbow,
+                           const Eigen::Vector3d& wrist, const Eigen::Vector3d& fingertips) const {
+  const double sx = side == 0 ? 1.0 : -1.0;
   const double r = p_.arm_radius_mm;
-  const std::vector<Eigen::Vector3d> ctrl = {shoulder + Eigen::Vector3d(-sx * 20.0, 25.0, 0.0), shoulder,
-                                             shoulder + 0.5 * (elbow - shoulder), elbow,
-                                             elbow + 0.5 * (wrist - elbow), wrist, fingertips};
+  const std::vector<Eigen::Vector3d> ctrl = {shoulder + Eigen::Vector3d(-sx * 20.0, 25.0, 0.0),
+                                             shoulder,
+                                             shoulder + 0.5 * (elbow - shoulder),
+                                             elbow,
+                                             elbow + 0.5 * (wrist - elbow),
+                                             wrist,
+                                             fingertips};
   const std::vector<double> radii = {1.05 * r, 1.1 * r, r, 0.78 * r, 0.78 * r, 0.55 * r, 0.45 * r};
   std::vector<double> dense_r, rr;
   const auto dense = smooth_path(ctrl, 8, radii, dense_r);
@@ -444,7 +517,8 @@ BodyMesh Phantom::arm(int side, const BodyState& s) const {
   resample(dense, dense_r, 100.0 / res_.arm_rings_per_100mm, path, rr);
   std::vector<double> flatten(path.size(), 1.0);
   for (std::size_t i = 0; i < path.size(); ++i) {
-    if ((path[i] - wrist).norm() < 90.0 && (path[i] - fingertips).norm() < 95.0) flatten[i] = 0.45;  // hand
+    if ((path[i] - wrist).norm() < 90.0 && (path[i] - fingertips).norm() < 95.0)
+      flatten[i] = 0.45;  // hand
   }
   return tube(path, rr, res_.arm_segments,
               static_cast<std::uint8_t>(side == 0 ? BodyPart::ArmLeft : BodyPart::ArmRight),
@@ -454,17 +528,23 @@ BodyMesh Phantom::arm(int side, const BodyState& s) const {
 BodyMesh Phantom::leg(int side, const BodyState& s) const {
   const double sx = side == 0 ? 1.0 : -1.0;
   const double step = side == 0 ? s.step_left_mm : s.step_right_mm;
-  const Eigen::Vector3d hip(sx * 0.085 * H_, 0.47 * H_, -5.0), knee(sx * 0.075 * H_, 0.285 * H_, 15.0 + step),
+  const Eigen::Vector3d hip(sx * 0.085 * H_, 0.47 * H_, -5.0),
+      knee(sx * 0.075 * H_, 0.285 * H_, 15.0 + step),
       ankle(sx * 0.07 * H_, 0.05 * H_, -5.0 + 1.3 * step);
+  const double cloth = p_.clothing.waistband ? p_.clothing.thickness_mm : 0.0;
   const double r = std::sqrt(p_.hip_circ_mm / 1000.0) * 85.0;
-  const std::vector<double> radii = {r, 0.82 * r, 0.6 * r, 0.62 * r, 0.42 * r};
+  const std::vector<double> radii = {r + cloth, 0.82 * r + cloth, 0.6 * r + cloth, 0.62 * r + cloth,
+                                     0.42 * r + cloth};
   std::vector<double> dense_r, rr;
-  const auto dense = smooth_path({hip, hip + 0.5 * (knee - hip), knee, knee + 0.5 * (ankle - knee), ankle}, 6, radii, dense_r);
+  const auto dense = smooth_path(
+      {hip, hip + 0.5 * (knee - hip), knee, knee + 0.5 * (ankle - knee), ankle}, 6, radii, dense_r);
   std::vector<Eigen::Vector3d> path;
   resample(dense, dense_r, 6.0, path, rr);
-  BodyMesh m = tube(path, rr, 24, static_cast<std::uint8_t>(BodyPart::Legs), rgb(p_.skin_rgb, 0.95),
+  BodyMesh m = tube(path, rr, 24, static_cast<std::uint8_t>(BodyPart::Legs),
+                    p_.clothing.waistband ? rgb(p_.clothing.rgb) : rgb(p_.skin_rgb, 0.95),
                     std::vector<double>(path.size(), 1.0));
-  const Eigen::Matrix3d twist = Eigen::AngleAxisd(s.twist_deg * kPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d twist =
+      Eigen::AngleAxisd(s.twist_deg * kPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
   for (auto& v : m.vertices) v = (twist * v.cast<double>()).cast<float>();
   for (auto& n : m.normals) n = (twist * n.cast<double>()).cast<float>();
   return m;
@@ -480,7 +560,8 @@ BodyMesh Phantom::head() const {
     const double th = kPi * i / R;
     for (int j = 0; j < S; ++j) {
       const double ph = 2 * kPi * j / S;
-      const Eigen::Vector3d unit(std::sin(th) * std::sin(ph), std::cos(th), std::sin(th) * std::cos(ph));
+      const Eigen::Vector3d unit(std::sin(th) * std::sin(ph), std::cos(th),
+                                 std::sin(th) * std::cos(ph));
       const Eigen::Vector3d p = c + unit.cwiseProduct(radii);
       m.vertices.push_back(p.cast<float>());
       m.normals.push_back(unit.cwiseQuotient(radii).normalized().cast<float>());
@@ -514,11 +595,14 @@ void Phantom::pose(const BodyState& s, BodyMesh& m) const {
   m.append(leg(1, s));
 }
 
-BodyMesh Phantom::reference_surface(double breathing_phase, double twist_deg, int rows, int cols) const {
+BodyMesh Phantom::reference_surface(double breathing_phase, double twist_deg, int rows,
+                                    int cols) const {
   std::vector<double> thetas(static_cast<std::size_t>(cols));
   const double span = 100.0 * kPi / 180.0;  // ±100° about the anterior direction
-  for (int c = 0; c < cols; ++c) thetas[static_cast<std::size_t>(c)] = -span + 2 * span * c / (cols - 1);
-  return deform(build_grid(torso_rows(0.50 * H_, 0.85 * H_, rows), thetas, false), breathing_phase, twist_deg);
+  for (int c = 0; c < cols; ++c)
+    thetas[static_cast<std::size_t>(c)] = -span + 2 * span * c / (cols - 1);
+  return deform(build_grid(torso_rows(0.50 * H_, 0.85 * H_, rows), thetas, false), breathing_phase,
+                twist_deg);
 }
 
 }  // namespace tb::gt

@@ -20,21 +20,19 @@ namespace tb::gt {
 // Label codes written into the label images (ground_truth/labels/<id>.png). 0 is background.
 enum class BodyPart : std::uint8_t {
   Background = 0,
-  TorsoRigid = 1,   // from the shoulder line down to the infra-mammary fold, within 45° cuts up
-                    // from the armpits
+  TorsoRigid = 1,  // from the shoulder line down to the infra-mammary fold, within 45° cuts up
+                   // from the armpits
   BreastLeft = 2,
   BreastRight = 3,
-  ArmLeft = 4,      // including the shoulder cap outside the 45° cut
+  ArmLeft = 4,  // including the shoulder cap outside the 45° cut
   ArmRight = 5,
-  NeckHead = 6,     // and, above the shoulder line, the neck's root and the upper trapezius
-  Abdomen = 7,      // below the infra-mammary fold down to the crotch
+  NeckHead = 6,  // and, above the shoulder line, the neck's root and the upper trapezius
+  Abdomen = 7,   // below the infra-mammary fold down to the crotch
   Legs = 8,
 };
 const char* body_part_name(BodyPart p);
 // Whether a label belongs to the rigid registration segment (rPC): torso and breasts.
-inline bool is_rigid_segment(std::uint8_t label) {
-  return label == 1 || label == 2 || label == 3;
-}
+inline bool is_rigid_segment(std::uint8_t label) { return label == 1 || label == 2 || label == 3; }
 
 struct BodyMesh {
   std::vector<Eigen::Vector3f> vertices;  // body frame, mm
@@ -92,10 +90,10 @@ class Phantom {
                              int cols = 400) const;
 
   // Key heights (mm above the floor).
-  double y_imf() const { return y_imf_; }              // lowest point of the infra-mammary folds
+  double y_imf() const { return y_imf_; }  // lowest point of the infra-mammary folds
   double y_armpit() const { return y_armpit_; }
   double y_neck_base() const { return y_neck_base_; }
-  double y_shoulder() const { return y_shoulder_; }    // the shoulder line (acromion)
+  double y_shoulder() const { return y_shoulder_; }  // the shoulder line (acromion)
   double y_bust() const { return y_bust_; }
 
  private:
@@ -118,11 +116,16 @@ class Phantom {
   Section section(double y) const;
   SurfacePoint torso_point(double y, double theta) const;
   double breast_height(int side, double x, double y, double& areola, bool& inside) const;
-  Grid build_grid(const std::vector<double>& ys, const std::vector<double>& thetas, bool closed) const;
+  Grid build_grid(const std::vector<double>& ys, const std::vector<double>& thetas,
+                  bool closed) const;
   BodyMesh deform(const Grid& grid, double breathing_phase, double twist_deg) const;
   void deform(const Grid& grid, double breathing_phase, double twist_deg, BodyMesh& out) const;
   std::vector<double> torso_rows(double y0, double y1, int rows) const;
   BodyMesh arm(int side, const BodyState& s) const;
+  BodyMesh hanging_arm(int side, const Eigen::Vector3d& shoulder, const ArmParams& arm,
+                       double swing_deg) const;
+  BodyMesh arm_tube(int side, const Eigen::Vector3d& shoulder, const Eigen::Vector3d& elbow,
+                    const Eigen::Vector3d& wrist, const Eigen::Vector3d& fingertips) const;
   BodyMesh leg(int side, const BodyState& s) const;
   BodyMesh head() const;
 

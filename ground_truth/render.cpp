@@ -27,7 +27,8 @@ void RenderOutput::reset_to(const RenderOutput& o) {
   // By memcpy per channel: a vector of Eigen vectors is otherwise copied element by element.
   auto copy = [&](std::size_t from, std::size_t n) {
     std::memcpy(z.data() + from, o.z.data() + from, n * sizeof(float));
-    std::memcpy(static_cast<void*>(normal.data() + from), o.normal.data() + from, n * sizeof(Eigen::Vector3f));
+    std::memcpy(static_cast<void*>(normal.data() + from), o.normal.data() + from,
+                n * sizeof(Eigen::Vector3f));
     std::memcpy(label.data() + from, o.label.data() + from, n);
     std::memcpy(albedo.data() + from, o.albedo.data() + from, n * sizeof(albedo[0]));
   };
@@ -41,7 +42,8 @@ void RenderOutput::reset_to(const RenderOutput& o) {
     copy(0, o.z.size());
     base_ = &o;
   } else if (dirty_u1 >= dirty_u0) {
-    for (int v = dirty_v0; v <= dirty_v1; ++v) copy(index(dirty_u0, v), static_cast<std::size_t>(dirty_u1 - dirty_u0 + 1));
+    for (int v = dirty_v0; v <= dirty_v1; ++v)
+      copy(index(dirty_u0, v), static_cast<std::size_t>(dirty_u1 - dirty_u0 + 1));
   }
   mark_clean();
 }
@@ -165,7 +167,8 @@ SceneParams sample_scene(Rng& rng, double h) {
   s.camera_roll_deg = rng.uniform(-1.0, 1.0);
   s.wall_distance_mm = rng.uniform(1800.0, 2500.0);
   for (int c = 0; c < 3; ++c) s.wall_rgb[c] += rng.normal(0.0, 6.0);
-  s.light_dir_world = Eigen::Vector3d(rng.uniform(-0.6, 0.6), rng.uniform(0.3, 0.8), 0.8).normalized();
+  s.light_dir_world =
+      Eigen::Vector3d(rng.uniform(-0.6, 0.6), rng.uniform(0.3, 0.8), 0.8).normalized();
   s.ambient = rng.uniform(0.35, 0.5);
   return s;
 }
@@ -175,8 +178,10 @@ Eigen::Matrix4d T_world_depth_camera(const SceneParams& s) {
   base << 1, 0, 0, 0, -1, 0, 0, 0, -1;
   const double d2r = kPi / 180.0;
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.topLeftCorner<3, 3>() = base * Eigen::AngleAxisd(-s.camera_pitch_deg * d2r, Eigen::Vector3d::UnitX()).toRotationMatrix() *
-                            Eigen::AngleAxisd(s.camera_roll_deg * d2r, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.topLeftCorner<3, 3>() =
+      base *
+      Eigen::AngleAxisd(-s.camera_pitch_deg * d2r, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+      Eigen::AngleAxisd(s.camera_roll_deg * d2r, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   T.topRightCorner<3, 1>() = Eigen::Vector3d(0.0, s.camera_height_mm, s.camera_distance_mm);
   return T;
 }
@@ -192,17 +197,53 @@ void add_background(const SceneParams& s, const Eigen::Matrix4d& T_camera_world,
   const Eigen::Vector3d t = T_camera_world.topRightCorner<3, 1>();
   auto plane = [&](const Eigen::Vector3d& n_w, const Eigen::Vector3d& p_w, const double rgb[3]) {
     const Eigen::Vector3d n = R * n_w;
-    return Plane{n, n.dot(R * p_w + t),
+    return Plane{n,
+                 n.dot(R * p_w + t),
                  {static_cast<std::uint8_t>(std::clamp(rgb[0], 0.0, 255.0)),
                   static_cast<std::uint8_t>(std::clamp(rgb[1], 0.0, 255.0)),
                   static_cast<std::uint8_t>(std::clamp(rgb[2], 0.0, 255.0))}};
   };
   const Plane planes[2] = {plane({0, 0, 1}, {0, 0, -s.wall_distance_mm}, s.wall_rgb),
                            plane({0, 1, 0}, {0, 0, 0}, s.floor_rgb)};
+  // The boxes in camera coordinates: the ray is intersected with each in the world frame.
+  const Eigen::Matrix3d Rt = R.transpose();
+  const Eigen::Vector3d origin_w = -Rt * t;
   for (int v = 0; v < out.height; ++v) {
     for (int u = 0; u < out.width; ++u) {
       const Eigen::Vector3d ray = rays.point(u, v, 1.0f).cast<double>();
       const std::size_t k = out.index(u, v);
+      for (const SideObject& box : s.objects) {
+        // Slab test along the world ray origin + z * dir (z: the camera depth, as the ray's z
+        // component is 1).
+        const Eigen::Vector3d dir = Rt * ray;
+        double z0 = 0.0, z1 = 1e12;
+        int axis = -1;
+        bool hit = true;
+        for (int a = 0; a < 3 && hit; ++a) {
+          if (std::abs(dir[a]) < 1e-12) {
+            hit = origin_w[a] >= box.min_corner[a] && origin_w[a] <= box.max_corner[a];
+            continue;
+          }
+          double ta = (box.min_corner[a] - origin_w[a]) / dir[a];
+          double tb = (box.max_corner[a] - origin_w[a]) / dir[a];
+          if (ta > tb) std::swap(ta, tb);
+          if (ta > z0) {
+            z0 = ta;
+            axis = a;
+          }
+          z1 = std::min(z1, tb);
+          hit = z0 <= z1;
+        }
+        if (!hit || axis < 0 || (out.z[k] != 0.0f && out.z[k] <= z0)) continue;
+        Eigen::Vector3d n_w = Eigen::Vector3d::Zero();
+        n_w[axis] = dir[axis] > 0 ? -1.0 : 1.0;
+        out.z[k] = static_cast<float>(z0);
+        out.normal[k] = (R * n_w).cast<float>();
+        out.label[k] = 0;
+        out.albedo[k] = {static_cast<std::uint8_t>(std::clamp(box.rgb[0], 0.0, 255.0)),
+                         static_cast<std::uint8_t>(std::clamp(box.rgb[1], 0.0, 255.0)),
+                         static_cast<std::uint8_t>(std::clamp(box.rgb[2], 0.0, 255.0))};
+      }
       for (const Plane& p : planes) {
         const double denom = p.n.dot(ray);
         if (std::abs(denom) < 1e-9) continue;

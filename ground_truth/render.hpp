@@ -48,18 +48,27 @@ struct RenderOutput {
 void rasterize(const BodyMesh& mesh, const Eigen::Matrix4d& T_camera_body,
                const io::CameraModel& camera, RenderOutput& out, bool attributes = true);
 
+// A piece of furniture beside the patient: an axis-aligned box in the world frame (mm).
+struct SideObject {
+  Eigen::Vector3d min_corner = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_corner = Eigen::Vector3d::Zero();
+  double rgb[3] = {150, 120, 90};
+};
+
 // The room: a light-blue wall behind the patient and the floor (world frame: the body frame at
-// rest; y up, the patient facing +z towards the camera at yaw 0).
+// rest; y up, the patient facing +z towards the camera at yaw 0), and what stands in it.
 struct SceneParams {
-  double camera_height_mm = 1250.0;    // optical centre above the floor
-  double camera_distance_mm = 900.0;   // from the rotation axis
-  double camera_pitch_deg = 0.0;       // positive: looking down
+  double camera_height_mm = 1250.0;   // optical centre above the floor
+  double camera_distance_mm = 900.0;  // from the rotation axis
+  double camera_pitch_deg = 0.0;      // positive: looking down
   double camera_roll_deg = 0.0;
-  double wall_distance_mm = 2100.0;    // behind the rotation axis (1.8–2.5 m)
+  double wall_distance_mm = 2100.0;  // behind the rotation axis (1.8–2.5 m)
   double wall_rgb[3] = {168, 200, 228};
   double floor_rgb[3] = {128, 122, 116};
-  Eigen::Vector3d light_dir_world = Eigen::Vector3d(-0.35, 0.55, 0.76).normalized();  // towards the light
+  Eigen::Vector3d light_dir_world =
+      Eigen::Vector3d(-0.35, 0.55, 0.76).normalized();  // towards the light
   double ambient = 0.42;
+  std::vector<SideObject> objects;  // none in the thesis-like presets
 };
 
 SceneParams sample_scene(Rng& rng, double patient_height_mm);
@@ -67,8 +76,8 @@ SceneParams sample_scene(Rng& rng, double patient_height_mm);
 // Pose of the depth camera in the world frame.
 Eigen::Matrix4d T_world_depth_camera(const SceneParams& scene);
 
-// Fills pixels that see the wall or the floor nearer than what `out` holds (or where it is
-// empty), analytically per pixel ray.
+// Fills pixels that see the wall, the floor or a side object nearer than what `out` holds (or where
+// it is empty), analytically per pixel ray.
 void add_background(const SceneParams& scene, const Eigen::Matrix4d& T_camera_world,
                     const io::DepthRayTable& rays, RenderOutput& out);
 

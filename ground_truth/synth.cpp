@@ -10,11 +10,12 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "ground_truth/math_util.hpp"
 #include "ground_truth/body_params.hpp"
+#include "ground_truth/math_util.hpp"
 #include "ground_truth/motion.hpp"
 #include "ground_truth/phantom.hpp"
 #include "ground_truth/render.hpp"
+#include "ground_truth/variation.hpp"
 #include "pipeline/io/annotations.hpp"
 #include "pipeline/io/calibration.hpp"
 #include "pipeline/io/dataset.hpp"
@@ -31,7 +32,17 @@ namespace {
 namespace fs = std::filesystem;
 
 // Random streams of one patient (Rng::derive's second key).
-enum Stream : std::uint64_t { kBody = 1, kScene, kMotion, kTiming, kDepthNoise, kColorNoise, kAnnotator, kReference };
+enum Stream : std::uint64_t {
+  kBody = 1,
+  kScene,
+  kMotion,
+  kTiming,
+  kDepthNoise,
+  kColorNoise,
+  kAnnotator,
+  kReference,
+  kVariation,  // the diverse preset's draws only, so the other presets' streams do not move
+};
 
 struct Frame {
   std::string id_text;
@@ -54,7 +65,8 @@ std::vector<Frame> make_stream(Rng& rng, const StreamParams& s, double t0_ms, do
       ++dropped;
       continue;
     }
-    const double jitter = std::clamp(rng.normal(0.0, s.jitter_ms), -3.0 * s.jitter_ms, 3.0 * s.jitter_ms);
+    const double jitter =
+        std::clamp(rng.normal(0.0, s.jitter_ms), -3.0 * s.jitter_ms, 3.0 * s.jitter_ms);
     std::int64_t ts = std::llround(nominal + jitter);
     ts = std::max(ts, last_ts + 1);
     last_ts = ts;
@@ -132,11 +144,13 @@ cv::Mat to_label_image(const RenderOutput& r) {
 // in `seen`, at the pixel or at one up to `wander_px` away (the sensor's edges wander by a pixel
 // or two). Holes, the wall and the flying pixels between body and wall are not points of the
 // body.
-cv::Mat measured_on_body(const cv::Mat& measured, const RenderOutput& seen, float tolerance_mm, int wander_px) {
+cv::Mat measured_on_body(const cv::Mat& measured, const RenderOutput& seen, float tolerance_mm,
+                         int wander_px) {
   cv::Mat out(measured.size(), CV_8UC1, cv::Scalar(0));
   auto near_body = [&](int x, int y, float z) {
     for (int w = std::max(0, y - wander_px); w <= std::min(measured.rows - 1, y + wander_px); ++w) {
-      for (int u = std::max(0, x - wander_px); u <= std::min(measured.cols - 1, x + wander_px); ++u) {
+      for (int u = std::max(0, x - wander_px); u <= std::min(measured.cols - 1, x + wander_px);
+           ++u) {
         const std::size_t k = seen.index(u, w);
         if (seen.label[k] != 0 && std::abs(z - seen.z[k]) <= tolerance_mm) return true;
       }
@@ -176,24 +190,27 @@ io::FrameInterval interval_of(const std::vector<io::FrameTruth>& truth, double l
     if (iv.first < 0) iv.first = t.frame_id;
     iv.last = t.frame_id;
   }
-  if (iv.first < 0) throw std::runtime_error("synthetic turn never reaches the yaw range of a pose");
+  if (iv.first < 0)
+    throw std::runtime_error("synthetic turn never reaches the yaw range of a pose");
   return iv;
 }
 
 Eigen::Matrix4d random_rigid(Rng& rng) {
-  const Eigen::Vector3d axis = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+  const Eigen::Vector3d axis =
+      Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
   T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(rng.uniform(-kPi, kPi), axis).toRotationMatrix();
-  T.topRightCorner<3, 1>() = Eigen::Vector3d(rng.uniform(-500, 500), rng.uniform(-500, 500), rng.uniform(-500, 500));
+  T.topRightCorner<3, 1>() =
+      Eigen::Vector3d(rng.uniform(-500, 500), rng.uniform(-500, 500), rng.uniform(-500, 500));
   return T;
 }
 
 // The operator sets the camera so that the whole patient stays in the frame while she turns
 // (protocol, appendix A): when the sampled distance would let her elbows or hips reach a side
 // border (a patient with her elbows out can span 0.9 m), the camera moves back just enough,
-// with a 25 mm margin, checked on the posed body at 24 instants of the turn.
+// with a margin (25 mm), checked on the posed body at 24 instants of the turn.
 void fit_in_frame(SceneParams& scene, const Phantom& phantom, const Motion& motion,
-                  const io::Intrinsics& depth, double duration_ms) {
+                  const io::Intrinsics& depth, double duration_ms, double margin_mm = 25.0) {
   const double tan_left = depth.cx / depth.fx, tan_right = (depth.width - depth.cx) / depth.fx;
   const Eigen::Matrix4d T_depth_world = T_world_depth_camera(scene).inverse();
   double back = 0.0;
@@ -204,7 +221,8 @@ void fit_in_frame(SceneParams& scene, const Phantom& phantom, const Motion& moti
     for (const auto& v : mesh.vertices) {
       const Eigen::Vector3d p = (T * v.cast<double>().homogeneous()).head<3>();
       if (p.z() <= 0.0) continue;
-      const double need = (p.x() < 0.0 ? (-p.x() + 25.0) / tan_left : (p.x() + 25.0) / tan_right) - p.z();
+      const double need =
+          (p.x() < 0.0 ? (-p.x() + margin_mm) / tan_left : (p.x() + margin_mm) / tan_right) - p.z();
       back = std::max(back, need);
     }
   }
@@ -215,9 +233,20 @@ void fit_in_frame(SceneParams& scene, const Phantom& phantom, const Motion& moti
 
 const std::vector<Preset>& presets() {
   static const std::vector<Preset> kPresets = {
-      {"thesis7", 7, 330, 630, "London", "T7_", "7 patients, 330-630 frames (like the London set of thesis table B.1)"},
-      {"independent23", 23, 250, 670, "London", "I23_", "23 patients, 250-670 frames (like thesis table B.2)"},
+      {"thesis7", 7, 330, 630, "London", "T7_",
+       "7 patients, 330-630 frames (like the London set of thesis table B.1)"},
+      {"independent23", 23, 250, 670, "London", "I23_",
+       "23 patients, 250-670 frames (like thesis table B.2)"},
       {"ci", 3, 90, 110, "CI", "CI_", "3 short patients for the test suite"},
+      {"diverse", 36, 40, 700, "Diverse", "DV_",
+       "36 patients, 40-700 frames: four arm-posture families, camera 0.8-1.3 m at three "
+       "heights and +-10 deg pitch, turns of 150-200 deg, BMI 18-40, cups AA-G, clothes and "
+       "furniture (docs/generator.md)",
+       true},
+      {"dev", 16, 40, 700, "Dev", "DEV_",
+       "16 patients drawn like diverse but never the same ones: the front end's tuning set "
+       "beside thesis7 (README, 'What tuning may look at')",
+       true, 0x5DEECE66Dull},
   };
   return kPresets;
 }
@@ -231,31 +260,43 @@ const Preset& find_preset(const std::string& name) {
   throw std::invalid_argument("unknown preset '" + name + "' (known: " + names + ")");
 }
 
-std::vector<PatientSpec> preset_patients(const Preset& preset, std::uint64_t seed, std::optional<int> patients) {
+std::vector<PatientSpec> preset_patients(const Preset& preset, std::uint64_t seed,
+                                         std::optional<int> patients) {
   const int n = patients.value_or(preset.patients);
   if (n < 1 || n > 999) throw std::invalid_argument("--patients must be between 1 and 999");
   std::vector<PatientSpec> out;
   for (int i = 0; i < n; ++i) {
-    Rng rng = Rng::derive(seed, static_cast<std::uint64_t>(i), 0);
+    Rng rng = Rng::derive(seed ^ preset.seed_salt, static_cast<std::uint64_t>(i), 0);
     PatientSpec s;
     const std::string num = std::to_string(i + 1);
     s.id = preset.id_prefix + std::string(3 - std::min<std::size_t>(3, num.size()), '0') + num;
     s.site = preset.site;
     s.depth_frames = rng.uniform_int(preset.min_frames, preset.max_frames);
     s.seed = seed;
+    s.seed_salt = preset.seed_salt;
     s.index = i;
+    s.diverse = preset.diverse;
     out.push_back(s);
   }
   return out;
 }
 
-PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec& spec, const SynthOptions& o) {
+PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec& spec,
+                                  const SynthOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   auto stream = [&](Stream s, std::uint64_t k = 0) {
-    return Rng::derive(spec.seed, static_cast<std::uint64_t>(spec.index) + 1, s, k);
+    return Rng::derive(spec.seed ^ spec.seed_salt, static_cast<std::uint64_t>(spec.index) + 1, s,
+                       k);
   };
-  Rng body_rng = stream(kBody), scene_rng = stream(kScene), motion_rng = stream(kMotion), timing = stream(kTiming);
-  const BodyParams body = sample_body_params(body_rng);
+  Rng body_rng = stream(kBody), scene_rng = stream(kScene), motion_rng = stream(kMotion),
+      timing = stream(kTiming);
+  BodyParams body = sample_body_params(body_rng);
+  Rng variation_rng = stream(kVariation);
+  std::optional<Variation> variation;
+  if (spec.diverse) {
+    variation = sample_variation(variation_rng, spec.index);
+    apply_body_variation(*variation, variation_rng, body);
+  }
   BreathingParams breathing;
   breathing.chest_mm = body_rng.uniform(2.0, 8.0);
   breathing.abdomen_mm = body_rng.uniform(2.0, 8.0);
@@ -266,15 +307,33 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   summary.id = spec.id;
   summary.body = body.describe();
   const double t0 = timing.uniform(10000.0, 90000.0);
-  const auto depth = make_stream(timing, o.streams, t0, t0, spec.depth_frames, 0.0, summary.dropped, summary.repeated);
-  const double color_t0 = t0 + timing.uniform(-o.streams.color_offset_max_ms, o.streams.color_offset_max_ms);
-  const auto color = make_stream(timing, o.streams, color_t0, t0, 0, static_cast<double>(depth.back().timestamp_ms) + 20.0,
+  const auto depth = make_stream(timing, o.streams, t0, t0, spec.depth_frames, 0.0, summary.dropped,
+                                 summary.repeated);
+  const double color_t0 =
+      t0 + timing.uniform(-o.streams.color_offset_max_ms, o.streams.color_offset_max_ms);
+  const auto color = make_stream(timing, o.streams, color_t0, t0, 0,
+                                 static_cast<double>(depth.back().timestamp_ms) + 20.0,
                                  summary.dropped, summary.repeated);
-  const Motion motion(sample_motion(motion_rng, (static_cast<double>(depth.back().timestamp_ms) - t0) / 1000.0 + 0.1),
-                      0.52 * body.height_mm);
+  MotionParams motion_params = sample_motion(
+      motion_rng, (static_cast<double>(depth.back().timestamp_ms) - t0) / 1000.0 + 0.1);
+  if (variation) apply_motion_variation(*variation, variation_rng, motion_params);
+  const Motion motion(motion_params, 0.52 * body.height_mm);
 
   const io::Calibration calib = io::kinect_v1_default_calibration();
-  fit_in_frame(scene, phantom, motion, calib.depth, static_cast<double>(depth.back().timestamp_ms) - t0);
+  const double duration_ms = static_cast<double>(depth.back().timestamp_ms) - t0;
+  if (variation) {
+    scene.camera_distance_mm = variation->camera_distance_mm;
+    scene.camera_pitch_deg = variation->camera_pitch_deg;
+    add_side_objects(variation_rng, scene);
+    // The bust line at its row: the height is set for the distance, the operator then steps
+    // back as far as the turn needs, and the height is set again.
+    const Eigen::Vector3d bust(0.0, phantom.y_bust(), 120.0);
+    scene.camera_height_mm = camera_height_for_row(scene, calib.depth, bust, variation->bust_row);
+    fit_in_frame(scene, phantom, motion, calib.depth, duration_ms, variation->frame_margin_mm);
+    scene.camera_height_mm = camera_height_for_row(scene, calib.depth, bust, variation->bust_row);
+  } else {
+    fit_in_frame(scene, phantom, motion, calib.depth, duration_ms);
+  }
   const io::CameraModel depth_cam(calib.depth), color_cam(calib.color);
   const auto depth_rays_table = io::DepthRayTable::shared(depth_cam);
   const auto color_rays_table = io::DepthRayTable::shared(color_cam);
@@ -310,7 +369,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   info.id = spec.id;
   info.site = spec.site;
   info.frame_rate_hz = o.streams.rate_hz;
-  info.notes = "synthetic (torsobench synth, seed " + std::to_string(spec.seed) + "): " + summary.body;
+  info.notes =
+      "synthetic (torsobench synth, seed " + std::to_string(spec.seed) + "): " + summary.body;
   io::write_patient_info(paths.patient_yaml, info);
   io::write_calibration(paths.calibration_yaml, calib);
 
@@ -335,7 +395,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       while (source > 0 && depth[static_cast<std::size_t>(source)].repeat) --source;
       Rng noise = stream(kDepthNoise, static_cast<std::uint64_t>(source));
       const cv::Mat d = simulate_depth(seen, depth_rays, calib.depth.fx, o.sensor, noise);
-      io::write_depth_png(paths.depth_dir / io::frame_file_name(f.id_text, f.timestamp_ms, ".png"), d, o.png_compression);
+      io::write_depth_png(paths.depth_dir / io::frame_file_name(f.id_text, f.timestamp_ms, ".png"),
+                          d, o.png_compression);
       io::write_label_png(paths.label(f.id_text), labels);
       io::FrameTruth& row = truth[static_cast<std::size_t>(i)];
       row.frame_id = i;
@@ -361,7 +422,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
       rasterize(mesh, T_color_world * motion.T_world_body(t), color_cam, seen, true);
       Rng noise = stream(kColorNoise, static_cast<std::uint64_t>(source));
       const cv::Mat img = shade_color(seen, light_color, scene.ambient, o.color, noise);
-      io::write_color_image(paths.color_dir / io::frame_file_name(f.id_text, f.timestamp_ms, o.jpeg_color ? ".jpg" : ".png"),
+      io::write_color_image(paths.color_dir / io::frame_file_name(f.id_text, f.timestamp_ms,
+                                                                  o.jpeg_color ? ".jpg" : ".png"),
                             img, o.jpeg_quality);
     } catch (const std::exception& e) {
 #pragma omp critical(tb_synth_errors)
@@ -372,12 +434,14 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
     if (!e.empty()) throw std::runtime_error("synthesising " + spec.id + ": " + e);
   }
   io::write_frame_truth(paths.frames_csv, truth);
-  summary.frames_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - frames_start).count();
+  summary.frames_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - frames_start).count();
 
   // Annotations: pose intervals from the true yaw, an annotator's picks and masks.
   Rng annotator = stream(kAnnotator);
   io::PoseAnnotations poses;
-  poses.intervals = {interval_of(truth, -50.0, -20.0), interval_of(truth, -10.0, 10.0), interval_of(truth, 20.0, 50.0)};
+  poses.intervals = {interval_of(truth, -50.0, -20.0), interval_of(truth, -10.0, 10.0),
+                     interval_of(truth, 20.0, 50.0)};
   poses.manual = std::array<std::int64_t, 3>{
       pick(truth, poses.intervals[0], annotator.uniform(-40.0, -30.0), annotator),
       pick(truth, poses.intervals[1], 0.0, annotator),
@@ -397,7 +461,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
     // The frame rendered again as in the frame loop, for its labels and exact depth.
     RenderOutput& seen = seen_buf.front();
     render_depth_view(f.content_time_s, seen, mesh_buf.front());
-    const cv::Mat d = io::read_depth_png(paths.depth_dir / io::frame_file_name(f.id_text, f.timestamp_ms, ".png"));
+    const cv::Mat d = io::read_depth_png(paths.depth_dir /
+                                         io::frame_file_name(f.id_text, f.timestamp_ms, ".png"));
     return ManualView{to_label_image(seen), measured_on_body(d, seen, kOnBodyMm, kEdgeWander)};
   };
   auto manual_mask = [&](const ManualView& v, bool (*keep)(std::uint8_t)) {
@@ -421,20 +486,27 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   out.vertices.reserve(ref.vertices.size());
   const Eigen::Matrix3d Rrb = T_reference_body.topLeftCorner<3, 3>();
   for (std::size_t i = 0; i < ref.vertices.size(); ++i) {
-    const Eigen::Vector3d p = ref.vertices[i].cast<double>() + ref_rng.normal(0.0, noise_mm) * ref.normals[i].cast<double>();
+    const Eigen::Vector3d p = ref.vertices[i].cast<double>() +
+                              ref_rng.normal(0.0, noise_mm) * ref.normals[i].cast<double>();
     out.vertices.push_back((Rrb * p + T_reference_body.topRightCorner<3, 1>()).cast<float>());
   }
   io::write_ply(paths.reference_ply, out);
   io::write_transform_txt(paths.T_frontal_reference_txt,
-                          truth[static_cast<std::size_t>((*poses.manual)[1])].T_camera_body * T_reference_body.inverse());
-  io::write_text_file(paths.root / "ground_truth" / "phantom.txt",
-                      "body: " + summary.body + "\nbreathing: chest " + io::shortest(breathing.chest_mm) +
-                          " mm, abdomen " + io::shortest(breathing.abdomen_mm) + " mm peak-to-peak at " +
-                          io::shortest(motion.params().breathing_hz) + " Hz\nreference noise: " +
-                          io::shortest(noise_mm) + " mm RMS along the normals\nwall: " +
-                          io::shortest(scene.wall_distance_mm) + " mm behind the axis; camera " +
-                          io::shortest(scene.camera_distance_mm) + " mm from the axis at " +
-                          io::shortest(scene.camera_height_mm) + " mm height\n");
+                          truth[static_cast<std::size_t>((*poses.manual)[1])].T_camera_body *
+                              T_reference_body.inverse());
+  io::write_text_file(
+      paths.root / "ground_truth" / "phantom.txt",
+      "body: " + summary.body + "\nbreathing: chest " + io::shortest(breathing.chest_mm) +
+          " mm, abdomen " + io::shortest(breathing.abdomen_mm) + " mm peak-to-peak at " +
+          io::shortest(motion.params().breathing_hz) +
+          " Hz\nreference noise: " + io::shortest(noise_mm) +
+          " mm RMS along the normals\nwall: " + io::shortest(scene.wall_distance_mm) +
+          " mm behind the axis; camera " + io::shortest(scene.camera_distance_mm) +
+          " mm from the axis at " + io::shortest(scene.camera_height_mm) + " mm height\n" +
+          (variation ? variation->describe() +
+                           "clothing: " + (body.clothing.waistband ? "waistband" : "none") +
+                           "\nside objects: " + std::to_string(scene.objects.size()) + "\n"
+                     : std::string()));
 
   summary.depth_frames = static_cast<int>(depth.size());
   summary.color_frames = static_cast<int>(color.size());
@@ -442,8 +514,9 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   return summary;
 }
 
-std::vector<PatientSummary> synthesize_dataset(const fs::path& dir, const Preset& preset, std::uint64_t seed,
-                                               std::optional<int> patients, const SynthOptions& options) {
+std::vector<PatientSummary> synthesize_dataset(const fs::path& dir, const Preset& preset,
+                                               std::uint64_t seed, std::optional<int> patients,
+                                               const SynthOptions& options) {
   const auto specs = preset_patients(preset, seed, patients);
   io::DatasetInfo info;
   info.name = "synthetic " + preset.name + " (seed " + std::to_string(seed) + ")";

@@ -22,7 +22,7 @@ struct StreamParams {
 };
 
 struct SynthOptions {
-  bool jpeg_color = true;   // JPEG (quality below) or PNG color frames
+  bool jpeg_color = true;  // JPEG (quality below) or PNG color frames
   int jpeg_quality = 92;
   int png_compression = 1;  // depth and label PNGs: fast
   SensorParams sensor;
@@ -34,8 +34,10 @@ struct PatientSpec {
   std::string id;
   std::string site;
   int depth_frames = 0;
-  std::uint64_t seed = 1;  // the dataset seed
-  int index = 0;           // patient index within the dataset (derives its random streams)
+  std::uint64_t seed = 1;       // the dataset seed
+  int index = 0;                // patient index within the dataset (derives its random streams)
+  bool diverse = false;         // the preset's Variation (variation.hpp)
+  std::uint64_t seed_salt = 0;  // the preset's (the streams derive from seed ^ seed_salt)
 };
 
 struct Preset {
@@ -46,6 +48,10 @@ struct Preset {
   std::string site;
   std::string id_prefix;
   std::string description;
+  bool diverse = false;  // draws a Variation per patient (variation.hpp)
+  // Mixed into the seed, so that a preset with the same distributions as another (dev and
+  // diverse) never draws the same patients.
+  std::uint64_t seed_salt = 0;
 };
 
 const std::vector<Preset>& presets();
@@ -71,8 +77,9 @@ PatientSummary synthesize_patient(const std::filesystem::path& dataset_dir, cons
                                   const SynthOptions& options);
 
 // Writes dataset.yaml and every patient of the preset into `dir`.
-std::vector<PatientSummary> synthesize_dataset(const std::filesystem::path& dir, const Preset& preset,
-                                               std::uint64_t seed, std::optional<int> patients,
+std::vector<PatientSummary> synthesize_dataset(const std::filesystem::path& dir,
+                                               const Preset& preset, std::uint64_t seed,
+                                               std::optional<int> patients,
                                                const SynthOptions& options);
 
 }  // namespace tb::gt
