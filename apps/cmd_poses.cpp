@@ -23,7 +23,9 @@ struct PosesArgs {
   std::vector<std::string> patients;
   pose::PoseParams pose;
   pairing::PairingParams pairing;
-  std::string left_view_side = "right";
+  std::string left_view_side = pose::to_string(pose::PoseParams{}.left_view_side);
+  std::string criterion = pose::to_string(pose::PoseParams{}.criterion);
+  std::string frontal_rule = pose::to_string(pose::PoseParams{}.frontal_rule);
 };
 
 struct PatientRow {
@@ -38,8 +40,18 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
   const auto& r = *row.result;
   const auto& sel = r.selection;
   reports::CsvTable t;
-  t.header = {"pair",        "depth_frame_id", "color_frame_id", "area_px",
-              "smoothed_px", "mean_px",        "centroid_x_px",  "selected"};
+  t.header = {"pair",
+              "depth_frame_id",
+              "color_frame_id",
+              "area_px",
+              "smoothed_px",
+              "mean_px",
+              "centroid_x_px",
+              "selected",
+              "closest_area_px",
+              "width_px_at_1m",
+              "depth_slope_mm_per_px",
+              "smoothed_slope"};
   for (std::size_t i = 0; i < r.pairing.pairs.size(); ++i) {
     const auto& p = r.pairing.pairs[i];
     std::string selected;
@@ -53,19 +65,26 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
     const auto mean = sel.smoothed.empty() ? std::nullopt : std::optional<double>(sel.mean);
     t.rows.push_back({std::to_string(i), patient.depth_frames()[p.depth_index].id_text,
                       patient.color_frames()[p.color_index].id_text,
-                      std::to_string(r.measures[i].closest_area_px), reports::fixed(smoothed, 2),
-                      reports::fixed(mean, 2), reports::fixed(r.measures[i].centroid_x, 2),
-                      selected});
+                      i < sel.area.size() ? reports::fixed(sel.area[i], 2)
+                                          : std::to_string(r.measures[i].closest_area_px),
+                      reports::fixed(smoothed, 2), reports::fixed(mean, 2),
+                      reports::fixed(r.measures[i].centroid_x, 2), selected,
+                      std::to_string(r.measures[i].closest_area_px),
+                      reports::fixed(r.measures[i].width_px_at_1m, 2),
+                      reports::fixed(r.measures[i].depth_slope_mm_per_px, 4),
+                      i < sel.slope.size() ? reports::fixed(sel.slope[i], 4) : std::string()});
   }
   reports::write_csv(dir / (row.id + ".csv"), t);
   if (sel.area.empty()) return;
   reports::LinePlot plot;
-  plot.title = row.id + ": closest-region area (thesis figure 4.7)";
+  plot.title = row.id + ": " + pose::to_string(sel.criterion) + " (thesis figure 4.7)";
   plot.x_label = "paired frame";
   plot.y_label = "area (px)";
   plot.series.push_back({"area", sel.area, {200, 120, 30}, 1});
-  plot.series.push_back({"smoothed (sigma 10)", sel.smoothed, {40, 40, 220}, 2});
-  plot.series.push_back({"mean", std::vector<double>(sel.area.size(), sel.mean), {0, 140, 255}, 1});
+  plot.series.push_back(
+      {fmt::format("smoothed (sigma {:g})", sel.sigma_frames), sel.smoothed, {40, 40, 220}, 2});
+  plot.series.push_back(
+      {"lateral level", std::vector<double>(sel.area.size(), sel.level), {0, 140, 255}, 1});
   if (sel.ok()) {
     plot.markers.push_back({"L", static_cast<double>(sel.index[0]), {120, 60, 60}});
     plot.markers.push_back({"F", static_cast<double>(sel.index[1]), {160, 40, 160}});
@@ -88,8 +107,14 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
 
 int run_poses(const PosesArgs& a) {
   PosesArgs args = a;
-  args.pose.left_view_side =
-      args.left_view_side == "left" ? pose::LeftViewSide::Left : pose::LeftViewSide::Right;
+  args.pose.left_view_side = args.left_view_side == "left"    ? pose::LeftViewSide::Left
+                             : args.left_view_side == "right" ? pose::LeftViewSide::Right
+                                                              : pose::LeftViewSide::DepthSlope;
+  args.pose.criterion = args.criterion == "closest_class" ? pose::PoseCriterion::ClosestClass
+                                                          : pose::PoseCriterion::SilhouetteWidth;
+  args.pose.frontal_rule = args.frontal_rule == "symmetry" ? pose::FrontalRule::Symmetry
+                           : args.frontal_rule == "level"  ? pose::FrontalRule::Level
+                                                           : pose::FrontalRule::Midpoint;
   args.pose.validate();
   args.pairing.validate();
   const fs::path out(args.out);
@@ -234,9 +259,33 @@ Runner add_poses_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1.0, 10000.0));
   cmd->add_option("--left-view-side", args->left_view_side,
-                  "the lateral view whose silhouette centroid is nearer this image border is Left")
+                  "right|left: the lateral view whose silhouette centroid is nearer this image "
+                  "border is Left (the thesis: right); depth_slope: the view whose depth falls "
+                  "towards the image's right is Left")
       ->capture_default_str()
-      ->check(CLI::IsMember({"right", "left"}));
+      ->check(CLI::IsMember({"right", "left", "depth_slope"}));
+  cmd->add_option("--criterion", args->criterion,
+                  "the per-frame curve: closest_class (the thesis's k-means area) or "
+                  "silhouette_width")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"closest_class", "silhouette_width"}));
+  cmd->add_option("--lateral-level", args->pose.lateral_level,
+                  "silhouette_width: the lateral poses' level, a fraction of the curve's range")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 0.99));
+  cmd->add_option("--frontal-rule", args->frontal_rule,
+                  "midpoint (the thesis), level (the midpoint of a higher level's crossings) or "
+                  "symmetry (the depth slope's sign change)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"midpoint", "level", "symmetry"}));
+  cmd->add_option("--frontal-level", args->pose.frontal_level,
+                  "frontal rule level: its level, a fraction of the curve's range")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 0.99));
+  cmd->add_option("--out-of-frame-tolerance-pct", args->pose.out_of_frame_tolerance_pct,
+                  "share of the patient's rows that may reach a side border in the frontal frame")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
   return [args] { return run_poses(*args); };
 }
 

@@ -101,6 +101,23 @@ DepthSplit otsu_depth_split(const std::vector<double>& hist_mm, int bins) {
   return s;
 }
 
+int central_component(const cv::Mat& labels, int n) {
+  std::vector<int> count(static_cast<std::size_t>(std::max(n, 1)), 0);
+  const int x0 = labels.cols / 3, x1 = labels.cols - labels.cols / 3;
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = x0; x < x1; ++x) ++count[static_cast<std::size_t>(l[x])];
+  }
+  int best = 0, best_count = 0;
+  for (int i = 1; i < n; ++i) {
+    if (count[static_cast<std::size_t>(i)] > best_count) {
+      best_count = count[static_cast<std::size_t>(i)];
+      best = i;
+    }
+  }
+  return best;
+}
+
 Foreground depth_foreground(const cv::Mat& depth, const ForegroundParams& p) {
   CV_Assert(depth.type() == CV_16UC1);
   Foreground f;
@@ -124,6 +141,10 @@ Foreground depth_foreground(const cv::Mat& depth, const ForegroundParams& p) {
         best_area = stats.at<int>(i, cv::CC_STAT_AREA);
         best = i;
       }
+    }
+    if (p.central_component) {
+      const int central = central_component(labels, n);
+      if (central > 0) best = central;
     }
     f.mask = labels == best;
     if (best == 0) f.mask.setTo(0);

@@ -20,7 +20,12 @@ struct ForegroundParams {
   int histogram_bins = 256;          // as on a normalised 8-bit depth image (MATLAB graythresh)
   double min_separation_mm = 250.0;  // class means closer than this: no person before the wall
   double min_foreground_fraction = 0.01;  // fewer foreground pixels than this share: no person
-  bool largest_component = true;  // keep the largest 8-connected region (drops floor specks)
+  bool largest_component = true;  // keep one 8-connected region (drops floor specks), the one
+                                  // `central_component` names
+  // Which region is the patient: the one with most pixels in the middle third of the image's
+  // columns (the camera faces her turning axis; furniture beside her is a region of its own),
+  // or, when false, the largest (the thesis's rule; a cabinet can be larger than she is).
+  bool central_component = true;
 
   void validate() const;
 };
@@ -51,5 +56,9 @@ DepthSplit otsu_depth_split(const std::vector<double>& histogram_mm, int bins);
 
 // Foreground of a CV_16UC1 depth map (mm, 0 = no data).
 Foreground depth_foreground(const cv::Mat& depth_mm, const ForegroundParams& params);
+
+// The label of the region of `labels` (connectedComponents' output, `n` labels, 0 = none) with
+// most pixels in the middle third of the columns; 0 when no region reaches it.
+int central_component(const cv::Mat& labels, int n);
 
 }  // namespace tb::pose

@@ -77,9 +77,16 @@ PatientPoses select_patient_poses(const io::Patient& patient, const PoseParams& 
   t0 = std::chrono::steady_clock::now();
   out.selection = select_poses(out.measures, pose);
   out.select_ms += ms_since(t0);
+  if (out.selection.status == PoseStatus::OutOfFrame) {
+    // Name the frame as the dataset does.
+    const std::size_t di = out.pairing.pairs[out.selection.index[1]].depth_index;
+    out.selection.message +=
+        "; depth frame " + depth[di].id_text + " (" + depth[di].path.filename().string() + ")";
+  }
   if (out.selection.ok()) {
     for (int v = 0; v < 3; ++v) {
-      const std::size_t di = out.pairing.pairs[out.selection.index[static_cast<std::size_t>(v)]].depth_index;
+      const std::size_t di =
+          out.pairing.pairs[out.selection.index[static_cast<std::size_t>(v)]].depth_index;
       out.depth_index[static_cast<std::size_t>(v)] = di;
       out.frame_ids[static_cast<std::size_t>(v)] = depth[di].id;
     }

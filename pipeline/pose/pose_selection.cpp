@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <string>
 
 #include "pipeline/pose/kmeans1d.hpp"
 
@@ -18,11 +21,119 @@ void PoseParams::validate() const {
   }
   if (!(person_depth_span_mm > 0.0))
     throw std::invalid_argument("pose.person_depth_span_mm must be > 0");
+  if (!(min_adapted_sigma_frames > 0.0) || min_adapted_sigma_frames > smoothing_sigma_frames) {
+    throw std::invalid_argument(
+        "pose.min_adapted_sigma_frames must be in (0, pose.smoothing_sigma_frames]");
+  }
+  if (!(lateral_level > 0.0 && lateral_level < 1.0))
+    throw std::invalid_argument("pose.lateral_level must be in (0, 1)");
+  if (!(frontal_level > 0.0 && frontal_level < 1.0))
+    throw std::invalid_argument("pose.frontal_level must be in (0, 1)");
+  if (!(out_of_frame_tolerance_pct >= 0.0 && out_of_frame_tolerance_pct <= 100.0))
+    throw std::invalid_argument("pose.out_of_frame_tolerance_pct must be in [0, 100]");
 }
 
-std::size_t PoseParams::min_frames() const {
-  return 2 * static_cast<std::size_t>(std::ceil(3.0 * smoothing_sigma_frames)) + 1;
+namespace {
+
+std::size_t kernel_frames(double sigma) {
+  return 2 * static_cast<std::size_t>(std::ceil(3.0 * sigma)) + 1;
 }
+
+}  // namespace
+
+std::size_t PoseParams::min_frames() const {
+  return kernel_frames(adapt_sigma ? min_adapted_sigma_frames : smoothing_sigma_frames);
+}
+
+double PoseParams::sigma_for(std::size_t frames) const {
+  if (frames >= kernel_frames(smoothing_sigma_frames)) return smoothing_sigma_frames;
+  if (!adapt_sigma || frames < min_frames()) return 0.0;
+  // The largest sigma whose kernel, 2 * ceil(3 sigma) + 1 frames, fits.
+  return std::max(min_adapted_sigma_frames,
+                  std::floor(static_cast<double>(frames - 1) / 2.0) / 3.0);
+}
+
+const char* to_string(LeftViewSide side) {
+  switch (side) {
+    case LeftViewSide::Right:
+      return "right";
+    case LeftViewSide::Left:
+      return "left";
+    case LeftViewSide::DepthSlope:
+      return "depth_slope";
+  }
+  return "unknown";
+}
+
+const char* to_string(PoseCriterion criterion) {
+  switch (criterion) {
+    case PoseCriterion::ClosestClass:
+      return "closest_class";
+    case PoseCriterion::SilhouetteWidth:
+      return "silhouette_width";
+  }
+  return "unknown";
+}
+
+const char* to_string(FrontalRule rule) {
+  switch (rule) {
+    case FrontalRule::Midpoint:
+      return "midpoint";
+    case FrontalRule::Level:
+      return "level";
+    case FrontalRule::Symmetry:
+      return "symmetry";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// The patient's region of a frame: depth in (0, limit], the central connected region. Fills
+// the width, depth slope and border fields of `m`.
+void measure_person(const cv::Mat& depth, std::uint16_t limit, FrameMeasure& m) {
+  cv::Mat mask(depth.size(), CV_8UC1);
+  for (int y = 0; y < depth.rows; ++y) {
+    const auto* d = depth.ptr<std::uint16_t>(y);
+    auto* o = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < depth.cols; ++x) o[x] = (d[x] != 0 && d[x] <= limit) ? 255 : 0;
+  }
+  cv::Mat labels;
+  const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
+  const int person = central_component(labels, n);
+  if (person == 0) return;
+  std::vector<int> rows;
+  rows.reserve(static_cast<std::size_t>(depth.rows));
+  double sn = 0, sx = 0, sd = 0, sxx = 0, sxd = 0;
+  std::vector<double> depths;
+  for (int y = 0; y < depth.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const auto* d = depth.ptr<std::uint16_t>(y);
+    int count = 0;
+    for (int x = 0; x < depth.cols; ++x) {
+      if (l[x] != person) continue;
+      ++count;
+      const double xd = x, dd = d[x];
+      sx += xd;
+      sd += dd;
+      sxx += xd * xd;
+      sxd += xd * dd;
+    }
+    if (count == 0) continue;
+    sn += count;
+    rows.push_back(count);
+    m.left_border_rows += l[0] == person;
+    m.right_border_rows += l[depth.cols - 1] == person;
+  }
+  m.person_rows = static_cast<int>(rows.size());
+  const double var = sxx / sn - (sx / sn) * (sx / sn);
+  if (var > 0.0) m.depth_slope_mm_per_px = (sxd / sn - (sx / sn) * (sd / sn)) / var;
+  auto q = rows.begin() + static_cast<long>(0.9 * static_cast<double>(rows.size() - 1));
+  std::nth_element(rows.begin(), q, rows.end());
+  m.width_px_at_1m = static_cast<double>(*q) * (sd / sn) / 1000.0;
+}
+
+}  // namespace
 
 FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
   FrameMeasure m;
@@ -74,6 +185,7 @@ FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
     sx += static_cast<double>(sum);
   }
   m.centroid_x = n > 0 ? sx / n : 0.0;
+  measure_person(depth, border_limit, m);
   const KMeans1D km = kmeans_histogram(near, split.lo_mm, p.kmeans_classes);
   const double boundary = km.boundaries.empty() ? split.limit_mm : km.boundaries.front();
   double area = 0.0;
@@ -119,6 +231,26 @@ const char* to_string(PoseStatus s) {
   return "unknown";
 }
 
+namespace {
+
+// Where a curve crosses a level: per crossing, the nearer of the two frames around it.
+std::vector<std::size_t> level_crossings(const std::vector<double>& v, double level) {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i + 1 < v.size(); ++i) {
+    if ((v[i] >= level) == (v[i + 1] >= level)) continue;
+    out.push_back(std::abs(v[i] - level) <= std::abs(v[i + 1] - level) ? i : i + 1);
+  }
+  return out;
+}
+
+std::string fmt_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3g", v);
+  return buf;
+}
+
+}  // namespace
+
 PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const PoseParams& p) {
   p.validate();
   PoseSelection s;
@@ -128,11 +260,13 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
     return s;
   };
   const std::size_t n = measures.size();
-  if (n < p.min_frames()) {
-    return fail(PoseStatus::TooFewFrames, std::to_string(n) +
-                                              " paired frames; the smoothing (sigma " +
-                                              std::to_string(p.smoothing_sigma_frames) +
-                                              ") needs at least " + std::to_string(p.min_frames()));
+  s.sigma_frames = p.sigma_for(n);
+  if (s.sigma_frames <= 0.0) {
+    return fail(
+        PoseStatus::TooFewFrames,
+        std::to_string(n) + " paired frames; the smoothing (sigma " +
+            fmt_number(p.adapt_sigma ? p.min_adapted_sigma_frames : p.smoothing_sigma_frames) +
+            ") needs at least " + std::to_string(p.min_frames()));
   }
   std::size_t with_depth = 0, with_person = 0;
   for (const auto& m : measures) {
@@ -145,33 +279,68 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
                                           std::to_string(n - with_person) + " of " +
                                           std::to_string(n) + " frames");
   }
+  const bool width = p.criterion == PoseCriterion::SilhouetteWidth;
+  s.criterion = p.criterion;
   s.area.reserve(n);
-  for (const auto& m : measures) s.area.push_back(m.closest_area_px);
-  s.smoothed = gaussian_smooth(s.area, p.smoothing_sigma_frames);
+  for (const auto& m : measures)
+    s.area.push_back(width ? m.width_px_at_1m : static_cast<double>(m.closest_area_px));
+  s.smoothed = gaussian_smooth(s.area, s.sigma_frames);
   s.mean = std::accumulate(s.smoothed.begin(), s.smoothed.end(), 0.0) / static_cast<double>(n);
-  std::vector<std::size_t> crossings;
-  for (std::size_t i = 0; i + 1 < n; ++i) {
-    const bool a = s.smoothed[i] >= s.mean, b = s.smoothed[i + 1] >= s.mean;
-    if (a == b) continue;
-    crossings.push_back(
-        std::abs(s.smoothed[i] - s.mean) <= std::abs(s.smoothed[i + 1] - s.mean) ? i : i + 1);
-  }
+  const auto [lo, hi] = std::minmax_element(s.smoothed.begin(), s.smoothed.end());
+  s.level = width ? *lo + p.lateral_level * (*hi - *lo) : s.mean;
+  const std::vector<std::size_t> crossings = level_crossings(s.smoothed, s.level);
+  const char* curve = width ? "silhouette width" : "closest-region area";
   if (crossings.size() < 2) {
-    return fail(PoseStatus::NoCrossing, "the smoothed closest-region area crosses its mean " +
+    return fail(PoseStatus::NoCrossing, std::string("the smoothed ") + curve + " crosses its " +
+                                            (width ? "lateral level " : "mean ") +
                                             std::to_string(crossings.size()) +
                                             " time(s); two are needed");
   }
   // The first and the last crossing: one from each side of the sequence.
   s.crossings = {crossings.front(), crossings.back()};
-  const std::size_t frontal = (s.crossings[0] + s.crossings[1] + 1) / 2;
-  const double cx0 = measures[s.crossings[0]].centroid_x, cx1 = measures[s.crossings[1]].centroid_x;
-  const bool first_is_left = (p.left_view_side == LeftViewSide::Right) ? cx0 >= cx1 : cx0 < cx1;
+  std::vector<double> slope;
+  slope.reserve(n);
+  for (const auto& m : measures) slope.push_back(m.depth_slope_mm_per_px);
+  s.slope = gaussian_smooth(slope, s.sigma_frames);
+  std::size_t frontal = (s.crossings[0] + s.crossings[1] + 1) / 2;
+  if (p.frontal_rule == FrontalRule::Level && width) {
+    const std::vector<std::size_t> inner =
+        level_crossings(s.smoothed, *lo + p.frontal_level * (*hi - *lo));
+    if (inner.size() >= 2) frontal = (inner.front() + inner.back() + 1) / 2;
+  } else if (p.frontal_rule == FrontalRule::Symmetry) {
+    const std::size_t mid = frontal;
+    std::size_t best = n;
+    for (std::size_t i = s.crossings[0]; i < s.crossings[1]; ++i) {
+      if ((s.slope[i] < 0.0) == (s.slope[i + 1] < 0.0)) continue;
+      const std::size_t at = std::abs(s.slope[i]) <= std::abs(s.slope[i + 1]) ? i : i + 1;
+      const auto dist = [&](std::size_t k) { return k > mid ? k - mid : mid - k; };
+      if (best == n || dist(at) < dist(best)) best = at;
+    }
+    if (best < n) frontal = best;
+  }
+  bool first_is_left = false;
+  if (p.left_view_side == LeftViewSide::DepthSlope) {
+    first_is_left = s.slope[s.crossings[0]] < s.slope[s.crossings[1]];
+  } else {
+    const double cx0 = measures[s.crossings[0]].centroid_x,
+                 cx1 = measures[s.crossings[1]].centroid_x;
+    first_is_left = (p.left_view_side == LeftViewSide::Right) ? cx0 >= cx1 : cx0 < cx1;
+  }
   s.index = {first_is_left ? s.crossings[0] : s.crossings[1], frontal,
              first_is_left ? s.crossings[1] : s.crossings[0]};
-  if (measures[frontal].touches_side) {
+  const FrameMeasure& f = measures[frontal];
+  const int border = std::max(f.left_border_rows, f.right_border_rows);
+  const double share = f.person_rows > 0 ? 100.0 * border / f.person_rows : 0.0;
+  if (border > 0 && share > p.out_of_frame_tolerance_pct) {
     return fail(PoseStatus::OutOfFrame,
-                "the patient is partly out of the frame (the silhouette reaches the left or "
-                "right image border) in the selected frontal frame");
+                std::string("the patient is partly out of the frame in the selected frontal frame "
+                            "(pair ") +
+                    std::to_string(frontal) + "): she reaches the " +
+                    (f.left_border_rows >= f.right_border_rows ? "left" : "right") +
+                    " image border on " + std::to_string(border) + " of her " +
+                    std::to_string(f.person_rows) + " rows (" + fmt_number(share) +
+                    " %; the tolerance, pose.out_of_frame_tolerance_pct, is " +
+                    fmt_number(p.out_of_frame_tolerance_pct) + " %)");
   }
   return s;
 }

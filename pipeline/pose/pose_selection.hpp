@@ -18,8 +18,31 @@
 namespace tb::pose {
 
 // Which lateral view is Left: thesis §4.2.3 takes the view whose silhouette centroid is nearer
-// the right border of the image.
-enum class LeftViewSide { Right, Left };
+// the right border of the image (Right; Left reverses it). DepthSlope reads it off the body:
+// turned with her left side towards the camera, her left (the image's right side) is nearer, so
+// the patient's depth falls from the image's left to its right in the Left view.
+enum class LeftViewSide { Right, Left, DepthSlope };
+const char* to_string(LeftViewSide side);
+
+// The per-frame curve the poses are read from. ClosestClass is the thesis's (§4.2.1-4.2.2): the
+// area of the nearest k-means depth class, which is large when the chest faces the camera, with
+// the lateral poses where the smoothed curve crosses its mean. It inverts when the arms hang
+// beside the torso (the closest class is then the breasts alone at the frontal pose).
+// SilhouetteWidth is the patient's width (her widest rows, scaled by her depth), which is
+// largest facing the camera and smallest side-on whatever she does with her arms; its lateral
+// poses are where the smoothed curve crosses a level between its extremes (`lateral_level`).
+enum class PoseCriterion { ClosestClass, SilhouetteWidth };
+const char* to_string(PoseCriterion criterion);
+
+// The frontal pose: midway (in frames) between the two lateral ones, as the thesis; Level:
+// midway between the first and last crossings of a higher level of the SilhouetteWidth curve
+// (`frontal_level`), which lie nearer the frontal pose, so that an uneven turn moves their
+// midpoint less; or Symmetry: the frame between the lateral ones, nearest their midpoint, where
+// the patient's smoothed depth slope across the image changes sign (facing the camera, her
+// depth is symmetric). Level and Symmetry fall back to the midpoint when their curve has no
+// such crossing.
+enum class FrontalRule { Midpoint, Level, Symmetry };
+const char* to_string(FrontalRule rule);
 
 struct PoseParams {
   ForegroundParams foreground = [] {
@@ -35,7 +58,23 @@ struct PoseParams {
   // plateau of the curve gets a dip; 3 keeps chest, breasts and abdomen together.
   int kmeans_classes = 3;
   double smoothing_sigma_frames = 10.0;  // thesis §4.2.2
-  LeftViewSide left_view_side = LeftViewSide::Right;
+  // A recording shorter than the smoothing's +-3 sigma kernel is smoothed with the largest
+  // sigma that fits, (frames - 1) / 6, instead of failing (too_few_frames), down to
+  // min_adapted_sigma_frames.
+  bool adapt_sigma = true;
+  double min_adapted_sigma_frames = 2.0;
+  PoseCriterion criterion = PoseCriterion::SilhouetteWidth;
+  // SilhouetteWidth: the lateral poses' level and the frontal rule's, as fractions of the
+  // smoothed curve's range above its minimum (chosen on thesis7 and the dev preset: README,
+  // "What tuning may look at").
+  double lateral_level = 0.72;
+  double frontal_level = 0.9;
+  FrontalRule frontal_rule = FrontalRule::Level;
+  LeftViewSide left_view_side = LeftViewSide::DepthSlope;
+  // The out-of-frame check fails a frontal frame where the patient's region reaches the left or
+  // right image border on more than this share of her rows (a hand or an elbow at the border
+  // does not stop the segmentation; her torso there does).
+  double out_of_frame_tolerance_pct = 10.0;
   // The out-of-frame check: foreground on the left or right image border counts as the patient
   // only within this depth behind the foreground's median depth. A person, elbows out, spans
   // well under it; the floor the Otsu split keeps in a bottom corner (seen at 2 m behind a
@@ -45,6 +84,9 @@ struct PoseParams {
   void validate() const;  // throws std::invalid_argument naming the parameter
   // Frames the smoothing needs (a full kernel of +-3 sigma).
   std::size_t min_frames() const;
+  // The sigma used on `frames` frames: smoothing_sigma_frames when they are enough, else the
+  // adapted one (adapt_sigma), else 0 (too few).
+  double sigma_for(std::size_t frames) const;
 };
 
 struct FrameMeasure {
@@ -55,6 +97,13 @@ struct FrameMeasure {
   double centroid_x = 0.0;    // silhouette centroid column
   bool touches_side = false;  // the patient reaches the left or right image border (see
                               // PoseParams::person_depth_span_mm)
+  // The patient's region (the foreground within person_depth_span_mm of its median depth, the
+  // central connected region): its width, its depth slope and where it meets the borders.
+  double width_px_at_1m = 0.0;  // her widest rows (90th percentile of the row counts), in pixels
+                                // as at 1 m from the camera (proportional to millimetres)
+  double depth_slope_mm_per_px = 0.0;  // least-squares slope of her depth along the image columns
+  int person_rows = 0;                 // rows holding her region
+  int left_border_rows = 0, right_border_rows = 0;  // rows where it reaches the left/right border
 };
 
 FrameMeasure measure_frame(const cv::Mat& depth_mm, const PoseParams& params);
@@ -73,6 +122,10 @@ struct PoseSelection {
   std::vector<double> area;                // raw closest-region area per frame (px)
   std::vector<double> smoothed;            // after the Gaussian
   double mean = 0.0;                       // mean of the smoothed curve
+  double level = 0.0;                      // the level whose crossings are the lateral poses
+  double sigma_frames = 0.0;               // the smoothing used (adapted on short recordings)
+  PoseCriterion criterion = PoseCriterion::SilhouetteWidth;  // what `area` holds
+  std::vector<double> slope;  // smoothed depth slope per frame (mm/px)
 
   bool ok() const { return status == PoseStatus::Ok; }
 };

@@ -109,6 +109,16 @@ TEST(MeasureFrame, TheFloorInTheBottomCornersIsNotThePatientLeavingTheFrame) {
   EXPECT_THROW(loose.validate(), std::invalid_argument);
 }
 
+// The thesis's pose selection (§4.2): the closest-class area crossing its mean, the frontal pose
+// midway, Left by the centroid nearer the right border.
+PoseParams thesis_params() {
+  PoseParams p;
+  p.criterion = PoseCriterion::ClosestClass;
+  p.frontal_rule = FrontalRule::Midpoint;
+  p.left_view_side = LeftViewSide::Right;
+  return p;
+}
+
 // A turn: small areas at the lateral ends, large in the middle; the centroid drifts right to left.
 std::vector<FrameMeasure> turn(std::size_t n) {
   std::vector<FrameMeasure> ms(n);
@@ -124,7 +134,7 @@ std::vector<FrameMeasure> turn(std::size_t n) {
 
 TEST(SelectPoses, CrossingsAreTheLateralsAndTheFrontalIsBetween) {
   const auto ms = turn(301);
-  const PoseSelection s = select_poses(ms, PoseParams{});
+  const PoseSelection s = select_poses(ms, thesis_params());
   ASSERT_TRUE(s.ok()) << s.message;
   // The symmetric curve crosses its mean at the same distance before and after the middle.
   EXPECT_NEAR(static_cast<double>(s.crossings[0] + s.crossings[1]), 300.0, 1.0);
@@ -135,7 +145,7 @@ TEST(SelectPoses, CrossingsAreTheLateralsAndTheFrontalIsBetween) {
   // rule.
   EXPECT_EQ(s.index[0], s.crossings[0]);
   EXPECT_EQ(s.index[2], s.crossings[1]);
-  PoseParams other;
+  PoseParams other = thesis_params();
   other.left_view_side = LeftViewSide::Left;
   const PoseSelection o = select_poses(ms, other);
   EXPECT_EQ(o.index[0], s.crossings[1]);
@@ -144,23 +154,133 @@ TEST(SelectPoses, CrossingsAreTheLateralsAndTheFrontalIsBetween) {
 }
 
 TEST(SelectPoses, EachBadInputHasItsStatus) {
-  EXPECT_EQ(select_poses(turn(40), PoseParams{}).status,
+  PoseParams fixed = thesis_params();
+  fixed.adapt_sigma = false;
+  EXPECT_EQ(select_poses(turn(40), fixed).status,
             PoseStatus::TooFewFrames);  // needs 61 at sigma 10
+  const PoseParams p = thesis_params();
+  EXPECT_EQ(select_poses(turn(12), p).status, PoseStatus::TooFewFrames);  // 13 at sigma 2
   std::vector<FrameMeasure> invalid(100);
-  EXPECT_EQ(select_poses(invalid, PoseParams{}).status, PoseStatus::AllInvalid);
+  EXPECT_EQ(select_poses(invalid, p).status, PoseStatus::AllInvalid);
   for (auto& m : invalid) m.has_depth = true;
-  EXPECT_EQ(select_poses(invalid, PoseParams{}).status, PoseStatus::NoPerson);
+  EXPECT_EQ(select_poses(invalid, p).status, PoseStatus::NoPerson);
   auto rising = turn(200);
   for (std::size_t i = 0; i < rising.size(); ++i)
     rising[i].closest_area_px = 1000 + static_cast<int>(i * i);
   // A monotonic curve crosses its mean once.
-  EXPECT_EQ(select_poses(rising, PoseParams{}).status, PoseStatus::NoCrossing);
-  auto cut = turn(301);
-  for (std::size_t i = 145; i <= 155; ++i) cut[i].touches_side = true;
-  EXPECT_EQ(select_poses(cut, PoseParams{}).status, PoseStatus::OutOfFrame);
+  EXPECT_EQ(select_poses(rising, p).status, PoseStatus::NoCrossing);
   PoseParams bad;
   bad.kmeans_classes = 1;
   EXPECT_THROW(select_poses(turn(301), bad), std::invalid_argument);
+  bad = PoseParams{};
+  bad.lateral_level = 1.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+// Too short for sigma 10 (61 frames): the largest sigma whose kernel fits, and said.
+TEST(SelectPoses, AShortRecordingIsSmoothedWithTheLargestSigmaThatFits) {
+  const PoseSelection s = select_poses(turn(40), thesis_params());
+  ASSERT_TRUE(s.ok()) << s.message;
+  EXPECT_DOUBLE_EQ(s.sigma_frames, 19.0 / 3.0);  // 2 * ceil(3 * 19/3) + 1 = 39 <= 40
+  EXPECT_NEAR(static_cast<double>(s.index[1]), 19.5, 1.0);
+  EXPECT_DOUBLE_EQ(select_poses(turn(301), thesis_params()).sigma_frames, 10.0);
+  EXPECT_DOUBLE_EQ(PoseParams{}.sigma_for(61), 10.0);
+  EXPECT_DOUBLE_EQ(PoseParams{}.sigma_for(60), 29.0 / 3.0);
+}
+
+// The frontal frame's region reaches a side border: on a few rows (a hand) it is within the
+// tolerance; on many (her torso) the selection fails, naming the border and the rows.
+TEST(SelectPoses, OutOfFrameHasATolerance) {
+  auto ms = turn(301);
+  for (auto& m : ms) m.person_rows = 400;
+  for (std::size_t i = 140; i <= 160; ++i) ms[i].left_border_rows = 30;  // 7.5 %
+  EXPECT_TRUE(select_poses(ms, thesis_params()).ok());
+  for (std::size_t i = 140; i <= 160; ++i) ms[i].right_border_rows = 200;  // 50 %
+  const PoseSelection s = select_poses(ms, thesis_params());
+  EXPECT_EQ(s.status, PoseStatus::OutOfFrame);
+  EXPECT_NE(s.message.find("right image border on 200 of her 400 rows (50 %"), std::string::npos)
+      << s.message;
+  PoseParams lax = thesis_params();
+  lax.out_of_frame_tolerance_pct = 60.0;
+  EXPECT_TRUE(select_poses(ms, lax).ok());
+}
+
+// A turn from yaw -90 to +90 degrees seen as the silhouette width of an elliptic torso (half
+// axes 1 and 0.6: width sqrt(cos^2 + 0.36 sin^2) at yaw theta) and its depth slope (falling
+// towards the image's right when her left side faces the camera, yaw < 0), with an uneven speed:
+// twice as fast in the first half. The closest-class area is inverted, as with hanging arms.
+std::vector<FrameMeasure> width_turn(std::size_t n, std::vector<double>& yaw) {
+  std::vector<FrameMeasure> ms(n);
+  yaw.assign(n, 0.0);
+  const std::size_t half = n / 3;  // the first half of the turn in a third of the frames
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t =
+        i < half ? 0.5 * static_cast<double>(i) / static_cast<double>(half)
+                 : 0.5 + 0.5 * static_cast<double>(i - half) / static_cast<double>(n - 1 - half);
+    const double th = (-90.0 + 180.0 * t) * M_PI / 180.0;
+    yaw[i] = th * 180.0 / M_PI;
+    ms[i].has_depth = ms[i].person = true;
+    ms[i].width_px_at_1m =
+        300.0 * std::sqrt(std::cos(th) * std::cos(th) + 0.36 * std::sin(th) * std::sin(th));
+    ms[i].depth_slope_mm_per_px = 0.8 * std::sin(th);
+    ms[i].closest_area_px = static_cast<int>(10000 + 30000 * std::abs(std::sin(th)));
+    ms[i].centroid_x = 320.0;
+    ms[i].person_rows = 400;
+  }
+  return ms;
+}
+
+TEST(SelectPoses, TheSilhouetteWidthFindsThePosesWhateverTheArmsDo) {
+  std::vector<double> yaw;
+  const auto ms = width_turn(400, yaw);
+  const PoseSelection s = select_poses(ms, PoseParams{});
+  ASSERT_TRUE(s.ok()) << s.message;
+  // Level 0.72 of the range of sqrt(cos^2 + 0.36 sin^2): 0.6 + 0.72 * 0.4 = 0.888, at
+  // sin^2 = (1 - 0.888^2) / 0.64, |yaw| = 36.1 deg; the smoothing moves it by a little.
+  EXPECT_NEAR(yaw[s.index[0]], -36.1, 2.0);
+  EXPECT_NEAR(yaw[s.index[2]], 36.1, 2.0);
+  // Level 0.9: |yaw| 21.6 deg, reached at frames 101 (0.677 deg a frame) and 197 (0.338 deg a
+  // frame); their midpoint, frame 149, is at yaw 5.4 deg. The lateral frames' midpoint (frames
+  // 79.6 and 239.8) is at 9.0 deg: the nearer the two crossings, the less an uneven turn moves
+  // the frontal pick. The smoothing (sigma 10) moves each by under a degree.
+  EXPECT_NEAR(yaw[s.index[1]], 5.4, 1.0);
+  PoseParams mid;
+  mid.frontal_rule = FrontalRule::Midpoint;
+  EXPECT_NEAR(yaw[select_poses(ms, mid).index[1]], 9.0, 1.0);
+  // The depth slope changes sign at yaw 0 (within the smoothing's shift, 3 frames here).
+  PoseParams sym;
+  sym.frontal_rule = FrontalRule::Symmetry;
+  EXPECT_NEAR(yaw[select_poses(ms, sym).index[1]], 0.0, 1.5);
+  // Left is the view whose depth falls towards the image's right: the first here.
+  EXPECT_LT(yaw[s.index[0]], 0.0);
+  std::vector<FrameMeasure> reversed(ms.rbegin(), ms.rend());
+  const PoseSelection r = select_poses(reversed, PoseParams{});
+  ASSERT_TRUE(r.ok());
+  EXPECT_LT(yaw[ms.size() - 1 - r.index[0]], 0.0);
+}
+
+// The patient's region: her widest rows scaled by her depth, the slope of her depth across the
+// image, and the rows where she meets a border; a cabinet at the border, nearer than the wall,
+// is a region of its own and counts for none of it.
+TEST(MeasureFrame, WidthSlopeAndBordersOfThePatientsRegion) {
+  cv::Mat d(480, 640, CV_16UC1, cv::Scalar(2500));
+  for (int y = 100; y < 480; ++y) {
+    for (int x = 200; x < 440; ++x)
+      d.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(900 + (x - 320) / 2);
+  }
+  d(cv::Rect(600, 0, 40, 480)).setTo(1400);  // furniture at the right border
+  const FrameMeasure m = measure_frame(d, PoseParams{});
+  ASSERT_TRUE(m.person);
+  EXPECT_EQ(m.person_rows, 380);
+  // Mean depth 899.75 mm (the integer ramp), 240 px wide.
+  EXPECT_NEAR(m.width_px_at_1m, 240.0 * 0.89975, 0.01);
+  EXPECT_NEAR(m.depth_slope_mm_per_px, 0.5, 0.01);
+  EXPECT_EQ(m.left_border_rows, 0);
+  EXPECT_EQ(m.right_border_rows, 0);
+  d(cv::Rect(0, 300, 200, 30)).setTo(950);  // her hand reaches the left border
+  const FrameMeasure h = measure_frame(d, PoseParams{});
+  EXPECT_EQ(h.left_border_rows, 30);
+  EXPECT_EQ(h.right_border_rows, 0);
 }
 
 }  // namespace
