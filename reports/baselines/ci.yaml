@@ -5,7 +5,7 @@
 format: torsobench-baseline/1
 sweep: "ci"
 config_hash: "5ae2282a39ec963f"
-git_revision: "23c19ad-dirty"
+git_revision: "e8aa85d-dirty"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -104,9 +104,9 @@ cells:
     translation_error_right_mm: 1.2269330210877805
   CI_001/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.6222806235323883
-    mean_model_to_ref_mm: 33.13981110894816
-    hausdorff_ref_to_model_mm: 56.87953630235905
+    mean_ref_to_model_mm: 3.293342380539977
+    mean_model_to_ref_mm: 30.568753857367028
+    hausdorff_ref_to_model_mm: 54.000201864120584
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -114,15 +114,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.5937504684089263
-    translation_error_left_mm: 4.9333928823033855
-    rotation_error_right_deg: 1.6258348655592012
-    translation_error_right_mm: 4.676997633054814
+    rotation_error_left_deg: 3.946592704232174
+    translation_error_left_mm: 10.237066056367501
+    rotation_error_right_deg: 0.550649712867416
+    translation_error_right_mm: 1.3023140001053342
   CI_001/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.6322132202833646
-    mean_model_to_ref_mm: 33.14470544585454
-    hausdorff_ref_to_model_mm: 56.95907642365411
+    mean_ref_to_model_mm: 3.2930421495559714
+    mean_model_to_ref_mm: 30.566573595205192
+    hausdorff_ref_to_model_mm: 53.99882814466203
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -130,15 +130,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.5915927843421047
-    translation_error_left_mm: 4.928720234883509
-    rotation_error_right_deg: 1.6425048733203478
-    translation_error_right_mm: 4.724006558858529
+    rotation_error_left_deg: 3.9562595107043164
+    translation_error_left_mm: 10.256085164236445
+    rotation_error_right_deg: 0.5505647569060592
+    translation_error_right_mm: 1.3021625288791452
   CI_001/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.36190200878804
-    mean_model_to_ref_mm: 32.91119899689021
-    hausdorff_ref_to_model_mm: 53.745883753653814
+    mean_ref_to_model_mm: 3.5438468199226723
+    mean_model_to_ref_mm: 30.51393767304008
+    hausdorff_ref_to_model_mm: 54.764638124628014
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -146,15 +146,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.6823356040590238
-    translation_error_left_mm: 4.027040622631224
-    rotation_error_right_deg: 1.1709001713958143
-    translation_error_right_mm: 2.5908736877415994
+    rotation_error_left_deg: 1.7860224581932966
+    translation_error_left_mm: 4.215307543878352
+    rotation_error_right_deg: 0.38261340779417247
+    translation_error_right_mm: 1.0711138292124243
   CI_001/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.3844523874136114
-    mean_model_to_ref_mm: 32.94371580188437
-    hausdorff_ref_to_model_mm: 53.75540098979774
+    mean_ref_to_model_mm: 3.5256454113122073
+    mean_model_to_ref_mm: 30.477176192406457
+    hausdorff_ref_to_model_mm: 54.58577071166483
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -162,15 +162,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.8124384910864841
-    translation_error_left_mm: 4.1869474363695245
-    rotation_error_right_deg: 1.235899155306356
-    translation_error_right_mm: 2.6014331308585623
+    rotation_error_left_deg: 1.8925315874347635
+    translation_error_left_mm: 4.416895356836266
+    rotation_error_right_deg: 0.5041563013419342
+    translation_error_right_mm: 1.504460016858118
   CI_001/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.366234471102239
-    mean_model_to_ref_mm: 32.91475352889901
-    hausdorff_ref_to_model_mm: 53.85507432027909
+    mean_ref_to_model_mm: 3.542204143025668
+    mean_model_to_ref_mm: 30.515000460662204
+    hausdorff_ref_to_model_mm: 54.76818818620752
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -178,15 +178,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.685481954272231
-    translation_error_left_mm: 4.026034758230273
-    rotation_error_right_deg: 1.1195721771196536
-    translation_error_right_mm: 2.571117345242042
+    rotation_error_left_deg: 1.7881609492105055
+    translation_error_left_mm: 4.2208907073149575
+    rotation_error_right_deg: 0.3840871721794734
+    translation_error_right_mm: 1.0769905195863545
   CI_001/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.3963593297363053
-    mean_model_to_ref_mm: 32.934178703048005
-    hausdorff_ref_to_model_mm: 54.54123889535884
+    mean_ref_to_model_mm: 3.093231186361704
+    mean_model_to_ref_mm: 30.332574030480405
+    hausdorff_ref_to_model_mm: 53.47140672157236
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -194,15 +194,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.6012385811666945
-    translation_error_left_mm: 3.9844282390581474
-    rotation_error_right_deg: 1.0776436379777017
-    translation_error_right_mm: 2.642959199583466
+    rotation_error_left_deg: 3.980072269545279
+    translation_error_left_mm: 14.877738817786593
+    rotation_error_right_deg: 0.2939763938684973
+    translation_error_right_mm: 0.9420015566766865
   CI_001/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.3963550335692614
-    mean_model_to_ref_mm: 32.93417957300965
-    hausdorff_ref_to_model_mm: 54.54134784587273
+    mean_ref_to_model_mm: 3.0980589765651514
+    mean_model_to_ref_mm: 30.34741624790589
+    hausdorff_ref_to_model_mm: 53.46980187762768
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -210,15 +210,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.601232790941558
-    translation_error_left_mm: 3.9844355865376184
-    rotation_error_right_deg: 1.077661415010992
-    translation_error_right_mm: 2.6429731092597812
+    rotation_error_left_deg: 3.933690572513743
+    translation_error_left_mm: 14.792236952127006
+    rotation_error_right_deg: 0.29325607671257337
+    translation_error_right_mm: 0.9418285503441634
   CI_001/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.390859206769013
-    mean_model_to_ref_mm: 32.948616356418825
-    hausdorff_ref_to_model_mm: 54.256482144854616
+    mean_ref_to_model_mm: 3.6183195357857545
+    mean_model_to_ref_mm: 30.565835659779083
+    hausdorff_ref_to_model_mm: 54.9373964574044
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -226,15 +226,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.581866367429212
-    translation_error_left_mm: 4.047578806475451
-    rotation_error_right_deg: 1.0608569209024712
-    translation_error_right_mm: 2.563595607822807
+    rotation_error_left_deg: 1.8828729142391598
+    translation_error_left_mm: 4.5322255013156285
+    rotation_error_right_deg: 0.4517879986086612
+    translation_error_right_mm: 1.0922841444788225
   CI_001/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.339636378171843
-    mean_model_to_ref_mm: 32.90084950163432
-    hausdorff_ref_to_model_mm: 53.94542081244395
+    mean_ref_to_model_mm: 3.571852068292032
+    mean_model_to_ref_mm: 30.55988752626116
+    hausdorff_ref_to_model_mm: 54.9373964574044
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -242,15 +242,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.7028106597859023
-    translation_error_left_mm: 4.059471958248685
-    rotation_error_right_deg: 1.0510925837404062
-    translation_error_right_mm: 2.5507566238402486
+    rotation_error_left_deg: 1.9436700137360363
+    translation_error_left_mm: 4.457937087644843
+    rotation_error_right_deg: 0.4001713178058682
+    translation_error_right_mm: 1.1062225521145805
   CI_001/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.3908841561662104
-    mean_model_to_ref_mm: 32.94774822607048
-    hausdorff_ref_to_model_mm: 54.257780130688154
+    mean_ref_to_model_mm: 3.618276850784814
+    mean_model_to_ref_mm: 30.56565184655323
+    hausdorff_ref_to_model_mm: 54.9373964574044
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -258,15 +258,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.5824758648712747
-    translation_error_left_mm: 4.048677410198739
-    rotation_error_right_deg: 1.0599733546229237
-    translation_error_right_mm: 2.5642880384103344
+    rotation_error_left_deg: 1.8822501832591767
+    translation_error_left_mm: 4.532254624117762
+    rotation_error_right_deg: 0.451784461680258
+    translation_error_right_mm: 1.0922825141621806
   CI_001/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.604239277306018
-    mean_model_to_ref_mm: 33.02567667458167
-    hausdorff_ref_to_model_mm: 54.29170010379687
+    mean_ref_to_model_mm: 3.281026799538903
+    mean_model_to_ref_mm: 31.18869076916005
+    hausdorff_ref_to_model_mm: 53.74830224148086
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -274,15 +274,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.5040185239558113
-    translation_error_left_mm: 3.9768004529726237
-    rotation_error_right_deg: 1.987426129766076
-    translation_error_right_mm: 2.7319926754139363
+    rotation_error_left_deg: 6.159747136912104
+    translation_error_left_mm: 22.003464327699252
+    rotation_error_right_deg: 0.5275105766193372
+    translation_error_right_mm: 1.035155975404621
   CI_001/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.605178390141392
-    mean_model_to_ref_mm: 33.02549621553524
-    hausdorff_ref_to_model_mm: 54.28457279580422
+    mean_ref_to_model_mm: 3.2925121703655162
+    mean_model_to_ref_mm: 31.25576462487775
+    hausdorff_ref_to_model_mm: 53.75326147814488
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -290,15 +290,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.5040353339224566
-    translation_error_left_mm: 3.9768006691626616
-    rotation_error_right_deg: 1.9900237496301083
-    translation_error_right_mm: 2.7317079639679442
+    rotation_error_left_deg: 6.302423013389714
+    translation_error_left_mm: 22.392297605210125
+    rotation_error_right_deg: 0.5225307531557359
+    translation_error_right_mm: 1.037840776853894
   CI_001/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.4519177608147045
-    mean_model_to_ref_mm: 32.96199960608029
-    hausdorff_ref_to_model_mm: 54.26312699086582
+    mean_ref_to_model_mm: 3.6341643069501517
+    mean_model_to_ref_mm: 30.56294520432925
+    hausdorff_ref_to_model_mm: 54.9373964574044
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -306,15 +306,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.5057610331038
-    translation_error_left_mm: 4.0554109776696885
-    rotation_error_right_deg: 1.0326768741151005
-    translation_error_right_mm: 2.6085520982475523
+    rotation_error_left_deg: 1.8573580871354332
+    translation_error_left_mm: 4.56401500064449
+    rotation_error_right_deg: 0.4749047036905472
+    translation_error_right_mm: 1.1365722403980227
   CI_001/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.391153719007407
-    mean_model_to_ref_mm: 32.98616729437696
-    hausdorff_ref_to_model_mm: 54.27541503479638
+    mean_ref_to_model_mm: 3.5910433347461708
+    mean_model_to_ref_mm: 30.552776245073602
+    hausdorff_ref_to_model_mm: 54.9373964574044
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -322,15 +322,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.6581926660915913
-    translation_error_left_mm: 4.100120804525878
-    rotation_error_right_deg: 1.0459348031875952
-    translation_error_right_mm: 2.6529658753277663
+    rotation_error_left_deg: 1.9527974409679265
+    translation_error_left_mm: 4.5252328461935525
+    rotation_error_right_deg: 0.4220645057430815
+    translation_error_right_mm: 1.1585854632491737
   CI_001/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.451537080661602
-    mean_model_to_ref_mm: 32.96149843558293
-    hausdorff_ref_to_model_mm: 54.26247925690247
+    mean_ref_to_model_mm: 3.633213593295405
+    mean_model_to_ref_mm: 30.56182270855907
+    hausdorff_ref_to_model_mm: 54.9373964574044
     jaccard_wPC_F: 0.955818294959552
     jaccard_rPC_F: 0.8361840805846337
     jaccard_rPC_R: 0.7669228431244844
@@ -338,10 +338,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.5052441302255728
-    translation_error_left_mm: 4.055300340824111
-    rotation_error_right_deg: 1.0322093752597385
-    translation_error_right_mm: 2.6068386589958745
+    rotation_error_left_deg: 1.8579040995216898
+    translation_error_left_mm: 4.564364342730601
+    rotation_error_right_deg: 0.4727678149524753
+    translation_error_right_mm: 1.1355438407928584
   CI_002/S1/M1:
     status: "ok"
     mean_ref_to_model_mm: 3.0534710518350203
@@ -351,7 +351,7 @@ cells:
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
     rotation_error_left_deg: 0.9193614300290845
@@ -367,7 +367,7 @@ cells:
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
     rotation_error_left_deg: 0.9194293198310417
@@ -383,7 +383,7 @@ cells:
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
     rotation_error_left_deg: 0.5401364649924911
@@ -399,7 +399,7 @@ cells:
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
     rotation_error_left_deg: 0.5906665587097114
@@ -415,7 +415,7 @@ cells:
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
     rotation_error_left_deg: 0.5403308496678214
@@ -424,244 +424,244 @@ cells:
     translation_error_right_mm: 0.2519303132312008
   CI_002/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 12.763031207314476
-    mean_model_to_ref_mm: 42.51055479189187
-    hausdorff_ref_to_model_mm: 120.73323269217103
+    mean_ref_to_model_mm: 14.613949849634306
+    mean_model_to_ref_mm: 58.286973894352876
+    hausdorff_ref_to_model_mm: 123.33083076080983
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 55.30584953215166
-    translation_error_left_mm: 164.37314833277244
-    rotation_error_right_deg: 1.1728009679467766
-    translation_error_right_mm: 3.142771332962946
+    rotation_error_left_deg: 20.7369039395984
+    translation_error_left_mm: 87.65680947864024
+    rotation_error_right_deg: 17.419862265463916
+    translation_error_right_mm: 49.121387329866415
   CI_002/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 12.674730679954587
-    mean_model_to_ref_mm: 43.734810694066695
-    hausdorff_ref_to_model_mm: 119.67680622715997
+    mean_ref_to_model_mm: 14.619504048965075
+    mean_model_to_ref_mm: 58.342884966170175
+    hausdorff_ref_to_model_mm: 123.33083076080983
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 51.278490720113105
-    translation_error_left_mm: 155.5438134231086
-    rotation_error_right_deg: 1.1887066342922556
-    translation_error_right_mm: 3.152899885892263
+    rotation_error_left_deg: 20.69597267640363
+    translation_error_left_mm: 87.59411489488676
+    rotation_error_right_deg: 17.30777885410885
+    translation_error_right_mm: 49.34394152462399
   CI_002/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 12.855219443317452
-    mean_model_to_ref_mm: 52.773689460779586
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 16.648085311696548
+    mean_model_to_ref_mm: 43.2583454029619
+    hausdorff_ref_to_model_mm: 136.8155569210783
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 41.65945624787963
-    translation_error_left_mm: 221.03379073386498
-    rotation_error_right_deg: 0.6974783234521167
-    translation_error_right_mm: 1.9286579660440453
+    rotation_error_left_deg: 70.08888858274399
+    translation_error_left_mm: 120.80619659000173
+    rotation_error_right_deg: 0.9766253194035884
+    translation_error_right_mm: 2.7349383551713173
   CI_002/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 12.909061579111519
-    mean_model_to_ref_mm: 47.19162577905673
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 14.340954787105352
+    mean_model_to_ref_mm: 45.04309865003515
+    hausdorff_ref_to_model_mm: 123.33083076080983
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 50.71600491239188
-    translation_error_left_mm: 200.85244199298322
-    rotation_error_right_deg: 0.9515874097695326
-    translation_error_right_mm: 2.0687846342607097
+    rotation_error_left_deg: 23.834960757738767
+    translation_error_left_mm: 83.98072881822723
+    rotation_error_right_deg: 1.0288097134615921
+    translation_error_right_mm: 2.700135689885775
   CI_002/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 12.853091389545568
-    mean_model_to_ref_mm: 51.82004733206012
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 16.657066506030958
+    mean_model_to_ref_mm: 42.75072147086981
+    hausdorff_ref_to_model_mm: 136.8155569210783
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 42.250511904423824
-    translation_error_left_mm: 218.87568084050366
-    rotation_error_right_deg: 0.6995736907805344
-    translation_error_right_mm: 1.9277506526824753
+    rotation_error_left_deg: 69.69733131722943
+    translation_error_left_mm: 118.12621532146389
+    rotation_error_right_deg: 0.9732254360756676
+    translation_error_right_mm: 2.7307179040993566
   CI_002/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 13.135248392036864
-    mean_model_to_ref_mm: 41.99612269109764
-    hausdorff_ref_to_model_mm: 118.90933216351341
+    mean_ref_to_model_mm: 12.813197000126024
+    mean_model_to_ref_mm: 38.08088375067185
+    hausdorff_ref_to_model_mm: 123.33083076080983
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 66.40637080581737
-    translation_error_left_mm: 176.4503379006782
-    rotation_error_right_deg: 2.981385069511788
-    translation_error_right_mm: 3.546505045589199
+    rotation_error_left_deg: 23.01690957134503
+    translation_error_left_mm: 84.45645446243338
+    rotation_error_right_deg: 1.5862387319394733
+    translation_error_right_mm: 3.2670423660178067
   CI_002/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 13.137992761616788
-    mean_model_to_ref_mm: 41.87046425091898
-    hausdorff_ref_to_model_mm: 118.98171255410521
+    mean_ref_to_model_mm: 12.811424449042184
+    mean_model_to_ref_mm: 38.08308103376854
+    hausdorff_ref_to_model_mm: 123.33083076080983
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 65.54912665444354
-    translation_error_left_mm: 175.9571322091139
-    rotation_error_right_deg: 2.970386742722772
-    translation_error_right_mm: 3.5439730341572235
+    rotation_error_left_deg: 23.01340894784147
+    translation_error_left_mm: 84.44122686542657
+    rotation_error_right_deg: 1.5835725626474166
+    translation_error_right_mm: 3.270716246654298
   CI_002/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 13.110107919790826
-    mean_model_to_ref_mm: 39.82067677991378
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 16.548356991104097
+    mean_model_to_ref_mm: 36.71587640584891
+    hausdorff_ref_to_model_mm: 136.8155569210783
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 57.676268353742884
-    translation_error_left_mm: 203.10261149321892
-    rotation_error_right_deg: 0.8603041093003375
-    translation_error_right_mm: 2.311839642897836
+    rotation_error_left_deg: 53.11537271042113
+    translation_error_left_mm: 93.30651753518407
+    rotation_error_right_deg: 0.9165567661121664
+    translation_error_right_mm: 2.6226149107522514
   CI_002/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 13.179500369922884
-    mean_model_to_ref_mm: 46.60192231580759
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 14.6487159966505
+    mean_model_to_ref_mm: 45.60531877666825
+    hausdorff_ref_to_model_mm: 123.33083076080983
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 64.48891654101399
-    translation_error_left_mm: 205.56619141894882
-    rotation_error_right_deg: 1.2782083762467167
-    translation_error_right_mm: 2.7278167547203642
+    rotation_error_left_deg: 23.91556676861682
+    translation_error_left_mm: 86.52429763491752
+    rotation_error_right_deg: 0.8211457432755876
+    translation_error_right_mm: 2.886529537274511
   CI_002/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 13.11105272825232
-    mean_model_to_ref_mm: 39.91724587762917
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 16.537865839791504
+    mean_model_to_ref_mm: 36.79172961911299
+    hausdorff_ref_to_model_mm: 136.8155569210783
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 57.207793022032654
-    translation_error_left_mm: 202.77340288290927
-    rotation_error_right_deg: 0.8604526720609682
-    translation_error_right_mm: 2.3121447172368326
+    rotation_error_left_deg: 53.106124352077735
+    translation_error_left_mm: 92.19867398423496
+    rotation_error_right_deg: 0.9179374445302398
+    translation_error_right_mm: 2.6255706297879238
   CI_002/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 13.340259174898048
-    mean_model_to_ref_mm: 48.246438510442275
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 12.978291392739267
+    mean_model_to_ref_mm: 37.75589159443568
+    hausdorff_ref_to_model_mm: 123.33083076080983
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 69.52468475742755
-    translation_error_left_mm: 198.35144761047306
-    rotation_error_right_deg: 2.950878692488775
-    translation_error_right_mm: 3.6120963280244958
+    rotation_error_left_deg: 23.08861990134491
+    translation_error_left_mm: 91.29828421935896
+    rotation_error_right_deg: 1.4929370236198032
+    translation_error_right_mm: 3.171819015386139
   CI_002/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 13.341693504638286
-    mean_model_to_ref_mm: 48.22692054981509
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 12.97864527206627
+    mean_model_to_ref_mm: 37.75028219859681
+    hausdorff_ref_to_model_mm: 123.33083076080983
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 69.57668170400035
-    translation_error_left_mm: 198.24679166601172
-    rotation_error_right_deg: 2.942235930860762
-    translation_error_right_mm: 3.608443619093112
+    rotation_error_left_deg: 23.088586284266647
+    translation_error_left_mm: 91.29819957964726
+    rotation_error_right_deg: 1.4806544176103065
+    translation_error_right_mm: 3.1646168177803817
   CI_002/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 12.873155351906657
-    mean_model_to_ref_mm: 61.38078808415475
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 16.46599810453546
+    mean_model_to_ref_mm: 36.99897716605577
+    hausdorff_ref_to_model_mm: 136.8155569210783
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 44.320231206295816
-    translation_error_left_mm: 236.75546511841952
-    rotation_error_right_deg: 0.8677957172289573
-    translation_error_right_mm: 2.3227821642794724
+    rotation_error_left_deg: 54.06015001884061
+    translation_error_left_mm: 95.84465316339104
+    rotation_error_right_deg: 0.9669945036576963
+    translation_error_right_mm: 2.574901915846765
   CI_002/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 13.17594832035287
-    mean_model_to_ref_mm: 41.36254677060822
-    hausdorff_ref_to_model_mm: 122.39470591004718
+    mean_ref_to_model_mm: 15.47167021032519
+    mean_model_to_ref_mm: 44.82492144086377
+    hausdorff_ref_to_model_mm: 123.33083076080983
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 56.65157361386366
-    translation_error_left_mm: 200.23821785314385
-    rotation_error_right_deg: 1.6363925436802904
-    translation_error_right_mm: 2.9458190701729428
+    rotation_error_left_deg: 28.35139388549736
+    translation_error_left_mm: 104.31399037557075
+    rotation_error_right_deg: 0.7439114166074117
+    translation_error_right_mm: 2.7989530147518136
   CI_002/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 11.511326786607727
-    mean_model_to_ref_mm: 38.62871789866063
-    hausdorff_ref_to_model_mm: 117.01299720989749
+    mean_ref_to_model_mm: 16.4669720820628
+    mean_model_to_ref_mm: 36.99077974929353
+    hausdorff_ref_to_model_mm: 136.8155569210783
     jaccard_wPC_F: 0.957796278158668
     jaccard_rPC_F: 0.8272235688980049
     jaccard_rPC_R: 0.7329000554807007
     jaccard_rPC_L: 0.605108407774835
-    pose_hit_left: false
+    pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 42.252203968982165
-    translation_error_left_mm: 283.83334887597374
-    rotation_error_right_deg: 0.8508380800478055
-    translation_error_right_mm: 2.3027465114092425
+    rotation_error_left_deg: 54.1261888846034
+    translation_error_left_mm: 95.93563196616415
+    rotation_error_right_deg: 0.9683887506146897
+    translation_error_right_mm: 2.573409572244973
   CI_003/S1/M1:
     status: "ok"
     mean_ref_to_model_mm: 4.842599623788408
@@ -744,9 +744,9 @@ cells:
     translation_error_right_mm: 5.595170662943975
   CI_003/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 19.518831093409162
-    mean_model_to_ref_mm: 69.6256492902066
-    hausdorff_ref_to_model_mm: 152.4796180619071
+    mean_ref_to_model_mm: 11.708048215051075
+    mean_model_to_ref_mm: 72.64921684031228
+    hausdorff_ref_to_model_mm: 84.26140322300172
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -754,15 +754,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 35.38039723820662
-    translation_error_left_mm: 160.83050535510765
-    rotation_error_right_deg: 77.89787565304623
-    translation_error_right_mm: 141.12259426855627
+    rotation_error_left_deg: 23.76663739281827
+    translation_error_left_mm: 236.61611710687882
+    rotation_error_right_deg: 15.720706938992619
+    translation_error_right_mm: 63.88049261709716
   CI_003/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 19.506407360533565
-    mean_model_to_ref_mm: 69.49991135833486
-    hausdorff_ref_to_model_mm: 152.4796180619071
+    mean_ref_to_model_mm: 11.718799092178584
+    mean_model_to_ref_mm: 72.84491210995095
+    hausdorff_ref_to_model_mm: 84.20295343721409
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -770,15 +770,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 35.38028348094264
-    translation_error_left_mm: 160.83047092795408
-    rotation_error_right_deg: 77.83043729079705
-    translation_error_right_mm: 140.84735784857702
+    rotation_error_left_deg: 23.076293618539946
+    translation_error_left_mm: 236.8695978896835
+    rotation_error_right_deg: 15.722586214870004
+    translation_error_right_mm: 63.888481134799584
   CI_003/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 19.33724230373677
-    mean_model_to_ref_mm: 71.44380593901334
-    hausdorff_ref_to_model_mm: 148.8698765016181
+    mean_ref_to_model_mm: 4.670632575474665
+    mean_model_to_ref_mm: 70.68147521268088
+    hausdorff_ref_to_model_mm: 55.42206490310817
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -786,15 +786,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 39.9536847806165
-    translation_error_left_mm: 246.28840518579764
-    rotation_error_right_deg: 87.31447858107397
-    translation_error_right_mm: 163.5877880493856
+    rotation_error_left_deg: 18.910353231665308
+    translation_error_left_mm: 244.70259750607593
+    rotation_error_right_deg: 1.3827566523800614
+    translation_error_right_mm: 5.021832560135461
   CI_003/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 19.374259628168133
-    mean_model_to_ref_mm: 79.38164701842692
-    hausdorff_ref_to_model_mm: 148.8698765016181
+    mean_ref_to_model_mm: 4.7953634050671345
+    mean_model_to_ref_mm: 67.7635831255501
+    hausdorff_ref_to_model_mm: 55.42206490310817
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -802,15 +802,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 39.93748677751844
-    translation_error_left_mm: 174.75717803611602
-    rotation_error_right_deg: 87.70740414260057
-    translation_error_right_mm: 162.85076395934877
+    rotation_error_left_deg: 32.940665070023435
+    translation_error_left_mm: 231.79148576225677
+    rotation_error_right_deg: 1.6248179793464004
+    translation_error_right_mm: 6.925463818485604
   CI_003/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 19.292966048478185
-    mean_model_to_ref_mm: 72.18864692835155
-    hausdorff_ref_to_model_mm: 148.8698765016181
+    mean_ref_to_model_mm: 4.671917408051229
+    mean_model_to_ref_mm: 70.68601648450866
+    hausdorff_ref_to_model_mm: 55.42206490310817
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -818,15 +818,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 40.16394979999707
-    translation_error_left_mm: 245.87628549961016
-    rotation_error_right_deg: 87.72353150448976
-    translation_error_right_mm: 163.84539632527176
+    rotation_error_left_deg: 18.910202953289097
+    translation_error_left_mm: 244.7273650134418
+    rotation_error_right_deg: 1.36750353355315
+    translation_error_right_mm: 5.000055777098565
   CI_003/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 19.879947304610187
-    mean_model_to_ref_mm: 72.15614476137617
-    hausdorff_ref_to_model_mm: 152.4796180619071
+    mean_ref_to_model_mm: 11.394169404315203
+    mean_model_to_ref_mm: 68.78547838463226
+    hausdorff_ref_to_model_mm: 76.95770808543442
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -834,15 +834,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 18.008140743199213
-    translation_error_left_mm: 169.81709278803274
-    rotation_error_right_deg: 79.45575702239692
-    translation_error_right_mm: 172.60308202906842
+    rotation_error_left_deg: 31.73819981172968
+    translation_error_left_mm: 229.00240827059784
+    rotation_error_right_deg: 14.745756535188672
+    translation_error_right_mm: 60.26871997325214
   CI_003/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 19.879819393156428
-    mean_model_to_ref_mm: 72.1902585102121
-    hausdorff_ref_to_model_mm: 152.4796180619071
+    mean_ref_to_model_mm: 11.391138786405838
+    mean_model_to_ref_mm: 69.06098774143696
+    hausdorff_ref_to_model_mm: 76.95795013018986
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -850,15 +850,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 17.99821299040691
-    translation_error_left_mm: 169.81483759300949
-    rotation_error_right_deg: 79.46140593704328
-    translation_error_right_mm: 172.56128023527725
+    rotation_error_left_deg: 31.73312342278864
+    translation_error_left_mm: 229.06906771785833
+    rotation_error_right_deg: 14.745672239846067
+    translation_error_right_mm: 60.26868361138327
   CI_003/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 19.080544170574466
-    mean_model_to_ref_mm: 50.35118298385521
-    hausdorff_ref_to_model_mm: 152.4796180619071
+    mean_ref_to_model_mm: 12.259330016790294
+    mean_model_to_ref_mm: 68.92242750228621
+    hausdorff_ref_to_model_mm: 109.22804984523769
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -866,15 +866,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.018000350633264
-    translation_error_left_mm: 9.52186644220648
-    rotation_error_right_deg: 74.40721258457498
-    translation_error_right_mm: 205.10761410421284
+    rotation_error_left_deg: 34.29225745929705
+    translation_error_left_mm: 227.40472038478586
+    rotation_error_right_deg: 20.351438240952657
+    translation_error_right_mm: 83.84825458740647
   CI_003/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 20.334640561680416
-    mean_model_to_ref_mm: 82.6804972452288
-    hausdorff_ref_to_model_mm: 152.4796180619071
+    mean_ref_to_model_mm: 6.0269574940453445
+    mean_model_to_ref_mm: 68.05461424318291
+    hausdorff_ref_to_model_mm: 59.43908843196807
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -882,15 +882,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 36.983101542283
-    translation_error_left_mm: 170.12169700602809
-    rotation_error_right_deg: 90.0891258846753
-    translation_error_right_mm: 184.9658438994533
+    rotation_error_left_deg: 34.37048419882968
+    translation_error_left_mm: 229.0595151229102
+    rotation_error_right_deg: 2.449266220576864
+    translation_error_right_mm: 12.798824872077633
   CI_003/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 19.106917017488552
-    mean_model_to_ref_mm: 50.365260045040394
-    hausdorff_ref_to_model_mm: 152.4796180619071
+    mean_ref_to_model_mm: 14.239271404183066
+    mean_model_to_ref_mm: 86.81620761629326
+    hausdorff_ref_to_model_mm: 133.27179794328183
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -898,15 +898,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.017923471844973
-    translation_error_left_mm: 9.52177928895688
-    rotation_error_right_deg: 74.43488666692991
-    translation_error_right_mm: 205.0236865132272
+    rotation_error_left_deg: 34.28132410668243
+    translation_error_left_mm: 227.44156981999632
+    rotation_error_right_deg: 152.90158804817975
+    translation_error_right_mm: 77.01696466510697
   CI_003/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 19.586209629117477
-    mean_model_to_ref_mm: 98.40857387589296
-    hausdorff_ref_to_model_mm: 151.2002960080854
+    mean_ref_to_model_mm: 18.615795694468222
+    mean_model_to_ref_mm: 90.9271886167913
+    hausdorff_ref_to_model_mm: 147.05548231471738
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -914,15 +914,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 34.71328199562184
-    translation_error_left_mm: 179.21764499967767
-    rotation_error_right_deg: 81.77193752814075
-    translation_error_right_mm: 165.82751465011617
+    rotation_error_left_deg: 13.844356272651225
+    translation_error_left_mm: 226.85159027333393
+    rotation_error_right_deg: 74.88927662045155
+    translation_error_right_mm: 42.33091114483669
   CI_003/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 19.58681388868871
-    mean_model_to_ref_mm: 98.54790246261747
-    hausdorff_ref_to_model_mm: 151.27295520584403
+    mean_ref_to_model_mm: 18.63393986117303
+    mean_model_to_ref_mm: 90.91264783296377
+    hausdorff_ref_to_model_mm: 147.05548231471738
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -930,15 +930,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 34.84763240436288
-    translation_error_left_mm: 179.35349340661458
-    rotation_error_right_deg: 81.75957814939126
-    translation_error_right_mm: 165.83147101272874
+    rotation_error_left_deg: 13.844192498308201
+    translation_error_left_mm: 226.8515995168981
+    rotation_error_right_deg: 74.96792830671421
+    translation_error_right_mm: 42.333126483930954
   CI_003/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 20.063659859712686
-    mean_model_to_ref_mm: 52.42198532495423
-    hausdorff_ref_to_model_mm: 152.4796180619071
+    mean_ref_to_model_mm: 14.26251641559368
+    mean_model_to_ref_mm: 84.4716898689846
+    hausdorff_ref_to_model_mm: 132.7004487204098
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -946,15 +946,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.01977433351009
-    translation_error_left_mm: 9.358553016778902
-    rotation_error_right_deg: 89.76968037627931
-    translation_error_right_mm: 188.28993331160964
+    rotation_error_left_deg: 33.10308179720004
+    translation_error_left_mm: 224.43627831700138
+    rotation_error_right_deg: 152.16897712870102
+    translation_error_right_mm: 60.04724709193191
   CI_003/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 20.31430797997578
-    mean_model_to_ref_mm: 85.08630623688202
-    hausdorff_ref_to_model_mm: 152.4796180619071
+    mean_ref_to_model_mm: 9.317179586215254
+    mean_model_to_ref_mm: 72.61808257542629
+    hausdorff_ref_to_model_mm: 66.01441675083863
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -962,15 +962,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 37.000423648855964
-    translation_error_left_mm: 171.77715614866315
-    rotation_error_right_deg: 90.81198078484275
-    translation_error_right_mm: 189.99097342763508
+    rotation_error_left_deg: 21.35343145913772
+    translation_error_left_mm: 250.24614332001389
+    rotation_error_right_deg: 9.167382064740103
+    translation_error_right_mm: 37.40118301879692
   CI_003/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 20.063677233055362
-    mean_model_to_ref_mm: 52.39881890065342
-    hausdorff_ref_to_model_mm: 152.4796180619071
+    mean_ref_to_model_mm: 14.260994864981889
+    mean_model_to_ref_mm: 84.65449642698898
+    hausdorff_ref_to_model_mm: 132.28299336074446
     jaccard_wPC_F: 0.9622011309897814
     jaccard_rPC_F: 0.7988564668769716
     jaccard_rPC_R: 0.6138432614288541
@@ -978,7 +978,7 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.020191880363388
-    translation_error_left_mm: 9.358477252066686
-    rotation_error_right_deg: 89.73532087467883
-    translation_error_right_mm: 188.2317149414894
+    rotation_error_left_deg: 32.885575782297764
+    translation_error_left_mm: 224.68462608518715
+    rotation_error_right_deg: 152.14654275518106
+    translation_error_right_mm: 59.96042396900926
