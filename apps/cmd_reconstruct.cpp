@@ -14,6 +14,7 @@
 #include "pipeline/io/transform_io.hpp"
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/reconstruct.hpp"
+#include "scenarios/scenario.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "reports/csv.hpp"
 

@@ -1,31 +1,19 @@
 #pragma once
 
-// A scenario (thesis table 5.3): where poses and segmentation come from, and which 3D data
-// generation steps (§4.4) run on the whole-view clouds wPC and on the registration clouds rPC.
-// Parsed from scenarios/S*.yaml into this struct; an unknown key or value is an error naming the
-// file and the key.
+// A scenario file (thesis table 5.3), parsed from scenarios/S*.yaml into model::Scenario; an
+// unknown key or value is an error naming the file and the key.
 
 #include <filesystem>
 #include <string>
 
+#include "pipeline/model/scenario.hpp"
+
 namespace tb::scenarios {
 
-enum class Source { Manual, Automatic };
-
-struct CloudSteps {
-  bool bilateral = false;
-  bool closing = false;
-  bool grabcut = false;
-  bool outlier_removal = false;
-};
-
-struct Scenario {
-  std::string name;
-  std::string description;
-  Source poses = Source::Automatic;
-  Source segmentation = Source::Automatic;
-  CloudSteps wpc, rpc;
-};
+// The types live with the pipeline that runs them; the names stay here for the runner's callers.
+using model::CloudSteps;
+using model::Scenario;
+using model::Source;
 
 Scenario load_scenario(const std::filesystem::path& file);
 

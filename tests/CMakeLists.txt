@@ -38,7 +38,7 @@ torsobench_test(test_pipeline
   pipeline/test_segmentation.cpp
   pipeline/test_stages_on_a_synthetic_patient.cpp
   pipeline/test_view_cache.cpp)
-target_link_libraries(test_pipeline PRIVATE torsobench::model torsobench::registration torsobench::cloud torsobench::pairing torsobench::pose torsobench::segmentation
+target_link_libraries(test_pipeline PRIVATE torsobench::model torsobench::scenarios torsobench::registration torsobench::cloud torsobench::pairing torsobench::pose torsobench::segmentation
                                             torsobench::eval torsobench::ground_truth)
 
 if(TORSOBENCH_BUILD_BENCHMARKS)

@@ -55,7 +55,7 @@ std::string mask_key(const cv::Mat& mask) {
   return fmt::format("{}x{}:{:016x}", mask.cols, mask.rows, h);
 }
 
-std::string steps_key(const scenarios::CloudSteps& s) {
+std::string steps_key(const CloudSteps& s) {
   return fmt::format("b{}c{}g{}o{}", int{s.bilateral}, int{s.closing}, int{s.grabcut},
                      int{s.outlier_removal});
 }
@@ -97,7 +97,7 @@ cv::Mat ViewCache::aligned(const std::string& key, const std::function<cv::Mat()
 }
 
 cloud::ViewCloud make_cloud(const cv::Mat& depth, const cv::Mat& mask, const cv::Mat& aligned,
-                            const io::Calibration& calib, const scenarios::CloudSteps& steps,
+                            const io::Calibration& calib, const CloudSteps& steps,
                             const ReconstructOptions& o, bool whole_view) {
   cv::Mat d = cv::Mat::zeros(depth.size(), depth.type());
   depth.copyTo(d, mask);
@@ -114,7 +114,7 @@ cloud::ViewCloud make_cloud(const cv::Mat& depth, const cv::Mat& mask, const cv:
   return c;
 }
 
-Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenario& sc,
+Reconstruction prepare_views(const io::Patient& patient, const Scenario& sc,
                              const ReconstructOptions& o, const pose::PatientPoses* given_poses,
                              ViewCache* cache) {
   Reconstruction r;
@@ -126,7 +126,7 @@ Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenar
   // 1. Poses.
   auto t = Clock::now();
   std::array<std::size_t, 3> index{};
-  if (sc.poses == scenarios::Source::Manual) {
+  if (sc.poses == Source::Manual) {
     if (!patient.has_pose_annotations()) return fail("manual poses: no annotations/poses.yaml");
     const io::PoseAnnotations a = patient.read_pose_annotations();
     if (!a.manual)
@@ -156,8 +156,8 @@ Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenar
     depth[k] = patient.read_depth(index[k]);
     r.views[k].depth_frame_id = patient.depth_frames()[index[k]].id;
   }
-  if (sc.segmentation == scenarios::Source::Manual) {
-    if (sc.poses != scenarios::Source::Manual)
+  if (sc.segmentation == Source::Manual) {
+    if (sc.poses != Source::Manual)
       return fail(
           "manual segmentation needs manual poses (the masks are drawn on the manual picks)");
     for (const char* m : {"rPC_F", "rPC_L", "rPC_R", "wPC_F"}) {
@@ -203,7 +203,7 @@ Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenar
       };
       aligned[k] = cache ? cache->aligned(frames, align) : align();
     }
-    auto cloud_of = [&](const cv::Mat& mask, const scenarios::CloudSteps& steps, bool whole) {
+    auto cloud_of = [&](const cv::Mat& mask, const CloudSteps& steps, bool whole) {
       auto make = [&] {
         return make_cloud(depth[k], mask, aligned[k], patient.calibration(), steps, o, whole);
       };
@@ -277,7 +277,7 @@ Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r,
   return r;
 }
 
-Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& sc,
+Reconstruction reconstruct(const io::Patient& patient, const Scenario& sc,
                            const reg::Method& fine, const ReconstructOptions& o,
                            const pose::PatientPoses* poses) {
   return register_and_merge(patient, prepare_views(patient, sc, o, poses), fine, o);

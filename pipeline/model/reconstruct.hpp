@@ -19,7 +19,7 @@
 #include "pipeline/pose/patient_poses.hpp"
 #include "pipeline/registration/view_registration.hpp"
 #include "pipeline/segmentation/segmentation.hpp"
-#include "scenarios/scenario.hpp"
+#include "pipeline/model/scenario.hpp"
 
 namespace tb::model {
 
@@ -85,7 +85,7 @@ class ViewCache {
 // `poses`: the patient's pose selection when the caller already has it (the runner shares it).
 // Data errors (a file that cannot be read) throw io::DatasetError; a stage that cannot go on
 // (no person, no torso edge, ...) returns status failed with the stage's message.
-Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario& scenario,
+Reconstruction reconstruct(const io::Patient& patient, const Scenario& scenario,
                            const reg::Method& fine, const ReconstructOptions& options,
                            const pose::PatientPoses* poses = nullptr);
 
@@ -93,7 +93,7 @@ Reconstruction reconstruct(const io::Patient& patient, const scenarios::Scenario
 // methods (the clouds are made once): steps 1-3 (poses, segmentation, clouds), then steps 4-5
 // (registration, model) on a copy of those views.
 // `cache`: clouds shared with the patient's other scenarios (the runner's), or none.
-Reconstruction prepare_views(const io::Patient& patient, const scenarios::Scenario& scenario,
+Reconstruction prepare_views(const io::Patient& patient, const Scenario& scenario,
                              const ReconstructOptions& options,
                              const pose::PatientPoses* poses = nullptr,
                              ViewCache* cache = nullptr);
@@ -103,7 +103,7 @@ Reconstruction register_and_merge(const io::Patient& patient, Reconstruction vie
 // The 3D data generation of one view's cloud (§4.4) with the scenario's steps.
 cloud::ViewCloud make_cloud(const cv::Mat& depth_mm, const cv::Mat& mask,
                             const cv::Mat& aligned_bgr, const io::Calibration& calibration,
-                            const scenarios::CloudSteps& steps, const ReconstructOptions& options,
+                            const CloudSteps& steps, const ReconstructOptions& options,
                             bool whole_view);
 
 }  // namespace tb::model

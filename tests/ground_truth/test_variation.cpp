@@ -199,8 +199,13 @@ TEST(Variation, TheDiversePresetsDrawsStayInTheirRanges) {
         EXPECT_LE(a.abduction_deg, 40.0);
       }
     }
-    if (v.family == PostureFamily::Mixed) EXPECT_NE(v.arm_left.posture, v.arm_right.posture);
-    if (v.family == PostureFamily::APose) EXPECT_EQ(v.arm_left.posture, ArmPosture::Hanging);
+    if (v.family == PostureFamily::Mixed) {
+      EXPECT_NE(v.arm_left.posture, v.arm_right.posture);
+    }
+    if (v.family == PostureFamily::APose) {
+      EXPECT_EQ(v.arm_left.posture, ArmPosture::Hanging);
+      EXPECT_EQ(v.arm_right.posture, ArmPosture::Hanging);
+    }
   }
   for (const int f : families) EXPECT_EQ(f, 100);
   EXPECT_GT(short_turns, 40);  // one in five

@@ -1,0 +1,28 @@
+#pragma once
+
+// What a scenario (thesis table 5.3) asks of the pipeline: where poses and segmentation come
+// from, and which 3D data generation steps (§4.4) run on the whole-view clouds wPC and on the
+// registration clouds rPC. scenarios/scenario.hpp reads it from S*.yaml.
+
+#include <string>
+
+namespace tb::model {
+
+enum class Source { Manual, Automatic };
+
+struct CloudSteps {
+  bool bilateral = false;
+  bool closing = false;
+  bool grabcut = false;
+  bool outlier_removal = false;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  Source poses = Source::Automatic;
+  Source segmentation = Source::Automatic;
+  CloudSteps wpc, rpc;
+};
+
+}  // namespace tb::model
