@@ -27,18 +27,22 @@ struct DistanceArgs {
 
 const char* limit_name(eval::LimitMode m) {
   switch (m) {
-    case eval::LimitMode::None: return "none";
-    case eval::LimitMode::Clamp: return "clamp";
-    case eval::LimitMode::Crop: return "crop";
+    case eval::LimitMode::None:
+      return "none";
+    case eval::LimitMode::Clamp:
+      return "clamp";
+    case eval::LimitMode::Crop:
+      return "crop";
   }
   return "?";
 }
 
 void print_row(const eval::OneSided& d) {
   const auto& s = d.stats;
-  fmt::print("{:<20} {:>8} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f}  {}\n",
-             d.direction, s.count, s.mean, s.median, s.rms, s.std, s.p90, s.p95, s.p99, s.max,
-             d.to_mesh ? "to mesh" : "to cloud");
+  fmt::print(
+      "{:<20} {:>8} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f}  {}\n",
+      d.direction, s.count, s.mean, s.median, s.rms, s.std, s.p90, s.p95, s.p99, s.max,
+      d.to_mesh ? "to mesh" : "to cloud");
 }
 
 void write_csv(const std::string& file, const eval::Comparison& c, const eval::DistanceOptions& o) {
@@ -51,8 +55,8 @@ void write_csv(const std::string& file, const eval::Comparison& c, const eval::D
                         io::shortest(s.mean), io::shortest(s.median), io::shortest(s.rms),
                         io::shortest(s.std), io::shortest(s.p90), io::shortest(s.p95),
                         io::shortest(s.p99), io::shortest(s.max), d->to_mesh ? "mesh" : "cloud",
-                        limit_name(o.limit), o.limit == eval::LimitMode::None ? "" : io::shortest(o.max_mm),
-                        d->cropped);
+                        limit_name(o.limit),
+                        o.limit == eval::LimitMode::None ? "" : io::shortest(o.max_mm), d->cropped);
   }
   io::write_text_file(file, text);
 }
@@ -75,12 +79,15 @@ Runner add_distance_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "distance", "Distances between a reference scan and a model, both directions (mm)");
   cmd->add_option("--reference", a->reference, "reference surface (PLY mesh or cloud), e.g. 3dMD")
-      ->required()->check(CLI::ExistingFile);
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--model", a->model, "model (PLY mesh or cloud), e.g. the merged Kinect model")
-      ->required()->check(CLI::ExistingFile);
-  cmd->add_option("--align", a->align,
-                  "known: apply --transform; icp: fine rigid alignment of the reference to the model "
-                  "(from --transform if given); none. Default: known with --transform, else none")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option(
+         "--align", a->align,
+         "known: apply --transform; icp: fine rigid alignment of the reference to the model "
+         "(from --transform if given); none. Default: known with --transform, else none")
       ->check(CLI::IsMember({"known", "icp", "none"}));
   cmd->add_option("--transform", a->transform,
                   "4x4 T_model_reference text file (e.g. ground_truth/T_frontal_reference.txt)")
@@ -88,9 +95,11 @@ Runner add_distance_command(CLI::App& app) {
   cmd->add_option("--target", a->target,
                   "auto: to the triangles when the target is a mesh, else nearest point; cloud "
                   "(C2C); mesh (C2M)")
-      ->check(CLI::IsMember({"auto", "cloud", "mesh"}))->capture_default_str();
+      ->check(CLI::IsMember({"auto", "cloud", "mesh"}))
+      ->capture_default_str();
   cmd->add_option("--limit", a->limit, "none, or clamp / crop distances above --max-distance")
-      ->check(CLI::IsMember({"none", "clamp", "crop"}))->capture_default_str();
+      ->check(CLI::IsMember({"none", "clamp", "crop"}))
+      ->capture_default_str();
   cmd->add_option("--max-distance", a->max_distance_mm, "limit for --limit clamp|crop (mm)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--csv", a->csv, "write one row per direction to this CSV file");
@@ -115,7 +124,8 @@ Runner add_distance_command(CLI::App& app) {
     if (a->align == "icp") {
       const eval::AlignResult r = eval::align_rigid(reference.vertices, model.vertices, T);
       fmt::print("alignment: icp, {} iterations, {}, inlier RMS {:.4f} mm over {} pairs\n",
-                 r.iterations, r.converged ? "converged" : "NOT converged", r.inlier_rms_mm, r.inliers);
+                 r.iterations, r.converged ? "converged" : "NOT converged", r.inlier_rms_mm,
+                 r.inliers);
       T = r.T_target_source;
     } else if (a->align == "known") {
       fmt::print("alignment: known, {}\n", a->transform);
@@ -125,17 +135,18 @@ Runner add_distance_command(CLI::App& app) {
     reference.vertices = eval::transformed(reference.vertices, T);
 
     eval::DistanceOptions o;
-    o.target = a->target == "cloud" ? eval::TargetKind::Cloud
+    o.target = a->target == "cloud"  ? eval::TargetKind::Cloud
                : a->target == "mesh" ? eval::TargetKind::Mesh
                                      : eval::TargetKind::Auto;
-    o.limit = a->limit == "clamp" ? eval::LimitMode::Clamp
+    o.limit = a->limit == "clamp"  ? eval::LimitMode::Clamp
               : a->limit == "crop" ? eval::LimitMode::Crop
                                    : eval::LimitMode::None;
     o.max_mm = a->max_distance_mm;
     const eval::Comparison c = eval::compare_surfaces({reference.vertices, reference.faces},
                                                       {model.vertices, model.faces}, o);
     fmt::print("reference: {} points, {} triangles; model: {} points, {} triangles\n",
-               reference.vertices.size(), reference.faces.size(), model.vertices.size(), model.faces.size());
+               reference.vertices.size(), reference.faces.size(), model.vertices.size(),
+               model.faces.size());
     if (o.limit != eval::LimitMode::None) {
       fmt::print("limit: {} at {} mm ({} / {} values {})\n", limit_name(o.limit), o.max_mm,
                  c.reference_to_model.cropped + c.reference_to_model.clamped,
@@ -149,7 +160,8 @@ Runner add_distance_command(CLI::App& app) {
     fmt::print("Hausdorff (symmetric) {:.4f} mm; Chamfer (sum of the two means) {:.4f} mm\n",
                c.hausdorff_mm, c.chamfer_mm);
     if (!a->csv.empty()) write_csv(a->csv, c, o);
-    if (!a->distances_ply.empty()) write_scalar_ply(a->distances_ply, model.vertices, c.model_to_reference);
+    if (!a->distances_ply.empty())
+      write_scalar_ply(a->distances_ply, model.vertices, c.model_to_reference);
     if (!a->reference_distances_ply.empty()) {
       write_scalar_ply(a->reference_distances_ply, reference.vertices, c.reference_to_model);
     }

@@ -16,9 +16,10 @@ struct InspectArgs {
 };
 
 std::string intrinsics_line(const io::Intrinsics& k) {
-  return fmt::format("{}x{} fx {:.3f} fy {:.3f} cx {:.3f} cy {:.3f} dist [{:.5g} {:.5g} {:.5g} {:.5g} {:.5g}]",
-                     k.width, k.height, k.fx, k.fy, k.cx, k.cy, k.distortion[0], k.distortion[1],
-                     k.distortion[2], k.distortion[3], k.distortion[4]);
+  return fmt::format(
+      "{}x{} fx {:.3f} fy {:.3f} cx {:.3f} cy {:.3f} dist [{:.5g} {:.5g} {:.5g} {:.5g} {:.5g}]",
+      k.width, k.height, k.fx, k.fy, k.cx, k.cy, k.distortion[0], k.distortion[1], k.distortion[2],
+      k.distortion[3], k.distortion[4]);
 }
 
 void print_stream(const char* name, const io::StreamSummary& s) {
@@ -29,8 +30,8 @@ void print_stream(const char* name, const io::StreamSummary& s) {
 void print_patient(const io::PatientInspection& p) {
   fmt::print("patient {}\n", p.id);
   if (p.info) {
-    fmt::print("  site {}, sensor {}, nominal {:.1f} Hz\n", p.info->site.empty() ? "-" : p.info->site,
-               p.info->sensor, p.info->frame_rate_hz);
+    fmt::print("  site {}, sensor {}, nominal {:.1f} Hz\n",
+               p.info->site.empty() ? "-" : p.info->site, p.info->sensor, p.info->frame_rate_hz);
   }
   print_stream("depth", p.depth);
   print_stream("color", p.color);
@@ -39,7 +40,8 @@ void print_patient(const io::PatientInspection& p) {
     fmt::print("  calibration depth {}\n", intrinsics_line(c.depth));
     fmt::print("              color {}\n", intrinsics_line(c.color));
     fmt::print("              T_color_depth t = ({:.3f}, {:.3f}, {:.3f}) mm, depth unit {} mm\n",
-               c.T_color_depth(0, 3), c.T_color_depth(1, 3), c.T_color_depth(2, 3), c.depth_unit_mm);
+               c.T_color_depth(0, 3), c.T_color_depth(1, 3), c.T_color_depth(2, 3),
+               c.depth_unit_mm);
   }
   std::string masks;
   for (const auto& m : p.masks) masks += (masks.empty() ? "" : " ") + m;
@@ -52,8 +54,8 @@ void print_patient(const io::PatientInspection& p) {
     fmt::print("  reference: none\n");
   }
   if (p.has_frames_csv || p.label_images > 0) {
-    fmt::print("  synthetic truth: frames.csv {}, {} label images\n", p.has_frames_csv ? "yes" : "no",
-               p.label_images);
+    fmt::print("  synthetic truth: frames.csv {}, {} label images\n",
+               p.has_frames_csv ? "yes" : "no", p.label_images);
   }
   for (const auto& problem : p.problems) fmt::print("  PROBLEM {}\n", problem.to_string());
 }
@@ -63,7 +65,8 @@ void print_patient(const io::PatientInspection& p) {
 Runner add_inspect_command(CLI::App& app) {
   auto args = std::make_shared<InspectArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "inspect", "Validate a dataset (format v1) and summarise each patient; exits 1 on any problem");
+      "inspect",
+      "Validate a dataset (format v1) and summarise each patient; exits 1 on any problem");
   cmd->add_option("--dataset", args->dataset, "dataset folder (holds dataset.yaml)")->required();
   cmd->add_option("--patient", args->patient, "inspect only this patient id");
   cmd->add_flag("--no-decode", args->no_decode,

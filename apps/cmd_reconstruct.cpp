@@ -1,5 +1,4 @@
 #include <fmt/format.h>
-
 #include <omp.h>
 
 #include <atomic>
@@ -14,9 +13,9 @@
 #include "pipeline/io/transform_io.hpp"
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/reconstruct.hpp"
-#include "scenarios/scenario.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "reports/csv.hpp"
+#include "scenarios/scenario.hpp"
 
 namespace tb::app {
 namespace {

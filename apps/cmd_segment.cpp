@@ -77,9 +77,10 @@ void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& d
   row.status = e.status;
   row.message = e.message;
   if (!debug_dir.empty()) {
-    const std::array<std::vector<const seg::TorsoEdge*>, 4> edges = {
-        {{&f.left_edge, &f.right_edge}, {&f.left_edge, &f.right_edge}, {&e.lateral[0].edge},
-         {&e.lateral[1].edge}}};
+    const std::array<std::vector<const seg::TorsoEdge*>, 4> edges = {{{&f.left_edge, &f.right_edge},
+                                                                      {&f.left_edge, &f.right_edge},
+                                                                      {&e.lateral[0].edge},
+                                                                      {&e.lateral[1].edge}}};
     const std::array<io::View, 4> views = {io::View::Frontal, io::View::Frontal, io::View::Right,
                                            io::View::Left};
     for (std::size_t k = 0; k < views.size(); ++k) {

@@ -1,7 +1,6 @@
-#include <opencv2/core/utils/logger.hpp>
-
 #include <iostream>
 #include <map>
+#include <opencv2/core/utils/logger.hpp>
 
 #include "commands.hpp"
 
@@ -9,8 +8,9 @@ int main(int argc, char** argv) {
   // Our loaders report bad images themselves, in one line each; silence OpenCV's own chatter.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
 
-  CLI::App app{"torsobench: evaluation and benchmarking harness for rigid 3D torso reconstruction "
-               "from Kinect RGB-D recordings"};
+  CLI::App app{
+      "torsobench: evaluation and benchmarking harness for rigid 3D torso reconstruction "
+      "from Kinect RGB-D recordings"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "torsobench 0.1.0");
 

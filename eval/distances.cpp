@@ -16,7 +16,8 @@ namespace {
 class Target {
  public:
   Target(const Surface& target, const DistanceOptions& options, const std::string& direction) {
-    if (target.vertices.empty()) throw std::invalid_argument(direction + ": the target surface is empty");
+    if (target.vertices.empty())
+      throw std::invalid_argument(direction + ": the target surface is empty");
     to_mesh_ = options.target == TargetKind::Mesh ||
                (options.target == TargetKind::Auto && !target.faces.empty());
     if (to_mesh_ && target.faces.empty()) {
@@ -94,8 +95,8 @@ OneSided measure(const std::vector<Eigen::Vector3f>& source, const Target& targe
 }  // namespace
 
 OneSided one_sided_distances_to_mesh(const std::vector<Eigen::Vector3f>& source,
-                                      const MeshDistance& target,
-                             const DistanceOptions& options, const std::string& direction) {
+                                     const MeshDistance& target, const DistanceOptions& options,
+                                     const std::string& direction) {
   return measure_with(
       source, true, [&](const Eigen::Vector3f& q) { return target.distance(q.cast<double>()); },
       options, direction);

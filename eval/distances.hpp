@@ -51,8 +51,8 @@ class MeshDistance;
 // The same against a mesh prepared once (MeshDistance) and queried for many sources: the sweep
 // measures every model of a patient against one reference scan.
 OneSided one_sided_distances_to_mesh(const std::vector<Eigen::Vector3f>& source,
-                                      const MeshDistance& target,
-                             const DistanceOptions& options, const std::string& direction);
+                                     const MeshDistance& target, const DistanceOptions& options,
+                                     const std::string& direction);
 
 struct Comparison {
   OneSided reference_to_model;

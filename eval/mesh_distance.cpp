@@ -6,11 +6,10 @@
 #include <CGAL/Simple_cartesian.h>
 
 #include <Eigen/Geometry>
-
-#include "eval/nearest.hpp"
-
 #include <cmath>
 #include <stdexcept>
+
+#include "eval/nearest.hpp"
 
 namespace tb::eval {
 
@@ -34,12 +33,14 @@ MeshDistance::MeshDistance(const std::vector<Eigen::Vector3f>& vertices,
   std::vector<char> used(vertices.size(), 0);
   const auto n = static_cast<int>(vertices.size());
   for (const auto& f : faces) {
-    if (f.minCoeff() < 0 || f.maxCoeff() >= n) throw std::invalid_argument("face index out of range");
+    if (f.minCoeff() < 0 || f.maxCoeff() >= n)
+      throw std::invalid_argument("face index out of range");
     const Eigen::Vector3d a = vertices[static_cast<std::size_t>(f[0])].cast<double>();
     const Eigen::Vector3d b = vertices[static_cast<std::size_t>(f[1])].cast<double>();
     const Eigen::Vector3d c = vertices[static_cast<std::size_t>(f[2])].cast<double>();
     if ((b - a).cross(c - a).norm() <= 1e-12) continue;  // degenerate
-    impl_->triangles.emplace_back(P(a.x(), a.y(), a.z()), P(b.x(), b.y(), b.z()), P(c.x(), c.y(), c.z()));
+    impl_->triangles.emplace_back(P(a.x(), a.y(), a.z()), P(b.x(), b.y(), b.z()),
+                                  P(c.x(), c.y(), c.z()));
     used[static_cast<std::size_t>(f[0])] = used[static_cast<std::size_t>(f[1])] =
         used[static_cast<std::size_t>(f[2])] = 1;
   }
@@ -47,7 +48,8 @@ MeshDistance::MeshDistance(const std::vector<Eigen::Vector3f>& vertices,
   impl_->tree.insert(impl_->triangles.begin(), impl_->triangles.end());
   impl_->tree.build();
   // Each query starts from a hint: the nearest surface vertex, found in a k-d tree of our own
-  // (cheaper to build than CGAL's internal one). The hint only bounds the search: results are exact.
+  // (cheaper to build than CGAL's internal one). The hint only bounds the search: results are
+  // exact.
   impl_->tree.do_not_accelerate_distance_queries();
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     if (used[i]) impl_->used_vertices.push_back(vertices[i]);

@@ -11,7 +11,8 @@ namespace tb::eval {
 // part of the surface. Queries are thread-safe once built.
 class MeshDistance {
  public:
-  MeshDistance(const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& faces);
+  MeshDistance(const std::vector<Eigen::Vector3f>& vertices,
+               const std::vector<Eigen::Vector3i>& faces);
   ~MeshDistance();
   MeshDistance(MeshDistance&&) noexcept;
   MeshDistance& operator=(MeshDistance&&) noexcept;

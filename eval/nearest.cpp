@@ -1,7 +1,7 @@
 #include "eval/nearest.hpp"
 
-#include <nanoflann.hpp>
 #include <algorithm>
+#include <nanoflann.hpp>
 #include <stdexcept>
 
 namespace tb::eval {
@@ -10,7 +10,9 @@ struct NearestNeighbors::Impl {
   struct Adaptor {
     const std::vector<Eigen::Vector3f>& pts;
     std::size_t kdtree_get_point_count() const { return pts.size(); }
-    float kdtree_get_pt(std::size_t i, std::size_t dim) const { return pts[i][static_cast<int>(dim)]; }
+    float kdtree_get_pt(std::size_t i, std::size_t dim) const {
+      return pts[i][static_cast<int>(dim)];
+    }
     template <class Box>
     bool kdtree_get_bbox(Box&) const {
       return false;
@@ -20,7 +22,9 @@ struct NearestNeighbors::Impl {
                                                    Adaptor, 3, std::size_t>;
 
   explicit Impl(const std::vector<Eigen::Vector3f>& p)
-      : points(p), adaptor{points}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
+      : points(p),
+        adaptor{points},
+        tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
     tree.buildIndex();
   }
 
@@ -30,7 +34,8 @@ struct NearestNeighbors::Impl {
 };
 
 NearestNeighbors::NearestNeighbors(const std::vector<Eigen::Vector3f>& points) {
-  if (points.empty()) throw std::invalid_argument("nearest-neighbour search over an empty point set");
+  if (points.empty())
+    throw std::invalid_argument("nearest-neighbour search over an empty point set");
   impl_ = std::make_unique<Impl>(points);
 }
 NearestNeighbors::~NearestNeighbors() = default;

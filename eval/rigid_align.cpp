@@ -100,13 +100,17 @@ AlignResult align_rigid(const std::vector<Eigen::Vector3f>& source,
     if (!x.allFinite()) break;
     Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
     const Eigen::Vector3d w = x.head<3>();
-    if (w.norm() > 0) step.topLeftCorner<3, 3>() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    if (w.norm() > 0)
+      step.topLeftCorner<3, 3>() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
     step.topRightCorner<3, 1>() = x.tail<3>();
     r.T_target_source = step * r.T_target_source;
     // Largest displacement of any source point by this step (bounded via the farthest point).
     double moved_max = 0.0;
     for (std::size_t k = 0; k < src.size(); k += std::max<std::size_t>(1, src.size() / 1000)) {
-      moved_max = std::max(moved_max, ((step.topLeftCorner<3, 3>() * moved[k] + step.topRightCorner<3, 1>()) - moved[k]).norm());
+      moved_max = std::max(
+          moved_max,
+          ((step.topLeftCorner<3, 3>() * moved[k] + step.topRightCorner<3, 1>()) - moved[k])
+              .norm());
     }
     if (moved_max < options.min_step_mm) {
       r.converged = true;

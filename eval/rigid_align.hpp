@@ -13,7 +13,7 @@ namespace tb::eval {
 
 struct AlignOptions {
   int max_iterations = 100;
-  double trim_factor = 3.0;               // keep pairs with d <= trim_factor * median(d)
+  double trim_factor = 3.0;  // keep pairs with d <= trim_factor * median(d)
   // Stop when a step moves every point less than this; 1 µm sits above the float resolution of
   // coordinates near 1 m (~6e-5 mm), where nearest-neighbour switching leaves a tiny jitter.
   double min_step_mm = 1e-3;

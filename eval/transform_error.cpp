@@ -16,7 +16,8 @@ double rotation_angle_deg(const Eigen::Matrix3d& R) {
 
 TransformError transform_error(const Eigen::Matrix4d& T_estimated, const Eigen::Matrix4d& T_true) {
   TransformError e;
-  const Eigen::Matrix3d dR = T_true.topLeftCorner<3, 3>().transpose() * T_estimated.topLeftCorner<3, 3>();
+  const Eigen::Matrix3d dR =
+      T_true.topLeftCorner<3, 3>().transpose() * T_estimated.topLeftCorner<3, 3>();
   e.rotation_deg = rotation_angle_deg(dR);
   e.translation_mm = (T_estimated.topRightCorner<3, 1>() - T_true.topRightCorner<3, 1>()).norm();
   return e;

@@ -34,7 +34,8 @@ cv::Mat shade_color(const RenderOutput& seen, const Eigen::Vector3d& light, doub
       for (int c = 0; c < 3; ++c) {
         double value = a[static_cast<std::size_t>(c)] * s;
         if (noisy) value += noise[c] * sigma;
-        bgr[2 - c] = static_cast<std::uint8_t>(std::clamp(static_cast<int>(value + 0.5), 0, 255));  // RGB -> BGR
+        bgr[2 - c] = static_cast<std::uint8_t>(
+            std::clamp(static_cast<int>(value + 0.5), 0, 255));  // RGB -> BGR
       }
       std::uint8_t* px = row + 3 * u;
       px[0] = bgr[0];

@@ -38,13 +38,15 @@ double SensorParams::axial_sigma_mm(double z_mm, double theta) const {
   const double z = z_mm / 1000.0;
   double s = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
   const double th = std::min(theta, 89.0 * kPi / 180.0);
-  if (th > 60.0 * kPi / 180.0) s += 0.0001 * th * th / (std::sqrt(z) * (kPi / 2 - th) * (kPi / 2 - th));
+  if (th > 60.0 * kPi / 180.0)
+    s += 0.0001 * th * th / (std::sqrt(z) * (kPi / 2 - th) * (kPi / 2 - th));
   return axial_scale * s * 1000.0;
 }
 
 double SensorParams::depth_sigma_mm(double z_mm, double theta) const {
   const double axial = axial_noise ? axial_sigma_mm(z_mm, theta) : 0.0;
-  const double step = quantisation ? z_mm * z_mm / (subpixel_steps * baseline_mm * disparity_focal_px) : 0.0;
+  const double step =
+      quantisation ? z_mm * z_mm / (subpixel_steps * baseline_mm * disparity_focal_px) : 0.0;
   return std::sqrt(axial * axial + step * step / 12.0 + 1.0 / 12.0);  // + rounding to 1 mm
 }
 
@@ -95,7 +97,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       std::uint8_t* er = edge_at + seen.index(0, v);
       if (v + 1 < H) {
         const float* below = zr + W;
-        for (int u = 0; u + 1 < W; ++u) er[u] = edge_between(zr[u], zr[u + 1]) | edge_between(zr[u], below[u]);
+        for (int u = 0; u + 1 < W; ++u)
+          er[u] = edge_between(zr[u], zr[u + 1]) | edge_between(zr[u], below[u]);
         er[W - 1] = edge_between(zr[W - 1], below[W - 1]);
       } else {
         for (int u = 0; u + 1 < W; ++u) er[u] = edge_between(zr[u], zr[u + 1]);
@@ -109,7 +112,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
         if (!er[u]) continue;
         for (int y = std::max(0, v - kReach); y <= std::min(H - 1, v + kReach + 1); ++y) {
           std::fill(near_edge + seen.index(std::max(0, u - kReach), y),
-                    near_edge + seen.index(std::min(W - 1, u + kReach + 1), y) + 1, std::uint8_t{1});
+                    near_edge + seen.index(std::min(W - 1, u + kReach + 1), y) + 1,
+                    std::uint8_t{1});
         }
       }
     }
@@ -145,10 +149,13 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
         const float fx = static_cast<float>(u) * inv_cell;
         const int ix = static_cast<int>(fx);
         const float ax = fx - static_cast<float>(ix);
-        const float ox = (1 - ay) * ((1 - ax) * gx0[ix] + ax * gx0[ix + 1]) + ay * ((1 - ax) * gx0[ix + gw] + ax * gx0[ix + gw + 1]);
-        const float oy = (1 - ay) * ((1 - ax) * gy0[ix] + ax * gy0[ix + 1]) + ay * ((1 - ax) * gy0[ix + gw] + ax * gy0[ix + gw + 1]);
+        const float ox = (1 - ay) * ((1 - ax) * gx0[ix] + ax * gx0[ix + 1]) +
+                         ay * ((1 - ax) * gx0[ix + gw] + ax * gx0[ix + gw + 1]);
+        const float oy = (1 - ay) * ((1 - ax) * gy0[ix] + ax * gy0[ix + 1]) +
+                         ay * ((1 - ax) * gy0[ix + gw] + ax * gy0[ix + gw + 1]);
         const float th = theta[k];
-        const float sigma = lateral_scale * (0.8f + 0.035f * th / std::max(0.02f, 1.5707963f - th)) * kNorm;
+        const float sigma =
+            lateral_scale * (0.8f + 0.035f * th / std::max(0.02f, 1.5707963f - th)) * kNorm;
         const int su = std::clamp(floor_int(static_cast<float>(u) + sigma * ox + 0.5f), 0, W - 1);
         const int sv = std::clamp(floor_int(static_cast<float>(v) + sigma * oy + 0.5f), 0, H - 1);
         const std::size_t src = seen.index(su, sv);
@@ -187,7 +194,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       }
       // Only a surface nearer than the row's farthest one by the shadow tolerance can shadow
       // anything: the rest (most of the wall) need not be splatted.
-      const float can_shadow = std::isfinite(d_far) ? d_far * (1.0f + std::max(15.0f * d_far / fb, 0.015f)) : 0.0f;
+      const float can_shadow =
+          std::isfinite(d_far) ? d_far * (1.0f + std::max(15.0f * d_far / fb, 0.015f)) : 0.0f;
       // Splat each continuous stretch of surface between neighbouring pixels into projector space.
       for (int u = 0; u + 1 < W; ++u) {
         const float d0 = D[u];
@@ -205,7 +213,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
         const int a = std::max(ceil_int(lo), -margin);
         const int b = std::min(floor_int(hi), W);
         const float slope = hi > lo ? (d1 - d0) / (p1 - p0) : 0.0f;
-        for (int c = a; c <= b; ++c) L[c] = std::max(L[c], d0 + slope * (static_cast<float>(c) - p0));
+        for (int c = a; c <= b; ++c)
+          L[c] = std::max(L[c], d0 + slope * (static_cast<float>(c) - p0));
       }
       std::uint8_t* sr = shadow + static_cast<std::size_t>(v) * W;
       for (int u = 0; u < W; ++u) {
@@ -253,7 +262,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       const int sign = first_near ? 1 : -1;  // direction from the edge into the far side
       const int far_u = first_near ? u0 + du : u0, far_v = first_near ? v0 + dv : v0;
       if (p.edge_band) {
-        const int w = static_cast<int>(std::lround(band_scale * rng.uniform(p.edge_band_min_px, p.edge_band_max_px)));
+        const int w = static_cast<int>(
+            std::lround(band_scale * rng.uniform(p.edge_band_min_px, p.edge_band_max_px)));
         for (int i = 0; i < w; ++i) {
           const int x = far_u + sign * du * i, y = far_v + sign * dv * i;
           if (x < 0 || y < 0 || x >= W || y >= H) break;
@@ -262,7 +272,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       }
       if (p.flying_pixels && rng.chance(p.flying_probability)) {
         const std::size_t near_k = first_near ? k0 : k1, far_k = first_near ? k1 : k0;
-        z_edge[near_k] = z[near_k] + static_cast<float>(rng.uniform(0.1, 0.7)) * (z[far_k] - z[near_k]);
+        z_edge[near_k] =
+            z[near_k] + static_cast<float>(rng.uniform(0.1, 0.7)) * (z[far_k] - z[near_k]);
       }
     };
     // Along rows, then along columns (the window is as tall; the measured bands are per row,
@@ -287,12 +298,15 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       const float* below = zr + W;
       for (int u = 0; u < W; ++u) flags[u] = is_edge(zr[u], below[u], jump_mm);
       for (int u = 0; u < W; ++u) {
-        if (flags[u]) vertical.push_back(static_cast<std::uint32_t>(u) * static_cast<std::uint32_t>(H) + static_cast<std::uint32_t>(v));
+        if (flags[u])
+          vertical.push_back(static_cast<std::uint32_t>(u) * static_cast<std::uint32_t>(H) +
+                             static_cast<std::uint32_t>(v));
       }
     }
     std::sort(vertical.begin(), vertical.end());
     for (const std::uint32_t e : vertical) {
-      edge(static_cast<int>(e / static_cast<std::uint32_t>(H)), static_cast<int>(e % static_cast<std::uint32_t>(H)), 0, 1, 0.5);
+      edge(static_cast<int>(e / static_cast<std::uint32_t>(H)),
+           static_cast<int>(e % static_cast<std::uint32_t>(H)), 0, 1, 0.5);
     }
     z_buf.swap(z2_buf);
     z = z_buf.data();
@@ -315,8 +329,9 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
     constexpr double kMeanBlob = 2.5;
     auto rate = [&](float depth) {
       const double r = depth / p.speckle_reference_mm;
-      const double frac = p.speckle_exponent == 4.0 ? p.speckle_fraction * (r * r) * (r * r)
-                                                    : p.speckle_fraction * std::pow(r, p.speckle_exponent);
+      const double frac = p.speckle_exponent == 4.0
+                              ? p.speckle_fraction * (r * r) * (r * r)
+                              : p.speckle_fraction * std::pow(r, p.speckle_exponent);
       return std::min(0.5, frac / kMeanBlob);
     };
     const double p_max = z_max > 0.0f ? rate(z_max) : 0.0;
@@ -328,7 +343,8 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
       k += static_cast<std::size_t>(std::floor(std::log(std::max(1e-300, rng.uniform())) / log_q));
       if (k >= N) break;
       if (z[k] > 0.0f && rng.uniform() * p_max < rate(z[k])) {
-        const int u = static_cast<int>(k % static_cast<std::size_t>(W)), v = static_cast<int>(k / static_cast<std::size_t>(W));
+        const int u = static_cast<int>(k % static_cast<std::size_t>(W)),
+                  v = static_cast<int>(k / static_cast<std::size_t>(W));
         const int shape = rng.uniform_int(0, 3);
         for (int i = 0; i < 4; ++i) {
           const int x = u + du[shape][i], y = v + dv[shape][i];
@@ -354,13 +370,16 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
     sigma_px.resize(static_cast<std::size_t>(std::ceil(std::max(0.0f, z_max))) + 2);
     for (std::size_t d = 1; d < sigma_px.size(); ++d) {
       const double zm = static_cast<double>(d) * 0.001 - 0.4;
-      sigma_px[d] = static_cast<float>(base_scale * (0.0012 + 0.0019 * zm * zm) * bf / (static_cast<double>(d) * d));
+      sigma_px[d] = static_cast<float>(base_scale * (0.0012 + 0.0019 * zm * zm) * bf /
+                                       (static_cast<double>(d) * d));
     }
     step_depth.resize(4096);
     step_depth[0] = 0;
     for (std::size_t q = 1; q < step_depth.size(); ++q) {
       const double depth = bf * steps / static_cast<double>(q);
-      step_depth[q] = depth < p.min_range_mm || depth > p.max_range_mm ? 0 : static_cast<std::uint16_t>(round_int(depth));
+      step_depth[q] = depth < p.min_range_mm || depth > p.max_range_mm
+                          ? 0
+                          : static_cast<std::uint16_t>(round_int(depth));
     }
     const auto fbf = static_cast<float>(bf), fsteps = static_cast<float>(steps);
     const auto t60 = static_cast<float>(theta60);
@@ -371,16 +390,18 @@ cv::Mat simulate_depth(const RenderOutput& seen, const io::DepthRayTable& rays, 
         if (invalid[k]) continue;
         const float depth = z[k];
         const float d0 = fbf / depth;
-        const float sigma = theta[k] > t60
-                                ? static_cast<float>(p.axial_sigma_mm(depth, theta[k]) * bf) / (depth * depth)
-                                : sigma_px[static_cast<std::size_t>(depth + 0.5f)];
+        const float sigma =
+            theta[k] > t60
+                ? static_cast<float>(p.axial_sigma_mm(depth, theta[k]) * bf) / (depth * depth)
+                : sigma_px[static_cast<std::size_t>(depth + 0.5f)];
         const int q = floor_int((d0 + rng.fast_normal() * sigma) * fsteps + 0.5f);
         if (q <= 0) continue;
         if (static_cast<std::size_t>(q) < step_depth.size()) {
           row[u] = step_depth[static_cast<std::size_t>(q)];
         } else {
           const double dd = bf * steps / q;
-          if (dd >= p.min_range_mm && dd <= p.max_range_mm) row[u] = static_cast<std::uint16_t>(round_int(dd));
+          if (dd >= p.min_range_mm && dd <= p.max_range_mm)
+            row[u] = static_cast<std::uint16_t>(round_int(dd));
         }
       }
     }

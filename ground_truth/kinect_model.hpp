@@ -14,35 +14,35 @@
 namespace tb::gt {
 
 struct SensorParams {
-  double baseline_mm = 75.0;           // IR projector to IR camera, along +x
-  double disparity_focal_px = 580.0;   // focal length of the disparity computation
+  double baseline_mm = 75.0;          // IR projector to IR camera, along +x
+  double disparity_focal_px = 580.0;  // focal length of the disparity computation
   bool quantisation = true;
-  double subpixel_steps = 8.0;         // disparity resolution 1/8 px
+  double subpixel_steps = 8.0;  // disparity resolution 1/8 px
   bool axial_noise = true;
   // Scale on Nguyen et al.'s σz. Their curve (1.6 mm at 0.85 m) sits above the residual noise
   // measured on a real recording with 15×15 quadratic fits (1.0–1.2 mm at 0.82–0.87 m, 8.7–9.4 mm
   // at 2.62 m, quantisation included); 0.62 puts both within those ranges.
   double axial_scale = 0.62;
   bool lateral_noise = true;
-  double lateral_scale = 1.0;          // scale on σL = 0.8 + 0.035·θ/(π/2 − θ) px
-  int lateral_cell_px = 8;             // correlation length of the lateral displacement field
+  double lateral_scale = 1.0;  // scale on σL = 0.8 + 0.035·θ/(π/2 − θ) px
+  int lateral_cell_px = 8;     // correlation length of the lateral displacement field
   bool projector_shadow = true;
   // The correlation window still matches where the wall's dots start again, so a real shadow
   // band is narrower than pinhole theory (KINECT.md: 16–26 px measured vs ~31 px in theory).
   double shadow_recovered_px = 9.0;
-  bool edge_band = true;               // far surface beside a depth edge: the window straddles it
+  bool edge_band = true;  // far surface beside a depth edge: the window straddles it
   double edge_band_min_px = 6.0;
   double edge_band_max_px = 10.0;
-  double edge_jump_mm = 40.0;          // a depth step above this (or 4 % of depth) is an edge
+  double edge_jump_mm = 40.0;  // a depth step above this (or 4 % of depth) is an edge
   bool flying_pixels = true;
-  double flying_probability = 0.35;    // per edge pixel on the near side
+  double flying_probability = 0.35;  // per edge pixel on the near side
   bool grazing_dropout = true;
-  double grazing_start_deg = 74.0;     // dropout probability ramps from here ...
-  double grazing_end_deg = 84.0;       // ... to certain (ICL-NUIM drops beyond ~82°)
+  double grazing_start_deg = 74.0;  // dropout probability ramps from here ...
+  double grazing_end_deg = 84.0;    // ... to certain (ICL-NUIM drops beyond ~82°)
   bool speckle_holes = true;
-  double speckle_fraction = 0.04;      // invalid fraction at speckle_reference_mm (open wall: 2–6 %)
+  double speckle_fraction = 0.04;  // invalid fraction at speckle_reference_mm (open wall: 2–6 %)
   double speckle_reference_mm = 2620.0;
-  double speckle_exponent = 4.0;       // grows steeply with distance (< 0.1 % on a torso at 0.85 m)
+  double speckle_exponent = 4.0;  // grows steeply with distance (< 0.1 % on a torso at 0.85 m)
   double min_range_mm = 500.0;
   double max_range_mm = 4500.0;
 

@@ -33,8 +33,8 @@ MotionParams sample_motion(Rng& rng, double duration_s) {
   m.hold_end_s = std::min(rng.uniform(0.3, 1.2), 0.06 * duration_s);
   const int n_hes = rng.uniform_int(0, 3);
   for (int i = 0; i < n_hes; ++i) {
-    m.hesitations.push_back({rng.uniform(0.15, 0.85) * duration_s, rng.uniform(0.4, 1.4),
-                             rng.uniform(0.5, 0.92)});
+    m.hesitations.push_back(
+        {rng.uniform(0.15, 0.85) * duration_s, rng.uniform(0.4, 1.4), rng.uniform(0.5, 0.92)});
   }
   m.speed_wobble = SmoothSignal::random(rng, rng.uniform(0.15, 0.35), 0.05, 0.3);
   m.drift_x_mm = SmoothSignal::random(rng, rng.uniform(10.0, 50.0), 0.02, 0.12);
@@ -54,7 +54,8 @@ MotionParams sample_motion(Rng& rng, double duration_s) {
   return m;
 }
 
-Motion::Motion(const MotionParams& params, double pivot_height_mm) : p_(params), pivot_(pivot_height_mm) {
+Motion::Motion(const MotionParams& params, double pivot_height_mm)
+    : p_(params), pivot_(pivot_height_mm) {
   const int n = static_cast<int>(std::ceil(p_.duration_s / dt_)) + 2;
   cumulative_.assign(static_cast<std::size_t>(n), 0.0);
   const double t0 = p_.hold_start_s, t1 = p_.duration_s - p_.hold_end_s;
@@ -67,7 +68,8 @@ Motion::Motion(const MotionParams& params, double pivot_height_mm) : p_(params),
     for (const auto& h : p_.hesitations) {
       speed *= 1.0 - h.depth * std::exp(-std::pow((t - h.t_s) / h.width_s, 2.0));
     }
-    cumulative_[static_cast<std::size_t>(i)] = cumulative_[static_cast<std::size_t>(i - 1)] + std::max(0.0, speed) * dt_;
+    cumulative_[static_cast<std::size_t>(i)] =
+        cumulative_[static_cast<std::size_t>(i - 1)] + std::max(0.0, speed) * dt_;
   }
 }
 
@@ -75,7 +77,8 @@ double Motion::progress(double t) const {
   const double x = std::clamp(t / dt_, 0.0, static_cast<double>(cumulative_.size() - 1));
   const auto i = static_cast<std::size_t>(std::floor(x));
   const std::size_t j = std::min(i + 1, cumulative_.size() - 1);
-  const double c = cumulative_[i] + (x - static_cast<double>(i)) * (cumulative_[j] - cumulative_[i]);
+  const double c =
+      cumulative_[i] + (x - static_cast<double>(i)) * (cumulative_[j] - cumulative_[i]);
   return c / std::max(1e-12, cumulative_.back());
 }
 

@@ -34,7 +34,7 @@ struct MotionParams {
     double t_s, width_s, depth;  // depth 0..1 of the speed dip
   };
   std::vector<Hesitation> hesitations;
-  SmoothSignal speed_wobble;  // relative speed variation
+  SmoothSignal speed_wobble;            // relative speed variation
   SmoothSignal drift_x_mm, drift_z_mm;  // centre-of-mass drift (≤ 50 mm)
   SmoothSignal pitch_deg, roll_deg;     // tilt (≤ 5°)
   SmoothSignal twist_deg;               // hips against the rigid torso (≤ 5°)

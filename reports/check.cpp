@@ -28,8 +28,8 @@ struct Baseline {
 Baseline read_baseline(const fs::path& file) {
   const YAML::Node root = io::load_yaml_file(file);
   if (!root.IsMap()) throw io::DatasetError(file, "a baseline must be a YAML map");
-  io::reject_unknown_keys(root, {"format", "sweep", "config_hash", "git_revision", "tolerances", "cells"},
-                          file);
+  io::reject_unknown_keys(
+      root, {"format", "sweep", "config_hash", "git_revision", "tolerances", "cells"}, file);
   const std::string format = io::as_string(io::require_key(root, "format", file), "format", file);
   if (format != "torsobench-baseline/1") {
     throw io::DatasetError(file, "format: '" + format + "' is not torsobench-baseline/1");
@@ -37,7 +37,8 @@ Baseline read_baseline(const fs::path& file) {
   Baseline b;
   if (root["sweep"]) b.sweep = io::as_string(root["sweep"], "sweep", file);
   if (root["config_hash"]) b.config_hash = io::as_string(root["config_hash"], "config_hash", file);
-  if (root["git_revision"]) b.git_revision = io::as_string(root["git_revision"], "git_revision", file);
+  if (root["git_revision"])
+    b.git_revision = io::as_string(root["git_revision"], "git_revision", file);
   const auto& columns = results_columns();
   const YAML::Node tol = io::require_key(root, "tolerances", file);
   if (!tol.IsMap()) throw io::DatasetError(file, "tolerances: must be a map METRIC: {...}");
@@ -48,9 +49,11 @@ Baseline read_baseline(const fs::path& file) {
     if (std::find(columns.begin(), columns.end(), t.metric) == columns.end()) {
       throw io::DatasetError(file, ctx + ": not a results.csv column");
     }
-    if (!kv.second.IsMap()) throw io::DatasetError(file, ctx + ": must be {worse: higher|lower, tolerance: N}");
+    if (!kv.second.IsMap())
+      throw io::DatasetError(file, ctx + ": must be {worse: higher|lower, tolerance: N}");
     io::reject_unknown_keys(kv.second, {"worse", "tolerance"}, file, ctx);
-    const std::string worse = io::as_string(io::require_key(kv.second, "worse", file, ctx), ctx + ".worse", file);
+    const std::string worse =
+        io::as_string(io::require_key(kv.second, "worse", file, ctx), ctx + ".worse", file);
     if (worse != "higher" && worse != "lower") {
       throw io::DatasetError(file, ctx + ".worse: '" + worse + "' is not higher or lower");
     }
@@ -61,7 +64,8 @@ Baseline read_baseline(const fs::path& file) {
     b.tolerances.push_back(t);
   }
   const YAML::Node cells = io::require_key(root, "cells", file);
-  if (!cells.IsMap()) throw io::DatasetError(file, "cells: must be a map PATIENT/SCENARIO/METHOD: {...}");
+  if (!cells.IsMap())
+    throw io::DatasetError(file, "cells: must be a map PATIENT/SCENARIO/METHOD: {...}");
   for (const auto& kv : cells) {
     const std::string key = kv.first.as<std::string>();
     if (!kv.second.IsMap()) throw io::DatasetError(file, "cells." + key + ": must be a map");
@@ -128,7 +132,8 @@ CheckOutcome check_run(const fs::path& run_dir, const fs::path& baseline_file) {
   std::map<std::string, const ResultRow*> run;
   for (const auto& r : rows) run[r.key()] = &r;
   CheckOutcome out;
-  if (!rows.empty() && !b.config_hash.empty() && rows.front().text("config_hash") != b.config_hash) {
+  if (!rows.empty() && !b.config_hash.empty() &&
+      rows.front().text("config_hash") != b.config_hash) {
     out.warnings.push_back(fmt::format(
         "the run's configuration ({}) is not the baseline's ({}): the comparison shows what the "
         "change of configuration did",
@@ -138,14 +143,16 @@ CheckOutcome check_run(const fs::path& run_dir, const fs::path& baseline_file) {
     const auto& base = b.cells.at(key);
     const auto it = run.find(key);
     if (it == run.end()) {
-      out.findings.push_back({key, "cell", base.at("status"), "missing", 0, 0, true, "not in the run"});
+      out.findings.push_back(
+          {key, "cell", base.at("status"), "missing", 0, 0, true, "not in the run"});
       continue;
     }
     const ResultRow& r = *it->second;
     ++out.cells_compared;
     const std::string was = base.at("status"), now = r.text("status");
     if (was == "ok" && now != "ok") {
-      out.findings.push_back({key, "status", was, now, 0, 0, true, "newly failing: " + r.text("message")});
+      out.findings.push_back(
+          {key, "status", was, now, 0, 0, true, "newly failing: " + r.text("message")});
       continue;
     }
     if (was != "ok" && now == "ok") {
@@ -158,29 +165,36 @@ CheckOutcome check_run(const fs::path& run_dir, const fs::path& baseline_file) {
       if (!bv && !rv) continue;
       ++out.metrics_compared;
       if (bv && !rv) {
-        out.findings.push_back({key, t.metric, base.at(t.metric), "", 0, t.tolerance, true, "no value now"});
+        out.findings.push_back(
+            {key, t.metric, base.at(t.metric), "", 0, t.tolerance, true, "no value now"});
         continue;
       }
       if (!bv) continue;  // a value the baseline did not have: nothing to compare
       const double change = *rv - *bv;
       const double worse = t.higher_is_worse ? change : -change;
       if (worse > t.tolerance + 1e-12) {
-        out.findings.push_back({key, t.metric, base.at(t.metric), r.text(t.metric), change, t.tolerance, true, ""});
+        out.findings.push_back(
+            {key, t.metric, base.at(t.metric), r.text(t.metric), change, t.tolerance, true, ""});
       } else if (-worse > t.tolerance + 1e-12) {
-        out.findings.push_back({key, t.metric, base.at(t.metric), r.text(t.metric), change, t.tolerance, false, ""});
+        out.findings.push_back(
+            {key, t.metric, base.at(t.metric), r.text(t.metric), change, t.tolerance, false, ""});
       }
     }
   }
   for (const auto& [key, r] : run) {
     if (!b.cells.count(key)) {
-      out.findings.push_back({key, "cell", "", r->text("status"), 0, 0, false, "not in the baseline"});
+      out.findings.push_back(
+          {key, "cell", "", r->text("status"), 0, 0, false, "not in the baseline"});
     }
   }
-  std::stable_sort(out.findings.begin(), out.findings.end(),
-                   [](const CheckFinding& a, const CheckFinding& c) { return a.regression > c.regression; });
+  std::stable_sort(
+      out.findings.begin(), out.findings.end(),
+      [](const CheckFinding& a, const CheckFinding& c) { return a.regression > c.regression; });
   for (const auto& f : out.findings) {
-    if (f.regression) ++out.regressions;
-    else if (f.note.empty() || f.note == "now finishes") ++out.improvements;
+    if (f.regression)
+      ++out.regressions;
+    else if (f.note.empty() || f.note == "now finishes")
+      ++out.improvements;
   }
   out.table = findings_table(out.findings);
   return out;
@@ -215,7 +229,8 @@ int update_baseline(const fs::path& run_dir, const fs::path& baseline_file) {
   o += "cells:\n";
   for (const auto& r : rows) {
     o += "  " + r.key() + ":\n    status: " + io::yaml_quoted(r.text("status")) + "\n";
-    if (!r.text("message").empty()) o += "    message: " + io::yaml_quoted(r.text("message")) + "\n";
+    if (!r.text("message").empty())
+      o += "    message: " + io::yaml_quoted(r.text("message")) + "\n";
     for (const auto& t : tolerances) {
       if (!r.text(t.metric).empty()) o += "    " + t.metric + ": " + r.text(t.metric) + "\n";
     }

@@ -13,7 +13,7 @@
 namespace tb::reports {
 
 struct Tolerance {
-  std::string metric;     // a results.csv column
+  std::string metric;  // a results.csv column
   bool higher_is_worse = true;
   double tolerance = 0.0;  // allowed worsening, in the metric's unit
 };

@@ -99,8 +99,8 @@ struct BarLayout {
   double group_x(std::size_t g, std::size_t n) const { return left + (g + 0.5) * w / n; }
 };
 
-const unsigned char kPalette[][3] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44}, {40, 39, 214},
-                                     {189, 103, 148}, {75, 86, 140}, {194, 119, 227}};
+const unsigned char kPalette[][3] = {{180, 119, 31},  {14, 127, 255}, {44, 160, 44},  {40, 39, 214},
+                                     {189, 103, 148}, {75, 86, 140},  {194, 119, 227}};
 
 }  // namespace
 
@@ -184,11 +184,16 @@ void write_bar_chart(const std::filesystem::path& stem, const BarChart& c) {
 std::string xml_escape(const std::string& s) {
   std::string o;
   for (const char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
   }
   return o;
 }

@@ -35,8 +35,8 @@ void write_line_plot_png(const std::filesystem::path& file, const LinePlot& plot
 // Grouped bar chart, like thesis figures 5.1-5.4: a group of bars per method, a bar per scenario.
 struct BarChart {
   std::string title, y_label;
-  std::vector<std::string> groups;  // x axis (methods)
-  std::vector<std::string> series;  // bars within a group (scenarios), with a legend
+  std::vector<std::string> groups;          // x axis (methods)
+  std::vector<std::string> series;          // bars within a group (scenarios), with a legend
   std::vector<std::vector<double>> values;  // [series][group]; NaN: no bar (no value)
   int width = 900, height = 460;
 };

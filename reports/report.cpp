@@ -213,7 +213,9 @@ struct Writer {
   std::vector<Block> doc;
   ReportOutcome outcome;
 
-  void heading(const std::string& t, int level = 2) { doc.push_back({Block::Heading, level, t, {}}); }
+  void heading(const std::string& t, int level = 2) {
+    doc.push_back({Block::Heading, level, t, {}});
+  }
   void text(const std::string& t) { doc.push_back({Block::Text, 0, t, {}}); }
   void table(const std::string& caption, CsvTable t) {
     doc.push_back({Block::Table, 0, caption, std::move(t)});
@@ -329,9 +331,8 @@ void Writer::poses() {
 
 void Writer::segmentation() {
   const bool ind = set == ThesisSet::Independent;
-  const std::array<std::string, 3> ids =
-      ind ? std::array<std::string, 3>{"B_6", "B_7", "B_8"}
-          : std::array<std::string, 3>{"B_3", "B_4", "B_5"};
+  const std::array<std::string, 3> ids = ind ? std::array<std::string, 3>{"B_6", "B_7", "B_8"}
+                                             : std::array<std::string, 3>{"B_3", "B_4", "B_5"};
   const std::array<std::string, 3> metrics = {"jaccard", "dice", "missing_area"};
   const std::array<std::string, 4> segs = {"wPC_F", "rPC_F", "rPC_R", "rPC_L"};
   // per metric, per segment: the patients' values
@@ -363,8 +364,8 @@ void Writer::segmentation() {
   s.header = {"segment",  "jaccard_mean",          "jaccard_std",          "dice_mean",
               "dice_std", "missing_area_mean_pct", "missing_area_std_pct", "patients"};
   CsvTable cmp;
-  cmp.header = {"segment", "Jaccard", "thesis", "Δ", "Dice", "thesis", "Δ", "missing (%)",
-                "thesis", "Δ"};
+  cmp.header = {"segment", "Jaccard", "thesis",      "Δ",      "Dice",
+                "thesis",  "Δ",       "missing (%)", "thesis", "Δ"};
   std::array<std::optional<ReferenceTable>, 3> refs = {reference(ids[0]), reference(ids[1]),
                                                        reference(ids[2])};
   for (const std::size_t k : {std::size_t{0}, std::size_t{1}, std::size_t{3}, std::size_t{2}}) {
@@ -429,25 +430,26 @@ int thesis_scenario(const std::string& s) {
 }
 
 void Writer::registration_tables() {
-  heading("Registration and the model against the reference (thesis tables B.9–B.24, figures "
-          "5.1–5.4)");
-  text("Per patient and method, one table per scenario and metric in `tables/` (thesis layout: a "
-       "row per patient, then Average / Median / Standard deviation; a failed cell is empty and "
-       "named in the `failed` column). Below: the Average and Median rows beside the thesis's. "
-       "Times are the registration of both lateral views (pre-alignment, coarse and fine ICP), in "
-       "seconds.");
+  heading(
+      "Registration and the model against the reference (thesis tables B.9–B.24, figures "
+      "5.1–5.4)");
+  text(
+      "Per patient and method, one table per scenario and metric in `tables/` (thesis layout: a "
+      "row per patient, then Average / Median / Standard deviation; a failed cell is empty and "
+      "named in the `failed` column). Below: the Average and Median rows beside the thesis's. "
+      "Times are the registration of both lateral views (pre-alignment, coarse and fine ICP), in "
+      "seconds.");
   for (const RegMetric& rm : kRegMetrics) {
     CsvTable cmp;
-    cmp.header = {"scenario", "method", "average", "thesis", "Δ", "median", "thesis", "Δ",
-                  "cells"};
+    cmp.header = {"scenario", "method", "average", "thesis", "Δ", "median", "thesis", "Δ", "cells"};
     BarChart chart;
     chart.title = std::string(rm.title) + " (" + rm.unit + "), average over patients";
     chart.y_label = rm.unit;
     chart.groups = run.methods;
     for (const auto& sc : run.scenarios) {
       const int k = thesis_scenario(sc);
-      const std::string id = k >= 0 ? fmt::format("B_{}", rm.first_number + k)
-                                    : std::string(rm.column) + "_" + sc;
+      const std::string id =
+          k >= 0 ? fmt::format("B_{}", rm.first_number + k) : std::string(rm.column) + "_" + sc;
       ThesisTable t;
       t.header = {"patient", "from"};
       t.header.insert(t.header.end(), run.methods.begin(), run.methods.end());
@@ -480,7 +482,8 @@ void Writer::registration_tables() {
       for (std::size_t m = 0; m < run.methods.size(); ++m) {
         const auto& v = per_method[m];
         const eval::TableSummary sum = eval::table_summary(v);
-        const Opt avg = v.empty() ? Opt() : Opt(sum.average), med = v.empty() ? Opt() : Opt(sum.median);
+        const Opt avg = v.empty() ? Opt() : Opt(sum.average),
+                  med = v.empty() ? Opt() : Opt(sum.median);
         Opt t_avg, t_med;
         if (ref) {
           const int col = ref->column(run.methods[m]);
@@ -508,18 +511,31 @@ void Writer::registration_tables() {
 
 void Writer::extra_tables() {
   heading("Beyond the thesis: transform errors and distance percentiles");
-  text("The synthetic datasets know the true motion of every view (`ground_truth/frames.csv`): "
-       "the rotation error of each lateral view's estimated transform, and its translation error "
-       "at the lateral cloud's centroid. Over the lateral views (two per patient) of the cells "
-       "that finished.");
+  text(
+      "The synthetic datasets know the true motion of every view (`ground_truth/frames.csv`): "
+      "the rotation error of each lateral view's estimated transform, and its translation error "
+      "at the lateral cloud's centroid. Over the lateral views (two per patient) of the cells "
+      "that finished.");
   CsvTable te;
-  te.header = {"scenario", "method", "views", "rotation_error_mean_deg",
-               "rotation_error_median_deg", "rotation_error_p90_deg", "translation_error_mean_mm",
-               "translation_error_median_mm", "translation_error_p90_mm",
+  te.header = {"scenario",
+               "method",
+               "views",
+               "rotation_error_mean_deg",
+               "rotation_error_median_deg",
+               "rotation_error_p90_deg",
+               "translation_error_mean_mm",
+               "translation_error_median_mm",
+               "translation_error_p90_mm",
                "views_within_2deg_10mm"};
   CsvTable pc;
-  pc.header = {"scenario", "method", "cells", "median_ref_to_model_mm", "p95_ref_to_model_mm",
-               "rms_ref_to_model_mm", "median_model_to_ref_mm", "p95_model_to_ref_mm",
+  pc.header = {"scenario",
+               "method",
+               "cells",
+               "median_ref_to_model_mm",
+               "p95_ref_to_model_mm",
+               "rms_ref_to_model_mm",
+               "median_model_to_ref_mm",
+               "p95_model_to_ref_mm",
                "hausdorff_mm"};
   for (const auto& sc : run.scenarios) {
     for (const auto& m : run.methods) {
@@ -537,9 +553,9 @@ void Writer::extra_tables() {
           tr.push_back(*t);
           if (*r <= 2.0 && *t <= 10.0) ++within;
         }
-        for (const char* col : {"median_ref_to_model_mm", "p95_ref_to_model_mm",
-                                "rms_ref_to_model_mm", "median_model_to_ref_mm",
-                                "p95_model_to_ref_mm", "hausdorff_mm"}) {
+        for (const char* col :
+             {"median_ref_to_model_mm", "p95_ref_to_model_mm", "rms_ref_to_model_mm",
+              "median_model_to_ref_mm", "p95_model_to_ref_mm", "hausdorff_mm"}) {
           if (const Opt v = c->number(col)) d[col].push_back(*v);
         }
       }
@@ -552,21 +568,21 @@ void Writer::extra_tables() {
                          fixed(stat(rot, 50), 2), fixed(stat(rot, 90), 2), fixed(mean_of(tr), 2),
                          fixed(stat(tr, 50), 2), fixed(stat(tr, 90), 2),
                          rot.empty() ? "" : fmt::format("{}/{}", within, rot.size())});
-      pc.rows.push_back({sc, m, std::to_string(d["hausdorff_mm"].size()),
-                         fixed(mean_of(d["median_ref_to_model_mm"]), 2),
-                         fixed(mean_of(d["p95_ref_to_model_mm"]), 2),
-                         fixed(mean_of(d["rms_ref_to_model_mm"]), 2),
-                         fixed(mean_of(d["median_model_to_ref_mm"]), 2),
-                         fixed(mean_of(d["p95_model_to_ref_mm"]), 2),
-                         fixed(mean_of(d["hausdorff_mm"]), 2)});
+      pc.rows.push_back(
+          {sc, m, std::to_string(d["hausdorff_mm"].size()),
+           fixed(mean_of(d["median_ref_to_model_mm"]), 2),
+           fixed(mean_of(d["p95_ref_to_model_mm"]), 2), fixed(mean_of(d["rms_ref_to_model_mm"]), 2),
+           fixed(mean_of(d["median_model_to_ref_mm"]), 2),
+           fixed(mean_of(d["p95_model_to_ref_mm"]), 2), fixed(mean_of(d["hausdorff_mm"]), 2)});
     }
   }
   write_table("transform_errors", te);
   write_table("distance_percentiles", pc);
   table("Transform errors per scenario and method (`tables/transform_errors.csv`).", te);
-  table("Distance percentiles, averaged over the patients (`tables/distance_percentiles.csv`): "
-        "the thesis gave only the means and the Hausdorff distance.",
-        pc);
+  table(
+      "Distance percentiles, averaged over the patients (`tables/distance_percentiles.csv`): "
+      "the thesis gave only the means and the Hausdorff distance.",
+      pc);
 }
 
 void Writer::failed_cells() {
@@ -645,7 +661,8 @@ ReportOutcome write_report(const ReportOptions& options) {
   if (run.rows.empty()) {
     throw std::runtime_error((options.run / "results.csv").string() + ": no rows to report");
   }
-  Writer w{run, options.out.empty() ? options.run : options.out, {}, {}, {}, ThesisSet::Main, {}, {}};
+  Writer w{run, options.out.empty() ? options.run : options.out, {}, {}, {}, ThesisSet::Main, {},
+           {}};
   w.tables = w.out / "tables";
   w.figures = w.out / "figures";
   fs::create_directories(w.tables);
@@ -672,14 +689,16 @@ ReportOutcome write_report(const ReportOptions& options) {
       run.patients.size(), get("git_revision"), run.rows.size(), run.scenarios.size(),
       run.methods.size(), run.patients.size(),
       w.set == ThesisSet::Independent ? "independent-set" : "main-set"));
-  w.text("Δ is ours minus the thesis's. The thesis measured real patients; a synthetic dataset "
-         "is not those patients, so the differences say how our data and pipeline compare with "
-         "its recordings, not whether either is right.");
+  w.text(
+      "Δ is ours minus the thesis's. The thesis measured real patients; a synthetic dataset "
+      "is not those patients, so the differences say how our data and pipeline compare with "
+      "its recordings, not whether either is right.");
   const CsvTable head = headline(run, w.ref_dir);
   w.heading("Headline");
-  w.table("Mean distance from the reference to the model (mm), average over the patients' "
-          "finished cells; the thesis's in brackets (tables B.13–B.16).",
-          head);
+  w.table(
+      "Mean distance from the reference to the model (mm), average over the patients' "
+      "finished cells; the thesis's in brackets (tables B.13–B.16).",
+      head);
   w.failed_cells();
   w.poses();
   w.segmentation();

@@ -12,9 +12,9 @@ namespace tb::reports {
 namespace {
 
 std::vector<std::string> make_columns() {
-  std::vector<std::string> c = {"patient",        "scenario",     "method",        "status",
-                                "message",        "site",         "profile",       "schema_version",
-                                "git_revision",   "config_hash",  "footage_frames"};
+  std::vector<std::string> c = {"patient",      "scenario",    "method",        "status",
+                                "message",      "site",        "profile",       "schema_version",
+                                "git_revision", "config_hash", "footage_frames"};
   for (const char* v : {"left", "frontal", "right"}) c.push_back(std::string("frame_") + v);
   for (const char* v : {"left", "frontal", "right"}) c.push_back(std::string("pose_hit_") + v);
   for (const char* v : {"left", "frontal", "right"})
@@ -102,7 +102,8 @@ CsvRow ResultRow::cells() const {
 
 ResultRow ResultRow::from_cells(const CsvRow& header, const CsvRow& cells) {
   ResultRow r;
-  for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) r.cells_[header[i]] = cells[i];
+  for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i)
+    r.cells_[header[i]] = cells[i];
   return r;
 }
 

@@ -27,13 +27,13 @@ bool is_timing_column(const std::string& column);
 // One row: cells by column name; an absent or empty cell is "no value".
 class ResultRow {
  public:
-  void set(const std::string& column, std::string value);  // throws on an unknown column
+  void set(const std::string& column, std::string value);            // throws on an unknown column
   void set(const std::string& column, std::optional<double> value);  // shortest round-trip text
   void set_flag(const std::string& column, std::optional<bool> value);  // "true" / "false"
   const std::string& text(const std::string& column) const;
   std::optional<double> number(const std::string& column) const;  // empty or unparsable: nullopt
-  std::string key() const;  // patient/scenario/method
-  CsvRow cells() const;     // in results_columns() order
+  std::string key() const;                                        // patient/scenario/method
+  CsvRow cells() const;                                           // in results_columns() order
   static ResultRow from_cells(const CsvRow& header, const CsvRow& cells);
 
  private:

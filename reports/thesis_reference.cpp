@@ -71,7 +71,8 @@ ReferenceTable read_reference_table(const std::filesystem::path& dir, const std:
     std::size_t start = 0;
     for (;;) {
       const auto tab = line.find('\t', start);
-      cells.push_back(line.substr(start, tab == std::string::npos ? std::string::npos : tab - start));
+      cells.push_back(
+          line.substr(start, tab == std::string::npos ? std::string::npos : tab - start));
       if (tab == std::string::npos) break;
       start = tab + 1;
     }

@@ -12,8 +12,8 @@
 namespace tb::reports {
 
 struct ReferenceTable {
-  std::string id;       // "5_1", "B_13", ...
-  std::string caption;  // the first line, without "# "
+  std::string id;                              // "5_1", "B_13", ...
+  std::string caption;                         // the first line, without "# "
   std::vector<std::vector<std::string>> rows;  // tab-separated cells, caption excluded
 
   // The first row whose first cell equals `label` (case-insensitive), or nullptr.

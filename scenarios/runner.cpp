@@ -53,7 +53,7 @@ struct PatientContext {
   std::optional<pose::PatientPoses> poses;
   std::optional<model::ReferenceScan> reference;
   model::ViewCache cloud_cache;  // clouds the patient's scenarios share (S2-S4: the same wPC)
-  ResultRow base;  // the patient-level columns (site, pose hits, segmentation scores)
+  ResultRow base;                // the patient-level columns (site, pose hits, segmentation scores)
   double time_poses_ms = 0.0;
   int groups_left = 0;  // (patient, scenario) groups still to run; at 0 the context is freed
 };
@@ -212,7 +212,8 @@ void Runner::plan() {
     for (const auto& [k, v] : c_.overrides_for(m)) mc.overrides[k] = v;
     const double half_cap = c_.cell_time_cap_s / 2.0;
     const auto it = mc.overrides.find("time_cap_s");
-    mc.overrides["time_cap_s"] = it == mc.overrides.end() ? half_cap : std::min(it->second, half_cap);
+    mc.overrides["time_cap_s"] =
+        it == mc.overrides.end() ? half_cap : std::min(it->second, half_cap);
     try {
       (void)reg::make_method(m, mc);
     } catch (const std::exception& e) {
@@ -248,10 +249,10 @@ void Runner::open_results() {
           for (const auto& m : c_.methods) planned.insert(p + "/" + s.name + "/" + m);
       for (auto& row : reports::read_results(results_file_, true)) {
         if (row.text("config_hash") != hash_) {
-          throw std::invalid_argument(
-              results_file_.string() + ": made with configuration " + row.text("config_hash") +
-              ", this sweep's is " + hash_ + " (" + c_.file.string() +
-              "): resume it with the same sweep, or pass --fresh");
+          throw std::invalid_argument(results_file_.string() + ": made with configuration " +
+                                      row.text("config_hash") + ", this sweep's is " + hash_ +
+                                      " (" + c_.file.string() +
+                                      "): resume it with the same sweep, or pass --fresh");
         }
         if (planned.count(row.key()) && done_keys_.insert(row.key()).second) {
           kept.push_back(std::move(row));
@@ -473,7 +474,8 @@ SweepOutcome Runner::run() {
                   io::yaml_quoted(fs::absolute(o_.dataset).string()),
                   io::yaml_quoted(io::read_dataset_info(o_.dataset).name), hash_,
                   io::yaml_quoted(revision_), o_.jobs, now_text(), outcome_.cells));
-  log(fmt::format("sweep {} ({}) on {}: {} cells, {} already in results.csv, {} groups on {} "
+  log(
+      fmt::format("sweep {} ({}) on {}: {} cells, {} already in results.csv, {} groups on {} "
                   "worker(s); configuration {}, revision {}",
                   c_.name, c_.file.string(), o_.dataset.string(), outcome_.cells, outcome_.resumed,
                   queue_.size(), o_.jobs, hash_, revision_));

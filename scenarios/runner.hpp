@@ -22,9 +22,9 @@
 namespace tb::sweep {
 
 struct Progress {
-  int done = 0, total = 0;   // cells of this sweep, with the ones resumed
-  std::string cell;          // patient/scenario/method just finished
-  std::string status;        // its status
+  int done = 0, total = 0;  // cells of this sweep, with the ones resumed
+  std::string cell;         // patient/scenario/method just finished
+  std::string status;       // its status
   double cell_seconds = 0.0;
   double eta_seconds = -1.0;  // -1: unknown yet
 };
@@ -33,9 +33,9 @@ struct SweepOptions {
   std::filesystem::path dataset, out;
   scenarios::SweepConfig config;
   int jobs = 1;
-  bool resume = false;       // keep OUT/results.csv's rows, compute the missing cells
-  bool fresh = false;        // replace an existing OUT/results.csv
-  bool save_models = true;   // OUT/models/<patient>/<scenario>_<method>.ply
+  bool resume = false;      // keep OUT/results.csv's rows, compute the missing cells
+  bool fresh = false;       // replace an existing OUT/results.csv
+  bool save_models = true;  // OUT/models/<patient>/<scenario>_<method>.ply
   model::ReconstructOptions reconstruct;
   std::function<void(const Progress&)> on_progress;  // called under a lock, in finish order
   std::function<void(const std::string&)> on_log;    // every log line (also in OUT/sweep.log)

@@ -1,10 +1,10 @@
 #include "scenarios/sweep.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <set>
-
-#include <fmt/format.h>
 
 #include "pipeline/io/hash.hpp"
 #include "pipeline/io/yaml_util.hpp"
@@ -113,11 +113,13 @@ SweepConfig load_sweep(const fs::path& file) {
   if (root["params"]) c.params = number_map(root["params"], "params", file);
   if (root["method_params"]) {
     const YAML::Node m = root["method_params"];
-    if (!m.IsMap()) throw io::DatasetError(file, "method_params: must be a map METHOD: {NAME: NUMBER}");
+    if (!m.IsMap())
+      throw io::DatasetError(file, "method_params: must be a map METHOD: {NAME: NUMBER}");
     for (const auto& kv : m) {
       const std::string method = kv.first.as<std::string>();
       if (std::find(c.methods.begin(), c.methods.end(), method) == c.methods.end()) {
-        throw io::DatasetError(file, "method_params." + method + ": not one of the sweep's methods");
+        throw io::DatasetError(file,
+                               "method_params." + method + ": not one of the sweep's methods");
       }
       c.method_params[method] = number_map(kv.second, "method_params." + method, file);
     }

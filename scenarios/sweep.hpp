@@ -19,10 +19,10 @@ struct SweepConfig {
   std::filesystem::path file;  // where it was read from
   std::string name;
   std::string description;
-  std::vector<std::string> patients;  // empty: every patient of the dataset (`patients: all`)
-  std::vector<Scenario> scenarios;    // in sweep order, read from their files
-  std::vector<std::string> methods;   // registry names, in sweep order
-  std::string profile = "default";    // default | thesis
+  std::vector<std::string> patients;     // empty: every patient of the dataset (`patients: all`)
+  std::vector<Scenario> scenarios;       // in sweep order, read from their files
+  std::vector<std::string> methods;      // registry names, in sweep order
+  std::string profile = "default";       // default | thesis
   std::map<std::string, double> params;  // parameter overrides for every method
   std::map<std::string, std::map<std::string, double>> method_params;  // per method, on top
   // Wall-clock cap of one cell's registration: each of its two lateral views gets half of it as

@@ -9,18 +9,24 @@ namespace tb::io {
 
 const char* view_key(View v) {
   switch (v) {
-    case View::Left: return "left";
-    case View::Frontal: return "frontal";
-    case View::Right: return "right";
+    case View::Left:
+      return "left";
+    case View::Frontal:
+      return "frontal";
+    case View::Right:
+      return "right";
   }
   return "?";
 }
 
 const char* view_letter(View v) {
   switch (v) {
-    case View::Left: return "L";
-    case View::Frontal: return "F";
-    case View::Right: return "R";
+    case View::Left:
+      return "L";
+    case View::Frontal:
+      return "F";
+    case View::Right:
+      return "R";
   }
   return "?";
 }

@@ -25,7 +25,7 @@ struct FrameInterval {
 
 // annotations/poses.yaml: `intervals` is required; `manual` is optional (an annotator's picks).
 struct PoseAnnotations {
-  std::array<FrameInterval, 3> intervals{};         // indexed by View
+  std::array<FrameInterval, 3> intervals{};           // indexed by View
   std::optional<std::array<std::int64_t, 3>> manual;  // indexed by View
 
   const FrameInterval& interval(View v) const { return intervals[static_cast<int>(v)]; }

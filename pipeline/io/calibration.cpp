@@ -47,8 +47,8 @@ void emit_intrinsics(std::ostringstream& out, const char* name, const Intrinsics
       << "  fy: " << shortest(k.fy) << "\n"
       << "  cx: " << shortest(k.cx) << "\n"
       << "  cy: " << shortest(k.cy) << "\n"
-      << "  distortion: [" << shortest(k.distortion[0]) << ", " << shortest(k.distortion[1])
-      << ", " << shortest(k.distortion[2]) << ", " << shortest(k.distortion[3]) << ", "
+      << "  distortion: [" << shortest(k.distortion[0]) << ", " << shortest(k.distortion[1]) << ", "
+      << shortest(k.distortion[2]) << ", " << shortest(k.distortion[3]) << ", "
       << shortest(k.distortion[4]) << "]  # k1 k2 p1 p2 k3\n";
 }
 
@@ -63,9 +63,19 @@ void Calibration::validate(const std::filesystem::path& file) const {
 
 Calibration kinect_v1_default_calibration() {
   Calibration c;
-  c.depth = {640, 480, 594.214, 591.041, 339.308, 242.739,
+  c.depth = {640,
+             480,
+             594.214,
+             591.041,
+             339.308,
+             242.739,
              {-0.26386, 0.99967, -7.63e-4, 5.035e-3, -1.30536}};
-  c.color = {640, 480, 529.215, 525.564, 328.943, 267.481,
+  c.color = {640,
+             480,
+             529.215,
+             525.564,
+             328.943,
+             267.481,
              {0.26452, -0.83991, -1.99e-3, 1.44e-3, 0.91192}};
   Eigen::Matrix3d R;
   R << 0.99984629, 0.00126354, -0.01748723,  //
@@ -97,7 +107,8 @@ Calibration read_calibration(const std::filesystem::path& file) {
     const auto row = as_double_list(t[r], "T_color_depth[" + std::to_string(r) + "]", file, 4);
     for (int col = 0; col < 4; ++col) c.T_color_depth(r, col) = row[static_cast<std::size_t>(col)];
   }
-  c.depth_unit_mm = as_finite_double(require_key(root, "depth_unit_mm", file), "depth_unit_mm", file);
+  c.depth_unit_mm =
+      as_finite_double(require_key(root, "depth_unit_mm", file), "depth_unit_mm", file);
   c.validate(file);
   return c;
 }
@@ -122,8 +133,7 @@ bool depth_pixel_to_color(const Calibration& calibration, const CameraModel& dep
                           const CameraModel& color_camera, double u, double v, double z_mm,
                           Eigen::Vector2d& color_px) {
   const Eigen::Vector3d p_depth = depth_camera.back_project(u, v, z_mm);
-  const Eigen::Vector3d p_color =
-      (calibration.T_color_depth * p_depth.homogeneous()).head<3>();
+  const Eigen::Vector3d p_color = (calibration.T_color_depth * p_depth.homogeneous()).head<3>();
   if (p_color.z() <= 0.0) return false;
   color_px = color_camera.project(p_color);
   return true;

@@ -91,7 +91,8 @@ DepthRayTable::DepthRayTable(const CameraModel& camera)
     for (int u = 0; u < width_; ++u) {
       const Eigen::Vector2d r = camera.pixel_ray(u, v);
       rays_[static_cast<std::size_t>(v) * width_ + u] = r.cast<float>();
-      unit_rays_[static_cast<std::size_t>(v) * width_ + u] = Eigen::Vector3d(r.x(), r.y(), 1.0).normalized().cast<float>();
+      unit_rays_[static_cast<std::size_t>(v) * width_ + u] =
+          Eigen::Vector3d(r.x(), r.y(), 1.0).normalized().cast<float>();
     }
   }
 }

@@ -57,10 +57,11 @@ DatasetInfo read_dataset_info(const std::filesystem::path& dataset_dir) {
   for (std::size_t i = 0; i < patients.size(); ++i) {
     const std::string id = as_string(patients[i], "patients[" + std::to_string(i) + "]", file);
     if (!valid_patient_id(id)) {
-      throw DatasetError(file, "patient id '" + id +
-                                   "' may hold only letters, digits, '_', '-' and '.'");
+      throw DatasetError(file,
+                         "patient id '" + id + "' may hold only letters, digits, '_', '-' and '.'");
     }
-    if (!seen.insert(id).second) throw DatasetError(file, "patient id '" + id + "' is listed twice");
+    if (!seen.insert(id).second)
+      throw DatasetError(file, "patient id '" + id + "' is listed twice");
     info.patients.push_back(id);
   }
   return info;

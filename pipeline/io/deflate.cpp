@@ -15,19 +15,22 @@ constexpr std::size_t kBlockInput = std::size_t{1} << 16;  // input bytes per bl
 constexpr int kLitLenSymbols = 286, kEndOfBlock = 256;
 
 // Length symbols 257..285 (RFC 1951 §3.2.5): base length and extra bits.
-constexpr std::array<int, 29> kLengthBase = {3,  4,  5,  6,  7,  8,  9,  10, 11,  13,  15,  17,  19,  23, 27,
-                                             31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
+constexpr std::array<int, 29> kLengthBase = {3,  4,  5,  6,   7,   8,   9,   10,  11, 13,
+                                             15, 17, 19, 23,  27,  31,  35,  43,  51, 59,
+                                             67, 83, 99, 115, 131, 163, 195, 227, 258};
 constexpr std::array<int, 29> kLengthExtra = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
                                               2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
 // The order in which the code-length code's lengths are sent.
-constexpr std::array<int, 19> kCodeLengthOrder = {16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15};
+constexpr std::array<int, 19> kCodeLengthOrder = {16, 17, 18, 0, 8,  7, 9,  6, 10, 5,
+                                                  11, 4,  12, 3, 13, 2, 14, 1, 15};
 
 // For each match length 3..258: the index into the tables above (258 has a code of its own).
 const std::array<std::uint8_t, 259>& length_index() {
   static const std::array<std::uint8_t, 259> table = [] {
     std::array<std::uint8_t, 259> t{};
     for (int i = 0; i < 28; ++i) {
-      for (int len = kLengthBase[i]; len < kLengthBase[i] + (1 << kLengthExtra[i]) && len <= 258; ++len) {
+      for (int len = kLengthBase[i]; len < kLengthBase[i] + (1 << kLengthExtra[i]) && len <= 258;
+           ++len) {
         t[static_cast<std::size_t>(len)] = static_cast<std::uint8_t>(i);
       }
     }
@@ -42,7 +45,8 @@ const std::array<std::uint8_t, 259>& length_index() {
 // out) and the tree built again. At least two symbols get a code, so the code is complete.
 void huffman_lengths(const std::uint32_t* freq, int n, int limit, std::uint8_t* lengths) {
   std::vector<std::uint32_t> f(freq, freq + n);
-  int used = static_cast<int>(std::count_if(f.begin(), f.end(), [](std::uint32_t x) { return x > 0; }));
+  int used =
+      static_cast<int>(std::count_if(f.begin(), f.end(), [](std::uint32_t x) { return x > 0; }));
   for (int i = 0; i < n && used < 2; ++i) {
     if (f[static_cast<std::size_t>(i)] == 0) {
       f[static_cast<std::size_t>(i)] = 1;
@@ -71,8 +75,10 @@ void huffman_lengths(const std::uint32_t* freq, int n, int limit, std::uint8_t* 
     }
     depth.assign(child0.size(), 0);
     int longest = 0;
-    for (int node = static_cast<int>(child0.size()) - 1; node >= n; --node) {  // parents before children
-      for (const int c : {child0[static_cast<std::size_t>(node)], child1[static_cast<std::size_t>(node)]}) {
+    for (int node = static_cast<int>(child0.size()) - 1; node >= n;
+         --node) {  // parents before children
+      for (const int c :
+           {child0[static_cast<std::size_t>(node)], child1[static_cast<std::size_t>(node)]}) {
         depth[static_cast<std::size_t>(c)] = depth[static_cast<std::size_t>(node)] + 1;
         longest = std::max(longest, depth[static_cast<std::size_t>(c)]);
       }
@@ -81,7 +87,9 @@ void huffman_lengths(const std::uint32_t* freq, int n, int limit, std::uint8_t* 
     for (auto& x : f) x = (x + 1) / 2;
   }
   for (int i = 0; i < n; ++i) {
-    lengths[i] = f[static_cast<std::size_t>(i)] > 0 ? static_cast<std::uint8_t>(depth[static_cast<std::size_t>(i)]) : 0;
+    lengths[i] = f[static_cast<std::size_t>(i)] > 0
+                     ? static_cast<std::uint8_t>(depth[static_cast<std::size_t>(i)])
+                     : 0;
   }
 }
 
@@ -156,7 +164,8 @@ std::size_t run_length(const std::uint8_t* p, std::uint8_t b, std::size_t known,
     std::uint64_t w;
     std::memcpy(&w, p + r, 8);
     const std::uint64_t diff = w ^ pattern;
-    if (diff != 0) return r + static_cast<std::size_t>(__builtin_ctzll(diff)) / 8;  // first differing byte
+    if (diff != 0)
+      return r + static_cast<std::size_t>(__builtin_ctzll(diff)) / 8;  // first differing byte
     r += 8;
   }
 #endif
@@ -172,7 +181,7 @@ void zlib_compress_runs(const std::uint8_t* data, std::size_t n, std::vector<std
   // Bound: a literal takes at most 15 bits; a block header well under 400 bytes.
   const std::size_t start = out.size();
   out.resize(start + 2 + n * 15 / 8 + blocks * 400 + 16);
-  out[start] = 0x78;  // deflate, 32 KiB window
+  out[start] = 0x78;      // deflate, 32 KiB window
   out[start + 1] = 0x01;  // no dictionary, fastest; (0x78 * 256 + 0x01) % 31 == 0
   BitWriter bits(out.data() + start + 2);
 
@@ -254,19 +263,27 @@ void zlib_compress_runs(const std::uint8_t* data, std::size_t n, std::vector<std
     huffman_lengths(cl_freq.data(), 19, 7, cl_len.data());
     canonical_codes(cl_len.data(), 19, cl_code.data());
     int hclen = 19;
-    while (hclen > 4 && cl_len[static_cast<std::size_t>(kCodeLengthOrder[static_cast<std::size_t>(hclen - 1)])] == 0) --hclen;
+    while (
+        hclen > 4 &&
+        cl_len[static_cast<std::size_t>(kCodeLengthOrder[static_cast<std::size_t>(hclen - 1)])] ==
+            0)
+      --hclen;
 
     bits.put(block + 1 == blocks ? 1 : 0, 1);  // BFINAL
     bits.put(2, 2);                            // dynamic Huffman codes
     bits.put(static_cast<std::uint32_t>(hlit - 257), 5);
     bits.put(hdist - 1, 5);
     bits.put(static_cast<std::uint32_t>(hclen - 4), 4);
-    for (int k = 0; k < hclen; ++k) bits.put(cl_len[static_cast<std::size_t>(kCodeLengthOrder[static_cast<std::size_t>(k)])], 3);
+    for (int k = 0; k < hclen; ++k)
+      bits.put(cl_len[static_cast<std::size_t>(kCodeLengthOrder[static_cast<std::size_t>(k)])], 3);
     for (const auto& [sym, extra] : cl) {
       bits.put(cl_code[sym], cl_len[sym]);
-      if (sym == 16) bits.put(extra, 2);
-      else if (sym == 17) bits.put(extra, 3);
-      else if (sym == 18) bits.put(extra, 7);
+      if (sym == 16)
+        bits.put(extra, 2);
+      else if (sym == 17)
+        bits.put(extra, 3);
+      else if (sym == 18)
+        bits.put(extra, 7);
     }
     for (const std::uint16_t t : tokens) {
       if (t < 256) {

@@ -46,7 +46,8 @@ std::vector<FrameTruth> read_frame_truth(const std::filesystem::path& file) {
     const auto cells = split_csv(line);
     const std::string where = "line " + std::to_string(line_no);
     if (cells.size() != 19) {
-      throw DatasetError(file, where + ": expected 19 columns, found " + std::to_string(cells.size()));
+      throw DatasetError(file,
+                         where + ": expected 19 columns, found " + std::to_string(cells.size()));
     }
     FrameTruth t;
     if (!parse_frame_id(cells[0], t.frame_id)) {

@@ -32,8 +32,9 @@ FrameListing scan_frames(const std::filesystem::path& dir,
     if (us == std::string::npos || !parse_frame_id(stem.substr(0, us), f.id) ||
         !parse_frame_id(stem.substr(us + 1), f.timestamp_ms)) {
       out.problems.push_back(
-          {p, "frame name must be <id>_<timestamp_ms> with digits only (non-numeric frame id or "
-              "timestamp)"});
+          {p,
+           "frame name must be <id>_<timestamp_ms> with digits only (non-numeric frame id or "
+           "timestamp)"});
       continue;
     }
     f.id_text = stem.substr(0, us);
@@ -52,10 +53,10 @@ FrameListing scan_frames(const std::filesystem::path& dir,
   for (std::size_t i = 1; i < out.frames.size(); ++i) {
     if (out.frames[i].timestamp_ms < out.frames[i - 1].timestamp_ms) {
       out.problems.push_back(
-          {out.frames[i].path, "timestamp goes backwards: " +
-                                   std::to_string(out.frames[i].timestamp_ms) + " ms after " +
-                                   std::to_string(out.frames[i - 1].timestamp_ms) + " ms of frame " +
-                                   out.frames[i - 1].id_text});
+          {out.frames[i].path,
+           "timestamp goes backwards: " + std::to_string(out.frames[i].timestamp_ms) +
+               " ms after " + std::to_string(out.frames[i - 1].timestamp_ms) + " ms of frame " +
+               out.frames[i - 1].id_text});
     }
   }
   if (out.frames.empty() && out.problems.empty()) {

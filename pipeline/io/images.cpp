@@ -58,12 +58,18 @@ PngHeader png_header(const std::vector<unsigned char>& b) {
 
 const char* png_color_name(int color_type) {
   switch (color_type) {
-    case 0: return "grayscale";
-    case 2: return "RGB";
-    case 3: return "palette";
-    case 4: return "grayscale+alpha";
-    case 6: return "RGBA";
-    default: return "unknown";
+    case 0:
+      return "grayscale";
+    case 2:
+      return "RGB";
+    case 3:
+      return "palette";
+    case 4:
+      return "grayscale+alpha";
+    case 6:
+      return "RGBA";
+    default:
+      return "unknown";
   }
 }
 
@@ -80,9 +86,11 @@ cv::Mat decode_checked(const std::vector<unsigned char>& bytes, int flags,
                        const std::filesystem::path& file) {
   if (bytes.empty()) throw DatasetError(file, "image file is empty");
   if (is_png(bytes)) {
-    if (!png_complete(bytes)) throw DatasetError(file, "PNG is truncated (no IEND chunk at the end)");
+    if (!png_complete(bytes))
+      throw DatasetError(file, "PNG is truncated (no IEND chunk at the end)");
   } else if (is_jpeg(bytes)) {
-    if (!jpeg_complete(bytes)) throw DatasetError(file, "JPEG is truncated (no end-of-image marker)");
+    if (!jpeg_complete(bytes))
+      throw DatasetError(file, "JPEG is truncated (no end-of-image marker)");
   } else {
     throw DatasetError(file, "not a PNG or JPEG image (unrecognised signature)");
   }
@@ -134,7 +142,8 @@ std::vector<unsigned char> read_file_bytes(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary | std::ios::ate);
   if (!in) {
     std::error_code ec;
-    throw DatasetError(file, std::filesystem::exists(file, ec) ? "cannot be read" : "file is missing");
+    throw DatasetError(file,
+                       std::filesystem::exists(file, ec) ? "cannot be read" : "file is missing");
   }
   const auto size = in.tellg();
   if (size < 0) throw DatasetError(file, "cannot be read");
@@ -145,8 +154,8 @@ std::vector<unsigned char> read_file_bytes(const std::filesystem::path& file) {
   return bytes;
 }
 
-cv::Mat decode_depth_png(const std::vector<unsigned char>& bytes,
-                         const std::filesystem::path& file, std::optional<cv::Size> expected) {
+cv::Mat decode_depth_png(const std::vector<unsigned char>& bytes, const std::filesystem::path& file,
+                         std::optional<cv::Size> expected) {
   if (!is_png(bytes)) {
     throw DatasetError(file, bytes.empty() ? "image file is empty"
                                            : "depth frame is not a PNG (unrecognised signature)");
@@ -174,8 +183,8 @@ cv::Mat read_color_image(const std::filesystem::path& file, std::optional<cv::Si
   if (is_png(bytes) && bytes.size() >= 33) {
     const PngHeader h = png_header(bytes);
     if (h.bit_depth != 8) {
-      throw DatasetError(file, "color image must be 8-bit, found " + std::to_string(h.bit_depth) +
-                                   "-bit");
+      throw DatasetError(
+          file, "color image must be 8-bit, found " + std::to_string(h.bit_depth) + "-bit");
     }
   }
   const cv::Mat m = decode_checked(bytes, cv::IMREAD_COLOR, file);
@@ -219,7 +228,8 @@ void put_chunk(std::vector<unsigned char>& out, const char type[4], const unsign
 }
 
 // zlib stream of `raw` by libdeflate at `level` (1..12) into `packed`; returns its size.
-std::size_t libdeflate_compress(const std::vector<unsigned char>& raw, int level, std::vector<unsigned char>& packed) {
+std::size_t libdeflate_compress(const std::vector<unsigned char>& raw, int level,
+                                std::vector<unsigned char>& packed) {
   // One compressor per thread, kept from frame to frame (it holds ~1 MB of tables).
   struct Compressor {
     int level = 0;
@@ -235,7 +245,8 @@ std::size_t libdeflate_compress(const std::vector<unsigned char>& raw, int level
   }
   libdeflate_compressor* c = compressor.c.get();
   packed.resize(libdeflate_zlib_compress_bound(c, raw.size()));
-  const std::size_t n = libdeflate_zlib_compress(c, raw.data(), raw.size(), packed.data(), packed.size());
+  const std::size_t n =
+      libdeflate_zlib_compress(c, raw.data(), raw.size(), packed.data(), packed.size());
   if (n == 0) throw std::runtime_error("libdeflate: compression failed");
   return n;
 }
@@ -304,7 +315,8 @@ void write_gray_png(const std::filesystem::path& file, const cv::Mat& m, int lev
 
 void write_depth_png(const std::filesystem::path& file, const cv::Mat& depth_mm,
                      int png_compression) {
-  if (depth_mm.type() != CV_16UC1) throw DatasetError(file, "depth image to write must be CV_16UC1");
+  if (depth_mm.type() != CV_16UC1)
+    throw DatasetError(file, "depth image to write must be CV_16UC1");
   write_gray_png(file, depth_mm, png_compression);
 }
 

@@ -92,8 +92,9 @@ void check_poses(const PoseAnnotations& poses, const std::vector<FrameRef>& dept
     const auto& iv = poses.interval(v);
     for (const std::int64_t id : {iv.first, iv.last}) {
       if (!has_id(depth, id)) {
-        problems.push_back({file, std::string("intervals.") + view_key(v) + " refers to depth frame " +
-                                      std::to_string(id) + ", which does not exist"});
+        problems.push_back({file, std::string("intervals.") + view_key(v) +
+                                      " refers to depth frame " + std::to_string(id) +
+                                      ", which does not exist"});
       }
     }
     if (poses.manual) {
@@ -149,8 +150,10 @@ PatientInspection inspect_patient(const std::filesystem::path& dataset_dir, cons
   r.depth = summarize(depth);
   r.color = summarize(color);
   if (decode_images) {
-    decode_all(paths_of(depth), [&](const auto& f) { read_depth_png(f, depth_size); }, problems);
-    decode_all(paths_of(color), [&](const auto& f) { read_color_image(f, color_size); }, problems);
+    decode_all(
+        paths_of(depth), [&](const auto& f) { read_depth_png(f, depth_size); }, problems);
+    decode_all(
+        paths_of(color), [&](const auto& f) { read_color_image(f, color_size); }, problems);
   }
 
   if (file_exists(paths.poses_yaml)) {
@@ -183,8 +186,9 @@ PatientInspection inspect_patient(const std::filesystem::path& dataset_dir, cons
     collect(problems, [&] {
       for (const auto& row : read_frame_truth(paths.frames_csv)) {
         if (!depth.empty() && !has_id(depth, row.frame_id)) {
-          throw DatasetError(paths.frames_csv, "row for depth frame " + std::to_string(row.frame_id) +
-                                                   ", which does not exist");
+          throw DatasetError(
+              paths.frames_csv,
+              "row for depth frame " + std::to_string(row.frame_id) + ", which does not exist");
         }
       }
     });
@@ -197,7 +201,8 @@ PatientInspection inspect_patient(const std::filesystem::path& dataset_dir, cons
     std::sort(labels.begin(), labels.end());
     r.label_images = labels.size();
     if (decode_images) {
-      decode_all(labels, [&](const auto& f) { read_label_png(f, depth_size); }, problems);
+      decode_all(
+          labels, [&](const auto& f) { read_label_png(f, depth_size); }, problems);
     }
   }
   return r;

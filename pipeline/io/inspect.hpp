@@ -17,7 +17,9 @@ struct StreamSummary {
   std::size_t frames = 0;
   std::int64_t first_timestamp_ms = 0;
   std::int64_t last_timestamp_ms = 0;
-  double span_s() const { return static_cast<double>(last_timestamp_ms - first_timestamp_ms) / 1000.0; }
+  double span_s() const {
+    return static_cast<double>(last_timestamp_ms - first_timestamp_ms) / 1000.0;
+  }
   // Frames per second over the span; 0 when there are fewer than two frames.
   double mean_rate_hz() const;
 };

@@ -20,11 +20,11 @@ enum class Type { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
 
 bool parse_type(const std::string& s, Type& t) {
   static const std::pair<const char*, Type> kNames[] = {
-      {"char", Type::Int8},     {"int8", Type::Int8},      {"uchar", Type::UInt8},
-      {"uint8", Type::UInt8},   {"short", Type::Int16},    {"int16", Type::Int16},
-      {"ushort", Type::UInt16}, {"uint16", Type::UInt16},  {"int", Type::Int32},
-      {"int32", Type::Int32},   {"uint", Type::UInt32},    {"uint32", Type::UInt32},
-      {"float", Type::Float32}, {"float32", Type::Float32}, {"double", Type::Float64},
+      {"char", Type::Int8},      {"int8", Type::Int8},       {"uchar", Type::UInt8},
+      {"uint8", Type::UInt8},    {"short", Type::Int16},     {"int16", Type::Int16},
+      {"ushort", Type::UInt16},  {"uint16", Type::UInt16},   {"int", Type::Int32},
+      {"int32", Type::Int32},    {"uint", Type::UInt32},     {"uint32", Type::UInt32},
+      {"float", Type::Float32},  {"float32", Type::Float32}, {"double", Type::Float64},
       {"float64", Type::Float64}};
   for (const auto& [name, type] : kNames) {
     if (s == name) {
@@ -38,13 +38,17 @@ bool parse_type(const std::string& s, Type& t) {
 std::size_t type_size(Type t) {
   switch (t) {
     case Type::Int8:
-    case Type::UInt8: return 1;
+    case Type::UInt8:
+      return 1;
     case Type::Int16:
-    case Type::UInt16: return 2;
+    case Type::UInt16:
+      return 2;
     case Type::Int32:
     case Type::UInt32:
-    case Type::Float32: return 4;
-    case Type::Float64: return 8;
+    case Type::Float32:
+      return 4;
+    case Type::Float64:
+      return 8;
   }
   return 0;
 }
@@ -80,14 +84,43 @@ class BodyReader {
     pos_ += n;
     if (enc_ == Encoding::BinaryBE) std::reverse(tmp, tmp + n);
     switch (t) {
-      case Type::Int8: { std::int8_t v; std::memcpy(&v, tmp, 1); return v; }
-      case Type::UInt8: return tmp[0];
-      case Type::Int16: { std::int16_t v; std::memcpy(&v, tmp, 2); return v; }
-      case Type::UInt16: { std::uint16_t v; std::memcpy(&v, tmp, 2); return v; }
-      case Type::Int32: { std::int32_t v; std::memcpy(&v, tmp, 4); return v; }
-      case Type::UInt32: { std::uint32_t v; std::memcpy(&v, tmp, 4); return v; }
-      case Type::Float32: { float v; std::memcpy(&v, tmp, 4); return static_cast<double>(v); }
-      case Type::Float64: { double v; std::memcpy(&v, tmp, 8); return v; }
+      case Type::Int8: {
+        std::int8_t v;
+        std::memcpy(&v, tmp, 1);
+        return v;
+      }
+      case Type::UInt8:
+        return tmp[0];
+      case Type::Int16: {
+        std::int16_t v;
+        std::memcpy(&v, tmp, 2);
+        return v;
+      }
+      case Type::UInt16: {
+        std::uint16_t v;
+        std::memcpy(&v, tmp, 2);
+        return v;
+      }
+      case Type::Int32: {
+        std::int32_t v;
+        std::memcpy(&v, tmp, 4);
+        return v;
+      }
+      case Type::UInt32: {
+        std::uint32_t v;
+        std::memcpy(&v, tmp, 4);
+        return v;
+      }
+      case Type::Float32: {
+        float v;
+        std::memcpy(&v, tmp, 4);
+        return static_cast<double>(v);
+      }
+      case Type::Float64: {
+        double v;
+        std::memcpy(&v, tmp, 8);
+        return v;
+      }
     }
     return 0.0;
   }
@@ -100,7 +133,8 @@ class BodyReader {
     while (pos_ < b_.size() && !std::isspace(b_[pos_])) ++pos_;
     const std::string token(reinterpret_cast<const char*>(b_.data() + start), pos_ - start);
     double v = 0.0;
-    if (!parse_number(token, v)) throw DatasetError(file_, "malformed PLY: '" + token + "' is not a number");
+    if (!parse_number(token, v))
+      throw DatasetError(file_, "malformed PLY: '" + token + "' is not a number");
     return v;
   }
 
@@ -145,10 +179,14 @@ Header parse_header(const std::vector<unsigned char>& bytes, const std::filesyst
     if (word == "format") {
       std::string fmt, version;
       ls >> fmt >> version;
-      if (fmt == "ascii") h.encoding = Encoding::Ascii;
-      else if (fmt == "binary_little_endian") h.encoding = Encoding::BinaryLE;
-      else if (fmt == "binary_big_endian") h.encoding = Encoding::BinaryBE;
-      else throw DatasetError(file, where + "unknown format '" + fmt + "'");
+      if (fmt == "ascii")
+        h.encoding = Encoding::Ascii;
+      else if (fmt == "binary_little_endian")
+        h.encoding = Encoding::BinaryLE;
+      else if (fmt == "binary_big_endian")
+        h.encoding = Encoding::BinaryBE;
+      else
+        throw DatasetError(file, where + "unknown format '" + fmt + "'");
       have_format = true;
     } else if (word == "element") {
       Element e;
@@ -200,8 +238,10 @@ void read_vertices(BodyReader& r, const Element& e, Mesh& m, const std::filesyst
   if (ix < 0 || iy < 0 || iz < 0) {
     throw DatasetError(file, "malformed PLY: vertex element lacks x, y or z");
   }
-  const int inx = find_property(e, "nx"), iny = find_property(e, "ny"), inz = find_property(e, "nz");
-  const int ir = find_property(e, "red"), ig = find_property(e, "green"), ib = find_property(e, "blue");
+  const int inx = find_property(e, "nx"), iny = find_property(e, "ny"),
+            inz = find_property(e, "nz");
+  const int ir = find_property(e, "red"), ig = find_property(e, "green"),
+            ib = find_property(e, "blue");
   const bool normals = inx >= 0 && iny >= 0 && inz >= 0;
   const bool colors = ir >= 0 && ig >= 0 && ib >= 0;
   std::vector<int> scalar_props;
@@ -227,7 +267,8 @@ void read_vertices(BodyReader& r, const Element& e, Mesh& m, const std::filesyst
         values[p] = r.read(prop.type);
       }
     }
-    const Eigen::Vector3d pos(values[static_cast<std::size_t>(ix)], values[static_cast<std::size_t>(iy)],
+    const Eigen::Vector3d pos(values[static_cast<std::size_t>(ix)],
+                              values[static_cast<std::size_t>(iy)],
                               values[static_cast<std::size_t>(iz)]);
     if (!pos.allFinite()) {
       throw DatasetError(file, "vertex " + std::to_string(v) + " has a non-finite coordinate");
@@ -236,7 +277,8 @@ void read_vertices(BodyReader& r, const Element& e, Mesh& m, const std::filesyst
     if (normals) {
       m.normals[v] = Eigen::Vector3d(values[static_cast<std::size_t>(inx)],
                                      values[static_cast<std::size_t>(iny)],
-                                     values[static_cast<std::size_t>(inz)]).cast<float>();
+                                     values[static_cast<std::size_t>(inz)])
+                         .cast<float>();
     }
     if (colors) {
       m.colors[v] = {static_cast<std::uint8_t>(values[static_cast<std::size_t>(ir)]),
@@ -244,7 +286,8 @@ void read_vertices(BodyReader& r, const Element& e, Mesh& m, const std::filesyst
                      static_cast<std::uint8_t>(values[static_cast<std::size_t>(ib)])};
     }
     for (std::size_t s = 0; s < scalar_props.size(); ++s) {
-      m.scalars[s].values[v] = static_cast<float>(values[static_cast<std::size_t>(scalar_props[s])]);
+      m.scalars[s].values[v] =
+          static_cast<float>(values[static_cast<std::size_t>(scalar_props[s])]);
     }
   }
 }
@@ -266,7 +309,9 @@ void read_faces(BodyReader& r, const Element& e, Mesh& m, const std::filesystem:
         continue;
       }
       const double n = r.read(prop.count_type);
-      if (n < 0 || n > 1000) throw DatasetError(file, "malformed PLY: face " + std::to_string(f) + " has " + std::to_string(n) + " vertices");
+      if (n < 0 || n > 1000)
+        throw DatasetError(file, "malformed PLY: face " + std::to_string(f) + " has " +
+                                     std::to_string(n) + " vertices");
       poly.clear();
       for (int k = 0; k < static_cast<int>(n); ++k) {
         const double idx = r.read(prop.type);
@@ -274,16 +319,19 @@ void read_faces(BodyReader& r, const Element& e, Mesh& m, const std::filesystem:
           if (idx < 0 || idx >= nverts) {
             throw DatasetError(file, "face " + std::to_string(f) + " refers to vertex " +
                                          std::to_string(static_cast<long long>(idx)) +
-                                         ", but there are only " + std::to_string(m.vertices.size()));
+                                         ", but there are only " +
+                                         std::to_string(m.vertices.size()));
           }
           poly.push_back(static_cast<int>(idx));
         }
       }
       if (static_cast<int>(p) == list_index) {
         if (poly.size() < 3 && !poly.empty()) {
-          throw DatasetError(file, "malformed PLY: face " + std::to_string(f) + " has fewer than 3 vertices");
+          throw DatasetError(
+              file, "malformed PLY: face " + std::to_string(f) + " has fewer than 3 vertices");
         }
-        for (std::size_t k = 2; k < poly.size(); ++k) m.faces.emplace_back(poly[0], poly[k - 1], poly[k]);
+        for (std::size_t k = 2; k < poly.size(); ++k)
+          m.faces.emplace_back(poly[0], poly[k - 1], poly[k]);
       }
     }
   }
@@ -331,7 +379,8 @@ void write_ply(const std::filesystem::path& file, const Mesh& m, PlyFormat forma
   const bool normals = m.normals.size() == n && n > 0;
   const bool colors = m.colors.size() == n && n > 0;
   for (const auto& s : m.scalars) {
-    if (s.values.size() != n) throw DatasetError(file, "scalar field '" + s.name + "' has the wrong size");
+    if (s.values.size() != n)
+      throw DatasetError(file, "scalar field '" + s.name + "' has the wrong size");
   }
   std::ostringstream out;
   out << "ply\nformat " << (format == PlyFormat::Ascii ? "ascii" : "binary_little_endian")
@@ -340,7 +389,8 @@ void write_ply(const std::filesystem::path& file, const Mesh& m, PlyFormat forma
   if (normals) out << "property float nx\nproperty float ny\nproperty float nz\n";
   if (colors) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   for (const auto& s : m.scalars) out << "property float " << s.name << "\n";
-  if (!m.faces.empty()) out << "element face " << m.faces.size() << "\nproperty list uchar int vertex_indices\n";
+  if (!m.faces.empty())
+    out << "element face " << m.faces.size() << "\nproperty list uchar int vertex_indices\n";
   out << "end_header\n";
   std::string body = out.str();
   if (format == PlyFormat::Ascii) {
@@ -348,8 +398,11 @@ void write_ply(const std::filesystem::path& file, const Mesh& m, PlyFormat forma
     for (std::size_t i = 0; i < n; ++i) {
       const auto& p = m.vertices[i];
       a << shortest(p.x()) << ' ' << shortest(p.y()) << ' ' << shortest(p.z());
-      if (normals) a << ' ' << shortest(m.normals[i].x()) << ' ' << shortest(m.normals[i].y()) << ' ' << shortest(m.normals[i].z());
-      if (colors) a << ' ' << int{m.colors[i][0]} << ' ' << int{m.colors[i][1]} << ' ' << int{m.colors[i][2]};
+      if (normals)
+        a << ' ' << shortest(m.normals[i].x()) << ' ' << shortest(m.normals[i].y()) << ' '
+          << shortest(m.normals[i].z());
+      if (colors)
+        a << ' ' << int{m.colors[i][0]} << ' ' << int{m.colors[i][1]} << ' ' << int{m.colors[i][2]};
       for (const auto& s : m.scalars) a << ' ' << shortest(s.values[i]);
       a << '\n';
     }
@@ -359,7 +412,9 @@ void write_ply(const std::filesystem::path& file, const Mesh& m, PlyFormat forma
     auto put = [&body](const void* p, std::size_t size) {
       body.append(static_cast<const char*>(p), size);
     };
-    body.reserve(body.size() + n * (12 + (normals ? 12 : 0) + (colors ? 3 : 0) + 4 * m.scalars.size()) + m.faces.size() * 13);
+    body.reserve(body.size() +
+                 n * (12 + (normals ? 12 : 0) + (colors ? 3 : 0) + 4 * m.scalars.size()) +
+                 m.faces.size() * 13);
     for (std::size_t i = 0; i < n; ++i) {
       put(m.vertices[i].data(), 12);
       if (normals) put(m.normals[i].data(), 12);

@@ -17,10 +17,10 @@ struct Mesh {
   };
 
   std::vector<Eigen::Vector3f> vertices;
-  std::vector<Eigen::Vector3i> faces;                 // triangles; empty for a cloud
-  std::vector<Eigen::Vector3f> normals;               // empty or one per vertex
-  std::vector<std::array<std::uint8_t, 3>> colors;    // empty or one per vertex (RGB)
-  std::vector<ScalarField> scalars;                   // extra per-vertex values
+  std::vector<Eigen::Vector3i> faces;               // triangles; empty for a cloud
+  std::vector<Eigen::Vector3f> normals;             // empty or one per vertex
+  std::vector<std::array<std::uint8_t, 3>> colors;  // empty or one per vertex (RGB)
+  std::vector<ScalarField> scalars;                 // extra per-vertex values
 
   bool is_cloud() const { return faces.empty(); }
 };

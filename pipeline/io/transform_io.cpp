@@ -21,8 +21,9 @@ void check_rigid(const Eigen::Matrix4d& T, const std::filesystem::path& file,
   const double orth = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (orth > kRigidTolerance) {
     std::ostringstream msg;
-    msg << what << " is not rigid: rotation is not orthonormal (max |R^T R - I| = "
-        << std::setprecision(3) << orth << " > 1e-6)";
+    msg << what
+        << " is not rigid: rotation is not orthonormal (max |R^T R - I| = " << std::setprecision(3)
+        << orth << " > 1e-6)";
     throw DatasetError(file, msg.str());
   }
   if (std::abs(R.determinant() - 1.0) > kRigidTolerance) {
@@ -50,7 +51,8 @@ Eigen::Matrix4d read_transform_txt(const std::filesystem::path& file) {
     ++count;
   }
   if (count != 16) {
-    throw DatasetError(file, "has " + std::to_string(count) + " numbers; expected 16 (a 4x4 matrix)");
+    throw DatasetError(file,
+                       "has " + std::to_string(count) + " numbers; expected 16 (a 4x4 matrix)");
   }
   check_rigid(T, file, "transform");
   return T;

@@ -35,8 +35,8 @@ YAML::Node load_yaml_file(const std::filesystem::path& file) {
 YAML::Node require_key(const YAML::Node& map, const std::string& key,
                        const std::filesystem::path& file, const std::string& context) {
   if (!map.IsMap()) {
-    throw DatasetError(file, "'" + (context.empty() ? std::string("document") : context) +
-                                 "' must be a mapping");
+    throw DatasetError(
+        file, "'" + (context.empty() ? std::string("document") : context) + "' must be a mapping");
   }
   YAML::Node node = map[key];
   if (!node.IsDefined() || node.IsNull()) {
@@ -105,8 +105,8 @@ std::int64_t as_frame_id(const YAML::Node& node, const std::string& key,
   if (!node.IsScalar()) throw DatasetError(file, "'" + key + "' must be a frame id");
   std::int64_t id = 0;
   if (!parse_frame_id(node.Scalar(), id)) {
-    throw DatasetError(file, "'" + key + "' must be a frame id (digits only), got '" +
-                                 node.Scalar() + "'");
+    throw DatasetError(
+        file, "'" + key + "' must be a frame id (digits only), got '" + node.Scalar() + "'");
   }
   return id;
 }
@@ -114,8 +114,8 @@ std::int64_t as_frame_id(const YAML::Node& node, const std::string& key,
 std::vector<double> as_double_list(const YAML::Node& node, const std::string& key,
                                    const std::filesystem::path& file, std::size_t expected_size) {
   if (!node.IsSequence() || node.size() != expected_size) {
-    throw DatasetError(file, "'" + key + "' must be a list of " + std::to_string(expected_size) +
-                                 " numbers");
+    throw DatasetError(
+        file, "'" + key + "' must be a list of " + std::to_string(expected_size) + " numbers");
   }
   std::vector<double> out;
   out.reserve(expected_size);
@@ -133,8 +133,8 @@ void reject_unknown_keys(const YAML::Node& map, const std::vector<std::string>& 
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw DatasetError(file, "unknown key '" + qualified(context, key) + "' (expected one of: " +
-                                   list + ")");
+      throw DatasetError(
+          file, "unknown key '" + qualified(context, key) + "' (expected one of: " + list + ")");
     }
   }
 }

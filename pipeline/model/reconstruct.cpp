@@ -1,9 +1,9 @@
 #include "pipeline/model/reconstruct.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "eval/transform_error.hpp"
 #include "pipeline/io/frame_truth.hpp"
@@ -277,9 +277,8 @@ Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r,
   return r;
 }
 
-Reconstruction reconstruct(const io::Patient& patient, const Scenario& sc,
-                           const reg::Method& fine, const ReconstructOptions& o,
-                           const pose::PatientPoses* poses) {
+Reconstruction reconstruct(const io::Patient& patient, const Scenario& sc, const reg::Method& fine,
+                           const ReconstructOptions& o, const pose::PatientPoses* poses) {
   return register_and_merge(patient, prepare_views(patient, sc, o, poses), fine, o);
 }
 

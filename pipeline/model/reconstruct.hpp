@@ -16,10 +16,10 @@
 #include "pipeline/cloud/depth_filters.hpp"
 #include "pipeline/cloud/outlier_removal.hpp"
 #include "pipeline/io/patient.hpp"
+#include "pipeline/model/scenario.hpp"
 #include "pipeline/pose/patient_poses.hpp"
 #include "pipeline/registration/view_registration.hpp"
 #include "pipeline/segmentation/segmentation.hpp"
-#include "pipeline/model/scenario.hpp"
 
 namespace tb::model {
 
@@ -95,8 +95,7 @@ Reconstruction reconstruct(const io::Patient& patient, const Scenario& scenario,
 // `cache`: clouds shared with the patient's other scenarios (the runner's), or none.
 Reconstruction prepare_views(const io::Patient& patient, const Scenario& scenario,
                              const ReconstructOptions& options,
-                             const pose::PatientPoses* poses = nullptr,
-                             ViewCache* cache = nullptr);
+                             const pose::PatientPoses* poses = nullptr, ViewCache* cache = nullptr);
 Reconstruction register_and_merge(const io::Patient& patient, Reconstruction views,
                                   const reg::Method& fine, const ReconstructOptions& options);
 

@@ -26,7 +26,8 @@ std::optional<ReferenceScan> load_reference(const io::Patient& patient) {
   ReferenceScan ref;
   ref.mesh = io::read_ply(paths.reference_ply);
   const Eigen::Matrix4d T = io::read_transform_txt(paths.T_frontal_reference_txt);
-  for (auto& p : ref.mesh.vertices) p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
+  for (auto& p : ref.mesh.vertices)
+    p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
   ref.mesh.normals.clear();
   if (!ref.mesh.faces.empty()) {  // a mesh: distances to its triangles; a cloud: to its points
     ref.index = std::make_shared<const eval::MeshDistance>(ref.mesh.vertices, ref.mesh.faces);
@@ -60,12 +61,11 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
   c.reference_to_model = eval::one_sided_distances(
       reference.mesh.vertices, eval::Surface{*points, no_faces}, options, "reference_to_model");
   c.model_to_reference =
-      reference.index
-          ? eval::one_sided_distances_to_mesh(*points, *reference.index, options,
-                                                "model_to_reference")
-          : eval::one_sided_distances(*points,
-                                      eval::Surface{reference.mesh.vertices, reference.mesh.faces},
-                                      options, "model_to_reference");
+      reference.index ? eval::one_sided_distances_to_mesh(*points, *reference.index, options,
+                                                          "model_to_reference")
+                      : eval::one_sided_distances(
+                            *points, eval::Surface{reference.mesh.vertices, reference.mesh.faces},
+                            options, "model_to_reference");
   c.hausdorff_mm = std::max(c.reference_to_model.stats.max, c.model_to_reference.stats.max);
   c.chamfer_mm = c.reference_to_model.stats.mean + c.model_to_reference.stats.mean;
   return c;

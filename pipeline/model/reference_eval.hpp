@@ -21,9 +21,9 @@
 namespace tb::model {
 
 struct ReferenceScan {
-  io::Mesh mesh;                     // in the camera frame of `frame_id`
+  io::Mesh mesh;                                    // in the camera frame of `frame_id`
   std::shared_ptr<const eval::MeshDistance> index;  // its triangles prepared once (null: a cloud)
-  std::int64_t frame_id = -1;        // the manual frontal pick; -1 when the dataset has none
+  std::int64_t frame_id = -1;         // the manual frontal pick; -1 when the dataset has none
   std::vector<io::FrameTruth> truth;  // frames.csv, when present
 };
 

@@ -37,7 +37,8 @@ std::vector<std::uint64_t> file_fingerprints(const std::vector<io::FrameRef>& fr
   for (long i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     std::ifstream in(frames[k].path, std::ios::binary);
-    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
     if ((!in.good() && !in.eof()) || bytes.empty()) {
       failed[k] = 1;
       continue;

@@ -200,8 +200,8 @@ ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::
   Eigen::Matrix4d T_coarse = v.T_pre;
   if (v.coarse.ok()) {
     const eval::NearestNeighbors nn(best_half.points);
-    const Eigen::Matrix3d dR = v.coarse.T_target_source.topLeftCorner<3, 3>() *
-                               v.T_pre.topLeftCorner<3, 3>().transpose();
+    const Eigen::Matrix3d dR =
+        v.coarse.T_target_source.topLeftCorner<3, 3>() * v.T_pre.topLeftCorner<3, 3>().transpose();
     v.coarse_turn_deg = Eigen::AngleAxisd(dR).angle() * 180.0 / M_PI;
     v.coarse_accepted = v.coarse_turn_deg <= p.max_coarse_turn_deg &&
                         alignment_rms(transformed(lateral, v.coarse.T_target_source), nn) <

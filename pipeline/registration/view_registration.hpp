@@ -78,11 +78,9 @@ std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral,
 // frontal view is its match and the pre-rotation turns that side away; when both views point
 // the same way, of the joint choices with opposite halves and directions the one with the
 // smaller summed nearest-neighbour RMS is taken.
-std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left,
-                                                  const cloud::ViewCloud& right,
-                                                  const cloud::ViewCloud& frontal,
-                                                  double pre_rotation_deg,
-                                                  LateralSides sides = LateralSides::LeftAtPositiveX);
+std::array<PreAlignment, 2> choose_pre_alignments(
+    const cloud::ViewCloud& left, const cloud::ViewCloud& right, const cloud::ViewCloud& frontal,
+    double pre_rotation_deg, LateralSides sides = LateralSides::LeftAtPositiveX);
 
 // `lateral` and `frontal` are the rPC clouds, each in its own depth camera frame; `pre` the
 // lateral view's pre-alignment.

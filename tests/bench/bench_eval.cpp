@@ -28,15 +28,18 @@ void BM_DistancesBothDirections(benchmark::State& state, tb::eval::TargetKind ki
   tb::eval::DistanceOptions o;
   o.target = kind;
   for (auto _ : state) {
-    const auto c = tb::eval::compare_surfaces({ref.vertices, ref.faces}, {mod.vertices, mod.faces}, o);
+    const auto c =
+        tb::eval::compare_surfaces({ref.vertices, ref.faces}, {mod.vertices, mod.faces}, o);
     benchmark::DoNotOptimize(c.hausdorff_mm);
   }
   state.counters["points_each"] = static_cast<double>(ref.vertices.size());
 }
 BENCHMARK_CAPTURE(BM_DistancesBothDirections, cloud_to_cloud, tb::eval::TargetKind::Cloud)
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_DistancesBothDirections, cloud_to_mesh, tb::eval::TargetKind::Mesh)
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

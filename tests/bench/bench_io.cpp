@@ -22,8 +22,8 @@ const tb::io::Patient& patient() {
 }
 
 void set_rate(benchmark::State& state, std::size_t frames) {
-  state.counters["frames_per_s"] =
-      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["frames_per_s"] = benchmark::Counter(
+      static_cast<double>(frames), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // One frame after another on one thread.
@@ -74,7 +74,12 @@ void BM_DecodeDepthOwnPatient(benchmark::State& state) {
   }
   set_rate(state, n);
 }
-BENCHMARK(BM_DecodeDepthOwnPatient)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_DecodeDepthOwnPatient)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -65,16 +65,30 @@ void BM_SensorModel(benchmark::State& state) {
   const Frame& f = frame();
   SensorParams p;
   switch (state.range(0)) {
-    case 0: p.lateral_noise = false; break;
-    case 1: p.projector_shadow = false; break;
-    case 2: p.edge_band = p.flying_pixels = false; break;
-    case 3: p.axial_noise = p.quantisation = false; break;
-    case 4: p.speckle_holes = p.grazing_dropout = false; break;
-    case 5: p = SensorParams::noise_free(); break;
-    default: break;
+    case 0:
+      p.lateral_noise = false;
+      break;
+    case 1:
+      p.projector_shadow = false;
+      break;
+    case 2:
+      p.edge_band = p.flying_pixels = false;
+      break;
+    case 3:
+      p.axial_noise = p.quantisation = false;
+      break;
+    case 4:
+      p.speckle_holes = p.grazing_dropout = false;
+      break;
+    case 5:
+      p = SensorParams::noise_free();
+      break;
+    default:
+      break;
   }
   Rng rng(1);
-  for (auto _ : state) benchmark::DoNotOptimize(simulate_depth(f.seen, f.rays, f.calib.depth.fx, p, rng).data);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(simulate_depth(f.seen, f.rays, f.calib.depth.fx, p, rng).data);
 }
 BENCHMARK(BM_SensorModel)->DenseRange(-1, 5)->Unit(benchmark::kMillisecond);
 
@@ -82,8 +96,10 @@ BENCHMARK(BM_SensorModel)->DenseRange(-1, 5)->Unit(benchmark::kMillisecond);
 void BM_ShadeColor(benchmark::State& state) {
   const Frame& f = frame();
   Rng rng(1);
-  const Eigen::Vector3d light = T_world_depth_camera(f.scene).inverse().topLeftCorner<3, 3>() * f.scene.light_dir_world;
-  for (auto _ : state) benchmark::DoNotOptimize(shade_color(f.seen, light, f.scene.ambient, ColorParams{}, rng).data);
+  const Eigen::Vector3d light =
+      T_world_depth_camera(f.scene).inverse().topLeftCorner<3, 3>() * f.scene.light_dir_world;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(shade_color(f.seen, light, f.scene.ambient, ColorParams{}, rng).data);
 }
 BENCHMARK(BM_ShadeColor)->Unit(benchmark::kMillisecond);
 

@@ -66,7 +66,8 @@ TEST(Distances, ConcentricSpheres) {
   EXPECT_NEAR(c2m.stats.max, 3.0, 1e-4);
   // The same against the mesh prepared once (the sweep's path): the same distances.
   const MeshDistance prepared(inner.vertices, inner.faces);
-  const OneSided again = one_sided_distances_to_mesh(outer.vertices, prepared, {}, "outer_to_inner");
+  const OneSided again =
+      one_sided_distances_to_mesh(outer.vertices, prepared, {}, "outer_to_inner");
   EXPECT_EQ(again.distances, c2m.distances);
   // Inner points to the outer mesh: 3 mm less the outer facets' sag, at most r(1 - cos(Δ/2)) for
   // a facet diagonal of Δ = √2° (1° rings and segments): 103·(1 - cos 0.707°) = 0.0078 mm.
@@ -126,13 +127,15 @@ TEST(Distances, BadInputIsAnError) {
 
 TEST(TransformError, KnownRotationAndTranslation) {
   Eigen::Matrix4d est = Eigen::Matrix4d::Identity();
-  est.topLeftCorner<3, 3>() = Eigen::AngleAxisd(10.0 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  est.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(10.0 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   est.topRightCorner<3, 1>() = Eigen::Vector3d(3, 4, 0);
   const TransformError e = transform_error(est, Eigen::Matrix4d::Identity());
   EXPECT_NEAR(e.rotation_deg, 10.0, 1e-12);
   EXPECT_NEAR(e.translation_mm, 5.0, 1e-12);
   // Small angles stay accurate (acos would lose them): 1e-6 degrees.
-  Eigen::Matrix3d tiny = Eigen::AngleAxisd(1e-6 * M_PI / 180, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  Eigen::Matrix3d tiny = Eigen::AngleAxisd(1e-6 * M_PI / 180, Eigen::Vector3d(1, 1, 0).normalized())
+                             .toRotationMatrix();
   EXPECT_NEAR(rotation_angle_deg(tiny), 1e-6, 1e-12);
   Eigen::Matrix3d half = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
   EXPECT_NEAR(rotation_angle_deg(half), 180.0, 1e-9);
@@ -142,7 +145,8 @@ TEST(TransformError, TranslationMeasuredAtTheObject) {
   // A 1° rotation about the camera's y axis, no translation, against the identity: at a body
   // 900 mm in front of the camera it moves the centroid by 900 * 2 sin(0.5°) mm.
   Eigen::Matrix4d est = Eigen::Matrix4d::Identity();
-  est.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  est.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const TransformError plain = transform_error(est, Eigen::Matrix4d::Identity());
   const TransformError at = transform_error_at(est, Eigen::Matrix4d::Identity(), {0, 0, 900});
   EXPECT_DOUBLE_EQ(plain.translation_mm, 0.0);
@@ -151,8 +155,10 @@ TEST(TransformError, TranslationMeasuredAtTheObject) {
   // The same rotation about the object itself moves its centre nowhere.
   Eigen::Matrix4d about = Eigen::Matrix4d::Identity();
   about.topLeftCorner<3, 3>() = est.topLeftCorner<3, 3>();
-  about.topRightCorner<3, 1>() = Eigen::Vector3d(0, 0, 900) - est.topLeftCorner<3, 3>() * Eigen::Vector3d(0, 0, 900);
-  EXPECT_NEAR(transform_error_at(about, Eigen::Matrix4d::Identity(), {0, 0, 900}).translation_mm, 0.0, 1e-9);
+  about.topRightCorner<3, 1>() =
+      Eigen::Vector3d(0, 0, 900) - est.topLeftCorner<3, 3>() * Eigen::Vector3d(0, 0, 900);
+  EXPECT_NEAR(transform_error_at(about, Eigen::Matrix4d::Identity(), {0, 0, 900}).translation_mm,
+              0.0, 1e-9);
 }
 
 TEST(RigidAlign, RecoversAKnownMotionOfACurvedSurface) {
@@ -162,7 +168,8 @@ TEST(RigidAlign, RecoversAKnownMotionOfACurvedSurface) {
   const TestMesh sampled = tb::testing::bumpy_surface(97, 150.0);
   Eigen::Matrix4d T_true = Eigen::Matrix4d::Identity();  // maps source onto target
   T_true.topLeftCorner<3, 3>() =
-      Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix();
+      Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d(0.2, 1, 0.1).normalized())
+          .toRotationMatrix();
   T_true.topRightCorner<3, 1>() = Eigen::Vector3d(4.0, -2.5, 3.0);
   const std::vector<Eigen::Vector3f> source = transformed(sampled.vertices, T_true.inverse());
   const AlignResult r = align_rigid(source, target.vertices);

@@ -47,8 +47,9 @@ TEST(Summary, TableRowsAreAverageMedianAndPopulationStdAsTheThesisPrints) {
   EXPECT_DOUBLE_EQ(t.median, 0.9);
   EXPECT_NEAR(t.std, std::sqrt((0.0001 + 0.0001 + 0.0025 + 0.0025) / 4.0), 1e-15);
   // Thesis table B.5, rPC_F column (23 patients): its printed deviation is 7.55.
-  const std::vector<double> b5 = {24.38, 2.06,  10.34, 25.47, 20.70, 23.25, 19.15, 16.58, 12.93, 13.54, 13.28, 7.40,
-                                  14.12, 22.15, 8.13,  32.04, 6.40,  17.90, 8.60,  8.84,  6.93,  12.14, 25.74};
+  const std::vector<double> b5 = {24.38, 2.06,  10.34, 25.47, 20.70, 23.25, 19.15, 16.58,
+                                  12.93, 13.54, 13.28, 7.40,  14.12, 22.15, 8.13,  32.04,
+                                  6.40,  17.90, 8.60,  8.84,  6.93,  12.14, 25.74};
   EXPECT_NEAR(table_summary(b5).std, 7.55, 0.005);
   EXPECT_NEAR(table_summary(b5).median, 13.54, 1e-12);
   EXPECT_EQ(t.count, 4u);

@@ -70,9 +70,9 @@ TEST(Motion, TheTurnIsUnevenBetweenTheTwoObliqueViewsByAKnownAmount) {
   RecordProperty("beyond_10_deg_pct", std::to_string(100.0 * beyond10 / n));
   RecordProperty("beyond_10_deg_pct_between_25_deg_crossings",
                  std::to_string(100.0 * beyond10_at25 / n));
-  EXPECT_GE(beyond10, 15);   // >= 1.5 %: some frontal picks miss, as some of the thesis's could
-  EXPECT_LE(beyond10, 70);   // <= 7 %
-  EXPECT_GE(beyond5, 100);   // the turn is not even: >= 10 % of midpoints beyond 5°
+  EXPECT_GE(beyond10, 15);  // >= 1.5 %: some frontal picks miss, as some of the thesis's could
+  EXPECT_LE(beyond10, 70);  // <= 7 %
+  EXPECT_GE(beyond5, 100);  // the turn is not even: >= 10 % of midpoints beyond 5°
   // Half the span, well under half the misses: the error of a time midpoint grows with the
   // yaw it spans.
   EXPECT_LT(2 * beyond10_at25, beyond10);

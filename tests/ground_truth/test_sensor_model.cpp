@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-#include <opencv2/imgproc.hpp>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "ground_truth/body_params.hpp"
 #include "ground_truth/kinect_model.hpp"
@@ -26,7 +26,8 @@ BodyMesh sphere_mesh(double radius, const Eigen::Vector3d& centre) {
   BodyMesh m;
   m.vertices = s.vertices;
   m.faces = s.faces;
-  for (const auto& v : s.vertices) m.normals.push_back((v.cast<double>() - centre).normalized().cast<float>());
+  for (const auto& v : s.vertices)
+    m.normals.push_back((v.cast<double>() - centre).normalized().cast<float>());
   m.labels.assign(m.vertices.size(), 1);
   m.albedo.assign(m.vertices.size(), {200, 150, 120});
   return m;
@@ -75,7 +76,8 @@ TEST(Render, ResetToTheRoomGivesWhatAFreshCopyGives) {
     return a.z == b.z && a.normal == b.normal && a.label == b.label && a.albedo == b.albedo;
   };
   RenderOutput reused;
-  const Eigen::Vector3d centres[] = {{-200.0, 0.0, 900.0}, {250.0, 120.0, 1100.0}, {0.0, -150.0, 800.0}};
+  const Eigen::Vector3d centres[] = {
+      {-200.0, 0.0, 900.0}, {250.0, 120.0, 1100.0}, {0.0, -150.0, 800.0}};
   for (const auto& c : centres) {
     reused.reset_to(room);
     rasterize(sphere_mesh(120.0, c), Eigen::Matrix4d::Identity(), cam, reused, true);
@@ -127,7 +129,8 @@ TEST(Render, NoiseFreeSensorReturnsExactDepthRoundedToTheMillimetre) {
   double worst = 0.0;
   for (int v = 0; v < 480; ++v) {
     for (int u = 0; u < 640; ++u) {
-      worst = std::max(worst, std::abs(d.at<std::uint16_t>(v, u) - static_cast<double>(out.z[out.index(u, v)])));
+      worst = std::max(
+          worst, std::abs(d.at<std::uint16_t>(v, u) - static_cast<double>(out.z[out.index(u, v)])));
     }
   }
   EXPECT_LE(worst, 0.5 + 1e-3);
@@ -204,8 +207,8 @@ RealRecordingFigures measure_like_kinect_md(std::uint64_t seed) {
   const Phantom phantom(body, BreathingParams{});
   SceneParams scene;
   scene.camera_height_mm = 0.75 * body.height_mm;
-  scene.camera_distance_mm = 965.0;               // chest surface at ~0.85 m
-  scene.wall_distance_mm = 2620.0 - 965.0;        // wall at 2.62 m from the camera
+  scene.camera_distance_mm = 965.0;         // chest surface at ~0.85 m
+  scene.wall_distance_mm = 2620.0 - 965.0;  // wall at 2.62 m from the camera
   const io::CameraModel cam(calib().depth);
   const io::DepthRayTable rays(cam);
   const Eigen::Matrix4d T_depth_world = T_world_depth_camera(scene).inverse();
@@ -233,7 +236,8 @@ RealRecordingFigures measure_like_kinect_md(std::uint64_t seed) {
       const cv::Rect r(u, v, 15, 15);
       if (cv::countNonZero(d(r)) != 225) continue;
       cv::Mat l = labels(r);
-      const bool torso_patch = cv::countNonZero((l >= 1) & (l <= 3)) == 225 && cv::countNonZero(inside(r)) == 225;
+      const bool torso_patch =
+          cv::countNonZero((l >= 1) & (l <= 3)) == 225 && cv::countNonZero(inside(r)) == 225;
       const bool wall_patch = cv::countNonZero(far_from_body(r)) == 0 && v < 300;  // not the floor
       if (torso_patch) torso.push_back(patch_residual_sigma(d, u, v));
       if (wall_patch) wall.push_back(patch_residual_sigma(d, u, v));
@@ -262,7 +266,8 @@ RealRecordingFigures measure_like_kinect_md(std::uint64_t seed) {
     }
     if (left < 40 || right > 600) continue;
     int nl = 0, nr = 0;
-    for (int u = left - 1; u >= 0 && d.at<std::uint16_t>(v, u) == 0; --u) ++nl;  // projector-far side
+    for (int u = left - 1; u >= 0 && d.at<std::uint16_t>(v, u) == 0; --u)
+      ++nl;  // projector-far side
     for (int u = right + 1; u < 640 && d.at<std::uint16_t>(v, u) == 0; ++u) ++nr;
     far_side.push_back(nl);
     near_side.push_back(nr);
@@ -275,10 +280,12 @@ RealRecordingFigures measure_like_kinect_md(std::uint64_t seed) {
 TEST(SensorModel, MatchesTheFiguresMeasuredOnARealKinectWithin30Percent) {
   for (const std::uint64_t seed : {11u, 12u, 13u}) {
     const RealRecordingFigures f = measure_like_kinect_md(seed);
-    std::printf("seed %llu: torso sigma %.2f mm, wall sigma %.2f mm, torso invalid %.3f %%, wall invalid %.2f %%, "
-                "band far %.1f px, band near %.1f px\n",
-                static_cast<unsigned long long>(seed), f.torso_sigma, f.wall_sigma, f.torso_invalid_pct,
-                f.wall_invalid_pct, f.band_far, f.band_near);
+    std::printf(
+        "seed %llu: torso sigma %.2f mm, wall sigma %.2f mm, torso invalid %.3f %%, wall invalid "
+        "%.2f %%, "
+        "band far %.1f px, band near %.1f px\n",
+        static_cast<unsigned long long>(seed), f.torso_sigma, f.wall_sigma, f.torso_invalid_pct,
+        f.wall_invalid_pct, f.band_far, f.band_near);
     // KINECT.md ranges, widened by ±30 %.
     EXPECT_GE(f.torso_sigma, 0.7 * 1.0);
     EXPECT_LE(f.torso_sigma, 1.3 * 1.2);

@@ -74,7 +74,8 @@ TEST(Synth, PoseIntervalsFollowTheTrueYawAndPicksLieInside) {
     EXPECT_TRUE(iv.contains((*poses.manual)[static_cast<std::size_t>(i)]));
   }
   // The turn goes from the left view to the right one, monotonically.
-  for (std::size_t k = 1; k < truth.size(); ++k) EXPECT_GE(truth[k].yaw_deg, truth[k - 1].yaw_deg - 1e-9);
+  for (std::size_t k = 1; k < truth.size(); ++k)
+    EXPECT_GE(truth[k].yaw_deg, truth[k - 1].yaw_deg - 1e-9);
   EXPECT_LT(truth.front().yaw_deg, -80.0);
   EXPECT_GT(truth.back().yaw_deg, 80.0);
 }
@@ -86,7 +87,8 @@ TEST(Synth, LabelsAgreeWithTheRenderedDepth) {
   std::size_t agree = 0, total = 0;
   for (std::size_t i = 0; i < p.depth_frames().size(); i += 7) {
     const cv::Mat d = p.read_depth(i);
-    const cv::Mat l = io::read_label_png(p.paths().label(p.depth_frames()[i].id_text), p.depth_size());
+    const cv::Mat l =
+        io::read_label_png(p.paths().label(p.depth_frames()[i].id_text), p.depth_size());
     for (int v = 0; v < d.rows; ++v) {
       for (int u = 0; u < d.cols; ++u) {
         const auto z = d.at<std::uint16_t>(v, u);
@@ -105,7 +107,8 @@ TEST(Synth, TFrontalReferenceMapsTheReferenceOntoTheNoiseFreeFrontalRender) {
   const auto poses = p.read_pose_annotations();
   const std::size_t frontal = static_cast<std::size_t>((*poses.manual)[1]);
   const cv::Mat d = p.read_depth(frontal);
-  const cv::Mat l = io::read_label_png(p.paths().label(p.depth_frames()[frontal].id_text), p.depth_size());
+  const cv::Mat l =
+      io::read_label_png(p.paths().label(p.depth_frames()[frontal].id_text), p.depth_size());
   const io::CameraModel cam(p.calibration().depth);
   std::vector<Eigen::Vector3f> points;
   for (int v = 0; v < d.rows; v += 2) {
@@ -118,7 +121,8 @@ TEST(Synth, TFrontalReferenceMapsTheReferenceOntoTheNoiseFreeFrontalRender) {
   io::Mesh ref = io::read_ply(p.paths().reference_ply);
   const Eigen::Matrix4d T = io::read_transform_txt(p.paths().T_frontal_reference_txt);
   for (auto& v : ref.vertices) v = (T * v.cast<double>().homogeneous()).head<3>().cast<float>();
-  const auto dist = eval::one_sided_distances(points, {ref.vertices, ref.faces}, {}, "render_to_reference");
+  const auto dist =
+      eval::one_sided_distances(points, {ref.vertices, ref.faces}, {}, "render_to_reference");
   // Depth rounded to 1 mm (0.29 mm RMS) and the scan's 0.2–0.5 mm noise: well under 1 mm RMS.
   RecordProperty("rms_mm", std::to_string(dist.stats.rms));
   EXPECT_LT(dist.stats.rms, 1.0);
@@ -139,7 +143,8 @@ TEST(Synth, ManualMasksCoverTheirBodyPartsUpToAnnotatorNoise) {
   const io::Patient p = io::Patient::open(generated().dir.path(), "S_CLEAN");
   const auto poses = p.read_pose_annotations();
   const std::size_t frontal = static_cast<std::size_t>((*poses.manual)[1]);
-  const cv::Mat l = io::read_label_png(p.paths().label(p.depth_frames()[frontal].id_text), p.depth_size());
+  const cv::Mat l =
+      io::read_label_png(p.paths().label(p.depth_frames()[frontal].id_text), p.depth_size());
   const cv::Mat truth = rigid_pixels(l);
   const cv::Mat manual = p.read_mask("rPC_F");
   const double inter = cv::countNonZero(truth & manual), uni = cv::countNonZero(truth | manual);
@@ -163,10 +168,12 @@ TEST(Synth, ManualMasksHoldOnlyPointsTheSensorMeasuredOnTheBody) {
     const auto index = p.depth_index((*poses.manual)[static_cast<std::size_t>(view)]);
     ASSERT_TRUE(index) << name;
     const cv::Mat d = p.read_depth(*index);
-    const cv::Mat l = io::read_label_png(p.paths().label(p.depth_frames()[*index].id_text), p.depth_size());
+    const cv::Mat l =
+        io::read_label_png(p.paths().label(p.depth_frames()[*index].id_text), p.depth_size());
     const cv::Mat manual = p.read_mask(name);
     const cv::Mat on_body = (d > 0) & (d < 2000);
-    EXPECT_EQ(cv::countNonZero(manual & ~on_body), 0) << name << " has pixels with no point measured on the body";
+    EXPECT_EQ(cv::countNonZero(manual & ~on_body), 0)
+        << name << " has pixels with no point measured on the body";
     if (std::string(name) == "wPC_F") continue;
     const cv::Mat rigid = rigid_pixels(l);
     unmeasured_rigid += cv::countNonZero(rigid & ~on_body);
@@ -184,7 +191,8 @@ std::vector<std::pair<std::string, std::string>> read_tree(const fs::path& root)
   for (const auto& e : fs::recursive_directory_iterator(root)) {
     if (!e.is_regular_file()) continue;
     std::ifstream in(e.path(), std::ios::binary);
-    files.emplace_back(fs::relative(e.path(), root).string(), std::string(std::istreambuf_iterator<char>(in), {}));
+    files.emplace_back(fs::relative(e.path(), root).string(),
+                       std::string(std::istreambuf_iterator<char>(in), {}));
   }
   std::sort(files.begin(), files.end());
   return files;

@@ -24,7 +24,8 @@ void expect_round_trip(const std::vector<std::uint8_t>& in, const std::string& w
   std::vector<std::uint8_t> back(in.size() + 16);
   std::size_t got = 0;
   libdeflate_decompressor* d = libdeflate_alloc_decompressor();
-  const auto rc = libdeflate_zlib_decompress(d, packed.data(), packed.size(), back.data(), back.size(), &got);
+  const auto rc =
+      libdeflate_zlib_decompress(d, packed.data(), packed.size(), back.data(), back.size(), &got);
   libdeflate_free_decompressor(d);
   ASSERT_EQ(rc, LIBDEFLATE_SUCCESS) << what;
   ASSERT_EQ(got, in.size()) << what;
@@ -36,7 +37,8 @@ TEST(RunEncoder, InflatesToItsInputForAllKindsOfData) {
   std::mt19937 rng(7);
   // Sizes around the edges: nothing, a single byte, shorter and longer than the longest match
   // (258), and across the 64 KiB block boundary.
-  for (const std::size_t n : {0, 1, 2, 3, 4, 257, 258, 259, 260, 517, 65535, 65536, 65537, 200003}) {
+  for (const std::size_t n :
+       {0, 1, 2, 3, 4, 257, 258, 259, 260, 517, 65535, 65536, 65537, 200003}) {
     std::vector<std::uint8_t> random(n), zeros(n, 0), stripes(n), mixed(n), skewed(n);
     for (std::size_t i = 0; i < n; ++i) {
       random[i] = static_cast<std::uint8_t>(rng());
@@ -44,7 +46,8 @@ TEST(RunEncoder, InflatesToItsInputForAllKindsOfData) {
       // Runs of every length from 1 to ~20, of few values.
       mixed[i] = rng() % 4 == 0 ? static_cast<std::uint8_t>(rng() % 5) : (i > 0 ? mixed[i - 1] : 3);
       // One very frequent byte among rare ones: long codes, which must stay within 15 bits.
-      skewed[i] = rng() % 1000 == 0 ? static_cast<std::uint8_t>(rng()) : static_cast<std::uint8_t>(i % 2 ? 17 : 200);
+      skewed[i] = rng() % 1000 == 0 ? static_cast<std::uint8_t>(rng())
+                                    : static_cast<std::uint8_t>(i % 2 ? 17 : 200);
     }
     expect_round_trip(random, "random, n=" + std::to_string(n));
     expect_round_trip(zeros, "zeros, n=" + std::to_string(n));

@@ -60,9 +60,17 @@ void replace_in_file(const fs::path& p, const std::string& from, const std::stri
 
 std::vector<Damage> damages() {
   return {
-      {"missing_file", [](const PatientPaths& p) { fs::remove(p.calibration_yaml); return p.calibration_yaml; },
+      {"missing_file",
+       [](const PatientPaths& p) {
+         fs::remove(p.calibration_yaml);
+         return p.calibration_yaml;
+       },
        "file is missing"},
-      {"missing_folder", [](const PatientPaths& p) { fs::remove_all(p.color_dir); return p.color_dir; },
+      {"missing_folder",
+       [](const PatientPaths& p) {
+         fs::remove_all(p.color_dir);
+         return p.color_dir;
+       },
        "folder is missing"},
       {"truncated_image",
        [](const PatientPaths& p) {
@@ -116,32 +124,50 @@ std::vector<Damage> damages() {
        },
        "timestamp goes backwards"},
       {"malformed_yaml",
-       [](const PatientPaths& p) { write_all(p.patient_yaml, "id: [P001\nsite: x\n"); return p.patient_yaml; },
+       [](const PatientPaths& p) {
+         write_all(p.patient_yaml, "id: [P001\nsite: x\n");
+         return p.patient_yaml;
+       },
        "malformed YAML"},
       {"missing_key",
-       [](const PatientPaths& p) { replace_in_file(p.calibration_yaml, "  fy:", "  fy_typo:"); return p.calibration_yaml; },
+       [](const PatientPaths& p) {
+         replace_in_file(p.calibration_yaml, "  fy:", "  fy_typo:");
+         return p.calibration_yaml;
+       },
        "unknown key 'depth.fy_typo'"},
       {"missing_required_key",
-       [](const PatientPaths& p) { replace_in_file(p.patient_yaml, "frame_rate_hz: 15\n", ""); return p.patient_yaml; },
+       [](const PatientPaths& p) {
+         replace_in_file(p.patient_yaml, "frame_rate_hz: 15\n", "");
+         return p.patient_yaml;
+       },
        "missing required key 'frame_rate_hz'"},
       {"non_finite",
-       [](const PatientPaths& p) { replace_in_file(p.calibration_yaml, "fx: 594.214", "fx: .nan"); return p.calibration_yaml; },
+       [](const PatientPaths& p) {
+         replace_in_file(p.calibration_yaml, "fx: 594.214", "fx: .nan");
+         return p.calibration_yaml;
+       },
        "not a finite number"},
       {"non_rigid",
        [](const PatientPaths& p) {
          Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
          T(0, 0) = 1.001;
          std::ofstream out(p.T_frontal_reference_txt);
-         for (int r = 0; r < 4; ++r) out << T(r, 0) << ' ' << T(r, 1) << ' ' << T(r, 2) << ' ' << T(r, 3) << '\n';
+         for (int r = 0; r < 4; ++r)
+           out << T(r, 0) << ' ' << T(r, 1) << ' ' << T(r, 2) << ' ' << T(r, 3) << '\n';
          return p.T_frontal_reference_txt;
        },
        "not rigid"},
-      {"empty_ply", [](const PatientPaths& p) { write_all(p.reference_ply, ""); return p.reference_ply; },
+      {"empty_ply",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply, "");
+         return p.reference_ply;
+       },
        "empty"},
       {"malformed_ply",
        [](const PatientPaths& p) {
-         write_all(p.reference_ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
-                                    "property float y\nproperty float z\nend_header\n0 0 0\n1 1\n");
+         write_all(p.reference_ply,
+                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                   "property float y\nproperty float z\nend_header\n0 0 0\n1 1\n");
          return p.reference_ply;
        },
        "truncated"},
@@ -259,7 +285,8 @@ TEST(Inspect, UnknownPatientAndMissingDataset) {
   ASSERT_EQ(partial.patients.size(), 2u);
   EXPECT_TRUE(partial.patients[0].problems.empty());
   ASSERT_EQ(partial.patients[1].problems.size(), 1u);
-  EXPECT_NE(partial.patients[1].problems[0].message.find("patient folder is missing"), std::string::npos);
+  EXPECT_NE(partial.patients[1].problems[0].message.find("patient folder is missing"),
+            std::string::npos);
 }
 
 TEST(Loaders, ThrowDatasetErrorNamingTheFile) {
@@ -275,9 +302,10 @@ TEST(Loaders, ThrowDatasetErrorNamingTheFile) {
     EXPECT_NE(std::string(e.what()).find("malformed YAML at line"), std::string::npos) << e.what();
   }
   EXPECT_THROW(read_ply(tmp / "none.ply"), DatasetError);
-  write_all(tmp / "bad.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
-                             "property float y\nproperty float z\nelement face 1\n"
-                             "property list uchar int vertex_indices\nend_header\n0 0 0\n3 0 1 2\n");
+  write_all(tmp / "bad.ply",
+            "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+            "property float y\nproperty float z\nelement face 1\n"
+            "property list uchar int vertex_indices\nend_header\n0 0 0\n3 0 1 2\n");
   try {
     read_ply(tmp / "bad.ply");
     FAIL();

@@ -82,7 +82,8 @@ TEST(RoundTrip, ColorPngIsLosslessAndJpegIsClose) {
   cv::Mat smooth(480, 640, CV_8UC3);
   for (int v = 0; v < smooth.rows; ++v) {
     for (int u = 0; u < smooth.cols; ++u) {
-      smooth.at<cv::Vec3b>(v, u) = cv::Vec3b(static_cast<uchar>(120 + u / 8), static_cast<uchar>(140 + v / 8), 200);
+      smooth.at<cv::Vec3b>(v, u) =
+          cv::Vec3b(static_cast<uchar>(120 + u / 8), static_cast<uchar>(140 + v / 8), 200);
     }
   }
   write_color_image(tmp / "c.jpg", smooth, 95);
@@ -127,7 +128,8 @@ TEST(RoundTrip, TransformTxt) {
 
 TEST(RoundTrip, FrameTruthCsv) {
   TempDir tmp;
-  std::vector<FrameTruth> rows = {{0, -88.5, 0.0, some_rigid()}, {3, 12.25, 1.5, Eigen::Matrix4d::Identity()}};
+  std::vector<FrameTruth> rows = {{0, -88.5, 0.0, some_rigid()},
+                                  {3, 12.25, 1.5, Eigen::Matrix4d::Identity()}};
   write_frame_truth(tmp / "frames.csv", rows);
   const auto back = read_frame_truth(tmp / "frames.csv");
   ASSERT_EQ(back.size(), 2u);
@@ -178,9 +180,10 @@ TEST(RoundTrip, PlyBinaryAndAsciiMeshAndCloud) {
 TEST(RoundTrip, PlyBigEndianDoublesAndQuads) {
   TempDir tmp;
   // A hand-written big-endian file: two double vertices... and a quad over four vertices.
-  std::string body = "ply\nformat binary_big_endian 1.0\nelement vertex 4\nproperty double x\n"
-                     "property double y\nproperty double z\nelement face 1\n"
-                     "property list uchar uint vertex_index\nend_header\n";
+  std::string body =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 4\nproperty double x\n"
+      "property double y\nproperty double z\nelement face 1\n"
+      "property list uchar uint vertex_index\nend_header\n";
   auto put_be = [&body](const void* p, std::size_t n) {
     const auto* c = static_cast<const char*>(p);
     for (std::size_t i = 0; i < n; ++i) body += c[n - 1 - i];

@@ -8,9 +8,9 @@
 #include "ground_truth/synth.hpp"
 #include "pipeline/io/patient.hpp"
 #include "pipeline/model/reconstruct.hpp"
-#include "scenarios/scenario.hpp"
 #include "pipeline/pose/patient_poses.hpp"
 #include "pipeline/segmentation/segmentation.hpp"
+#include "scenarios/scenario.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace tb {

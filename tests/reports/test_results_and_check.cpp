@@ -118,8 +118,8 @@ struct Gate : ::testing::Test {
   void SetUp() override {
     fs::create_directories(base_run);
     fs::create_directories(run);
-    write_results(base_run / "results.csv", {cell("P1", "M3", 2.50), cell("P2", "M3", 3.00),
-                                             cell("P1", "M4", 2.60)});
+    write_results(base_run / "results.csv",
+                  {cell("P1", "M3", 2.50), cell("P2", "M3", 3.00), cell("P1", "M4", 2.60)});
     ASSERT_EQ(update_baseline(base_run, baseline), 3);
   }
 };
@@ -177,8 +177,9 @@ TEST_F(Gate, ABetterRunPassesAndReportsTheImprovement) {
 }
 
 TEST_F(Gate, ABadBaselineIsAnErrorNamingTheFileAndKey) {
-  write_text(baseline, "format: torsobench-baseline/1\ntolerances:\n  mean_mm: {worse: higher, "
-                       "tolerance: 1}\ncells: {}\n");
+  write_text(baseline,
+             "format: torsobench-baseline/1\ntolerances:\n  mean_mm: {worse: higher, "
+             "tolerance: 1}\ncells: {}\n");
   try {
     check_run(base_run, baseline);
     FAIL() << "no error";

@@ -61,8 +61,9 @@ TEST_F(SweepFile, ReadsTheRepositorysSweeps) {
 }
 
 TEST_F(SweepFile, OverridesAndTheirHash) {
-  write_text(file, std::string(kSweep) + "params: {max_iterations: 50}\nmethod_params: {M3: "
-                                         "{max_iterations: 2}}\n");
+  write_text(file, std::string(kSweep) +
+                       "params: {max_iterations: 50}\nmethod_params: {M3: "
+                       "{max_iterations: 2}}\n");
   const auto c = scenarios::load_sweep(file);
   EXPECT_EQ(c.overrides_for("M3").at("max_iterations"), 2.0);
   EXPECT_EQ(c.overrides_for("M4").at("max_iterations"), 50.0);
@@ -100,9 +101,9 @@ struct TwoPatients {
     io::write_dataset_info(dir.path(), info);
     gt::SynthOptions o;
     for (int i = 0; i < 2; ++i) {
-      gt::synthesize_patient(dir.path(), gt::PatientSpec{info.patients[static_cast<std::size_t>(i)],
-                                                         "test", 100, 7, i},
-                             o);
+      gt::synthesize_patient(
+          dir.path(),
+          gt::PatientSpec{info.patients[static_cast<std::size_t>(i)], "test", 100, 7, i}, o);
     }
     for (const auto& e : fs::directory_iterator(dir.path() / "SW_2" / "depth")) {
       if (corrupt_file.empty() || e.path() < corrupt_file) corrupt_file = e.path();
@@ -156,8 +157,7 @@ TEST_F(SweepFile, ACorruptPatientFailsAloneAndAResumedRunEqualsAnUninterruptedOn
     } else {
       EXPECT_EQ(r.text("status"), "failed");
       // The loader's message, naming the broken file.
-      EXPECT_NE(r.text("message").find(data().corrupt_file.filename().string()),
-                std::string::npos)
+      EXPECT_NE(r.text("message").find(data().corrupt_file.filename().string()), std::string::npos)
           << r.text("message");
     }
   }

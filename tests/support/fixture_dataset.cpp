@@ -108,7 +108,8 @@ void write_fixture_dataset(const std::filesystem::path& dir, const FixtureOption
         for (int u = 0; u < depth.cols; ++u) {
           const Eigen::Vector3f r = rays.point(u, v, 1.0f);
           const double z = ray_ellipsoid(r.head<2>(), T);
-          const double value = kinect_quantise((z > 0 ? z : kWallMm) + rng.gaussian(o.depth_noise_mm));
+          const double value =
+              kinect_quantise((z > 0 ? z : kWallMm) + rng.gaussian(o.depth_noise_mm));
           depth.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(value));
           if (z > 0) labels.at<std::uint8_t>(v, u) = 1;
         }
@@ -118,9 +119,9 @@ void write_fixture_dataset(const std::filesystem::path& dir, const FixtureOption
       io::write_depth_png(paths.depth_dir / io::frame_file_name(id_text, t_depth, ".png"), depth);
       cv::Mat color(calib.color.height, calib.color.width, CV_8UC3, cv::Scalar(220, 200, 170));
       cv::ellipse(color, {320, 240}, {110, 160}, 0, 0, 360, cv::Scalar(150, 170, 215), cv::FILLED);
-      io::write_color_image(
-          paths.color_dir / io::frame_file_name(id_text, t_depth + 12, o.jpeg_color ? ".jpg" : ".png"),
-          color);
+      io::write_color_image(paths.color_dir / io::frame_file_name(id_text, t_depth + 12,
+                                                                  o.jpeg_color ? ".jpg" : ".png"),
+                            color);
       io::write_label_png(paths.label(id_text), labels);
       truth.push_back({f, yaw, 2 * kPi * f / 60.0, T});
       if (f == frontal) frontal_mask = labels * 255;
@@ -129,14 +130,16 @@ void write_fixture_dataset(const std::filesystem::path& dir, const FixtureOption
 
     io::PoseAnnotations poses;
     const int q = std::max(1, o.frames / 5);
-    poses.intervals = {io::FrameInterval{0, q - 1}, io::FrameInterval{frontal - q / 2, frontal + q / 2},
+    poses.intervals = {io::FrameInterval{0, q - 1},
+                       io::FrameInterval{frontal - q / 2, frontal + q / 2},
                        io::FrameInterval{o.frames - q, o.frames - 1}};
     poses.manual = std::array<std::int64_t, 3>{q / 2, frontal, o.frames - 1 - q / 2};
     io::write_pose_annotations(paths.poses_yaml, poses);
     for (const char* name : io::kMaskNames) io::write_mask_png(paths.mask(name), frontal_mask);
 
     io::write_ply(paths.reference_ply, ellipsoid_mesh(40, 80));
-    io::write_transform_txt(paths.T_frontal_reference_txt, body_pose(truth[static_cast<std::size_t>(frontal)].yaw_deg));
+    io::write_transform_txt(paths.T_frontal_reference_txt,
+                            body_pose(truth[static_cast<std::size_t>(frontal)].yaw_deg));
   }
 }
 

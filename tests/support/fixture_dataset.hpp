@@ -13,8 +13,8 @@ namespace tb::testing {
 
 struct FixtureOptions {
   int patients = 2;
-  int frames = 20;          // depth frames per patient (color has the same count)
-  bool jpeg_color = true;   // color frames as JPEG (else PNG)
+  int frames = 20;         // depth frames per patient (color has the same count)
+  bool jpeg_color = true;  // color frames as JPEG (else PNG)
   std::uint64_t seed = 1;
   double depth_noise_mm = 1.5;  // Gaussian, before Kinect-style disparity quantisation
 };

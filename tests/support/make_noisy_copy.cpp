@@ -19,15 +19,19 @@ int main(int argc, char** argv) {
     bool ascii = false;
     for (int i = 4; i < argc; ++i) {
       const std::string a = argv[i];
-      if (a == "--ascii") ascii = true;
-      else if (a == "--cloud") m.faces.clear();
-      else seed = static_cast<unsigned>(std::stoul(a));
+      if (a == "--ascii")
+        ascii = true;
+      else if (a == "--cloud")
+        m.faces.clear();
+      else
+        seed = static_cast<unsigned>(std::stoul(a));
     }
     std::mt19937 rng(seed);
     std::normal_distribution<float> noise(0.0f, static_cast<float>(sigma));
     for (auto& v : m.vertices) v += Eigen::Vector3f(noise(rng), noise(rng), noise(rng));
     m.normals.clear();
-    tb::io::write_ply(argv[2], m, ascii ? tb::io::PlyFormat::Ascii : tb::io::PlyFormat::BinaryLittleEndian);
+    tb::io::write_ply(argv[2], m,
+                      ascii ? tb::io::PlyFormat::Ascii : tb::io::PlyFormat::BinaryLittleEndian);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -37,9 +37,9 @@ TestMesh uv_sphere(double r, int rings, int segments, const Eigen::Vector3d& c) 
     const double th = kPi * i / rings;
     for (int j = 0; j < segments; ++j) {
       const double ph = 2 * kPi * j / segments;
-      m.vertices.emplace_back(
-          (c + r * Eigen::Vector3d(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)))
-              .cast<float>());
+      m.vertices.emplace_back((c + r * Eigen::Vector3d(std::sin(th) * std::cos(ph), std::cos(th),
+                                                       std::sin(th) * std::sin(ph)))
+                                  .cast<float>());
     }
   }
   m.vertices.emplace_back((c + Eigen::Vector3d(0, -r, 0)).cast<float>());
@@ -52,7 +52,8 @@ TestMesh uv_sphere(double r, int rings, int segments, const Eigen::Vector3d& c) 
       m.faces.emplace_back(ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j));
     }
   }
-  for (int j = 0; j < segments; ++j) m.faces.emplace_back(south, ring(rings - 1, j), ring(rings - 1, j + 1));
+  for (int j = 0; j < segments; ++j)
+    m.faces.emplace_back(south, ring(rings - 1, j), ring(rings - 1, j + 1));
   return m;
 }
 
