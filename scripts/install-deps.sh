@@ -5,6 +5,7 @@ set -euo pipefail
 
 packages=(
   cmake g++ make ninja-build ccache pkg-config
+  clang-format       # scripts/test.sh checks every C++ file against .clang-format
   libeigen3-dev
   libopencv-dev
   libdeflate-dev     # fast DEFLATE for the PNGs the generator writes

@@ -1,13 +1,20 @@
 #!/usr/bin/env bash
-# The README's test command (and CI's, through .ci/run): builds torsobench, runs the unit and
-# integration tests through ctest, then the `ci` sweep on the `ci` synthetic preset and the
-# accuracy gate against the committed baseline (reports/baselines/ci.yaml).
+# The README's test command (and CI's, through .ci/run): builds torsobench, checks every C++ file
+# against .clang-format, runs the unit and integration tests through ctest, then the `ci` sweep
+# on the `ci` synthetic preset and the accuracy gate against the committed baseline
+# (reports/baselines/ci.yaml).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$root/build}"
 tb="$build_dir/apps/torsobench"
 
-"$root/scripts/build.sh"
+"$root/scripts/build.sh"  # installs what is missing, clang-format included
+# The repository's .clang-format is law: a file that differs from it fails the run.
+if command -v clang-format >/dev/null 2>&1 && git -C "$root" rev-parse --git-dir >/dev/null 2>&1; then
+  mapfile -t sources < <(git -C "$root" ls-files '*.cpp' '*.hpp' '*.h')
+  (cd "$root" && clang-format --dry-run --Werror "${sources[@]}") ||
+    { echo "test: files differ from .clang-format (clang-format -i them)" >&2; exit 1; }
+fi
 ctest --test-dir "$build_dir" --output-on-failure --parallel "$(nproc)"
 
 # The ci dataset, made again when the generator changed (the marker names the git tree of
