@@ -101,6 +101,17 @@ DepthSplit otsu_depth_split(const std::vector<double>& hist_mm, int bins) {
   return s;
 }
 
+cv::Mat depth_range_mask(const cv::Mat& depth, std::uint16_t limit) {
+  CV_Assert(depth.type() == CV_16UC1);
+  cv::Mat mask(depth.size(), CV_8UC1);
+  for (int y = 0; y < depth.rows; ++y) {
+    const auto* d = depth.ptr<std::uint16_t>(y);
+    auto* m = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < depth.cols; ++x) m[x] = (d[x] != 0 && d[x] <= limit) ? 255 : 0;
+  }
+  return mask;
+}
+
 int central_component(const cv::Mat& labels, int n) {
   std::vector<int> count(static_cast<std::size_t>(std::max(n, 1)), 0);
   const int x0 = labels.cols / 3, x1 = labels.cols - labels.cols / 3;
@@ -126,12 +137,7 @@ Foreground depth_foreground(const cv::Mat& depth, const ForegroundParams& p) {
   f.valid_px = split.valid_px;
   if (!split.split) return f;
   f.threshold_mm = split.threshold_mm;
-  const auto limit = static_cast<std::uint16_t>(split.limit_mm);
-  for (int y = 0; y < depth.rows; ++y) {
-    const auto* row = depth.ptr<std::uint16_t>(y);
-    auto* m = f.mask.ptr<std::uint8_t>(y);
-    for (int x = 0; x < depth.cols; ++x) m[x] = (row[x] != 0 && row[x] <= limit) ? 255 : 0;
-  }
+  f.mask = depth_range_mask(depth, static_cast<std::uint16_t>(split.limit_mm));
   if (p.largest_component) {
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(f.mask, labels, stats, centroids, 8, CV_32S);

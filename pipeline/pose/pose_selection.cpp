@@ -92,20 +92,13 @@ namespace {
 // The patient's region of a frame: depth in (0, limit], the central connected region. Fills
 // the width, depth slope and border fields of `m`.
 void measure_person(const cv::Mat& depth, std::uint16_t limit, FrameMeasure& m) {
-  cv::Mat mask(depth.size(), CV_8UC1);
-  for (int y = 0; y < depth.rows; ++y) {
-    const auto* d = depth.ptr<std::uint16_t>(y);
-    auto* o = mask.ptr<std::uint8_t>(y);
-    for (int x = 0; x < depth.cols; ++x) o[x] = (d[x] != 0 && d[x] <= limit) ? 255 : 0;
-  }
   cv::Mat labels;
-  const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
+  const int n = cv::connectedComponents(depth_range_mask(depth, limit), labels, 8, CV_32S);
   const int person = central_component(labels, n);
   if (person == 0) return;
   std::vector<int> rows;
   rows.reserve(static_cast<std::size_t>(depth.rows));
   double sn = 0, sx = 0, sd = 0, sxx = 0, sxd = 0;
-  std::vector<double> depths;
   for (int y = 0; y < depth.rows; ++y) {
     const int* l = labels.ptr<int>(y);
     const auto* d = depth.ptr<std::uint16_t>(y);
@@ -161,12 +154,12 @@ FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
       split.split && split.separation_mm >= p.foreground.min_separation_mm &&
       split.near_px >= p.foreground.min_foreground_fraction * static_cast<double>(depth.total());
   if (!m.person) return m;
-  // The foreground's depths (k-means works on them too) and their median: the border test's
-  // depth limit.
+  // The foreground's depths (k-means works on them too) and their median: the patient's region
+  // lies within person_depth_span_mm behind it.
   const std::vector<double> near(hist.begin() + split.lo_mm, hist.begin() + split.limit_mm + 1);
   const double median_mm =
       split.lo_mm + static_cast<double>(histogram_quantile(near, 0.5, split.near_px));
-  const auto border_limit = static_cast<std::uint16_t>(
+  const auto person_limit = static_cast<std::uint16_t>(
       std::min<double>(split.limit_mm, median_mm + p.person_depth_span_mm));
   double sx = 0.0, n = 0.0;
   const auto limit = static_cast<std::uint16_t>(split.limit_mm);
@@ -179,13 +172,11 @@ FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
       count += fg;
       sum += fg ? x : 0;
     }
-    const auto at = [&](int x) { return d[x] != 0 && d[x] <= border_limit; };
-    if (at(0) || at(depth.cols - 1)) m.touches_side = true;
     n += count;
     sx += static_cast<double>(sum);
   }
   m.centroid_x = n > 0 ? sx / n : 0.0;
-  measure_person(depth, border_limit, m);
+  measure_person(depth, person_limit, m);
   const KMeans1D km = kmeans_histogram(near, split.lo_mm, p.kmeans_classes);
   const double boundary = km.boundaries.empty() ? split.limit_mm : km.boundaries.front();
   double area = 0.0;

@@ -37,10 +37,10 @@ const char* to_string(PoseCriterion criterion);
 // The frontal pose: midway (in frames) between the two lateral ones, as the thesis; Level:
 // midway between the first and last crossings of a higher level of the SilhouetteWidth curve
 // (`frontal_level`), which lie nearer the frontal pose, so that an uneven turn moves their
-// midpoint less; or Symmetry: the frame between the lateral ones, nearest their midpoint, where
-// the patient's smoothed depth slope across the image changes sign (facing the camera, her
-// depth is symmetric). Level and Symmetry fall back to the midpoint when their curve has no
-// such crossing.
+// midpoint less (with the closest-class curve, Level is the midpoint); or Symmetry: the frame
+// between the lateral ones, nearest their midpoint, where the patient's smoothed depth slope across
+// the image changes sign (facing the camera, her depth is symmetric). Level and Symmetry fall back
+// to the midpoint when their curve has no such crossing.
 enum class FrontalRule { Midpoint, Level, Symmetry };
 const char* to_string(FrontalRule rule);
 
@@ -75,10 +75,9 @@ struct PoseParams {
   // right image border on more than this share of her rows (a hand or an elbow at the border
   // does not stop the segmentation; her torso there does).
   double out_of_frame_tolerance_pct = 10.0;
-  // The out-of-frame check: foreground on the left or right image border counts as the patient
-  // only within this depth behind the foreground's median depth. A person, elbows out, spans
-  // well under it; the floor the Otsu split keeps in a bottom corner (seen at 2 m behind a
-  // patient at 1 m with a low camera) lies beyond it.
+  // The patient's region is the foreground within this depth behind its median depth. A person,
+  // elbows out, spans well under it; the floor the Otsu split keeps in a bottom corner (seen at
+  // 2 m behind a patient at 1 m with a low camera) lies beyond it.
   double person_depth_span_mm = 600.0;
 
   void validate() const;  // throws std::invalid_argument naming the parameter
@@ -93,10 +92,8 @@ struct FrameMeasure {
   bool has_depth = false;  // any valid pixel
   bool person = false;     // a foreground was found (ForegroundParams checks)
   int foreground_px = 0;
-  int closest_area_px = 0;    // pixels of the closest k-means class
-  double centroid_x = 0.0;    // silhouette centroid column
-  bool touches_side = false;  // the patient reaches the left or right image border (see
-                              // PoseParams::person_depth_span_mm)
+  int closest_area_px = 0;  // pixels of the closest k-means class
+  double centroid_x = 0.0;  // silhouette centroid column
   // The patient's region (the foreground within person_depth_span_mm of its median depth, the
   // central connected region): its width, its depth slope and where it meets the borders.
   double width_px_at_1m = 0.0;  // her widest rows (90th percentile of the row counts), in pixels

@@ -80,8 +80,8 @@ TEST(MeasureFrame, ClosestRegionAreaAndCentroid) {
   EXPECT_EQ(m.foreground_px, 240 * 380);
   EXPECT_EQ(m.closest_area_px, 100 * 50);
   EXPECT_NEAR(m.centroid_x, 200 + 119.5, 1e-9);
-  EXPECT_FALSE(m.touches_side);
-  EXPECT_TRUE(measure_frame(person_depth(100, 50, 400), PoseParams{}).touches_side);
+  EXPECT_EQ(m.left_border_rows + m.right_border_rows, 0);
+  EXPECT_EQ(measure_frame(person_depth(100, 50, 400), PoseParams{}).right_border_rows, 380);
   EXPECT_FALSE(measure_frame(cv::Mat(480, 640, CV_16UC1, cv::Scalar(2500)), PoseParams{}).person);
   const FrameMeasure empty = measure_frame(cv::Mat::zeros(480, 640, CV_16UC1), PoseParams{});
   EXPECT_FALSE(empty.has_depth);
@@ -89,7 +89,8 @@ TEST(MeasureFrame, ClosestRegionAreaAndCentroid) {
 
 // A low camera sees the floor behind the patient in the bottom rows, nearer than the Otsu
 // threshold between the patient and the wall: it reaches both side borders, and is not the
-// patient leaving the frame. A patient who does reach a border still does.
+// patient leaving the frame. It lies beyond her depth span; with a span that takes it in, it
+// is still a region apart from hers. A patient who does reach a border still does.
 TEST(MeasureFrame, TheFloorInTheBottomCornersIsNotThePatientLeavingTheFrame) {
   auto scene = [](int x0) {
     cv::Mat d(480, 640, CV_16UC1, cv::Scalar(3200));
@@ -100,11 +101,15 @@ TEST(MeasureFrame, TheFloorInTheBottomCornersIsNotThePatientLeavingTheFrame) {
   const cv::Mat centred = scene(200);
   const DepthSplit split = otsu_depth_split(depth_histogram_mm(centred), 256);
   ASSERT_GE(split.limit_mm, 1800);  // the floor is in the Otsu foreground: the case to handle
-  EXPECT_FALSE(measure_frame(centred, PoseParams{}).touches_side);
-  EXPECT_TRUE(measure_frame(scene(400), PoseParams{}).touches_side);
+  const FrameMeasure m = measure_frame(centred, PoseParams{});
+  EXPECT_EQ(m.left_border_rows + m.right_border_rows, 0);
+  EXPECT_EQ(m.person_rows, 410);
+  EXPECT_EQ(measure_frame(scene(400), PoseParams{}).right_border_rows, 410);
   PoseParams loose;
-  loose.person_depth_span_mm = 1000.0;  // a span that takes the floor for the patient
-  EXPECT_TRUE(measure_frame(centred, loose).touches_side);
+  loose.person_depth_span_mm = 1000.0;  // a span that takes the floor in
+  const FrameMeasure l = measure_frame(centred, loose);
+  EXPECT_EQ(l.left_border_rows + l.right_border_rows, 0);
+  EXPECT_EQ(l.person_rows, 410);
   loose.person_depth_span_mm = 0.0;
   EXPECT_THROW(loose.validate(), std::invalid_argument);
 }
