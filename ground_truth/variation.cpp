@@ -49,19 +49,29 @@ void camera_height_rows(CameraHeight height, double& row_lo, double& row_hi) {
   }
 }
 
+namespace {
+
+// "hanging 30 deg", "hips_elbows_back 49 deg", "hips_elbows_out": the angle the posture draws.
+std::string describe_arm(const ArmParams& a) {
+  char buf[64];
+  if (a.posture == ArmPosture::HipsElbowsOut) return arm_posture_name(a.posture);
+  std::snprintf(buf, sizeof(buf), "%s %.0f deg", arm_posture_name(a.posture),
+                a.posture == ArmPosture::Hanging ? a.abduction_deg : a.elbow_back_deg);
+  return buf;
+}
+
+}  // namespace
+
 std::string Variation::describe() const {
   char buf[512];
-  std::snprintf(
-      buf, sizeof(buf),
-      "posture: %s (left %s %.0f deg, right %s %.0f deg, swing %.1f deg)\n"
-      "bmi: %.1f\ncamera: %s, bust line at row %.0f, pitch %.1f deg, %.0f mm "
-      "before fitting, margin %.0f mm\nturn: %.1f to %.1f deg\n",
-      posture_family_name(family), arm_posture_name(arm_left.posture),
-      arm_left.posture == ArmPosture::Hanging ? arm_left.abduction_deg : arm_left.elbow_back_deg,
-      arm_posture_name(arm_right.posture),
-      arm_right.posture == ArmPosture::Hanging ? arm_right.abduction_deg : arm_right.elbow_back_deg,
-      arm_motion_deg, bmi, camera_height_name(camera_height), bust_row, camera_pitch_deg,
-      camera_distance_mm, frame_margin_mm, yaw_start_deg, yaw_end_deg);
+  std::snprintf(buf, sizeof(buf),
+                "posture: %s (left %s, right %s, swing %.1f deg)\n"
+                "bmi: %.1f\ncamera: %s, bust line at row %.0f, pitch %.1f deg, %.0f mm "
+                "before fitting, margin %.0f mm\nturn: %.1f to %.1f deg\n",
+                posture_family_name(family), describe_arm(arm_left).c_str(),
+                describe_arm(arm_right).c_str(), arm_motion_deg, bmi,
+                camera_height_name(camera_height), bust_row, camera_pitch_deg, camera_distance_mm,
+                frame_margin_mm, yaw_start_deg, yaw_end_deg);
   return buf;
 }
 
