@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <numeric>
 
 #include "apps/patient_loop.hpp"
 #include "commands.hpp"
@@ -40,17 +41,27 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
   const auto& r = *row.result;
   const auto& sel = r.selection;
   reports::CsvTable t;
-  t.header = {"pair",
-              "depth_frame_id",
-              "color_frame_id",
-              "area_px",
-              "smoothed_px",
-              "mean_px",
-              "centroid_x_px",
-              "selected",
-              "closest_area_px",
-              "width_px_at_1m",
-              "depth_slope_mm_per_px",
+  // The thesis's columns keep their meaning (the closest-class area, smoothed with the sigma
+  // used, and its mean); the curve the selection read, when it is another, follows.
+  std::vector<double> area;
+  for (const auto& m : r.measures) area.push_back(m.closest_area_px);
+  const std::vector<double> area_smoothed = sel.sigma_frames > 0.0 && !area.empty()
+                                                ? pose::gaussian_smooth(area, sel.sigma_frames)
+                                                : std::vector<double>{};
+  const std::optional<double> area_mean =
+      area_smoothed.empty()
+          ? std::nullopt
+          : std::optional<double>(std::accumulate(area_smoothed.begin(), area_smoothed.end(), 0.0) /
+                                  static_cast<double>(area_smoothed.size()));
+  auto at = [](const std::vector<double>& v, std::size_t i, int digits) {
+    return i < v.size() ? reports::fixed(v[i], digits) : std::string();
+  };
+  t.header = {"pair",           "depth_frame_id",
+              "color_frame_id", "area_px",
+              "smoothed_px",    "mean_px",
+              "centroid_x_px",  "selected",
+              "width_px_at_1m", "depth_slope_mm_per_px",
+              "curve_smoothed", "curve_level",
               "smoothed_slope"};
   for (std::size_t i = 0; i < r.pairing.pairs.size(); ++i) {
     const auto& p = r.pairing.pairs[i];
@@ -60,19 +71,14 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
         if (sel.index[static_cast<std::size_t>(v)] == i) selected = io::view_letter(v);
       }
     }
-    const auto smoothed =
-        i < sel.smoothed.size() ? std::optional<double>(sel.smoothed[i]) : std::nullopt;
-    const auto mean = sel.smoothed.empty() ? std::nullopt : std::optional<double>(sel.mean);
+    const auto level = sel.smoothed.empty() ? std::nullopt : std::optional<double>(sel.level);
     t.rows.push_back({std::to_string(i), patient.depth_frames()[p.depth_index].id_text,
                       patient.color_frames()[p.color_index].id_text,
-                      i < sel.area.size() ? reports::fixed(sel.area[i], 2)
-                                          : std::to_string(r.measures[i].closest_area_px),
-                      reports::fixed(smoothed, 2), reports::fixed(mean, 2),
-                      reports::fixed(r.measures[i].centroid_x, 2), selected,
-                      std::to_string(r.measures[i].closest_area_px),
-                      reports::fixed(r.measures[i].width_px_at_1m, 2),
+                      std::to_string(r.measures[i].closest_area_px), at(area_smoothed, i, 2),
+                      reports::fixed(area_mean, 2), reports::fixed(r.measures[i].centroid_x, 2),
+                      selected, reports::fixed(r.measures[i].width_px_at_1m, 2),
                       reports::fixed(r.measures[i].depth_slope_mm_per_px, 4),
-                      i < sel.slope.size() ? reports::fixed(sel.slope[i], 4) : std::string()});
+                      at(sel.smoothed, i, 2), reports::fixed(level, 2), at(sel.slope, i, 4)});
   }
   reports::write_csv(dir / (row.id + ".csv"), t);
   if (sel.area.empty()) return;

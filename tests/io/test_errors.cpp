@@ -227,8 +227,10 @@ std::vector<std::string> read_lines(const fs::path& file) {
 }
 
 TEST(PosesCommand, PatientsTooShortToSmoothFailEachInItsRowAndTheSummaryKeepsItsColumns) {
-  // The fixture's 20 frames are fewer than the sigma-10 smoothing's +-3 sigma: both patients get
-  // `too_few_frames`, the command still writes every table and exits 1 (a patient failed).
+  // The fixture's 20 color frames are one still image, so its 20 depth frames make a single pair
+  // (the repeats are dropped): fewer than even the smallest adapted smoothing (sigma 2, 13
+  // frames). Both patients get `too_few_frames`, the command still writes every table and exits
+  // 1 (a patient failed).
   TempDir tmp;
   tb::testing::write_fixture_dataset(tmp / "ds", {2, 20, true, 9, 1.0});
   std::string out;
@@ -252,6 +254,13 @@ TEST(PosesCommand, PatientsTooShortToSmoothFailEachInItsRowAndTheSummaryKeepsIts
   EXPECT_EQ(summary[1], "Frontal,0.0,0.0,0.0,2,0.0,65.8");
   EXPECT_EQ(summary[2].substr(0, 6), "Right,");
   EXPECT_EQ(summary[3].substr(0, 5), "Left,");
+
+  // The curve's columns as the thesis's figure 4.7 has them come first, whatever else follows.
+  const auto curve = read_lines(tmp / "out" / "pose_curves" / "P001.csv");
+  ASSERT_GE(curve.size(), 2u);
+  const std::string thesis_columns =
+      "pair,depth_frame_id,color_frame_id,area_px,smoothed_px,mean_px,centroid_x_px,selected,";
+  EXPECT_EQ(curve[0].substr(0, thesis_columns.size()), thesis_columns);
 }
 
 TEST(Inspect, ReportsEveryProblemNotJustTheFirst) {
