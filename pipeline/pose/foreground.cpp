@@ -101,15 +101,14 @@ DepthSplit otsu_depth_split(const std::vector<double>& hist_mm, int bins) {
   return s;
 }
 
-cv::Mat depth_range_mask(const cv::Mat& depth, std::uint16_t limit) {
+void depth_range_mask(const cv::Mat& depth, std::uint16_t limit, cv::Mat& mask) {
   CV_Assert(depth.type() == CV_16UC1);
-  cv::Mat mask(depth.size(), CV_8UC1);
+  mask.create(depth.size(), CV_8UC1);
   for (int y = 0; y < depth.rows; ++y) {
     const auto* d = depth.ptr<std::uint16_t>(y);
     auto* m = mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < depth.cols; ++x) m[x] = (d[x] != 0 && d[x] <= limit) ? 255 : 0;
   }
-  return mask;
 }
 
 int central_component(const cv::Mat& labels, int n) {
@@ -137,7 +136,7 @@ Foreground depth_foreground(const cv::Mat& depth, const ForegroundParams& p) {
   f.valid_px = split.valid_px;
   if (!split.split) return f;
   f.threshold_mm = split.threshold_mm;
-  f.mask = depth_range_mask(depth, static_cast<std::uint16_t>(split.limit_mm));
+  depth_range_mask(depth, static_cast<std::uint16_t>(split.limit_mm), f.mask);
   if (p.largest_component) {
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(f.mask, labels, stats, centroids, 8, CV_32S);

@@ -57,8 +57,9 @@ DepthSplit otsu_depth_split(const std::vector<double>& histogram_mm, int bins);
 // Foreground of a CV_16UC1 depth map (mm, 0 = no data).
 Foreground depth_foreground(const cv::Mat& depth_mm, const ForegroundParams& params);
 
-// CV_8UC1 0/255: the pixels with depth data at most `limit_mm`.
-cv::Mat depth_range_mask(const cv::Mat& depth_mm, std::uint16_t limit_mm);
+// CV_8UC1 0/255: the pixels with depth data at most `limit_mm`, into `mask` (reallocated only
+// when its size or type differs).
+void depth_range_mask(const cv::Mat& depth_mm, std::uint16_t limit_mm, cv::Mat& mask);
 
 // The label of the region of `labels` (connectedComponents' output, `n` labels, 0 = none) with
 // most pixels in the middle third of the columns; 0 when no region reaches it.

@@ -90,10 +90,12 @@ const char* to_string(FrontalRule rule) {
 namespace {
 
 // The patient's region of a frame: depth in (0, limit], the central connected region. Fills
-// the width, depth slope and border fields of `m`.
+// the width, depth slope and border fields of `m`. The mask and label images are kept per
+// thread: fresh 1.2 MB label images every frame made this stage several times slower.
 void measure_person(const cv::Mat& depth, std::uint16_t limit, FrameMeasure& m) {
-  cv::Mat labels;
-  const int n = cv::connectedComponents(depth_range_mask(depth, limit), labels, 8, CV_32S);
+  thread_local cv::Mat mask, labels;
+  depth_range_mask(depth, limit, mask);
+  const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
   const int person = central_component(labels, n);
   if (person == 0) return;
   std::vector<int> rows;

@@ -277,8 +277,8 @@ TEST(MeasureFrame, WidthSlopeAndBordersOfThePatientsRegion) {
   const FrameMeasure m = measure_frame(d, PoseParams{});
   ASSERT_TRUE(m.person);
   EXPECT_EQ(m.person_rows, 380);
-  // Mean depth 899.75 mm (the integer ramp), 240 px wide.
-  EXPECT_NEAR(m.width_px_at_1m, 240.0 * 0.89975, 0.01);
+  // 240 px wide at a mean depth of 900 + (x - 320) / 2 (integer) over x in [200, 440): 899.75.
+  EXPECT_NEAR(m.width_px_at_1m, 240.0 * 0.89975, 1e-9);
   EXPECT_NEAR(m.depth_slope_mm_per_px, 0.5, 0.01);
   EXPECT_EQ(m.left_border_rows, 0);
   EXPECT_EQ(m.right_border_rows, 0);
