@@ -195,27 +195,30 @@ void add_background(const SceneParams& s, const Eigen::Matrix4d& T_camera_world,
   };
   const Eigen::Matrix3d R = T_camera_world.topLeftCorner<3, 3>();
   const Eigen::Vector3d t = T_camera_world.topRightCorner<3, 1>();
+  auto rgb8 = [](const double rgb[3]) {
+    return std::array<std::uint8_t, 3>{static_cast<std::uint8_t>(std::clamp(rgb[0], 0.0, 255.0)),
+                                       static_cast<std::uint8_t>(std::clamp(rgb[1], 0.0, 255.0)),
+                                       static_cast<std::uint8_t>(std::clamp(rgb[2], 0.0, 255.0))};
+  };
   auto plane = [&](const Eigen::Vector3d& n_w, const Eigen::Vector3d& p_w, const double rgb[3]) {
     const Eigen::Vector3d n = R * n_w;
-    return Plane{n,
-                 n.dot(R * p_w + t),
-                 {static_cast<std::uint8_t>(std::clamp(rgb[0], 0.0, 255.0)),
-                  static_cast<std::uint8_t>(std::clamp(rgb[1], 0.0, 255.0)),
-                  static_cast<std::uint8_t>(std::clamp(rgb[2], 0.0, 255.0))}};
+    return Plane{n, n.dot(R * p_w + t), rgb8(rgb)};
   };
   const Plane planes[2] = {plane({0, 0, 1}, {0, 0, -s.wall_distance_mm}, s.wall_rgb),
                            plane({0, 1, 0}, {0, 0, 0}, s.floor_rgb)};
-  // The boxes in camera coordinates: the ray is intersected with each in the world frame.
+  // The boxes are intersected in the world frame, along the ray from the camera's centre.
   const Eigen::Matrix3d Rt = R.transpose();
   const Eigen::Vector3d origin_w = -Rt * t;
+  std::vector<std::array<std::uint8_t, 3>> box_rgb;
+  for (const SideObject& box : s.objects) box_rgb.push_back(rgb8(box.rgb));
   for (int v = 0; v < out.height; ++v) {
     for (int u = 0; u < out.width; ++u) {
       const Eigen::Vector3d ray = rays.point(u, v, 1.0f).cast<double>();
       const std::size_t k = out.index(u, v);
-      for (const SideObject& box : s.objects) {
-        // Slab test along the world ray origin + z * dir (z: the camera depth, as the ray's z
-        // component is 1).
-        const Eigen::Vector3d dir = Rt * ray;
+      const Eigen::Vector3d dir = Rt * ray;  // world origin + z * dir: z is the camera depth,
+                                             // as the ray's z component is 1
+      for (std::size_t b = 0; b < s.objects.size(); ++b) {
+        const SideObject& box = s.objects[b];  // slab test
         double z0 = 0.0, z1 = 1e12;
         int axis = -1;
         bool hit = true;
@@ -240,9 +243,7 @@ void add_background(const SceneParams& s, const Eigen::Matrix4d& T_camera_world,
         out.z[k] = static_cast<float>(z0);
         out.normal[k] = (R * n_w).cast<float>();
         out.label[k] = 0;
-        out.albedo[k] = {static_cast<std::uint8_t>(std::clamp(box.rgb[0], 0.0, 255.0)),
-                         static_cast<std::uint8_t>(std::clamp(box.rgb[1], 0.0, 255.0)),
-                         static_cast<std::uint8_t>(std::clamp(box.rgb[2], 0.0, 255.0))};
+        out.albedo[k] = box_rgb[b];
       }
       for (const Plane& p : planes) {
         const double denom = p.n.dot(ray);
