@@ -37,6 +37,28 @@ struct PatientRow {
   std::array<std::optional<eval::PoseHit>, 3> hits;
 };
 
+constexpr pose::LeftViewSide kLeftViewSides[] = {
+    pose::LeftViewSide::Right, pose::LeftViewSide::Left, pose::LeftViewSide::DepthSlope};
+constexpr pose::PoseCriterion kCriteria[] = {pose::PoseCriterion::ClosestClass,
+                                             pose::PoseCriterion::SilhouetteWidth};
+constexpr pose::FrontalRule kFrontalRules[] = {
+    pose::FrontalRule::Midpoint, pose::FrontalRule::Level, pose::FrontalRule::Symmetry};
+
+// The option values are the enums' to_string names.
+template <class E, std::size_t N>
+std::vector<std::string> option_names(const E (&values)[N]) {
+  std::vector<std::string> out;
+  for (const E v : values) out.emplace_back(pose::to_string(v));
+  return out;
+}
+template <class E, std::size_t N>
+E parse_option(const std::string& name, const E (&values)[N]) {
+  for (const E v : values) {
+    if (name == pose::to_string(v)) return v;
+  }
+  throw std::invalid_argument("unknown option value '" + name + "'");  // CLI11 checked it
+}
+
 void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& patient) {
   const auto& r = *row.result;
   const auto& sel = r.selection;
@@ -113,14 +135,9 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
 
 int run_poses(const PosesArgs& a) {
   PosesArgs args = a;
-  args.pose.left_view_side = args.left_view_side == "left"    ? pose::LeftViewSide::Left
-                             : args.left_view_side == "right" ? pose::LeftViewSide::Right
-                                                              : pose::LeftViewSide::DepthSlope;
-  args.pose.criterion = args.criterion == "closest_class" ? pose::PoseCriterion::ClosestClass
-                                                          : pose::PoseCriterion::SilhouetteWidth;
-  args.pose.frontal_rule = args.frontal_rule == "symmetry" ? pose::FrontalRule::Symmetry
-                           : args.frontal_rule == "level"  ? pose::FrontalRule::Level
-                                                           : pose::FrontalRule::Midpoint;
+  args.pose.left_view_side = parse_option(args.left_view_side, kLeftViewSides);
+  args.pose.criterion = parse_option(args.criterion, kCriteria);
+  args.pose.frontal_rule = parse_option(args.frontal_rule, kFrontalRules);
   args.pose.validate();
   args.pairing.validate();
   const fs::path out(args.out);
@@ -269,12 +286,12 @@ Runner add_poses_command(CLI::App& app) {
                   "border is Left (the thesis: right); depth_slope: the view whose depth falls "
                   "towards the image's right is Left")
       ->capture_default_str()
-      ->check(CLI::IsMember({"right", "left", "depth_slope"}));
+      ->check(CLI::IsMember(option_names(kLeftViewSides)));
   cmd->add_option("--criterion", args->criterion,
                   "the per-frame curve: closest_class (the thesis's k-means area) or "
                   "silhouette_width")
       ->capture_default_str()
-      ->check(CLI::IsMember({"closest_class", "silhouette_width"}));
+      ->check(CLI::IsMember(option_names(kCriteria)));
   cmd->add_option("--lateral-level", args->pose.lateral_level,
                   "silhouette_width: the lateral poses' level, a fraction of the curve's range")
       ->capture_default_str()
@@ -283,7 +300,7 @@ Runner add_poses_command(CLI::App& app) {
                   "midpoint (the thesis), level (the midpoint of a higher level's crossings) or "
                   "symmetry (the depth slope's sign change)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"midpoint", "level", "symmetry"}));
+      ->check(CLI::IsMember(option_names(kFrontalRules)));
   cmd->add_option("--frontal-level", args->pose.frontal_level,
                   "frontal rule level: its level, a fraction of the curve's range")
       ->capture_default_str()
