@@ -169,7 +169,8 @@ Reconstruction prepare_views(const io::Patient& patient, const Scenario& sc,
     r.views[2].rpc_mask = patient.read_mask("rPC_R");
     r.views[1].wpc_mask = patient.read_mask("wPC_F");
   } else {
-    const seg::FrontalSegmentation f = seg::segment_frontal(depth[1], o.segmentation);
+    const seg::FrontalSegmentation f =
+        seg::segment_frontal(depth[1], patient.calibration().depth.fy, o.segmentation);
     if (!f.ok()) return fail("segmentation (frontal): " + f.message);
     r.views[1].rpc_mask = f.rpc;
     r.views[1].wpc_mask = f.wpc;

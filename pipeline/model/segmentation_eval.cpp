@@ -25,11 +25,12 @@ SegmentationEvaluation evaluate_segmentation(const io::Patient& patient,
     }
     e.depth[static_cast<std::size_t>(v)] = patient.read_depth(*index);
   }
-  e.frontal = seg::segment_frontal(e.depth[1], params);
+  e.frontal = seg::segment_frontal(e.depth[1], patient.calibration().depth.fy, params);
   if (!e.frontal.ok()) {
     e.status = "failed";
     e.message = std::string("frontal: ") + e.frontal.message;
   } else {
+    if (!e.frontal.message.empty()) e.message = "frontal: " + e.frontal.message;
     e.automatic[0] = e.frontal.wpc;
     e.automatic[1] = e.frontal.rpc;
     const std::array<io::View, 2> laterals = {io::View::Right, io::View::Left};

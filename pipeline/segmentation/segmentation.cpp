@@ -1,5 +1,7 @@
 #include "pipeline/segmentation/segmentation.hpp"
 
+#include <fmt/format.h>
+
 #include <opencv2/imgproc.hpp>
 
 namespace tb::seg {
@@ -42,7 +44,8 @@ const char* to_string(SegStatus s) {
   return "unknown";
 }
 
-FrontalSegmentation segment_frontal(const cv::Mat& depth, const SegmentationParams& p) {
+FrontalSegmentation segment_frontal(const cv::Mat& depth, double focal_px,
+                                    const SegmentationParams& p) {
   p.validate();
   FrontalSegmentation s;
   auto fail = [&](SegStatus st, std::string msg) {
@@ -56,12 +59,18 @@ FrontalSegmentation segment_frontal(const cv::Mat& depth, const SegmentationPara
     return fail(SegStatus::NoPerson, "no person in front of the background in the frontal frame");
   s.top = top_limit(fg.mask);
   if (s.top < 0) return fail(SegStatus::NoTopLimit, "no top limit: empty foreground");
-  const BottomLimit bl = bottom_limit(depth, fg.mask, s.top, p.bottom);
+  const BottomLimit bl = bottom_limit(depth, fg.mask, s.top, focal_px, p.bottom);
   s.bottom = bl.row;
-  if (s.bottom <= s.top) {
-    return fail(SegStatus::NoBottomLimit,
-                "no infra-mammary fold found between the top limit (row " + std::to_string(s.top) +
-                    ") and the middle of the image");
+  const std::string window = "between the top limit (row " + std::to_string(s.top) + ") and " +
+                             (p.bottom.search_below_top_mm > 0.0
+                                  ? fmt::format("{:g} mm below it", p.bottom.search_below_top_mm)
+                                  : std::string("the middle of the image"));
+  if (s.bottom <= s.top)
+    return fail(SegStatus::NoBottomLimit, "no infra-mammary fold found " + window);
+  if (bl.estimated) {
+    s.message = fmt::format(
+        "no infra-mammary fold found {}: BL placed {:g} mm below the top limit (row {})", window,
+        p.bottom.fallback_below_top_mm, s.bottom);
   }
   const cv::Mat torso = band(fg.mask, s.top, s.bottom);
   s.centroid = centroid_of(torso);

@@ -28,7 +28,7 @@ const char* to_string(SegStatus s);
 
 struct FrontalSegmentation {
   SegStatus status = SegStatus::Ok;
-  std::string message;
+  std::string message;           // why it failed, or a note (BL estimated) when ok
   int top = -1, bottom = -1;     // TL and BL rows
   cv::Point centroid{-1, -1};    // of the torso between TL and BL
   cv::Mat foreground, rpc, wpc;  // CV_8UC1 0/255
@@ -36,7 +36,9 @@ struct FrontalSegmentation {
   bool ok() const { return status == SegStatus::Ok; }
 };
 
-FrontalSegmentation segment_frontal(const cv::Mat& depth_mm, const SegmentationParams& params);
+// `focal_px`: the depth camera's vertical focal length (scales BL's search window).
+FrontalSegmentation segment_frontal(const cv::Mat& depth_mm, double focal_px,
+                                    const SegmentationParams& params);
 
 struct LateralSegmentation {
   SegStatus status = SegStatus::Ok;

@@ -1,6 +1,7 @@
 #include "pipeline/segmentation/torso_limits.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace tb::seg {
@@ -31,9 +32,32 @@ void BottomLimitParams::validate() const {
     throw std::invalid_argument(
         "segmentation slope band must satisfy 0 < min_slope_mm_per_px < max_slope_mm_per_px");
   }
+  if (!(search_below_top_mm >= 0.0 && search_below_top_mm <= 5000.0)) {
+    throw std::invalid_argument(
+        "segmentation.search_below_top_mm must be in [0, 5000] (0: the image's top half)");
+  }
+  if (!(fold_band_fraction >= 0.0 && fold_band_fraction <= 1.0)) {
+    throw std::invalid_argument(
+        "segmentation.fold_band_fraction must be in [0, 1] (0: the maximum)");
+  }
+  if (!(fallback_below_top_mm >= 0.0 && fallback_below_top_mm <= 5000.0)) {
+    throw std::invalid_argument(
+        "segmentation.fallback_below_top_mm must be in [0, 5000] (0: no fallback)");
+  }
 }
 
-BottomLimit bottom_limit(const cv::Mat& depth, const cv::Mat& fg, int top,
+std::pair<int, int> search_window(int rows, int top, double mean_depth_mm, double focal_px,
+                                  const BottomLimitParams& p) {
+  const int first = std::max(0, top);
+  if (p.search_below_top_mm <= 0.0) return {first, rows / 2};
+  if (!(focal_px > 0.0) || !(mean_depth_mm > 0.0)) {
+    throw std::invalid_argument("bottom limit: the depth focal length and depth must be > 0");
+  }
+  const double px = p.search_below_top_mm * focal_px / mean_depth_mm;
+  return {first, static_cast<int>(std::min<double>(rows, first + std::ceil(px)))};
+}
+
+BottomLimit bottom_limit(const cv::Mat& depth, const cv::Mat& fg, int top, double focal_px,
                          const BottomLimitParams& p) {
   p.validate();
   CV_Assert(depth.type() == CV_16UC1 && fg.type() == CV_8UC1 && depth.size() == fg.size());
@@ -55,8 +79,8 @@ BottomLimit bottom_limit(const cv::Mat& depth, const cv::Mat& fg, int top,
   const int r = p.gradient_size / 2;
   double kk = 0.0;
   for (int k = -r; k <= r; ++k) kk += k * k;
-  const int y_end = depth.rows / 2;
-  for (int y = std::max(r, std::max(0, top)); y < std::min(y_end, depth.rows - r); ++y) {
+  const auto [y_begin, y_end] = search_window(depth.rows, top, mean, focal_px, p);
+  for (int y = std::max(r, y_begin); y < std::min(y_end, depth.rows - r); ++y) {
     auto* s = out.slope.ptr<float>(y);
     int count = 0;
     for (int x = 0; x < depth.cols; ++x) {
@@ -75,7 +99,21 @@ BottomLimit bottom_limit(const cv::Mat& depth, const cv::Mat& fg, int top,
     out.projection[static_cast<std::size_t>(y)] = count;
   }
   const auto it = std::max_element(out.projection.begin(), out.projection.end());
-  if (*it > 0) out.row = static_cast<int>(it - out.projection.begin());
+  if (*it > 0) {
+    out.row = static_cast<int>(it - out.projection.begin());
+    if (p.fold_band_fraction > 0.0) {
+      const double floor = p.fold_band_fraction * *it;
+      const auto last = static_cast<int>(out.projection.size()) - 1;
+      while (out.row < last && out.projection[static_cast<std::size_t>(out.row) + 1] >= floor)
+        ++out.row;
+    }
+  } else if (p.fallback_below_top_mm > 0.0 && focal_px > 0.0 && top >= 0) {
+    const int row = top + static_cast<int>(std::lround(p.fallback_below_top_mm * focal_px / mean));
+    if (row < depth.rows) {
+      out.row = row;
+      out.estimated = true;
+    }
+  }
   return out;
 }
 

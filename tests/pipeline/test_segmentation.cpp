@@ -1,6 +1,8 @@
 // Segmentation steps (thesis §4.3) on drawn inputs with known answers.
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "pipeline/segmentation/arms.hpp"
 #include "pipeline/segmentation/torso_limits.hpp"
 #include "pipeline/segmentation/vertical_cut.hpp"
@@ -32,13 +34,84 @@ TEST(BottomLimit, FindsTheLowerPoleOfABreast) {
     d(cv::Rect(240, y, 160, 1)).setTo(static_cast<int>(900 - 40 * t));
   }
   cv::Mat fg = d < 2000;
-  const BottomLimit bl = bottom_limit(d, fg, 40, BottomLimitParams{});
+  const BottomLimit bl = bottom_limit(d, fg, 40, 580.0, BottomLimitParams{});
   ASSERT_GE(bl.row, 0);
   // The receding ramp (2 mm per row) fills the 21-row window between rows 190 and 210.
   EXPECT_GE(bl.row, 190);
   EXPECT_LE(bl.row, 210);
   EXPECT_NEAR(bl.slope.at<float>(200, 300), 2.0f, 0.1f);
-  EXPECT_EQ(bl.projection[300], 0);  // below the top half: never searched
+  // Window: 350 mm below TL at the foreground's mean depth (~950 mm) is ~214 rows: row 300 is
+  // beyond it and never searched.
+  EXPECT_EQ(bl.projection[300], 0);
+}
+
+TEST(BottomLimit, SearchWindowScalesWithDepthAndFocalLength) {
+  BottomLimitParams p;
+  p.search_below_top_mm = 350.0;
+  // 350 mm at 1000 mm seen with f = 580 px: 203 rows below TL.
+  EXPECT_EQ(search_window(480, 100, 1000.0, 580.0, p), std::make_pair(100, 303));
+  // Twice as far: half the rows.
+  EXPECT_EQ(search_window(480, 100, 2000.0, 580.0, p), std::make_pair(100, 202));
+  // Clipped to the image.
+  EXPECT_EQ(search_window(480, 400, 1000.0, 580.0, p), std::make_pair(400, 480));
+  // 0: the thesis's window, the top half.
+  p.search_below_top_mm = 0.0;
+  EXPECT_EQ(search_window(480, 100, 1000.0, 580.0, p), std::make_pair(100, 240));
+  p.search_below_top_mm = 350.0;
+  EXPECT_THROW(search_window(480, 100, 1000.0, 0.0, p), std::invalid_argument);
+  p.search_below_top_mm = -1.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+TEST(BottomLimit, FoundBelowTheImageMiddleWhenTheHeadIsInView) {
+  // The same breast drawn 200 rows lower (shoulders at row 240): the thesis's top-half window
+  // sees none of it; the window below TL finds it.
+  cv::Mat d(480, 640, CV_16UC1, cv::Scalar(2500));
+  d(cv::Rect(150, 240, 340, 240)).setTo(1000);
+  d(cv::Rect(200, 240, 240, 240)).setTo(900);
+  for (int y = 320; y < 410; ++y) {
+    const double t = y < 390 ? (y - 320) / 70.0 : (410 - y) / 20.0;
+    d(cv::Rect(240, y, 160, 1)).setTo(static_cast<int>(900 - 40 * t));
+  }
+  const cv::Mat fg = d < 2000;
+  const BottomLimit bl = bottom_limit(d, fg, 240, 580.0, BottomLimitParams{});
+  EXPECT_GE(bl.row, 390);
+  EXPECT_LE(bl.row, 410);
+  BottomLimitParams thesis;
+  thesis.search_below_top_mm = 0.0;
+  thesis.fallback_below_top_mm = 0.0;
+  EXPECT_EQ(bottom_limit(d, fg, 240, 580.0, thesis).row, -1);
+  // With the fallback, BL is placed 190 mm below TL at the mean depth (~950 mm: 116 rows).
+  thesis.fallback_below_top_mm = 190.0;
+  const BottomLimit fallback = bottom_limit(d, fg, 240, 580.0, thesis);
+  EXPECT_TRUE(fallback.estimated);
+  EXPECT_NEAR(fallback.row, 240 + 116, 3);
+}
+
+TEST(BottomLimit, MovesFromTheMaximumToTheEndOfTheLowerPolesBand) {
+  // A projection that peaks and then decays: rows whose count stays >= 30 % of the peak belong
+  // to the band. Built from a breast whose lower pole steepens towards the fold.
+  cv::Mat d(480, 640, CV_16UC1, cv::Scalar(2500));
+  d(cv::Rect(200, 40, 240, 440)).setTo(900);
+  // Three strips of the lower pole, 160, 80 and 20 columns wide, ending at rows 190, 200, 210.
+  for (const auto& [x0, w, end] :
+       {std::tuple{240, 160, 190}, std::tuple{280, 80, 200}, std::tuple{310, 20, 210}}) {
+    for (int y = 100; y < end + 30; ++y) {
+      const double t = y < end ? (y - 100.0) / (end - 100.0) : 1.0 - (y - end) / 30.0;
+      d(cv::Rect(x0, y, w, 1)).setTo(static_cast<int>(900 - 40 * t));
+    }
+  }
+  const cv::Mat fg = d < 2000;
+  BottomLimitParams at_max;
+  at_max.fold_band_fraction = 0.0;
+  const BottomLimit peak = bottom_limit(d, fg, 40, 580.0, at_max);
+  const BottomLimit band = bottom_limit(d, fg, 40, 580.0, BottomLimitParams{});
+  ASSERT_GE(peak.row, 0);
+  const int top_count = peak.projection[static_cast<std::size_t>(peak.row)];
+  // The band's end: the last row after which the count falls below 30 % of the peak.
+  EXPECT_GT(band.row, peak.row);
+  EXPECT_GE(band.projection[static_cast<std::size_t>(band.row)], 0.3 * top_count);
+  EXPECT_LT(band.projection[static_cast<std::size_t>(band.row) + 1], 0.3 * top_count);
 }
 
 TEST(RegionGrowing, FollowsADrawnEdgeAndNothingElse) {

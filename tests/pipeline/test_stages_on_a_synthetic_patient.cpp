@@ -55,14 +55,23 @@ TEST(Stages, FrontalSegmentationAgreesWithTheManualMasks) {
   const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
   const io::PoseAnnotations a = p.read_pose_annotations();
   const cv::Mat frontal = p.read_depth(*p.depth_index((*a.manual)[1]));
-  const seg::FrontalSegmentation s = seg::segment_frontal(frontal, seg::SegmentationParams{});
+  const seg::FrontalSegmentation s =
+      seg::segment_frontal(frontal, p.calibration().depth.fy, seg::SegmentationParams{});
   ASSERT_TRUE(s.ok()) << s.message;
   // Thesis table 5.2 averages 0.89 (wPC_F) and 0.77 (rPC_F); on the thesis7 set these stages
   // score 0.87-0.96 and 0.76-0.82 per patient. The bounds leave room for one patient's spread.
   EXPECT_GE(eval::compare_masks(p.read_mask("wPC_F"), s.wpc).jaccard, 0.85);
   EXPECT_GE(eval::compare_masks(p.read_mask("rPC_F"), s.rpc).jaccard, 0.70);
   EXPECT_GT(s.bottom, s.top);
-  EXPECT_LT(s.bottom, frontal.rows / 2);
+  // BL at the fold: the manual rPC_F ends there. On thesis7 and independent23 BL lies 0-17 rows
+  // above it (mean 6); 20 rows leave room for one patient's spread.
+  const cv::Mat manual = p.read_mask("rPC_F");
+  int fold = -1;
+  for (int y = 0; y < manual.rows; ++y) {
+    if (cv::countNonZero(manual.row(y)) > 0) fold = y;
+  }
+  EXPECT_NEAR(s.bottom, fold, 20);
+  EXPECT_TRUE(s.message.empty()) << s.message;  // found, not estimated
 }
 
 TEST(Stages, ACorruptFrameIsTheLoadersErrorNamingTheFile) {
