@@ -176,7 +176,8 @@ Reconstruction prepare_views(const io::Patient& patient, const Scenario& sc,
     r.views[1].wpc_mask = f.wpc;
     for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
       const seg::LateralSegmentation l =
-          seg::segment_lateral(depth[k], f.top, f.bottom, o.segmentation);
+          seg::segment_lateral(depth[k], k == 0 ? seg::LateralView::Left : seg::LateralView::Right,
+                               f.top, f.bottom, o.segmentation);
       if (!l.ok())
         return fail(std::string("segmentation (") + io::view_key(io::kViews[k]) +
                     "): " + l.message);

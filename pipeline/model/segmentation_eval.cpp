@@ -36,8 +36,10 @@ SegmentationEvaluation evaluate_segmentation(const io::Patient& patient,
     const std::array<io::View, 2> laterals = {io::View::Right, io::View::Left};
     for (std::size_t k = 0; k < laterals.size(); ++k) {
       seg::LateralSegmentation& l = e.lateral[k];
-      l = seg::segment_lateral(e.depth[static_cast<std::size_t>(laterals[k])], e.frontal.top,
-                               e.frontal.bottom, params);
+      l = seg::segment_lateral(
+          e.depth[static_cast<std::size_t>(laterals[k])],
+          laterals[k] == io::View::Left ? seg::LateralView::Left : seg::LateralView::Right,
+          e.frontal.top, e.frontal.bottom, params);
       if (l.ok()) {
         e.automatic[k + 2] = l.rpc;
       } else {

@@ -15,6 +15,10 @@ void EdgeParams::validate() const {
     throw std::invalid_argument("segmentation.dilate_px must be in [0, 10]");
   if (seed_search_rows < 0)
     throw std::invalid_argument("segmentation.seed_search_rows must be >= 0");
+  if (!(lateral_min_jump_mm > 0.0))
+    throw std::invalid_argument("segmentation.lateral_min_jump_mm must be > 0");
+  if (!(lateral_edge_max_slope >= 0.0 && lateral_edge_max_slope <= 10.0))
+    throw std::invalid_argument("segmentation.lateral_edge_max_slope must be in [0, 10]");
 }
 
 cv::Mat edge_candidates(const cv::Mat& depth, const cv::Mat& mask, Side side, int split_x,
@@ -197,7 +201,8 @@ TorsoEdge find_lateral_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Sid
                                   int band_top, int band_bottom, const EdgeParams& p) {
   TorsoEdge e = find_gap_edge(depth, mask, side, split_x, band_top, band_bottom, p);
   if (!e.found) return e;
-  // A least-squares line x = a + b y through the gap's edge, carried up through the band.
+  // A least-squares line x = a + b y through the gap's edge, its slope bounded, carried up
+  // through the band.
   double n = 0, sy = 0, sx = 0, syy = 0, sxy = 0;
   for (int y = e.top_row; y <= e.bottom_row; ++y) {
     const int x = e.x[static_cast<std::size_t>(y)];
@@ -212,7 +217,8 @@ TorsoEdge find_lateral_torso_edge(const cv::Mat& depth, const cv::Mat& mask, Sid
   e.found = false;
   if (n < 2) return e;
   const double den = n * syy - sy * sy;
-  const double b = den != 0.0 ? (n * sxy - sx * sy) / den : 0.0;
+  const double b = std::clamp(den != 0.0 ? (n * sxy - sx * sy) / den : 0.0,
+                              -p.lateral_edge_max_slope, p.lateral_edge_max_slope);
   const double a = (sx - b * sy) / n;
   for (int y = std::max(0, band_top); y <= std::min(depth.rows - 1, band_bottom); ++y) {
     e.x[static_cast<std::size_t>(y)] =

@@ -22,6 +22,10 @@ struct EdgeParams {
   // front, so the first step of either sign going outward is the torso's edge.
   bool any_sign = false;
   double lateral_min_jump_mm = 15.0;  // the near arm lies on the torso: a smaller step
+  // The lateral edge carried up through the band: at most this many columns per row. The gap's
+  // edge below the band is short and often curved (a hand on the hip), so its fitted slope
+  // throws the line across the torso; 0: a vertical line at the gap edge's mean column.
+  double lateral_edge_max_slope = 0.0;
 
   void validate() const;
 };
@@ -60,9 +64,10 @@ TorsoEdge find_gap_edge(const cv::Mat& depth_mm, const cv::Mat& mask, Side side,
 
 // The torso's edge on the near arm's side of a lateral view. There the arm lies on the torso's
 // side from in front, often with no depth step between them, so the edge is taken along the gap
-// below the band (find_gap_edge) and a least-squares line through it is carried up through the
-// band. (The thesis says only "find one edge of the torso, from the side of the closest arm";
-// this is how that edge is found when the arm covers it.)
+// below the band (find_gap_edge) and a least-squares line through it, its slope bounded by
+// `lateral_edge_max_slope`, is carried up through the band. (The thesis says only "find one edge of
+// the torso, from the side of the closest arm"; this is how that edge is found when the arm covers
+// it.)
 TorsoEdge find_lateral_torso_edge(const cv::Mat& depth_mm, const cv::Mat& mask, Side side,
                                   int split_x, int band_top, int band_bottom,
                                   const EdgeParams& params);

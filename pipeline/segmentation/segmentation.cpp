@@ -107,7 +107,11 @@ FrontalSegmentation segment_frontal(const cv::Mat& depth, double focal_px,
   return s;
 }
 
-LateralSegmentation segment_lateral(const cv::Mat& depth, int top, int bottom,
+const char* to_string(SegmentationParams::ArmSide s) {
+  return s == SegmentationParams::ArmSide::View ? "view" : "nearer";
+}
+
+LateralSegmentation segment_lateral(const cv::Mat& depth, LateralView view, int top, int bottom,
                                     const SegmentationParams& p) {
   p.validate();
   LateralSegmentation s;
@@ -123,8 +127,8 @@ LateralSegmentation segment_lateral(const cv::Mat& depth, int top, int bottom,
   const cv::Mat torso = band(fg.mask, top, bottom);
   const cv::Point c = centroid_of(torso);
   if (c.x < 0) return fail(SegStatus::NoTopLimit, "no foreground between the frontal torso limits");
-  // The arm nearest the camera is on the side whose band pixels are nearer on average: the side
-  // of the body turned towards the camera.
+  // ArmSide::Nearer: the arm nearest the camera is on the side whose band pixels are nearer on
+  // average, the side of the body turned towards the camera.
   double sum[2] = {0, 0};
   double n[2] = {0, 0};
   for (int y = std::max(0, top); y <= std::min(depth.rows - 1, bottom); ++y) {
@@ -137,7 +141,11 @@ LateralSegmentation segment_lateral(const cv::Mat& depth, int top, int bottom,
   }
   const double near_left = n[0] > 0 ? sum[0] / n[0] : 1e9,
                near_right = n[1] > 0 ? sum[1] / n[1] : 1e9;
-  s.arm_side = near_left <= near_right ? Side::Left : Side::Right;
+  if (p.lateral_arm_side == SegmentationParams::ArmSide::View) {
+    s.arm_side = view == LateralView::Right ? Side::Left : Side::Right;
+  } else {
+    s.arm_side = near_left <= near_right ? Side::Left : Side::Right;
+  }
   EdgeParams edge = p.edge;
   edge.any_sign = true;
   edge.min_jump_mm = p.edge.lateral_min_jump_mm;

@@ -19,6 +19,12 @@ struct SegmentationParams {
   EdgeParams edge;
   bool oblique_cut = true;          // the 45° shoulder cut (rPC_F, wPC_F)
   bool lateral_oblique_cut = true;  // the same cut on the near arm's side of rPC_L / rPC_R
+  // Which image side of a lateral view the near arm covers. View: the torso's back edge, the
+  // image's left in the right view and its right in the left view (a body whose right side faces
+  // the camera faces the image's right). Nearer: the side whose band pixels are nearer on
+  // average (an elbow pointing back is farther than the front of the torso, and fools it).
+  enum class ArmSide { View, Nearer };
+  ArmSide lateral_arm_side = ArmSide::View;
 
   void validate() const;
 };
@@ -49,8 +55,11 @@ struct LateralSegmentation {
   bool ok() const { return status == SegStatus::Ok; }
 };
 
+enum class LateralView { Left, Right };  // the patient's left / right side towards the camera
+const char* to_string(SegmentationParams::ArmSide s);
+
 // `top` / `bottom`: the frontal view's TL and BL.
-LateralSegmentation segment_lateral(const cv::Mat& depth_mm, int top, int bottom,
+LateralSegmentation segment_lateral(const cv::Mat& depth_mm, LateralView view, int top, int bottom,
                                     const SegmentationParams& params);
 
 }  // namespace tb::seg

@@ -4,6 +4,7 @@
 #include <tuple>
 
 #include "pipeline/segmentation/arms.hpp"
+#include "pipeline/segmentation/segmentation.hpp"
 #include "pipeline/segmentation/torso_limits.hpp"
 #include "pipeline/segmentation/vertical_cut.hpp"
 
@@ -112,6 +113,50 @@ TEST(BottomLimit, MovesFromTheMaximumToTheEndOfTheLowerPolesBand) {
   EXPECT_GT(band.row, peak.row);
   EXPECT_GE(band.projection[static_cast<std::size_t>(band.row)], 0.3 * top_count);
   EXPECT_LT(band.projection[static_cast<std::size_t>(band.row) + 1], 0.3 * top_count);
+}
+
+TEST(LateralEdge, CarriedUpFromTheGapBelowTheBandWithABoundedSlope) {
+  // A lateral view: torso at 900 mm (columns 250..449), the near arm on its left lying on it
+  // without a depth step down to row 300, then a gap (background) between arm and torso whose
+  // torso side is slanted (a hand on the hip): x = 250 + (y - 300) / 2 on rows 300..399.
+  cv::Mat d(480, 640, CV_16UC1, cv::Scalar(2500));
+  d(cv::Rect(180, 100, 270, 380)).setTo(900);
+  for (int y = 300; y < 400; ++y) d(cv::Rect(180, y, 70 + (y - 300) / 2, 1)).setTo(2500);
+  d(cv::Rect(180, 300, 40, 100)).setTo(905);  // the forearm beyond the gap
+  const cv::Mat mask = d < 2000;
+  EdgeParams p;
+  p.any_sign = true;
+  p.min_jump_mm = p.lateral_min_jump_mm;
+  // Band [150, 299]: the vertical default puts the edge at the gap edge's mean column (~275)
+  // on every band row.
+  const TorsoEdge vertical = find_lateral_torso_edge(d, mask, Side::Left, 350, 150, 299, p);
+  ASSERT_TRUE(vertical.found);
+  EXPECT_EQ(vertical.top_row, 150);
+  EXPECT_EQ(vertical.bottom_row, 299);
+  EXPECT_NEAR(vertical.x[150], 275, 4);
+  EXPECT_EQ(vertical.x[150], vertical.x[299]);
+  // Unbounded, the fitted slope (1/2 column per row) is carried up: 75 columns further out at
+  // the band's top than at its bottom.
+  p.lateral_edge_max_slope = 10.0;
+  const TorsoEdge fitted = find_lateral_torso_edge(d, mask, Side::Left, 350, 150, 299, p);
+  ASSERT_TRUE(fitted.found);
+  EXPECT_NEAR(fitted.x[299] - fitted.x[150], 75, 4);
+  p.lateral_edge_max_slope = -1.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+TEST(LateralArmSide, FromTheViewOrFromTheNearerHalf) {
+  // The torso's image-right half is nearer (an elbow pointing back makes the left half far).
+  cv::Mat d(480, 640, CV_16UC1, cv::Scalar(2500));
+  d(cv::Rect(200, 100, 120, 380)).setTo(1000);
+  d(cv::Rect(320, 100, 120, 380)).setTo(900);
+  SegmentationParams p;
+  // The right view shows the patient's back on the image's left: the near arm covers that edge.
+  EXPECT_EQ(segment_lateral(d, LateralView::Right, 150, 300, p).arm_side, Side::Left);
+  EXPECT_EQ(segment_lateral(d, LateralView::Left, 150, 300, p).arm_side, Side::Right);
+  p.lateral_arm_side = SegmentationParams::ArmSide::Nearer;
+  EXPECT_EQ(segment_lateral(d, LateralView::Right, 150, 300, p).arm_side, Side::Right);
+  EXPECT_EQ(segment_lateral(d, LateralView::Left, 150, 300, p).arm_side, Side::Right);
 }
 
 TEST(RegionGrowing, FollowsADrawnEdgeAndNothingElse) {
