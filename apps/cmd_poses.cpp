@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -9,6 +10,7 @@
 #include "commands.hpp"
 #include "eval/pose_hits.hpp"
 #include "pipeline/io/dataset.hpp"
+#include "pipeline/model/stage_options.hpp"
 #include "pipeline/pose/patient_poses.hpp"
 #include "reports/csv.hpp"
 #include "reports/plot.hpp"
@@ -27,6 +29,8 @@ struct PosesArgs {
   std::string left_view_side = pose::to_string(pose::PoseParams{}.left_view_side);
   std::string criterion = pose::to_string(pose::PoseParams{}.criterion);
   std::string frontal_rule = pose::to_string(pose::PoseParams{}.frontal_rule);
+  std::string stages;              // a YAML file with `stages:`; the options below win
+  std::vector<std::string> given;  // the pose options given on the command line
 };
 
 struct PatientRow {
@@ -135,9 +139,25 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
 
 int run_poses(const PosesArgs& a) {
   PosesArgs args = a;
-  args.pose.left_view_side = parse_option(args.left_view_side, kLeftViewSides);
-  args.pose.criterion = parse_option(args.criterion, kCriteria);
-  args.pose.frontal_rule = parse_option(args.frontal_rule, kFrontalRules);
+  const model::ReconstructOptions stages =
+      a.stages.empty() ? model::ReconstructOptions{} : model::load_stages_file(a.stages);
+  args.pose = stages.pose;
+  args.pairing = stages.pairing;
+  auto given = [&](const char* name) {
+    return std::find(a.given.begin(), a.given.end(), name) != a.given.end();
+  };
+  if (given("--kmeans-classes")) args.pose.kmeans_classes = a.pose.kmeans_classes;
+  if (given("--sigma")) args.pose.smoothing_sigma_frames = a.pose.smoothing_sigma_frames;
+  if (given("--max-gap-ms")) args.pairing.max_gap_ms = a.pairing.max_gap_ms;
+  if (given("--lateral-level")) args.pose.lateral_level = a.pose.lateral_level;
+  if (given("--frontal-level")) args.pose.frontal_level = a.pose.frontal_level;
+  if (given("--out-of-frame-tolerance-pct"))
+    args.pose.out_of_frame_tolerance_pct = a.pose.out_of_frame_tolerance_pct;
+  if (given("--left-view-side"))
+    args.pose.left_view_side = parse_option(args.left_view_side, kLeftViewSides);
+  if (given("--criterion")) args.pose.criterion = parse_option(args.criterion, kCriteria);
+  if (given("--frontal-rule"))
+    args.pose.frontal_rule = parse_option(args.frontal_rule, kFrontalRules);
   args.pose.validate();
   args.pairing.validate();
   const fs::path out(args.out);
@@ -309,7 +329,17 @@ Runner add_poses_command(CLI::App& app) {
                   "share of the patient's rows that may reach a side border in the frontal frame")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
-  return [args] { return run_poses(*args); };
+  cmd->add_option("--stages", args->stages,
+                  "YAML file whose `stages:` map sets the pose and pairing parameters (the keys "
+                  "of `torsobench stages`); the options above, when given, win");
+  return [args, cmd] {
+    for (const char* o :
+         {"--kmeans-classes", "--sigma", "--max-gap-ms", "--left-view-side", "--criterion",
+          "--lateral-level", "--frontal-rule", "--frontal-level", "--out-of-frame-tolerance-pct"}) {
+      if (cmd->count(o) > 0) args->given.emplace_back(o);
+    }
+    return run_poses(*args);
+  };
 }
 
 }  // namespace tb::app

@@ -14,6 +14,7 @@
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/reconstruct.hpp"
 #include "pipeline/model/reference_eval.hpp"
+#include "pipeline/model/stage_options.hpp"
 #include "reports/csv.hpp"
 #include "scenarios/scenario.hpp"
 
@@ -27,6 +28,7 @@ struct ReconstructArgs {
   std::vector<std::string> methods = {"M3"};
   std::vector<std::string> params;  // key=value overrides of the method's parameters
   bool save_clouds = false;
+  std::string stages;  // a YAML file with `stages:`
 };
 
 io::Mesh as_mesh(const cloud::ViewCloud& c) {
@@ -122,6 +124,7 @@ int write_outputs(const ReconstructArgs& a, const std::string& method,
   }
   fmt::print("{} {} {} ({}): {}{}\n", a.patient, sc.name, method, a.profile, r.status,
              r.message.empty() ? "" : ": " + r.message);
+  if (!r.notes.empty()) fmt::print("  note: {}\n", r.notes);
   fmt::print(
       "  frames L {} F {} R {}; model {} points; times (ms): poses {:.0f}, segmentation {:.0f}, "
       "clouds {:.0f}, "
@@ -182,7 +185,8 @@ int run_reconstruct(const ReconstructArgs& a) {
   for (const auto& m : a.methods)
     methods.push_back(reg::make_method(m, config));  // all checked before any work
   const io::Patient patient = io::Patient::open(a.dataset, a.patient);
-  const model::ReconstructOptions options;
+  const model::ReconstructOptions options =
+      a.stages.empty() ? model::ReconstructOptions{} : model::load_stages_file(a.stages);
   // Poses, segmentation and clouds once; registration and model once per method.
   const model::Reconstruction views = model::prepare_views(patient, sc, options);
   const std::optional<model::ReferenceScan> ref = model::load_reference(patient);  // once
@@ -247,6 +251,9 @@ Runner add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "output folder (created)")->required();
   cmd->add_flag("--save-clouds", a->save_clouds,
                 "also write the per-view clouds (clouds/rPC_*.ply, clouds/wPC_*.ply)");
+  cmd->add_option("--stages", a->stages,
+                  "YAML file whose `stages:` map sets the stages' parameters (the keys of "
+                  "`torsobench stages`)");
   return [a] { return run_reconstruct(*a); };
 }
 

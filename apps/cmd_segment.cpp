@@ -10,6 +10,7 @@
 #include "eval/masks.hpp"
 #include "eval/summary.hpp"
 #include "pipeline/model/segmentation_eval.hpp"
+#include "pipeline/model/stage_options.hpp"
 #include "reports/csv.hpp"
 
 namespace tb::app {
@@ -22,6 +23,7 @@ struct SegmentArgs {
   std::vector<std::string> patients;
   bool debug_images = false;
   seg::SegmentationParams params;
+  std::string stages;  // a YAML file with `stages:`
 };
 
 const auto& kSegments = model::kEvaluatedSegments;
@@ -94,7 +96,9 @@ void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& d
   row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-int run_segment(const SegmentArgs& args) {
+int run_segment(const SegmentArgs& a) {
+  SegmentArgs args = a;
+  if (!a.stages.empty()) args.params = model::load_stages_file(a.stages).segmentation;
   args.params.validate();
   const fs::path out(args.out);
   fs::create_directories(out);
@@ -187,6 +191,9 @@ Runner add_segment_command(CLI::App& app) {
   cmd->add_option("--patient", args->patients, "only these patients (repeatable)");
   cmd->add_flag("--debug-images", args->debug_images,
                 "write the masks drawn over the depth maps (out/debug/)");
+  cmd->add_option("--stages", args->stages,
+                  "YAML file whose `stages:` map sets the segmentation parameters (the keys of "
+                  "`torsobench stages`)");
   return [args] { return run_segment(*args); };
 }
 

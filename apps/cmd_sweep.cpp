@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "commands.hpp"
+#include "pipeline/model/stage_options.hpp"
 #include "scenarios/runner.hpp"
 
 namespace tb::app {
@@ -16,6 +17,7 @@ struct SweepArgs {
   std::string dataset, sweep = "thesis", out;
   int jobs = 2;
   bool resume = false, fresh = false, no_models = false;
+  std::string stages;  // a YAML file with `stages:`, on top of the sweep's own
 };
 
 std::string duration_text(double s) {
@@ -30,6 +32,7 @@ int run_sweep_command(const SweepArgs& a) {
   o.dataset = a.dataset;
   o.out = a.out;
   o.config = scenarios::load_sweep(scenarios::sweep_file(a.sweep));
+  if (!a.stages.empty()) o.config.stages = model::load_stages_file(a.stages, o.config.stages);
   o.jobs = a.jobs;
   o.resume = a.resume;
   o.fresh = a.fresh;
@@ -78,6 +81,9 @@ Runner add_sweep_command(CLI::App& app) {
                                "keep the finished cells of OUT/results.csv, compute the rest");
   cmd->add_flag("--fresh", a->fresh, "replace an existing OUT/results.csv")->excludes(resume);
   cmd->add_flag("--no-models", a->no_models, "do not write OUT/models/<patient>/*.ply");
+  cmd->add_option("--stages", a->stages,
+                  "YAML file whose `stages:` map sets stage parameters on top of the sweep "
+                  "file's own `stages:` (the keys of `torsobench stages`; in the config hash)");
   return [a] { return run_sweep_command(*a); };
 }
 

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   add(&tb::app::add_poses_command);
   add(&tb::app::add_segment_command);
   add(&tb::app::add_methods_command);
+  add(&tb::app::add_stages_command);
   add(&tb::app::add_reconstruct_command);
   add(&tb::app::add_sweep_command);
   add(&tb::app::add_report_command);

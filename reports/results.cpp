@@ -46,6 +46,9 @@ std::vector<std::string> make_columns() {
   for (const char* t : {"poses", "segmentation", "clouds", "registration", "registration_left",
                         "registration_right", "model", "evaluation", "cell"})
     c.push_back(std::string("time_") + t + "_ms");
+  // Schema 2: the pose smoothing's sigma used (adapted on short footage) and the stages' notes.
+  c.push_back("pose_sigma_frames");
+  c.push_back("notes");
   return c;
 }
 
@@ -132,7 +135,13 @@ std::vector<ResultRow> read_results(const std::filesystem::path& file, bool drop
     text.erase(last == std::string::npos ? 0 : last + 1);
   }
   const CsvTable t = parse_csv(text, file.string());
-  if (t.header != results_columns()) {
+  // An older schema's header is a prefix of this one's (columns are only ever appended): its rows
+  // read with the newer columns empty.
+  const auto& columns = results_columns();
+  const bool older = t.header.size() >= kResultsSchemaV1Columns &&
+                     t.header.size() < columns.size() &&
+                     std::equal(t.header.begin(), t.header.end(), columns.begin());
+  if (t.header != columns && !older) {
     throw std::runtime_error(file.string() + ": not a results.csv of schema version " +
                              std::to_string(kResultsSchemaVersion) +
                              " (its header differs from this torsobench's columns)");

@@ -18,7 +18,9 @@
 
 namespace tb::reports {
 
-inline constexpr int kResultsSchemaVersion = 1;
+// 2 appended pose_sigma_frames and notes to version 1's columns.
+inline constexpr int kResultsSchemaVersion = 2;
+inline constexpr std::size_t kResultsSchemaV1Columns = 88;
 
 // Every column of results.csv, in file order.
 const std::vector<std::string>& results_columns();

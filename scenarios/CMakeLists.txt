@@ -3,7 +3,7 @@ add_library(tb_scenarios scenario.cpp sweep.cpp)
 add_library(torsobench::scenarios ALIAS tb_scenarios)
 target_include_directories(tb_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tb_scenarios PRIVATE TORSOBENCH_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(tb_scenarios PUBLIC torsobench::io PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(tb_scenarios PUBLIC torsobench::io torsobench::model PRIVATE yaml-cpp fmt::fmt)
 torsobench_warnings(tb_scenarios)
 
 # The sweep runner: patients x scenarios x methods into results.csv.

@@ -55,7 +55,8 @@ struct PatientContext {
   model::ViewCache cloud_cache;  // clouds the patient's scenarios share (S2-S4: the same wPC)
   ResultRow base;                // the patient-level columns (site, pose hits, segmentation scores)
   double time_poses_ms = 0.0;
-  int groups_left = 0;  // (patient, scenario) groups still to run; at 0 the context is freed
+  std::string pose_note;  // for the notes column
+  int groups_left = 0;    // (patient, scenario) groups still to run; at 0 the context is freed
 };
 
 void fill_patient(PatientContext& c, const fs::path& dataset, const std::string& id,
@@ -68,6 +69,15 @@ void fill_patient(PatientContext& c, const fs::path& dataset, const std::string&
   const auto t = Clock::now();
   c.poses = pose::select_patient_poses(p, o.pose, o.pairing);
   c.time_poses_ms = ms_since(t);
+  const double sigma = c.poses->selection.sigma_frames;
+  if (sigma > 0.0) {
+    c.base.set("pose_sigma_frames", sigma);
+    if (sigma != o.pose.smoothing_sigma_frames) {
+      c.pose_note =
+          fmt::format("pose selection: sigma adapted from {:g} to {:g} frames ({} paired)",
+                      o.pose.smoothing_sigma_frames, sigma, c.poses->pairing.pairs.size());
+    }
+  }
   const char* names[3] = {"left", "frontal", "right"};
   const std::optional<io::PoseAnnotations> annotations =
       p.has_pose_annotations() ? std::optional<io::PoseAnnotations>(p.read_pose_annotations())
@@ -280,7 +290,7 @@ std::shared_ptr<PatientContext> Runner::context(const std::string& patient) {
   if (!c->ready) {
     const auto t = Clock::now();
     try {
-      fill_patient(*c, o_.dataset, patient, o_.reconstruct);
+      fill_patient(*c, o_.dataset, patient, o_.config.stages);
     } catch (const std::exception& e) {
       c->error = one_line(e.what());
       // Only the site survives: the report reads an empty footage_frames as "the patient's
@@ -364,7 +374,7 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
   const scenarios::Scenario& sc = c_.scenarios[scenario];
   model::Reconstruction views;
   try {
-    views = model::prepare_views(p, sc, o_.reconstruct, &*ctx->poses, &ctx->cloud_cache);
+    views = model::prepare_views(p, sc, o_.config.stages, &*ctx->poses, &ctx->cloud_cache);
   } catch (const std::exception& e) {
     fail_all(e.what(), methods);
     return;
@@ -382,7 +392,8 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
     try {
       if (views.status != "ok") throw std::runtime_error(views.message);
       const auto method = reg::make_method(c_.methods[m], method_configs_[m]);
-      const model::Reconstruction r = model::register_and_merge(p, views, *method, o_.reconstruct);
+      const model::Reconstruction r =
+          model::register_and_merge(p, views, *method, o_.config.stages);
       row.set("frame_left", std::to_string(r.views[0].depth_frame_id));
       row.set("frame_frontal", std::to_string(r.views[1].depth_frame_id));
       row.set("frame_right", std::to_string(r.views[2].depth_frame_id));
@@ -409,6 +420,9 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
         row.set("status", r.status);
         row.set("message", one_line(r.message));
       }
+      std::string notes = ctx->pose_note;
+      if (!views.notes.empty()) notes += (notes.empty() ? "" : "; ") + views.notes;
+      if (!notes.empty()) row.set("notes", one_line(notes));
     } catch (const std::exception& e) {
       row.set("status", std::string("failed"));
       row.set("message", one_line(e.what()));

@@ -36,7 +36,6 @@ struct SweepOptions {
   bool resume = false;      // keep OUT/results.csv's rows, compute the missing cells
   bool fresh = false;       // replace an existing OUT/results.csv
   bool save_models = true;  // OUT/models/<patient>/<scenario>_<method>.ply
-  model::ReconstructOptions reconstruct;
   std::function<void(const Progress&)> on_progress;  // called under a lock, in finish order
   std::function<void(const std::string&)> on_log;    // every log line (also in OUT/sweep.log)
 };

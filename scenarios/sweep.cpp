@@ -8,6 +8,7 @@
 
 #include "pipeline/io/hash.hpp"
 #include "pipeline/io/yaml_util.hpp"
+#include "pipeline/model/stage_options.hpp"
 
 namespace tb::scenarios {
 namespace {
@@ -72,6 +73,7 @@ std::string SweepConfig::canonical_text() const {
   s += "\nmethods:";
   for (const auto& m : methods) s += m + "[" + number_text(overrides_for(m)) + "],";
   s += "\nprofile:" + profile + "\ncell_time_cap_s:" + io::shortest(cell_time_cap_s) + "\n";
+  s += "stages:" + model::stages_text(stages) + "\n";
   return s;
 }
 
@@ -85,7 +87,7 @@ SweepConfig load_sweep(const fs::path& file) {
   if (!root.IsMap()) throw io::DatasetError(file, "a sweep must be a YAML map");
   io::reject_unknown_keys(root,
                           {"name", "description", "patients", "scenarios", "methods", "profile",
-                           "params", "method_params", "cell_time_cap_s"},
+                           "params", "method_params", "cell_time_cap_s", "stages"},
                           file);
   SweepConfig c;
   c.file = file;
@@ -128,6 +130,7 @@ SweepConfig load_sweep(const fs::path& file) {
     c.cell_time_cap_s = io::as_finite_double(root["cell_time_cap_s"], "cell_time_cap_s", file);
     if (c.cell_time_cap_s <= 0.0) throw io::DatasetError(file, "cell_time_cap_s: must be > 0");
   }
+  if (root["stages"]) model::apply_stages(root["stages"], file, c.stages);
   return c;
 }
 

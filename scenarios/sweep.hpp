@@ -1,7 +1,8 @@
 #pragma once
 
 // A sweep definition (scenarios/thesis.yaml, scenarios/ci.yaml): which patients, scenarios and
-// methods the runner crosses, the method profile and parameter overrides, and the per-cell cap.
+// methods the runner crosses, the method profile and parameter overrides, the per-cell cap and
+// the stages' parameters.
 // Parsed into this struct and validated at the edge: an unknown key or a bad value is an error
 // naming the file and the key. Method and parameter names are checked against the registry by
 // the runner, before any work, with the file named.
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/model/reconstruct.hpp"
 #include "scenarios/scenario.hpp"
 
 namespace tb::scenarios {
@@ -28,6 +30,8 @@ struct SweepConfig {
   // Wall-clock cap of one cell's registration: each of its two lateral views gets half of it as
   // the method's time_cap_s, so no cell can hang the sweep.
   double cell_time_cap_s = 120.0;
+  // Every stage parameter (`stages:`, pipeline/model/stage_options.hpp), for every scenario.
+  model::ReconstructOptions stages;
 
   // The parameter overrides one method runs with (`params`, then its `method_params`).
   std::map<std::string, double> overrides_for(const std::string& method) const;

@@ -36,6 +36,7 @@ torsobench_test(test_pipeline
   pipeline/test_pairing.cpp
   pipeline/test_pose.cpp
   pipeline/test_segmentation.cpp
+  pipeline/test_stage_options.cpp
   pipeline/test_stages_on_a_synthetic_patient.cpp
   pipeline/test_view_cache.cpp)
 target_link_libraries(test_pipeline PRIVATE torsobench::model torsobench::scenarios torsobench::registration torsobench::cloud torsobench::pairing torsobench::pose torsobench::segmentation
@@ -59,4 +60,4 @@ torsobench_test(test_reports reports/test_results_and_check.cpp)
 target_link_libraries(test_reports PRIVATE torsobench::reports)
 
 torsobench_test(test_sweep scenarios/test_sweep.cpp)
-target_link_libraries(test_sweep PRIVATE torsobench::sweep torsobench::reports torsobench::ground_truth)
+target_link_libraries(test_sweep PRIVATE torsobench::sweep torsobench::reports torsobench::ground_truth fmt::fmt)

@@ -172,6 +172,7 @@ Reconstruction prepare_views(const io::Patient& patient, const Scenario& sc,
     const seg::FrontalSegmentation f =
         seg::segment_frontal(depth[1], patient.calibration().depth.fy, o.segmentation);
     if (!f.ok()) return fail("segmentation (frontal): " + f.message);
+    if (!f.message.empty()) r.notes = "segmentation (frontal): " + f.message;
     r.views[1].rpc_mask = f.rpc;
     r.views[1].wpc_mask = f.wpc;
     for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {

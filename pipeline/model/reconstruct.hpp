@@ -54,6 +54,7 @@ struct LateralResult {
 struct Reconstruction {
   std::string status = "ok";  // ok | failed
   std::string message;
+  std::string notes;          // what a stage decided for itself on an ok run (BL estimated, ...)
   std::array<View, 3> views;  // io::kViews order: L, F, R
   LateralResult left, right;
   cloud::ViewCloud model;  // in the frontal depth camera frame

@@ -99,6 +99,27 @@ TEST(Results, AFileOfAnotherSchemaIsRefusedByName) {
   }
 }
 
+TEST(Results, AVersion1FileReadsWithTheAppendedColumnsEmpty) {
+  // Schema 2 only appended columns: a version-1 file (its first 88 columns) still reads.
+  tb::testing::TempDir dir;
+  const auto& c = results_columns();
+  ASSERT_GT(c.size(), kResultsSchemaV1Columns);
+  EXPECT_EQ(c[kResultsSchemaV1Columns - 1], "time_cell_ms");
+  EXPECT_EQ(c[kResultsSchemaV1Columns], "pose_sigma_frames");
+  std::string header, row;
+  for (std::size_t i = 0; i < kResultsSchemaV1Columns; ++i) {
+    header += (i ? "," : "") + c[i];
+    row += i == 0 ? "P1" : i == 1 ? "S1" : i == 2 ? "M3" : i == 3 ? "ok" : "";
+    if (i + 1 < kResultsSchemaV1Columns) row += ",";
+  }
+  write_text(dir / "results.csv", header + "\n" + row + "\n");
+  const auto rows = read_results(dir / "results.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].text("patient"), "P1");
+  EXPECT_EQ(rows[0].text("notes"), "");
+  EXPECT_FALSE(rows[0].number("pose_sigma_frames"));
+}
+
 TEST(ThesisReference, ReadsTheTranscribedSummaryRows) {
   // Thesis table B.13 (S1, mean distance 3dMD -> Kinect): Average 2.66 for M1, 2.5 for M4.
   const ReferenceTable t = read_reference_table(default_reference_dir(), "B_13");

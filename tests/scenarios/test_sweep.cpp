@@ -1,6 +1,7 @@
 // The sweep definition's validation, and the runner end to end on two short synthetic patients,
 // one of them with a corrupt frame: failed rows for that patient only, and a resumed run that
 // equals an uninterrupted one.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -69,6 +70,19 @@ TEST_F(SweepFile, OverridesAndTheirHash) {
   EXPECT_EQ(c.overrides_for("M4").at("max_iterations"), 50.0);
   write_text(file, kSweep);
   EXPECT_NE(scenarios::load_sweep(file).config_hash(), c.config_hash());
+}
+
+TEST_F(SweepFile, StagesAreReadAndCoveredByTheHash) {
+  write_text(file, kSweep);
+  const auto plain = scenarios::load_sweep(file);
+  write_text(file, std::string(kSweep) + "stages: {segmentation: {search_below_top_mm: 300}}\n");
+  const auto staged = scenarios::load_sweep(file);
+  EXPECT_EQ(staged.stages.segmentation.bottom.search_below_top_mm, 300.0);
+  EXPECT_NE(staged.config_hash(), plain.config_hash());
+  write_text(file, std::string(kSweep) + "stages: {segmentation: {search_below: 300}}\n");
+  const std::string e = error_of([&] { scenarios::load_sweep(file); });
+  EXPECT_NE(e.find(file.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("stages.segmentation.search_below: unknown key"), std::string::npos) << e;
 }
 
 TEST_F(SweepFile, BadValuesAreErrorsNamingTheFileAndKey) {
@@ -189,6 +203,36 @@ TEST_F(SweepFile, ACorruptPatientFailsAloneAndAResumedRunEqualsAnUninterruptedOn
   EXPECT_EQ(comparable(dir / "resumed" / "results.csv"), comparable(dir / "full" / "results.csv"));
   // Resuming a finished run computes nothing.
   EXPECT_EQ(sweep::run_sweep(again).computed, 0);
+}
+
+TEST_F(SweepFile, FortyFramesRunS2WithAnAdaptedSigmaSaidInTheResults) {
+  // A 40-frame recording: sigma 10 needs 61 frames, so the smoothing adapts.
+  io::DatasetInfo info;
+  info.name = "short";
+  info.patients = {"SHORT"};
+  io::write_dataset_info(dir / "short", info);
+  gt::synthesize_patient(dir / "short", gt::PatientSpec{"SHORT", "test", 40, 11, 0},
+                         gt::SynthOptions{});
+  write_text(file, "name: t\npatients: all\nscenarios: [S2]\nmethods: [M4]\n");
+  sweep::SweepOptions o;
+  o.dataset = dir / "short";
+  o.out = dir / "out";
+  o.config = scenarios::load_sweep(file);
+  o.save_models = false;
+  const sweep::SweepOutcome r = sweep::run_sweep(o);
+  EXPECT_EQ(r.failed, 0);
+  const auto rows = reports::read_results(dir / "out" / "results.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].text("status"), "ok") << rows[0].text("message");
+  // Of the 40 frames, those that pair with a colour frame within 70 ms are smoothed: sigma is
+  // (paired - 1) / 6, between the floor of 2 and the 10 that needs 61.
+  ASSERT_TRUE(rows[0].number("pose_sigma_frames"));
+  const double sigma = *rows[0].number("pose_sigma_frames");
+  EXPECT_GE(sigma, 2.0);
+  EXPECT_LE(sigma, 39.0 / 6.0);
+  EXPECT_NE(rows[0].text("notes").find(fmt::format("sigma adapted from 10 to {:g} frames", sigma)),
+            std::string::npos)
+      << rows[0].text("notes");
 }
 
 TEST_F(SweepFile, AnUnknownMethodOrParameterFailsBeforeAnyWork) {
