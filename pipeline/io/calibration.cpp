@@ -81,8 +81,8 @@ Calibration kinect_v1_default_calibration() {
   R << 0.99984629, 0.00126354, -0.01748723,  //
       -0.00147791, 0.99992386, -0.01225138,  //
       0.01747042, 0.01227534, 0.99977202;
-  // The published matrix is orthonormal to ~1e-8 only; re-orthonormalise so it passes
-  // check_rigid at 1e-6 with margin and round-trips exactly.
+  // The published matrix is orthonormal to ~1e-8 only; re-orthonormalise so that it is a
+  // rotation to double precision and round-trips exactly.
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
   R = svd.matrixU() * svd.matrixV().transpose();
   Eigen::Matrix4d T_depth_color = Eigen::Matrix4d::Identity();

@@ -23,7 +23,7 @@ void check_rigid(const Eigen::Matrix4d& T, const std::filesystem::path& file,
     std::ostringstream msg;
     msg << what
         << " is not rigid: rotation is not orthonormal (max |R^T R - I| = " << std::setprecision(3)
-        << orth << " > 1e-6)";
+        << orth << " > " << kRigidTolerance << ")";
     throw DatasetError(file, msg.str());
   }
   if (std::abs(R.determinant() - 1.0) > kRigidTolerance) {

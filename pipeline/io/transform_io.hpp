@@ -6,8 +6,12 @@
 
 namespace tb::io {
 
-// Tolerance on R^T R = I (max abs entry) and on det R = 1 for a transform to count as rigid.
-inline constexpr double kRigidTolerance = 1e-6;
+// Tolerance on R^T R = I (max abs entry), on det R = 1 and on the last row for a transform to
+// count as rigid. An entry off by e moves R^T R by at most about 6e: a rotation stored in float32
+// (e <= 6e-8) or printed to 6 digits (e <= 5e-7) stays below 3.1e-6; a pose tracked in float32
+// drifts further as its steps compose (hundreds of steps: a few 1e-6, past the old 1e-6 bound).
+// 1e-4 keeps a wide margin over those and still refuses a 0.01 % scale or shear.
+inline constexpr double kRigidTolerance = 1e-4;
 
 // Throws DatasetError (naming `file` and `what`) unless T is finite, its last row is 0 0 0 1
 // and its rotation block is orthonormal with determinant +1 within kRigidTolerance.

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iomanip>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -118,6 +119,42 @@ TEST(RoundTrip, PoseAnnotations) {
   std::ofstream(tmp / "zeros.yaml") << "intervals: {left: [0010, 0040], frontal: [0200, 0230], "
                                        "right: [0400, 0433]}\n";
   EXPECT_EQ(read_pose_annotations(tmp / "zeros.yaml").interval(View::Left).first, 10);
+}
+
+TEST(Transform, Float32RoundedRotationsAreRigidAndAShearIsNot) {
+  tb::testing::TempDir tmp;
+  const Eigen::Matrix4d T = some_rigid();
+  auto write = [&](const Eigen::Matrix4d& M, int digits) {
+    std::ofstream out(tmp / "T.txt");
+    out << std::setprecision(digits);
+    for (int r = 0; r < 4; ++r)
+      out << M(r, 0) << ' ' << M(r, 1) << ' ' << M(r, 2) << ' ' << M(r, 3) << '\n';
+  };
+  // Every entry rounded to float32, as a recorder that keeps float poses writes them.
+  write(T.cast<float>().cast<double>(), 9);
+  EXPECT_NO_THROW(read_transform_txt(tmp / "T.txt"));
+  // A pose tracked in float32: 300 small steps composed in single precision drift from
+  // orthonormal by more than the old 1e-6 bound.
+  Eigen::Matrix3f R = Eigen::Matrix3f::Identity();
+  const Eigen::Matrix3f step =
+      Eigen::AngleAxisf(0.003f, Eigen::Vector3f(1, 2, 3).normalized()).toRotationMatrix();
+  for (int i = 0; i < 300; ++i) R = (R * step).eval();
+  Eigen::Matrix4d tracked = T;
+  tracked.topLeftCorner<3, 3>() = R.cast<double>();
+  const Eigen::Matrix3d Rd = R.cast<double>();
+  const double drift = (Rd.transpose() * Rd - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  EXPECT_GT(drift, 1e-6);
+  EXPECT_LT(drift, kRigidTolerance / 10);
+  write(tracked, 9);
+  EXPECT_NO_THROW(read_transform_txt(tmp / "T.txt"));
+  // Printed with 6 significant digits.
+  write(T, 6);
+  EXPECT_NO_THROW(read_transform_txt(tmp / "T.txt"));
+  // A 0.1 % shear is no rotation.
+  Eigen::Matrix4d S = T;
+  S(0, 1) += 1e-3;
+  write(S, 17);
+  EXPECT_THROW(read_transform_txt(tmp / "T.txt"), DatasetError);
 }
 
 TEST(RoundTrip, TransformTxt) {
