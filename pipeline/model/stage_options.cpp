@@ -160,6 +160,7 @@ std::vector<Entry> make_table() {
                      [](pose::LeftViewSide s) { return pose::to_string(s); }));
   t.push_back(real("pose.out_of_frame_tolerance_pct", TB_FIELD(pose.out_of_frame_tolerance_pct)));
   t.push_back(real("pose.person_depth_span_mm", TB_FIELD(pose.person_depth_span_mm)));
+  t.push_back(real("pose.width_percentile", TB_FIELD(pose.width_percentile)));
   add_foreground(t, "pose.foreground.", true);
 
   add_foreground(t, "segmentation.foreground.", false);

@@ -21,6 +21,8 @@ void PoseParams::validate() const {
   }
   if (!(person_depth_span_mm > 0.0))
     throw std::invalid_argument("pose.person_depth_span_mm must be > 0");
+  if (!(width_percentile >= 0.0 && width_percentile <= 1.0))
+    throw std::invalid_argument("pose.width_percentile must be in [0, 1]");
   if (!(min_adapted_sigma_frames > 0.0) || min_adapted_sigma_frames > smoothing_sigma_frames) {
     throw std::invalid_argument(
         "pose.min_adapted_sigma_frames must be in (0, pose.smoothing_sigma_frames]");
@@ -92,7 +94,7 @@ namespace {
 // The patient's region of a frame: depth in (0, limit], the central connected region. Fills
 // the width, depth slope and border fields of `m`. The mask and label images are kept per
 // thread: fresh 1.2 MB label images every frame made this stage several times slower.
-void measure_person(const cv::Mat& depth, std::uint16_t limit, FrameMeasure& m) {
+void measure_person(const cv::Mat& depth, std::uint16_t limit, double percentile, FrameMeasure& m) {
   thread_local cv::Mat mask, labels;
   depth_range_mask(depth, limit, mask);
   const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
@@ -123,7 +125,7 @@ void measure_person(const cv::Mat& depth, std::uint16_t limit, FrameMeasure& m) 
   m.person_rows = static_cast<int>(rows.size());
   const double var = sxx / sn - (sx / sn) * (sx / sn);
   if (var > 0.0) m.depth_slope_mm_per_px = (sxd / sn - (sx / sn) * (sd / sn)) / var;
-  auto q = rows.begin() + static_cast<long>(0.9 * static_cast<double>(rows.size() - 1));
+  auto q = rows.begin() + static_cast<long>(percentile * static_cast<double>(rows.size() - 1));
   std::nth_element(rows.begin(), q, rows.end());
   m.width_px_at_1m = static_cast<double>(*q) * (sd / sn) / 1000.0;
 }
@@ -178,7 +180,7 @@ FrameMeasure measure_frame(const cv::Mat& depth, const PoseParams& p) {
     sx += static_cast<double>(sum);
   }
   m.centroid_x = n > 0 ? sx / n : 0.0;
-  measure_person(depth, person_limit, m);
+  measure_person(depth, person_limit, p.width_percentile, m);
   const KMeans1D km = kmeans_histogram(near, split.lo_mm, p.kmeans_classes);
   const double boundary = km.boundaries.empty() ? split.limit_mm : km.boundaries.front();
   double area = 0.0;

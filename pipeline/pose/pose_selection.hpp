@@ -79,6 +79,10 @@ struct PoseParams {
   // elbows out, spans well under it; the floor the Otsu split keeps in a bottom corner (seen at
   // 2 m behind a patient at 1 m with a low camera) lies beyond it.
   double person_depth_span_mm = 600.0;
+  // SilhouetteWidth: her width is this quantile of her region's row counts. Her widest rows
+  // (0.9) are the elbows' when her hands are on her hips, which stay wide side-on when the
+  // elbows point back; the median-like rows are her body's (chosen on thesis7 and dev).
+  double width_percentile = 0.55;
 
   void validate() const;  // throws std::invalid_argument naming the parameter
   // Frames the smoothing needs (a full kernel of +-3 sigma).
@@ -96,8 +100,8 @@ struct FrameMeasure {
   double centroid_x = 0.0;  // silhouette centroid column
   // The patient's region (the foreground within person_depth_span_mm of its median depth, the
   // central connected region): its width, its depth slope and where it meets the borders.
-  double width_px_at_1m = 0.0;  // her widest rows (90th percentile of the row counts), in pixels
-                                // as at 1 m from the camera (proportional to millimetres)
+  double width_px_at_1m = 0.0;  // her width (a quantile of the row counts: width_percentile), in
+                                // pixels as at 1 m from the camera (proportional to millimetres)
   double depth_slope_mm_per_px = 0.0;  // least-squares slope of her depth along the image columns
   int person_rows = 0;                 // rows holding her region
   int left_border_rows = 0, right_border_rows = 0;  // rows where it reaches the left/right border

@@ -288,5 +288,20 @@ TEST(MeasureFrame, WidthSlopeAndBordersOfThePatientsRegion) {
   EXPECT_EQ(h.right_border_rows, 0);
 }
 
+TEST(MeasureFrame, TheWidthIsAQuantileOfTheRowsSoElbowsDoNotSetIt) {
+  // 380 rows 240 px wide at 1 m, 70 of them (18 %) widened to 400 px by elbows pointing out or
+  // back: the widest rows are the elbows', the median row is the body's.
+  cv::Mat d(480, 640, CV_16UC1, cv::Scalar(2500));
+  d(cv::Rect(200, 100, 240, 380)).setTo(1000);
+  d(cv::Rect(120, 250, 400, 70)).setTo(1000);
+  PoseParams p;
+  p.width_percentile = 0.9;
+  EXPECT_NEAR(measure_frame(d, p).width_px_at_1m, 400.0, 1e-9);
+  p.width_percentile = 0.5;
+  EXPECT_NEAR(measure_frame(d, p).width_px_at_1m, 240.0, 1e-9);
+  p.width_percentile = 1.5;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace tb::pose
