@@ -57,6 +57,23 @@ std::vector<std::size_t> NearestNeighbors::knn(const Eigen::Vector3f& query, std
   return indices;
 }
 
+std::size_t NearestNeighbors::knn(const Eigen::Vector3f& query, std::size_t k, std::size_t* indices,
+                                  float* squared_distances) const {
+  k = std::min(k, impl_->points.size());
+  if (k == 0) return 0;
+  return impl_->tree.knnSearch(query.data(), k, indices, squared_distances);
+}
+
+std::vector<std::pair<std::size_t, float>> NearestNeighbors::within(const Eigen::Vector3f& query,
+                                                                    float radius) const {
+  std::vector<std::pair<std::size_t, float>> out;
+  nanoflann::SearchParams params;
+  params.sorted = true;
+  // The L2 adaptors compare squared distances.
+  impl_->tree.radiusSearch(query.data(), radius * radius, out, params);
+  return out;
+}
+
 std::size_t NearestNeighbors::size() const { return impl_->points.size(); }
 
 }  // namespace tb::eval

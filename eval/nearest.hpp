@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace tb::eval {
@@ -19,6 +20,12 @@ class NearestNeighbors {
   std::size_t nearest(const Eigen::Vector3f& query, float& squared_distance) const;
   // Indices of the k nearest points (fewer when the set is smaller), nearest first.
   std::vector<std::size_t> knn(const Eigen::Vector3f& query, std::size_t k) const;
+  // The same into caller buffers of k entries, with the squared distances; returns how many.
+  std::size_t knn(const Eigen::Vector3f& query, std::size_t k, std::size_t* indices,
+                  float* squared_distances) const;
+  // Every point within `radius` (mm), nearest first, as (index, squared distance).
+  std::vector<std::pair<std::size_t, float>> within(const Eigen::Vector3f& query,
+                                                    float radius) const;
   std::size_t size() const;
 
  private:

@@ -20,6 +20,7 @@
 
 #include "eval/nearest.hpp"
 #include "pipeline/registration/method.hpp"
+#include "pipeline/registration/nanoflann_search.hpp"
 
 namespace tb::reg::detail {
 
@@ -61,12 +62,13 @@ typename pcl::PointCloud<P>::Ptr strided(const typename pcl::PointCloud<P>::Ptr&
 // Normals by PCA over k neighbours (OpenMP), turned towards the camera, which sits at -origin in
 // the centred frame. NaN normals (too few neighbours) are left for PCL to skip.
 inline void add_normals(pcl::PointCloud<pcl::PointNormal>& cloud, const Eigen::Vector3d& origin,
-                        int k) {
+                        int k, bool nanoflann) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
   xyz->resize(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i)
     (*xyz)[i] = pcl::PointXYZ(cloud[i].x, cloud[i].y, cloud[i].z);
   pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne;
+  if (nanoflann) ne.setSearchMethod(std::make_shared<NanoflannSearch<pcl::PointXYZ>>());
   ne.setInputCloud(xyz);
   ne.setKSearch(k);
   ne.setViewPoint(static_cast<float>(-origin.x()), static_cast<float>(-origin.y()),
@@ -193,6 +195,15 @@ RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p,
   return r;
 }
 
+// The neighbour search of a registration object (nanoflann_search): PCL builds the trees from
+// its inputs, the source's again whenever it moves.
+template <class P, class Reg>
+void set_search(Reg& reg, const Params& p) {
+  if (p.get("nanoflann_search") < 0.5) return;
+  reg.setSearchMethodTarget(std::make_shared<NanoflannSearch<P>>());
+  reg.setSearchMethodSource(std::make_shared<NanoflannSearch<P>>());
+}
+
 // Applies the shared stop criteria to an ICP-family object.
 template <class Reg>
 void set_criteria(Reg& reg, const Params& p, int max_iterations) {
@@ -227,6 +238,7 @@ class PointMethod : public Method {
     auto make = [&](int iterations) {
       auto reg = std::make_unique<Exposed<Reg>>();
       detail::set_criteria(*reg, p_, iterations);
+      detail::set_search<PointT>(*reg, p_);
       configure_(*reg, p_);
       reg->setInputSource(src);
       reg->setInputTarget(tgt);
@@ -258,13 +270,15 @@ class NormalMethod : public Method {
     const int k = static_cast<int>(p_.get("normal_k"));
     if (source.size() > static_cast<std::size_t>(k) &&
         target.size() > static_cast<std::size_t>(k)) {
-      add_normals(*src, origin, k);  // on the whole cloud, then sampled
-      add_normals(*tgt, origin, k);
+      const bool nanoflann = p_.get("nanoflann_search") > 0.5;
+      add_normals(*src, origin, k, nanoflann);  // on the whole cloud, then sampled
+      add_normals(*tgt, origin, k, nanoflann);
     }
     src = strided<PointN>(src, static_cast<int>(p_.get("source_stride")));
     auto make = [&](int iterations) {
       auto reg = std::make_unique<Exposed<Reg>>();
       detail::set_criteria(*reg, p_, iterations);
+      detail::set_search<PointN>(*reg, p_);
       configure_(*reg, p_);
       reg->setInputSource(src);
       reg->setInputTarget(tgt);

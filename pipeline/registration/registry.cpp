@@ -88,6 +88,10 @@ std::vector<ParamSpec> common_params() {
       {"source_stride", "",
        "every n-th source point takes part (the target is whole); the scores use every point", 3, 1,
        1, 100},
+      {"nanoflann_search", "0/1",
+       "1: the neighbour queries (pairs, normals, GICP covariances) run on nanoflann; 0: on PCL's "
+       "FLANN tree, which opens an OpenMP region per query. Both are exact",
+       1, 0, 0, 1},
   };
 }
 

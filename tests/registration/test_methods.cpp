@@ -53,6 +53,27 @@ TEST_P(EveryMethod, RecoversAKnownMotionOfACurvedSurface) {
   EXPECT_FALSE(r.reason.empty());
 }
 
+TEST_P(EveryMethod, EitherNeighbourSearchGivesTheSameRegistration) {
+  // nanoflann and PCL's FLANN tree are both exact k-d trees: on a view with a partial
+  // overlap (the source cut to 70 % of the target's rows) they find the same neighbours up to
+  // float ties, so the two runs land within 0.01° and 0.05 mm of each other (GICP's BFGS and the
+  // normals' sums may take the ties a different way).
+  const cloud::ViewCloud target = surface();
+  cloud::ViewCloud source = moved(target, tb::testing::known_torso_motion());
+  source.points.resize(source.points.size() * 7 / 10);
+  MethodConfig flann, nano;
+  flann.overrides["nanoflann_search"] = 0;
+  nano.overrides["nanoflann_search"] = 1;
+  const RegistrationResult a =
+      make_method(GetParam(), flann)->align(source, target, Eigen::Matrix4d::Identity());
+  const RegistrationResult b =
+      make_method(GetParam(), nano)->align(source, target, Eigen::Matrix4d::Identity());
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+  const eval::TransformError d = eval::transform_error(a.T_target_source, b.T_target_source);
+  EXPECT_LT(d.rotation_deg, 0.01) << GetParam();
+  EXPECT_LT(d.translation_mm, 0.05) << GetParam();
+}
+
 INSTANTIATE_TEST_SUITE_P(Registry, EveryMethod,
                          ::testing::Values("M1", "M2", "M3", "M4", "M5", "SYM"));
 
