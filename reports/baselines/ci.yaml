@@ -4,8 +4,8 @@
 # --update` (README, "Updating the baseline").
 format: torsobench-baseline/1
 sweep: "ci"
-config_hash: "5ae2282a39ec963f"
-git_revision: "e8aa85d-dirty"
+config_hash: "d6627eea4270c179"
+git_revision: "ae44090"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -27,10 +27,10 @@ cells:
     mean_ref_to_model_mm: 2.7147608541627766
     mean_model_to_ref_mm: 32.04452206635909
     hausdorff_ref_to_model_mm: 44.38253089039965
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -43,10 +43,10 @@ cells:
     mean_ref_to_model_mm: 2.714351073736792
     mean_model_to_ref_mm: 32.04173326314498
     hausdorff_ref_to_model_mm: 44.381867233511855
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -59,10 +59,10 @@ cells:
     mean_ref_to_model_mm: 2.748890887837452
     mean_model_to_ref_mm: 31.823339660254796
     hausdorff_ref_to_model_mm: 45.78234517294748
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -75,10 +75,10 @@ cells:
     mean_ref_to_model_mm: 2.761156691549429
     mean_model_to_ref_mm: 31.904088568122905
     hausdorff_ref_to_model_mm: 45.69174896011466
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -91,10 +91,10 @@ cells:
     mean_ref_to_model_mm: 2.748749578778429
     mean_model_to_ref_mm: 31.819561589336114
     hausdorff_ref_to_model_mm: 45.780064694196355
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -104,255 +104,255 @@ cells:
     translation_error_right_mm: 1.2269330210877805
   CI_001/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.293342380539977
-    mean_model_to_ref_mm: 30.568753857367028
-    hausdorff_ref_to_model_mm: 54.000201864120584
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.632616410530505
+    mean_model_to_ref_mm: 33.04172995994969
+    hausdorff_ref_to_model_mm: 53.2603168471789
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.946592704232174
-    translation_error_left_mm: 10.237066056367501
-    rotation_error_right_deg: 0.550649712867416
-    translation_error_right_mm: 1.3023140001053342
+    rotation_error_left_deg: 16.23108217272129
+    translation_error_left_mm: 35.994328693593005
+    rotation_error_right_deg: 0.23886760196541493
+    translation_error_right_mm: 1.0759948198002527
   CI_001/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.2930421495559714
-    mean_model_to_ref_mm: 30.566573595205192
-    hausdorff_ref_to_model_mm: 53.99882814466203
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.639969873816211
+    mean_model_to_ref_mm: 33.00770223583202
+    hausdorff_ref_to_model_mm: 53.26308229674806
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.9562595107043164
-    translation_error_left_mm: 10.256085164236445
-    rotation_error_right_deg: 0.5505647569060592
-    translation_error_right_mm: 1.3021625288791452
+    rotation_error_left_deg: 16.634437242079567
+    translation_error_left_mm: 36.21960812196597
+    rotation_error_right_deg: 0.2370435436440971
+    translation_error_right_mm: 1.0679812990815474
   CI_001/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.5438468199226723
-    mean_model_to_ref_mm: 30.51393767304008
-    hausdorff_ref_to_model_mm: 54.764638124628014
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.667623535970616
+    mean_model_to_ref_mm: 29.365986147335004
+    hausdorff_ref_to_model_mm: 54.11707097630688
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.7860224581932966
-    translation_error_left_mm: 4.215307543878352
-    rotation_error_right_deg: 0.38261340779417247
-    translation_error_right_mm: 1.0711138292124243
+    rotation_error_left_deg: 1.49785457491003
+    translation_error_left_mm: 4.122338379726388
+    rotation_error_right_deg: 0.2308115153319777
+    translation_error_right_mm: 0.5883665338747305
   CI_001/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.5256454113122073
-    mean_model_to_ref_mm: 30.477176192406457
-    hausdorff_ref_to_model_mm: 54.58577071166483
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.6291422671735623
+    mean_model_to_ref_mm: 29.397356506448116
+    hausdorff_ref_to_model_mm: 53.76918318657816
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.8925315874347635
-    translation_error_left_mm: 4.416895356836266
-    rotation_error_right_deg: 0.5041563013419342
-    translation_error_right_mm: 1.504460016858118
+    rotation_error_left_deg: 1.645977227974971
+    translation_error_left_mm: 4.2945501029584445
+    rotation_error_right_deg: 0.6621851937554639
+    translation_error_right_mm: 0.771097594835051
   CI_001/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.542204143025668
-    mean_model_to_ref_mm: 30.515000460662204
-    hausdorff_ref_to_model_mm: 54.76818818620752
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.6671421434125864
+    mean_model_to_ref_mm: 29.362971242414687
+    hausdorff_ref_to_model_mm: 54.1242536437745
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.7881609492105055
-    translation_error_left_mm: 4.2208907073149575
-    rotation_error_right_deg: 0.3840871721794734
-    translation_error_right_mm: 1.0769905195863545
+    rotation_error_left_deg: 1.4936077503837057
+    translation_error_left_mm: 4.114795324216358
+    rotation_error_right_deg: 0.23011147376359087
+    translation_error_right_mm: 0.592559505088834
   CI_001/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.093231186361704
-    mean_model_to_ref_mm: 30.332574030480405
-    hausdorff_ref_to_model_mm: 53.47140672157236
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.5189571855829915
+    mean_model_to_ref_mm: 30.029317402802175
+    hausdorff_ref_to_model_mm: 53.9999760910902
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.980072269545279
-    translation_error_left_mm: 14.877738817786593
-    rotation_error_right_deg: 0.2939763938684973
-    translation_error_right_mm: 0.9420015566766865
+    rotation_error_left_deg: 7.20771120895788
+    translation_error_left_mm: 14.91132068523102
+    rotation_error_right_deg: 0.3420758502933966
+    translation_error_right_mm: 0.6106838432348565
   CI_001/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.0980589765651514
-    mean_model_to_ref_mm: 30.34741624790589
-    hausdorff_ref_to_model_mm: 53.46980187762768
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.5187858671203136
+    mean_model_to_ref_mm: 30.026694867043368
+    hausdorff_ref_to_model_mm: 54.00004019204937
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.933690572513743
-    translation_error_left_mm: 14.792236952127006
-    rotation_error_right_deg: 0.29325607671257337
-    translation_error_right_mm: 0.9418285503441634
+    rotation_error_left_deg: 7.214966499386612
+    translation_error_left_mm: 14.901675642563967
+    rotation_error_right_deg: 0.34208947420023145
+    translation_error_right_mm: 0.6106731908128143
   CI_001/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.6183195357857545
-    mean_model_to_ref_mm: 30.565835659779083
-    hausdorff_ref_to_model_mm: 54.9373964574044
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.6746763958280764
+    mean_model_to_ref_mm: 29.37513884428352
+    hausdorff_ref_to_model_mm: 54.14112997948213
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.8828729142391598
-    translation_error_left_mm: 4.5322255013156285
-    rotation_error_right_deg: 0.4517879986086612
-    translation_error_right_mm: 1.0922841444788225
+    rotation_error_left_deg: 1.5349942909719427
+    translation_error_left_mm: 4.1762529565606625
+    rotation_error_right_deg: 0.20333904557478588
+    translation_error_right_mm: 0.5441329566624284
   CI_001/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.571852068292032
-    mean_model_to_ref_mm: 30.55988752626116
-    hausdorff_ref_to_model_mm: 54.9373964574044
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.663406398344426
+    mean_model_to_ref_mm: 29.43488167982369
+    hausdorff_ref_to_model_mm: 54.148557354063186
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.9436700137360363
-    translation_error_left_mm: 4.457937087644843
-    rotation_error_right_deg: 0.4001713178058682
-    translation_error_right_mm: 1.1062225521145805
+    rotation_error_left_deg: 1.7850334998642603
+    translation_error_left_mm: 4.2722727795266495
+    rotation_error_right_deg: 0.24319805816877643
+    translation_error_right_mm: 0.6096614842314697
   CI_001/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.618276850784814
-    mean_model_to_ref_mm: 30.56565184655323
-    hausdorff_ref_to_model_mm: 54.9373964574044
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.6746912700683847
+    mean_model_to_ref_mm: 29.375625417394176
+    hausdorff_ref_to_model_mm: 54.13958064882703
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.8822501832591767
-    translation_error_left_mm: 4.532254624117762
-    rotation_error_right_deg: 0.451784461680258
-    translation_error_right_mm: 1.0922825141621806
+    rotation_error_left_deg: 1.5373987480849405
+    translation_error_left_mm: 4.176973192229433
+    rotation_error_right_deg: 0.20333274575113658
+    translation_error_right_mm: 0.5449496148711495
   CI_001/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.281026799538903
-    mean_model_to_ref_mm: 31.18869076916005
-    hausdorff_ref_to_model_mm: 53.74830224148086
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.553686094592219
+    mean_model_to_ref_mm: 32.928857246798806
+    hausdorff_ref_to_model_mm: 53.7139105443647
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 6.159747136912104
-    translation_error_left_mm: 22.003464327699252
-    rotation_error_right_deg: 0.5275105766193372
-    translation_error_right_mm: 1.035155975404621
+    rotation_error_left_deg: 12.413560115692668
+    translation_error_left_mm: 28.7020617834528
+    rotation_error_right_deg: 0.11268146674465135
+    translation_error_right_mm: 0.5673281077153732
   CI_001/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.2925121703655162
-    mean_model_to_ref_mm: 31.25576462487775
-    hausdorff_ref_to_model_mm: 53.75326147814488
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.5500949637244985
+    mean_model_to_ref_mm: 32.91304138736798
+    hausdorff_ref_to_model_mm: 53.7139105443647
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 6.302423013389714
-    translation_error_left_mm: 22.392297605210125
-    rotation_error_right_deg: 0.5225307531557359
-    translation_error_right_mm: 1.037840776853894
+    rotation_error_left_deg: 12.383032364234603
+    translation_error_left_mm: 28.80768096407414
+    rotation_error_right_deg: 0.1126767537695258
+    translation_error_right_mm: 0.5673201044258535
   CI_001/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.6341643069501517
-    mean_model_to_ref_mm: 30.56294520432925
-    hausdorff_ref_to_model_mm: 54.9373964574044
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.6672792058760457
+    mean_model_to_ref_mm: 29.373814168033483
+    hausdorff_ref_to_model_mm: 54.12863215912622
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.8573580871354332
-    translation_error_left_mm: 4.56401500064449
-    rotation_error_right_deg: 0.4749047036905472
-    translation_error_right_mm: 1.1365722403980227
+    rotation_error_left_deg: 1.5192697440768226
+    translation_error_left_mm: 4.200683851263682
+    rotation_error_right_deg: 0.19067204786639103
+    translation_error_right_mm: 0.5534246539024835
   CI_001/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.5910433347461708
-    mean_model_to_ref_mm: 30.552776245073602
-    hausdorff_ref_to_model_mm: 54.9373964574044
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.662307093486762
+    mean_model_to_ref_mm: 29.439706041698493
+    hausdorff_ref_to_model_mm: 54.13997838323093
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.9527974409679265
-    translation_error_left_mm: 4.5252328461935525
-    rotation_error_right_deg: 0.4220645057430815
-    translation_error_right_mm: 1.1585854632491737
+    rotation_error_left_deg: 1.7604939870325735
+    translation_error_left_mm: 4.32516108449444
+    rotation_error_right_deg: 0.25977104394688716
+    translation_error_right_mm: 0.6375516721871245
   CI_001/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.633213593295405
-    mean_model_to_ref_mm: 30.56182270855907
-    hausdorff_ref_to_model_mm: 54.9373964574044
-    jaccard_wPC_F: 0.955818294959552
-    jaccard_rPC_F: 0.8361840805846337
-    jaccard_rPC_R: 0.7669228431244844
-    jaccard_rPC_L: 0.7160883280757098
+    mean_ref_to_model_mm: 3.667235572943488
+    mean_model_to_ref_mm: 29.37553754727138
+    hausdorff_ref_to_model_mm: 54.13415850620381
+    jaccard_wPC_F: 0.9677763767998048
+    jaccard_rPC_F: 0.9218934445581176
+    jaccard_rPC_R: 0.8518661850705195
+    jaccard_rPC_L: 0.7979017376235306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.8579040995216898
-    translation_error_left_mm: 4.564364342730601
-    rotation_error_right_deg: 0.4727678149524753
-    translation_error_right_mm: 1.1355438407928584
+    rotation_error_left_deg: 1.5182910889269574
+    translation_error_left_mm: 4.199087005689107
+    rotation_error_right_deg: 0.19066961192995494
+    translation_error_right_mm: 0.5534251119464432
   CI_002/S1/M1:
     status: "ok"
     mean_ref_to_model_mm: 3.0534710518350203
     mean_model_to_ref_mm: 35.72540226702737
     hausdorff_ref_to_model_mm: 49.39822276026851
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
     rotation_error_left_deg: 0.9193614300290845
     translation_error_left_mm: 2.547746501996958
@@ -363,12 +363,12 @@ cells:
     mean_ref_to_model_mm: 3.053265149352476
     mean_model_to_ref_mm: 35.725195695117684
     hausdorff_ref_to_model_mm: 49.398090994947516
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
     rotation_error_left_deg: 0.9194293198310417
     translation_error_left_mm: 2.5477888768915644
@@ -379,12 +379,12 @@ cells:
     mean_ref_to_model_mm: 3.058505416888564
     mean_model_to_ref_mm: 35.84123056277558
     hausdorff_ref_to_model_mm: 49.638151423380975
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
     rotation_error_left_deg: 0.5401364649924911
     translation_error_left_mm: 2.3872243875758214
@@ -395,12 +395,12 @@ cells:
     mean_ref_to_model_mm: 3.068038245663709
     mean_model_to_ref_mm: 35.78793585491541
     hausdorff_ref_to_model_mm: 49.44395549867062
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
     rotation_error_left_deg: 0.5906665587097114
     translation_error_left_mm: 2.634443547257167
@@ -411,12 +411,12 @@ cells:
     mean_ref_to_model_mm: 3.0582641814637745
     mean_model_to_ref_mm: 35.84085809927369
     hausdorff_ref_to_model_mm: 49.638151423380975
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
     rotation_error_left_deg: 0.5403308496678214
     translation_error_left_mm: 2.3868524698259597
@@ -424,269 +424,269 @@ cells:
     translation_error_right_mm: 0.2519303132312008
   CI_002/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 14.613949849634306
-    mean_model_to_ref_mm: 58.286973894352876
-    hausdorff_ref_to_model_mm: 123.33083076080983
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.811926498912076
+    mean_model_to_ref_mm: 35.06906153037323
+    hausdorff_ref_to_model_mm: 56.869530249343384
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 20.7369039395984
-    translation_error_left_mm: 87.65680947864024
-    rotation_error_right_deg: 17.419862265463916
-    translation_error_right_mm: 49.121387329866415
+    rotation_error_left_deg: 0.48797537741655295
+    translation_error_left_mm: 2.5697336243326
+    rotation_error_right_deg: 0.7159096289574257
+    translation_error_right_mm: 1.7155438592824106
   CI_002/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 14.619504048965075
-    mean_model_to_ref_mm: 58.342884966170175
-    hausdorff_ref_to_model_mm: 123.33083076080983
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.8126611729284154
+    mean_model_to_ref_mm: 35.06873797267856
+    hausdorff_ref_to_model_mm: 56.86954525783429
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 20.69597267640363
-    translation_error_left_mm: 87.59411489488676
-    rotation_error_right_deg: 17.30777885410885
-    translation_error_right_mm: 49.34394152462399
+    rotation_error_left_deg: 0.4879874079024292
+    translation_error_left_mm: 2.5697612820771027
+    rotation_error_right_deg: 0.7158273366097437
+    translation_error_right_mm: 1.7131875341761271
   CI_002/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 16.648085311696548
-    mean_model_to_ref_mm: 43.2583454029619
-    hausdorff_ref_to_model_mm: 136.8155569210783
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.798785433895476
+    mean_model_to_ref_mm: 35.011881597523356
+    hausdorff_ref_to_model_mm: 56.838541978564685
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 70.08888858274399
-    translation_error_left_mm: 120.80619659000173
-    rotation_error_right_deg: 0.9766253194035884
-    translation_error_right_mm: 2.7349383551713173
+    rotation_error_left_deg: 0.4916820719966423
+    translation_error_left_mm: 2.3971505491017755
+    rotation_error_right_deg: 0.22741295542398815
+    translation_error_right_mm: 1.3427196861453827
   CI_002/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 14.340954787105352
-    mean_model_to_ref_mm: 45.04309865003515
-    hausdorff_ref_to_model_mm: 123.33083076080983
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.7878993398900422
+    mean_model_to_ref_mm: 35.00950212063077
+    hausdorff_ref_to_model_mm: 56.5481877871914
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 23.834960757738767
-    translation_error_left_mm: 83.98072881822723
-    rotation_error_right_deg: 1.0288097134615921
-    translation_error_right_mm: 2.700135689885775
+    rotation_error_left_deg: 0.6919472121435667
+    translation_error_left_mm: 2.384598927701195
+    rotation_error_right_deg: 0.23885676608034603
+    translation_error_right_mm: 1.5188263499594992
   CI_002/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 16.657066506030958
-    mean_model_to_ref_mm: 42.75072147086981
-    hausdorff_ref_to_model_mm: 136.8155569210783
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.8033487019951058
+    mean_model_to_ref_mm: 35.017084485649214
+    hausdorff_ref_to_model_mm: 56.838999589416794
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 69.69733131722943
-    translation_error_left_mm: 118.12621532146389
-    rotation_error_right_deg: 0.9732254360756676
-    translation_error_right_mm: 2.7307179040993566
+    rotation_error_left_deg: 0.49289510069885634
+    translation_error_left_mm: 2.3980339708732963
+    rotation_error_right_deg: 0.23961978669817188
+    translation_error_right_mm: 1.3446064237787112
   CI_002/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 12.813197000126024
-    mean_model_to_ref_mm: 38.08088375067185
-    hausdorff_ref_to_model_mm: 123.33083076080983
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 4.084270415837459
+    mean_model_to_ref_mm: 35.48767783423039
+    hausdorff_ref_to_model_mm: 57.091739389601635
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 23.01690957134503
-    translation_error_left_mm: 84.45645446243338
-    rotation_error_right_deg: 1.5862387319394733
-    translation_error_right_mm: 3.2670423660178067
+    rotation_error_left_deg: 0.8095887072135021
+    translation_error_left_mm: 2.483707300446856
+    rotation_error_right_deg: 1.1052029952603133
+    translation_error_right_mm: 1.7425683057277563
   CI_002/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 12.811424449042184
-    mean_model_to_ref_mm: 38.08308103376854
-    hausdorff_ref_to_model_mm: 123.33083076080983
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 4.082370537104995
+    mean_model_to_ref_mm: 35.4909403762057
+    hausdorff_ref_to_model_mm: 57.0876140605076
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 23.01340894784147
-    translation_error_left_mm: 84.44122686542657
-    rotation_error_right_deg: 1.5835725626474166
-    translation_error_right_mm: 3.270716246654298
+    rotation_error_left_deg: 0.7997757901732268
+    translation_error_left_mm: 2.482635725766769
+    rotation_error_right_deg: 1.1068168233671725
+    translation_error_right_mm: 1.7430945301409577
   CI_002/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 16.548356991104097
-    mean_model_to_ref_mm: 36.71587640584891
-    hausdorff_ref_to_model_mm: 136.8155569210783
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.9720574723703996
+    mean_model_to_ref_mm: 35.148983290288115
+    hausdorff_ref_to_model_mm: 57.145715351707096
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 53.11537271042113
-    translation_error_left_mm: 93.30651753518407
-    rotation_error_right_deg: 0.9165567661121664
-    translation_error_right_mm: 2.6226149107522514
+    rotation_error_left_deg: 1.012393076855094
+    translation_error_left_mm: 2.4907038617153225
+    rotation_error_right_deg: 0.3604809160762905
+    translation_error_right_mm: 1.5375309657270597
   CI_002/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 14.6487159966505
-    mean_model_to_ref_mm: 45.60531877666825
-    hausdorff_ref_to_model_mm: 123.33083076080983
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.8968576577757856
+    mean_model_to_ref_mm: 35.082701590650196
+    hausdorff_ref_to_model_mm: 56.99923589869823
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 23.91556676861682
-    translation_error_left_mm: 86.52429763491752
-    rotation_error_right_deg: 0.8211457432755876
-    translation_error_right_mm: 2.886529537274511
+    rotation_error_left_deg: 0.9325546632503063
+    translation_error_left_mm: 2.469924810845024
+    rotation_error_right_deg: 0.173889013446536
+    translation_error_right_mm: 1.5279392552609172
   CI_002/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 16.537865839791504
-    mean_model_to_ref_mm: 36.79172961911299
-    hausdorff_ref_to_model_mm: 136.8155569210783
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.9776730084663248
+    mean_model_to_ref_mm: 35.15769289126675
+    hausdorff_ref_to_model_mm: 57.138268966744434
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 53.106124352077735
-    translation_error_left_mm: 92.19867398423496
-    rotation_error_right_deg: 0.9179374445302398
-    translation_error_right_mm: 2.6255706297879238
+    rotation_error_left_deg: 1.0117660835430133
+    translation_error_left_mm: 2.4899844485438125
+    rotation_error_right_deg: 0.3812474643179385
+    translation_error_right_mm: 1.5326327699388669
   CI_002/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 12.978291392739267
-    mean_model_to_ref_mm: 37.75589159443568
-    hausdorff_ref_to_model_mm: 123.33083076080983
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 4.451948580947585
+    mean_model_to_ref_mm: 36.250298432129306
+    hausdorff_ref_to_model_mm: 57.11749892422571
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 23.08861990134491
-    translation_error_left_mm: 91.29828421935896
-    rotation_error_right_deg: 1.4929370236198032
-    translation_error_right_mm: 3.171819015386139
+    rotation_error_left_deg: 0.9921701892478147
+    translation_error_left_mm: 2.5281941654595026
+    rotation_error_right_deg: 2.671841402961993
+    translation_error_right_mm: 2.4909043603486936
   CI_002/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 12.97864527206627
-    mean_model_to_ref_mm: 37.75028219859681
-    hausdorff_ref_to_model_mm: 123.33083076080983
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 4.451582120488087
+    mean_model_to_ref_mm: 36.25003856118306
+    hausdorff_ref_to_model_mm: 57.117503483756245
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 23.088586284266647
-    translation_error_left_mm: 91.29819957964726
-    rotation_error_right_deg: 1.4806544176103065
-    translation_error_right_mm: 3.1646168177803817
+    rotation_error_left_deg: 0.9921696053926604
+    translation_error_left_mm: 2.5281929631909534
+    rotation_error_right_deg: 2.6712597606665036
+    translation_error_right_mm: 2.490817967110288
   CI_002/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 16.46599810453546
-    mean_model_to_ref_mm: 36.99897716605577
-    hausdorff_ref_to_model_mm: 136.8155569210783
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.979607723106593
+    mean_model_to_ref_mm: 35.19720902799997
+    hausdorff_ref_to_model_mm: 57.05999101076425
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 54.06015001884061
-    translation_error_left_mm: 95.84465316339104
-    rotation_error_right_deg: 0.9669945036576963
-    translation_error_right_mm: 2.574901915846765
+    rotation_error_left_deg: 0.9361818633593126
+    translation_error_left_mm: 2.518283421625001
+    rotation_error_right_deg: 0.4677577448674631
+    translation_error_right_mm: 1.544604275442691
   CI_002/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 15.47167021032519
-    mean_model_to_ref_mm: 44.82492144086377
-    hausdorff_ref_to_model_mm: 123.33083076080983
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.909836975845609
+    mean_model_to_ref_mm: 35.15507205781776
+    hausdorff_ref_to_model_mm: 56.72881818389792
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 28.35139388549736
-    translation_error_left_mm: 104.31399037557075
-    rotation_error_right_deg: 0.7439114166074117
-    translation_error_right_mm: 2.7989530147518136
+    rotation_error_left_deg: 0.9112359835447154
+    translation_error_left_mm: 2.3883098871762276
+    rotation_error_right_deg: 0.3918515776165293
+    translation_error_right_mm: 1.741257208346646
   CI_002/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 16.4669720820628
-    mean_model_to_ref_mm: 36.99077974929353
-    hausdorff_ref_to_model_mm: 136.8155569210783
-    jaccard_wPC_F: 0.957796278158668
-    jaccard_rPC_F: 0.8272235688980049
-    jaccard_rPC_R: 0.7329000554807007
-    jaccard_rPC_L: 0.605108407774835
+    mean_ref_to_model_mm: 3.978490288467225
+    mean_model_to_ref_mm: 35.197150346307915
+    hausdorff_ref_to_model_mm: 57.056011597391986
+    jaccard_wPC_F: 0.9789453641720447
+    jaccard_rPC_F: 0.9406464899054904
+    jaccard_rPC_R: 0.8413606739786997
+    jaccard_rPC_L: 0.7420499522314726
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 54.1261888846034
-    translation_error_left_mm: 95.93563196616415
-    rotation_error_right_deg: 0.9683887506146897
-    translation_error_right_mm: 2.573409572244973
+    rotation_error_left_deg: 0.9314249011767533
+    translation_error_left_mm: 2.5174603137913394
+    rotation_error_right_deg: 0.4678393835590519
+    translation_error_right_mm: 1.5464056618537485
   CI_003/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.842599623788408
-    mean_model_to_ref_mm: 39.21614662918253
+    mean_ref_to_model_mm: 4.84233142667504
+    mean_model_to_ref_mm: 39.215685963455
     hausdorff_ref_to_model_mm: 62.58359427555847
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
     rotation_error_left_deg: 15.89145048640863
     translation_error_left_mm: 41.1932666363314
-    rotation_error_right_deg: 1.7399867818992736
-    translation_error_right_mm: 5.305679838479205
+    rotation_error_right_deg: 1.7390396892887199
+    translation_error_right_mm: 5.304678003582596
   CI_003/S1/M2:
     status: "ok"
     mean_ref_to_model_mm: 4.836260265082451
     mean_model_to_ref_mm: 39.17689593446187
     hausdorff_ref_to_model_mm: 62.363906593787256
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -696,18 +696,18 @@ cells:
     translation_error_right_mm: 5.3020539009361665
   CI_003/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.197791370268264
-    mean_model_to_ref_mm: 34.31843460948794
+    mean_ref_to_model_mm: 3.1977913158481166
+    mean_model_to_ref_mm: 34.318434687365475
     hausdorff_ref_to_model_mm: 47.768059155117065
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.2604196847007803
-    translation_error_left_mm: 7.372435567999939
+    rotation_error_left_deg: 2.260419314408303
+    translation_error_left_mm: 7.372435398884628
     rotation_error_right_deg: 1.0758229573465856
     translation_error_right_mm: 5.595168848004542
   CI_003/S1/M4:
@@ -715,10 +715,10 @@ cells:
     mean_ref_to_model_mm: 3.1955000833937457
     mean_model_to_ref_mm: 34.36337871556587
     hausdorff_ref_to_model_mm: 48.32169715697659
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
@@ -728,257 +728,257 @@ cells:
     translation_error_right_mm: 5.200306445357818
   CI_003/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.1994885184010817
-    mean_model_to_ref_mm: 34.31716128601691
+    mean_ref_to_model_mm: 3.198864203381244
+    mean_model_to_ref_mm: 34.31627328583546
     hausdorff_ref_to_model_mm: 47.768059155117065
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.2678627794994255
-    translation_error_left_mm: 7.374896799459847
+    rotation_error_left_deg: 2.262785516371311
+    translation_error_left_mm: 7.376097994964283
     rotation_error_right_deg: 1.075813537933103
     translation_error_right_mm: 5.595170662943975
   CI_003/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 11.708048215051075
-    mean_model_to_ref_mm: 72.64921684031228
-    hausdorff_ref_to_model_mm: 84.26140322300172
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 4.901366835195727
+    mean_model_to_ref_mm: 41.48727804758808
+    hausdorff_ref_to_model_mm: 62.40137103050187
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 23.76663739281827
-    translation_error_left_mm: 236.61611710687882
-    rotation_error_right_deg: 15.720706938992619
-    translation_error_right_mm: 63.88049261709716
+    rotation_error_left_deg: 24.62129071579394
+    translation_error_left_mm: 61.419050740507124
+    rotation_error_right_deg: 1.578843830655842
+    translation_error_right_mm: 5.6388422858110525
   CI_003/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 11.718799092178584
-    mean_model_to_ref_mm: 72.84491210995095
-    hausdorff_ref_to_model_mm: 84.20295343721409
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 4.902073972919215
+    mean_model_to_ref_mm: 41.479744909124854
+    hausdorff_ref_to_model_mm: 62.3661025617941
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 23.076293618539946
-    translation_error_left_mm: 236.8695978896835
-    rotation_error_right_deg: 15.722586214870004
-    translation_error_right_mm: 63.888481134799584
+    rotation_error_left_deg: 24.601269814906125
+    translation_error_left_mm: 61.43114149478929
+    rotation_error_right_deg: 1.5799237724881525
+    translation_error_right_mm: 5.638474408945522
   CI_003/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 4.670632575474665
-    mean_model_to_ref_mm: 70.68147521268088
-    hausdorff_ref_to_model_mm: 55.42206490310817
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 4.361879023459438
+    mean_model_to_ref_mm: 33.19294868396747
+    hausdorff_ref_to_model_mm: 56.489439170002875
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 18.910353231665308
-    translation_error_left_mm: 244.70259750607593
-    rotation_error_right_deg: 1.3827566523800614
-    translation_error_right_mm: 5.021832560135461
+    rotation_error_left_deg: 3.0011280627031285
+    translation_error_left_mm: 8.674567056519983
+    rotation_error_right_deg: 2.6279169386749515
+    translation_error_right_mm: 5.980764920760774
   CI_003/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 4.7953634050671345
-    mean_model_to_ref_mm: 67.7635831255501
-    hausdorff_ref_to_model_mm: 55.42206490310817
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 4.372075562247443
+    mean_model_to_ref_mm: 33.140758363186414
+    hausdorff_ref_to_model_mm: 55.632179592110894
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 32.940665070023435
-    translation_error_left_mm: 231.79148576225677
-    rotation_error_right_deg: 1.6248179793464004
-    translation_error_right_mm: 6.925463818485604
+    rotation_error_left_deg: 3.2387600763819178
+    translation_error_left_mm: 8.38422211491875
+    rotation_error_right_deg: 2.7322767651719273
+    translation_error_right_mm: 6.95408236545638
   CI_003/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 4.671917408051229
-    mean_model_to_ref_mm: 70.68601648450866
-    hausdorff_ref_to_model_mm: 55.42206490310817
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 4.361591065961939
+    mean_model_to_ref_mm: 33.20751216275519
+    hausdorff_ref_to_model_mm: 56.49029258379901
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 18.910202953289097
-    translation_error_left_mm: 244.7273650134418
-    rotation_error_right_deg: 1.36750353355315
-    translation_error_right_mm: 5.000055777098565
+    rotation_error_left_deg: 3.029293897312133
+    translation_error_left_mm: 8.688769475471839
+    rotation_error_right_deg: 2.6281535444591966
+    translation_error_right_mm: 5.984032185587542
   CI_003/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 11.394169404315203
-    mean_model_to_ref_mm: 68.78547838463226
-    hausdorff_ref_to_model_mm: 76.95770808543442
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 10.135432565391566
+    mean_model_to_ref_mm: 42.13239672100818
+    hausdorff_ref_to_model_mm: 98.35338092739796
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 31.73819981172968
-    translation_error_left_mm: 229.00240827059784
-    rotation_error_right_deg: 14.745756535188672
-    translation_error_right_mm: 60.26871997325214
+    rotation_error_left_deg: 23.217449134444564
+    translation_error_left_mm: 51.401603336606634
+    rotation_error_right_deg: 26.685108927229365
+    translation_error_right_mm: 62.35008209296383
   CI_003/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 11.391138786405838
-    mean_model_to_ref_mm: 69.06098774143696
-    hausdorff_ref_to_model_mm: 76.95795013018986
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 10.135520150166716
+    mean_model_to_ref_mm: 42.138317505503224
+    hausdorff_ref_to_model_mm: 98.35338092739796
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 31.73312342278864
-    translation_error_left_mm: 229.06906771785833
-    rotation_error_right_deg: 14.745672239846067
-    translation_error_right_mm: 60.26868361138327
+    rotation_error_left_deg: 23.238145960894048
+    translation_error_left_mm: 51.44344500700708
+    rotation_error_right_deg: 26.68517355196927
+    translation_error_right_mm: 62.35008847042905
   CI_003/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 12.259330016790294
-    mean_model_to_ref_mm: 68.92242750228621
-    hausdorff_ref_to_model_mm: 109.22804984523769
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 16.723910269712253
+    mean_model_to_ref_mm: 48.05490086731803
+    hausdorff_ref_to_model_mm: 143.0280079754118
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 34.29225745929705
-    translation_error_left_mm: 227.40472038478586
-    rotation_error_right_deg: 20.351438240952657
-    translation_error_right_mm: 83.84825458740647
+    rotation_error_left_deg: 2.4772118985758205
+    translation_error_left_mm: 8.170093544077053
+    rotation_error_right_deg: 90.47550423520003
+    translation_error_right_mm: 180.17740441831924
   CI_003/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 6.0269574940453445
-    mean_model_to_ref_mm: 68.05461424318291
-    hausdorff_ref_to_model_mm: 59.43908843196807
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 4.0808752204242165
+    mean_model_to_ref_mm: 32.89728812427713
+    hausdorff_ref_to_model_mm: 55.13024799761261
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 34.37048419882968
-    translation_error_left_mm: 229.0595151229102
-    rotation_error_right_deg: 2.449266220576864
-    translation_error_right_mm: 12.798824872077633
+    rotation_error_left_deg: 3.218295377186784
+    translation_error_left_mm: 8.257606281147943
+    rotation_error_right_deg: 1.201477232977101
+    translation_error_right_mm: 5.812284851835878
   CI_003/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 14.239271404183066
-    mean_model_to_ref_mm: 86.81620761629326
-    hausdorff_ref_to_model_mm: 133.27179794328183
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 16.72261704844541
+    mean_model_to_ref_mm: 48.078303374907726
+    hausdorff_ref_to_model_mm: 143.0280079754118
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 34.28132410668243
-    translation_error_left_mm: 227.44156981999632
-    rotation_error_right_deg: 152.90158804817975
-    translation_error_right_mm: 77.01696466510697
+    rotation_error_left_deg: 2.4730068165568673
+    translation_error_left_mm: 8.159912649652728
+    rotation_error_right_deg: 90.52750658129845
+    translation_error_right_mm: 180.10325020127632
   CI_003/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 18.615795694468222
-    mean_model_to_ref_mm: 90.9271886167913
-    hausdorff_ref_to_model_mm: 147.05548231471738
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 10.280664303667681
+    mean_model_to_ref_mm: 41.98180028749753
+    hausdorff_ref_to_model_mm: 95.37302835244623
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 13.844356272651225
-    translation_error_left_mm: 226.85159027333393
-    rotation_error_right_deg: 74.88927662045155
-    translation_error_right_mm: 42.33091114483669
+    rotation_error_left_deg: 23.670454024127032
+    translation_error_left_mm: 55.13929813866832
+    rotation_error_right_deg: 27.760057144146675
+    translation_error_right_mm: 71.57226833336773
   CI_003/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 18.63393986117303
-    mean_model_to_ref_mm: 90.91264783296377
-    hausdorff_ref_to_model_mm: 147.05548231471738
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 10.280461640826676
+    mean_model_to_ref_mm: 41.967248509709535
+    hausdorff_ref_to_model_mm: 95.37302835244623
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 13.844192498308201
-    translation_error_left_mm: 226.8515995168981
-    rotation_error_right_deg: 74.96792830671421
-    translation_error_right_mm: 42.333126483930954
+    rotation_error_left_deg: 23.662055576591484
+    translation_error_left_mm: 55.12396669401807
+    rotation_error_right_deg: 27.76000420808614
+    translation_error_right_mm: 71.5723089164203
   CI_003/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 14.26251641559368
-    mean_model_to_ref_mm: 84.4716898689846
-    hausdorff_ref_to_model_mm: 132.7004487204098
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 4.190908895339345
+    mean_model_to_ref_mm: 32.68287817692946
+    hausdorff_ref_to_model_mm: 54.87957064890749
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 33.10308179720004
-    translation_error_left_mm: 224.43627831700138
-    rotation_error_right_deg: 152.16897712870102
-    translation_error_right_mm: 60.04724709193191
+    rotation_error_left_deg: 2.4882115526511615
+    translation_error_left_mm: 8.251641841032525
+    rotation_error_right_deg: 1.434280370436349
+    translation_error_right_mm: 6.3469767214147135
   CI_003/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 9.317179586215254
-    mean_model_to_ref_mm: 72.61808257542629
-    hausdorff_ref_to_model_mm: 66.01441675083863
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 10.692449836189075
+    mean_model_to_ref_mm: 34.79820515395699
+    hausdorff_ref_to_model_mm: 117.34038421571715
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 21.35343145913772
-    translation_error_left_mm: 250.24614332001389
-    rotation_error_right_deg: 9.167382064740103
-    translation_error_right_mm: 37.40118301879692
+    rotation_error_left_deg: 3.2765702388293034
+    translation_error_left_mm: 8.356513761307715
+    rotation_error_right_deg: 27.239673454717103
+    translation_error_right_mm: 59.78318757311656
   CI_003/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 14.260994864981889
-    mean_model_to_ref_mm: 84.65449642698898
-    hausdorff_ref_to_model_mm: 132.28299336074446
-    jaccard_wPC_F: 0.9622011309897814
-    jaccard_rPC_F: 0.7988564668769716
-    jaccard_rPC_R: 0.6138432614288541
-    jaccard_rPC_L: 0.6873007328889073
+    mean_ref_to_model_mm: 4.191975836936636
+    mean_model_to_ref_mm: 32.6840862274433
+    hausdorff_ref_to_model_mm: 54.879354262782584
+    jaccard_wPC_F: 0.9690658669332445
+    jaccard_rPC_F: 0.8369479495268138
+    jaccard_rPC_R: 0.6729255620145069
+    jaccard_rPC_L: 0.7433696021761306
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 32.885575782297764
-    translation_error_left_mm: 224.68462608518715
-    rotation_error_right_deg: 152.14654275518106
-    translation_error_right_mm: 59.96042396900926
+    rotation_error_left_deg: 2.4915717461240585
+    translation_error_left_mm: 8.253198903700598
+    rotation_error_right_deg: 1.4358000759121718
+    translation_error_right_mm: 6.344753883633457
