@@ -6,6 +6,7 @@
 
 #include "pipeline/io/errors.hpp"
 #include "pipeline/model/stage_options.hpp"
+#include "tests/support/error_of.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace tb::model {
@@ -13,14 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using tb::testing::error_of;
 
 ReconstructOptions from_text(const std::string& yaml, const fs::path& file) {
   std::ofstream(file) << yaml;

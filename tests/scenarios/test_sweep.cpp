@@ -13,6 +13,7 @@
 #include "reports/results.hpp"
 #include "scenarios/runner.hpp"
 #include "scenarios/sweep.hpp"
+#include "tests/support/error_of.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace tb {
@@ -25,14 +26,7 @@ void write_text(const fs::path& f, const std::string& s) {
   o << s;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using tb::testing::error_of;
 
 const char* kSweep =
     "name: t\npatients: all\nscenarios: [S1]\nmethods: [M3, M4]\nprofile: default\n"
