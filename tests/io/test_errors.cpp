@@ -226,6 +226,36 @@ std::vector<std::string> read_lines(const fs::path& file) {
   return lines;
 }
 
+TEST(StagesOption, EveryCommandReadsTheSameKeysAndNamesABadOne) {
+  TempDir tmp;
+  tb::testing::write_fixture_dataset(tmp / "ds", {1, 20, true, 9, 1.0});
+  const std::string ds = (tmp / "ds").string();
+  {
+    std::ofstream f(tmp / "good.yaml");
+    f << "stages:\n  segmentation: {search_below_top_mm: 300}\n";
+    std::ofstream b(tmp / "bad.yaml");
+    b << "stages:\n  pose: {lateral_levle: 0.5}\n";
+  }
+  std::string out;
+  int status = run_cli("stages --stages " + (tmp / "good.yaml").string(), out);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  EXPECT_NE(out.find("segmentation.search_below_top_mm"), std::string::npos) << out;
+  EXPECT_NE(out.find("300 "), std::string::npos) << out;
+  const std::string bad = (tmp / "bad.yaml").string();
+  for (const std::string& cmd :
+       {"poses --dataset " + ds + " --out " + (tmp / "p").string(),
+        "segment --dataset " + ds + " --out " + (tmp / "s").string(),
+        "reconstruct --dataset " + ds + " --patient P001 --out " + (tmp / "r").string(),
+        "sweep --dataset " + ds + " --sweep ci --out " + (tmp / "w").string()}) {
+    status = run_cli(cmd + " --stages " + bad, out);
+    ASSERT_TRUE(WIFEXITED(status)) << cmd << "\n" << out;
+    EXPECT_NE(WEXITSTATUS(status), 0) << cmd << "\n" << out;
+    EXPECT_NE(out.find(bad), std::string::npos) << cmd << "\n" << out;
+    EXPECT_NE(out.find("stages.pose.lateral_levle: unknown key"), std::string::npos) << cmd << "\n"
+                                                                                     << out;
+  }
+}
+
 TEST(PosesCommand, PatientsTooShortToSmoothFailEachInItsRowAndTheSummaryKeepsItsColumns) {
   // The fixture's 20 color frames are one still image, so its 20 depth frames make a single pair
   // (the repeats are dropped): fewer than even the smallest adapted smoothing (sigma 2, 13
