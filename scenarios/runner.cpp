@@ -24,6 +24,7 @@
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "pipeline/model/segmentation_eval.hpp"
+#include "pipeline/model/stage_options.hpp"
 #include "pipeline/registration/method.hpp"
 #include "reports/results.hpp"
 
@@ -488,6 +489,8 @@ SweepOutcome Runner::run() {
                   io::yaml_quoted(fs::absolute(o_.dataset).string()),
                   io::yaml_quoted(io::read_dataset_info(o_.dataset).name), hash_,
                   io::yaml_quoted(revision_), o_.jobs, now_text(), outcome_.cells));
+  // Every stage parameter the run used, as a file `--stages` reads back.
+  io::write_text_file(o_.out / "stages.yaml", model::stages_yaml(c_.stages));
   log(
       fmt::format("sweep {} ({}) on {}: {} cells, {} already in results.csv, {} groups on {} "
                   "worker(s); configuration {}, revision {}",

@@ -8,6 +8,7 @@
 
 #include "ground_truth/synth.hpp"
 #include "pipeline/io/dataset.hpp"
+#include "pipeline/model/stage_options.hpp"
 #include "reports/csv.hpp"
 #include "reports/report.hpp"
 #include "reports/results.hpp"
@@ -227,6 +228,9 @@ TEST_F(SweepFile, FortyFramesRunS2WithAnAdaptedSigmaSaidInTheResults) {
   EXPECT_NE(rows[0].text("notes").find(fmt::format("sigma adapted from 10 to {:g} frames", sigma)),
             std::string::npos)
       << rows[0].text("notes");
+  // The run folder says which stage parameters it ran with, as a file --stages reads back.
+  EXPECT_EQ(model::stages_text(model::load_stages_file(dir / "out" / "stages.yaml")),
+            model::stages_text(o.config.stages));
 }
 
 TEST_F(SweepFile, AnUnknownMethodOrParameterFailsBeforeAnyWork) {
