@@ -72,11 +72,11 @@ std::vector<ParamSpec> common_params() {
       {"transformation_epsilon_mm2", "mm²",
        "stop when the last step's squared translation is below this (and its rotation below "
        "rotation_epsilon_deg)",
-       1e-6, 1e-25, 0, 1e6},
+       1e-4, 1e-25, 0, 1e6},
       {"rotation_epsilon_deg", "deg",
        "rotation of the last step below which the transform test may stop (PCL takes its cosine; "
        "set explicitly, see PCL_NOTES)",
-       1e-4, 1e-10, 0, 10},
+       1e-3, 1e-10, 0, 10},
       {"fitness_epsilon", "",
        "stop when the mean squared error drops by less than this fraction in one iteration (PCL's "
        "Euclidean fitness epsilon, relative; 0: off)",

@@ -5,7 +5,7 @@
 format: torsobench-baseline/1
 sweep: "ci"
 config_hash: "d6627eea4270c179"
-git_revision: "ae44090"
+git_revision: "27b81df-dirty"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -56,9 +56,9 @@ cells:
     translation_error_right_mm: 3.3878898665583925
   CI_001/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 2.748890887837452
-    mean_model_to_ref_mm: 31.823339660254796
-    hausdorff_ref_to_model_mm: 45.78234517294748
+    mean_ref_to_model_mm: 2.747012682913683
+    mean_model_to_ref_mm: 31.817970103131888
+    hausdorff_ref_to_model_mm: 45.782318053383285
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
     jaccard_rPC_R: 0.8518661850705195
@@ -66,10 +66,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.6931548433748034
-    translation_error_left_mm: 5.021505933913377
-    rotation_error_right_deg: 0.5151014054673846
-    translation_error_right_mm: 1.2199941465792712
+    rotation_error_left_deg: 1.6992343594585886
+    translation_error_left_mm: 5.019768780311122
+    rotation_error_right_deg: 0.5151018144909699
+    translation_error_right_mm: 1.219994134060557
   CI_001/S1/M4:
     status: "ok"
     mean_ref_to_model_mm: 2.761156691549429
@@ -88,9 +88,9 @@ cells:
     translation_error_right_mm: 1.1766909383542001
   CI_001/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 2.748749578778429
-    mean_model_to_ref_mm: 31.819561589336114
-    hausdorff_ref_to_model_mm: 45.780064694196355
+    mean_ref_to_model_mm: 2.7474425282319843
+    mean_model_to_ref_mm: 31.820129726887505
+    hausdorff_ref_to_model_mm: 45.78033805045069
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
     jaccard_rPC_R: 0.8518661850705195
@@ -98,10 +98,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.6903311722879568
-    translation_error_left_mm: 5.016464468524462
-    rotation_error_right_deg: 0.5170964371001138
-    translation_error_right_mm: 1.2269330210877805
+    rotation_error_left_deg: 1.7029270108524945
+    translation_error_left_mm: 5.02126179223887
+    rotation_error_right_deg: 0.5166778169080741
+    translation_error_right_mm: 1.2215708573855788
   CI_001/S2/M1:
     status: "ok"
     mean_ref_to_model_mm: 3.632616410530505
@@ -136,9 +136,9 @@ cells:
     translation_error_right_mm: 1.0679812990815474
   CI_001/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.667623535970616
-    mean_model_to_ref_mm: 29.365986147335004
-    hausdorff_ref_to_model_mm: 54.11707097630688
+    mean_ref_to_model_mm: 3.6685579951584977
+    mean_model_to_ref_mm: 29.36616670386129
+    hausdorff_ref_to_model_mm: 54.120737543883976
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
     jaccard_rPC_R: 0.8518661850705195
@@ -146,10 +146,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.49785457491003
-    translation_error_left_mm: 4.122338379726388
-    rotation_error_right_deg: 0.2308115153319777
-    translation_error_right_mm: 0.5883665338747305
+    rotation_error_left_deg: 1.4960362399346037
+    translation_error_left_mm: 4.119463351248066
+    rotation_error_right_deg: 0.23190246456059585
+    translation_error_right_mm: 0.5882645277480997
   CI_001/S2/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.6291422671735623
@@ -168,9 +168,9 @@ cells:
     translation_error_right_mm: 0.771097594835051
   CI_001/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.6671421434125864
-    mean_model_to_ref_mm: 29.362971242414687
-    hausdorff_ref_to_model_mm: 54.1242536437745
+    mean_ref_to_model_mm: 3.66836066490392
+    mean_model_to_ref_mm: 29.365053680918525
+    hausdorff_ref_to_model_mm: 54.12029303933802
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
     jaccard_rPC_R: 0.8518661850705195
@@ -178,15 +178,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.4936077503837057
-    translation_error_left_mm: 4.114795324216358
-    rotation_error_right_deg: 0.23011147376359087
-    translation_error_right_mm: 0.592559505088834
+    rotation_error_left_deg: 1.4951168154420136
+    translation_error_left_mm: 4.120467567507416
+    rotation_error_right_deg: 0.23088898464872998
+    translation_error_right_mm: 0.5887054043716039
   CI_001/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.5189571855829915
-    mean_model_to_ref_mm: 30.029317402802175
-    hausdorff_ref_to_model_mm: 53.9999760910902
+    mean_ref_to_model_mm: 3.517917862576889
+    mean_model_to_ref_mm: 30.029087504775486
+    hausdorff_ref_to_model_mm: 53.98284659940306
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
     jaccard_rPC_R: 0.8518661850705195
@@ -196,13 +196,13 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 7.20771120895788
     translation_error_left_mm: 14.91132068523102
-    rotation_error_right_deg: 0.3420758502933966
-    translation_error_right_mm: 0.6106838432348565
+    rotation_error_right_deg: 0.34121039035216877
+    translation_error_right_mm: 0.6256173600262335
   CI_001/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.5187858671203136
-    mean_model_to_ref_mm: 30.026694867043368
-    hausdorff_ref_to_model_mm: 54.00004019204937
+    mean_ref_to_model_mm: 3.5177404917388135
+    mean_model_to_ref_mm: 30.026250977745008
+    hausdorff_ref_to_model_mm: 53.97937500359951
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
     jaccard_rPC_R: 0.8518661850705195
@@ -212,8 +212,8 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 7.214966499386612
     translation_error_left_mm: 14.901675642563967
-    rotation_error_right_deg: 0.34208947420023145
-    translation_error_right_mm: 0.6106731908128143
+    rotation_error_right_deg: 0.3416849930375136
+    translation_error_right_mm: 0.6260603317066422
   CI_001/S3/M3:
     status: "ok"
     mean_ref_to_model_mm: 3.6746763958280764
@@ -248,8 +248,8 @@ cells:
     translation_error_right_mm: 0.6096614842314697
   CI_001/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.6746912700683847
-    mean_model_to_ref_mm: 29.375625417394176
+    mean_ref_to_model_mm: 3.6746764222452017
+    mean_model_to_ref_mm: 29.37559277870025
     hausdorff_ref_to_model_mm: 54.13958064882703
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
@@ -258,15 +258,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.5373987480849405
-    translation_error_left_mm: 4.176973192229433
+    rotation_error_left_deg: 1.5371004725373885
+    translation_error_left_mm: 4.176902473995334
     rotation_error_right_deg: 0.20333274575113658
     translation_error_right_mm: 0.5449496148711495
   CI_001/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.553686094592219
-    mean_model_to_ref_mm: 32.928857246798806
-    hausdorff_ref_to_model_mm: 53.7139105443647
+    mean_ref_to_model_mm: 3.5534557046879263
+    mean_model_to_ref_mm: 32.92867373023541
+    hausdorff_ref_to_model_mm: 53.71179638848662
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
     jaccard_rPC_R: 0.8518661850705195
@@ -276,13 +276,13 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 12.413560115692668
     translation_error_left_mm: 28.7020617834528
-    rotation_error_right_deg: 0.11268146674465135
-    translation_error_right_mm: 0.5673281077153732
+    rotation_error_right_deg: 0.11260401971031445
+    translation_error_right_mm: 0.5680999052917075
   CI_001/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.5500949637244985
-    mean_model_to_ref_mm: 32.91304138736798
-    hausdorff_ref_to_model_mm: 53.7139105443647
+    mean_ref_to_model_mm: 3.54992921173594
+    mean_model_to_ref_mm: 32.91291582324987
+    hausdorff_ref_to_model_mm: 53.71217857411474
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
     jaccard_rPC_R: 0.8518661850705195
@@ -292,13 +292,13 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 12.383032364234603
     translation_error_left_mm: 28.80768096407414
-    rotation_error_right_deg: 0.1126767537695258
-    translation_error_right_mm: 0.5673201044258535
+    rotation_error_right_deg: 0.11244113425248106
+    translation_error_right_mm: 0.5681075208347317
   CI_001/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.6672792058760457
-    mean_model_to_ref_mm: 29.373814168033483
-    hausdorff_ref_to_model_mm: 54.12863215912622
+    mean_ref_to_model_mm: 3.6673073868037402
+    mean_model_to_ref_mm: 29.37385219206796
+    hausdorff_ref_to_model_mm: 54.12862525510766
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
     jaccard_rPC_R: 0.8518661850705195
@@ -306,10 +306,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.5192697440768226
-    translation_error_left_mm: 4.200683851263682
-    rotation_error_right_deg: 0.19067204786639103
-    translation_error_right_mm: 0.5534246539024835
+    rotation_error_left_deg: 1.519270725020858
+    translation_error_left_mm: 4.20068338616122
+    rotation_error_right_deg: 0.19080463562949634
+    translation_error_right_mm: 0.5533897514855843
   CI_001/S4/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.662307093486762
@@ -328,9 +328,9 @@ cells:
     translation_error_right_mm: 0.6375516721871245
   CI_001/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.667235572943488
-    mean_model_to_ref_mm: 29.37553754727138
-    hausdorff_ref_to_model_mm: 54.13415850620381
+    mean_ref_to_model_mm: 3.6677209710662266
+    mean_model_to_ref_mm: 29.375584613519674
+    hausdorff_ref_to_model_mm: 54.134868667748755
     jaccard_wPC_F: 0.9677763767998048
     jaccard_rPC_F: 0.9218934445581176
     jaccard_rPC_R: 0.8518661850705195
@@ -338,15 +338,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 1.5182910889269574
-    translation_error_left_mm: 4.199087005689107
-    rotation_error_right_deg: 0.19066961192995494
-    translation_error_right_mm: 0.5534251119464432
+    rotation_error_left_deg: 1.5137241925236837
+    translation_error_left_mm: 4.199868832320393
+    rotation_error_right_deg: 0.19080277473865367
+    translation_error_right_mm: 0.5533912414333843
   CI_002/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.0534710518350203
-    mean_model_to_ref_mm: 35.72540226702737
-    hausdorff_ref_to_model_mm: 49.39822276026851
+    mean_ref_to_model_mm: 3.055601615848374
+    mean_model_to_ref_mm: 35.7314900933899
+    hausdorff_ref_to_model_mm: 49.318966367152484
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -354,15 +354,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9193614300290845
-    translation_error_left_mm: 2.547746501996958
+    rotation_error_left_deg: 0.9522365915181025
+    translation_error_left_mm: 2.560044080615447
     rotation_error_right_deg: 0.45707125236707713
     translation_error_right_mm: 0.7102981036222202
   CI_002/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.053265149352476
-    mean_model_to_ref_mm: 35.725195695117684
-    hausdorff_ref_to_model_mm: 49.398090994947516
+    mean_ref_to_model_mm: 3.0559368902286925
+    mean_model_to_ref_mm: 35.731566095250976
+    hausdorff_ref_to_model_mm: 49.31551255322833
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -370,14 +370,14 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9194293198310417
-    translation_error_left_mm: 2.5477888768915644
+    rotation_error_left_deg: 0.9549689281773138
+    translation_error_left_mm: 2.558933337240247
     rotation_error_right_deg: 0.45132970797824
     translation_error_right_mm: 0.7086441018221764
   CI_002/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.058505416888564
-    mean_model_to_ref_mm: 35.84123056277558
+    mean_ref_to_model_mm: 3.0585065221995533
+    mean_model_to_ref_mm: 35.84123330766632
     hausdorff_ref_to_model_mm: 49.638151423380975
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
@@ -386,8 +386,8 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.5401364649924911
-    translation_error_left_mm: 2.3872243875758214
+    rotation_error_left_deg: 0.5401373876540222
+    translation_error_left_mm: 2.3872251980707158
     rotation_error_right_deg: 0.26466030223618425
     translation_error_right_mm: 0.2520891837951791
   CI_002/S1/M4:
@@ -408,8 +408,8 @@ cells:
     translation_error_right_mm: 0.40869775773681544
   CI_002/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.0582641814637745
-    mean_model_to_ref_mm: 35.84085809927369
+    mean_ref_to_model_mm: 3.058257465317932
+    mean_model_to_ref_mm: 35.840772251963955
     hausdorff_ref_to_model_mm: 49.638151423380975
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
@@ -420,13 +420,13 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 0.5403308496678214
     translation_error_left_mm: 2.3868524698259597
-    rotation_error_right_deg: 0.2647472945438827
-    translation_error_right_mm: 0.2519303132312008
+    rotation_error_right_deg: 0.26461738075276264
+    translation_error_right_mm: 0.25181822280875726
   CI_002/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.811926498912076
-    mean_model_to_ref_mm: 35.06906153037323
-    hausdorff_ref_to_model_mm: 56.869530249343384
+    mean_ref_to_model_mm: 3.81792905419721
+    mean_model_to_ref_mm: 35.071151051559745
+    hausdorff_ref_to_model_mm: 56.873915627047545
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -434,15 +434,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.48797537741655295
-    translation_error_left_mm: 2.5697336243326
+    rotation_error_left_deg: 0.4979357874519716
+    translation_error_left_mm: 2.5679529922632742
     rotation_error_right_deg: 0.7159096289574257
     translation_error_right_mm: 1.7155438592824106
   CI_002/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.8126611729284154
-    mean_model_to_ref_mm: 35.06873797267856
-    hausdorff_ref_to_model_mm: 56.86954525783429
+    mean_ref_to_model_mm: 3.818352516338625
+    mean_model_to_ref_mm: 35.0718239130624
+    hausdorff_ref_to_model_mm: 56.861910508750555
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -450,15 +450,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.4879874079024292
-    translation_error_left_mm: 2.5697612820771027
+    rotation_error_left_deg: 0.5018701290039571
+    translation_error_left_mm: 2.5662716532243093
     rotation_error_right_deg: 0.7158273366097437
     translation_error_right_mm: 1.7131875341761271
   CI_002/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.798785433895476
-    mean_model_to_ref_mm: 35.011881597523356
-    hausdorff_ref_to_model_mm: 56.838541978564685
+    mean_ref_to_model_mm: 3.7988847257123726
+    mean_model_to_ref_mm: 35.01129125803414
+    hausdorff_ref_to_model_mm: 56.83975077355982
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -466,10 +466,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.4916820719966423
-    translation_error_left_mm: 2.3971505491017755
-    rotation_error_right_deg: 0.22741295542398815
-    translation_error_right_mm: 1.3427196861453827
+    rotation_error_left_deg: 0.49149446599441465
+    translation_error_left_mm: 2.397454469238295
+    rotation_error_right_deg: 0.22718985748121648
+    translation_error_right_mm: 1.3429933547510136
   CI_002/S2/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.7878993398900422
@@ -488,9 +488,9 @@ cells:
     translation_error_right_mm: 1.5188263499594992
   CI_002/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8033487019951058
-    mean_model_to_ref_mm: 35.017084485649214
-    hausdorff_ref_to_model_mm: 56.838999589416794
+    mean_ref_to_model_mm: 3.8025833957497723
+    mean_model_to_ref_mm: 35.01404899473854
+    hausdorff_ref_to_model_mm: 56.83523300255817
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -498,15 +498,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.49289510069885634
-    translation_error_left_mm: 2.3980339708732963
-    rotation_error_right_deg: 0.23961978669817188
-    translation_error_right_mm: 1.3446064237787112
+    rotation_error_left_deg: 0.49458327252246836
+    translation_error_left_mm: 2.3915056846151934
+    rotation_error_right_deg: 0.23831588824764013
+    translation_error_right_mm: 1.344615135294334
   CI_002/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.084270415837459
-    mean_model_to_ref_mm: 35.48767783423039
-    hausdorff_ref_to_model_mm: 57.091739389601635
+    mean_ref_to_model_mm: 4.081622715287144
+    mean_model_to_ref_mm: 35.491314498602875
+    hausdorff_ref_to_model_mm: 57.07973785749753
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -514,15 +514,15 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.8095887072135021
-    translation_error_left_mm: 2.483707300446856
+    rotation_error_left_deg: 0.8013497664815489
+    translation_error_left_mm: 2.481388740344573
     rotation_error_right_deg: 1.1052029952603133
     translation_error_right_mm: 1.7425683057277563
   CI_002/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.082370537104995
-    mean_model_to_ref_mm: 35.4909403762057
-    hausdorff_ref_to_model_mm: 57.0876140605076
+    mean_ref_to_model_mm: 4.082187703162011
+    mean_model_to_ref_mm: 35.491065373222845
+    hausdorff_ref_to_model_mm: 57.08533784440736
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -530,14 +530,14 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.7997757901732268
-    translation_error_left_mm: 2.482635725766769
+    rotation_error_left_deg: 0.7998957386659694
+    translation_error_left_mm: 2.4821962499127452
     rotation_error_right_deg: 1.1068168233671725
     translation_error_right_mm: 1.7430945301409577
   CI_002/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.9720574723703996
-    mean_model_to_ref_mm: 35.148983290288115
+    mean_ref_to_model_mm: 3.971906743068178
+    mean_model_to_ref_mm: 35.14862945656998
     hausdorff_ref_to_model_mm: 57.145715351707096
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
@@ -546,8 +546,8 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.012393076855094
-    translation_error_left_mm: 2.4907038617153225
+    rotation_error_left_deg: 1.0118327896784383
+    translation_error_left_mm: 2.4899823463320403
     rotation_error_right_deg: 0.3604809160762905
     translation_error_right_mm: 1.5375309657270597
   CI_002/S3/M4:
@@ -568,9 +568,9 @@ cells:
     translation_error_right_mm: 1.5279392552609172
   CI_002/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.9776730084663248
-    mean_model_to_ref_mm: 35.15769289126675
-    hausdorff_ref_to_model_mm: 57.138268966744434
+    mean_ref_to_model_mm: 3.9776857719105463
+    mean_model_to_ref_mm: 35.15768464899099
+    hausdorff_ref_to_model_mm: 57.13855803940758
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -578,10 +578,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.0117660835430133
-    translation_error_left_mm: 2.4899844485438125
-    rotation_error_right_deg: 0.3812474643179385
-    translation_error_right_mm: 1.5326327699388669
+    rotation_error_left_deg: 1.0117327220372434
+    translation_error_left_mm: 2.4900377197906813
+    rotation_error_right_deg: 0.3813388407193345
+    translation_error_right_mm: 1.5326687786904163
   CI_002/S4/M1:
     status: "ok"
     mean_ref_to_model_mm: 4.451948580947585
@@ -616,9 +616,9 @@ cells:
     translation_error_right_mm: 2.490817967110288
   CI_002/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.979607723106593
-    mean_model_to_ref_mm: 35.19720902799997
-    hausdorff_ref_to_model_mm: 57.05999101076425
+    mean_ref_to_model_mm: 3.9806328457560274
+    mean_model_to_ref_mm: 35.19771100561162
+    hausdorff_ref_to_model_mm: 57.065743212037724
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -626,8 +626,8 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9361818633593126
-    translation_error_left_mm: 2.518283421625001
+    rotation_error_left_deg: 0.9400517110532107
+    translation_error_left_mm: 2.520116747542891
     rotation_error_right_deg: 0.4677577448674631
     translation_error_right_mm: 1.544604275442691
   CI_002/S4/M4:
@@ -648,9 +648,9 @@ cells:
     translation_error_right_mm: 1.741257208346646
   CI_002/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.978490288467225
-    mean_model_to_ref_mm: 35.197150346307915
-    hausdorff_ref_to_model_mm: 57.056011597391986
+    mean_ref_to_model_mm: 3.9786363710872923
+    mean_model_to_ref_mm: 35.19747065278186
+    hausdorff_ref_to_model_mm: 57.05647260581054
     jaccard_wPC_F: 0.9789453641720447
     jaccard_rPC_F: 0.9406464899054904
     jaccard_rPC_R: 0.8413606739786997
@@ -658,10 +658,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9314249011767533
-    translation_error_left_mm: 2.5174603137913394
-    rotation_error_right_deg: 0.4678393835590519
-    translation_error_right_mm: 1.5464056618537485
+    rotation_error_left_deg: 0.9318683008792777
+    translation_error_left_mm: 2.517494137077642
+    rotation_error_right_deg: 0.4680044941882361
+    translation_error_right_mm: 1.5454478253812054
   CI_003/S1/M1:
     status: "ok"
     mean_ref_to_model_mm: 4.84233142667504
@@ -696,8 +696,8 @@ cells:
     translation_error_right_mm: 5.3020539009361665
   CI_003/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.1977913158481166
-    mean_model_to_ref_mm: 34.318434687365475
+    mean_ref_to_model_mm: 3.198280888683089
+    mean_model_to_ref_mm: 34.3174809624764
     hausdorff_ref_to_model_mm: 47.768059155117065
     jaccard_wPC_F: 0.9690658669332445
     jaccard_rPC_F: 0.8369479495268138
@@ -706,10 +706,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.260419314408303
-    translation_error_left_mm: 7.372435398884628
-    rotation_error_right_deg: 1.0758229573465856
-    translation_error_right_mm: 5.595168848004542
+    rotation_error_left_deg: 2.262995721387898
+    translation_error_left_mm: 7.371953827995734
+    rotation_error_right_deg: 1.076412586811849
+    translation_error_right_mm: 5.596143380397938
   CI_003/S1/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.1955000833937457
@@ -728,8 +728,8 @@ cells:
     translation_error_right_mm: 5.200306445357818
   CI_003/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.198864203381244
-    mean_model_to_ref_mm: 34.31627328583546
+    mean_ref_to_model_mm: 3.1988029700611595
+    mean_model_to_ref_mm: 34.31787901124231
     hausdorff_ref_to_model_mm: 47.768059155117065
     jaccard_wPC_F: 0.9690658669332445
     jaccard_rPC_F: 0.8369479495268138
@@ -738,14 +738,14 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 2.262785516371311
-    translation_error_left_mm: 7.376097994964283
-    rotation_error_right_deg: 1.075813537933103
-    translation_error_right_mm: 5.595170662943975
+    rotation_error_left_deg: 2.265361463109754
+    translation_error_left_mm: 7.379567665665912
+    rotation_error_right_deg: 1.07640564998033
+    translation_error_right_mm: 5.596146960291602
   CI_003/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.901366835195727
-    mean_model_to_ref_mm: 41.48727804758808
+    mean_ref_to_model_mm: 4.901025706777485
+    mean_model_to_ref_mm: 41.48709922819707
     hausdorff_ref_to_model_mm: 62.40137103050187
     jaccard_wPC_F: 0.9690658669332445
     jaccard_rPC_F: 0.8369479495268138
@@ -756,12 +756,12 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 24.62129071579394
     translation_error_left_mm: 61.419050740507124
-    rotation_error_right_deg: 1.578843830655842
-    translation_error_right_mm: 5.6388422858110525
+    rotation_error_right_deg: 1.5784489386711225
+    translation_error_right_mm: 5.639744968187974
   CI_003/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.902073972919215
-    mean_model_to_ref_mm: 41.479744909124854
+    mean_ref_to_model_mm: 4.899551552127371
+    mean_model_to_ref_mm: 41.47998846460032
     hausdorff_ref_to_model_mm: 62.3661025617941
     jaccard_wPC_F: 0.9690658669332445
     jaccard_rPC_F: 0.8369479495268138
@@ -772,13 +772,13 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 24.601269814906125
     translation_error_left_mm: 61.43114149478929
-    rotation_error_right_deg: 1.5799237724881525
-    translation_error_right_mm: 5.638474408945522
+    rotation_error_right_deg: 1.571129209147455
+    translation_error_right_mm: 5.647785305754389
   CI_003/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 4.361879023459438
-    mean_model_to_ref_mm: 33.19294868396747
-    hausdorff_ref_to_model_mm: 56.489439170002875
+    mean_ref_to_model_mm: 4.360233987422539
+    mean_model_to_ref_mm: 33.19116790726068
+    hausdorff_ref_to_model_mm: 56.4613697328066
     jaccard_wPC_F: 0.9690658669332445
     jaccard_rPC_F: 0.8369479495268138
     jaccard_rPC_R: 0.6729255620145069
@@ -786,10 +786,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: false
     pose_hit_right: true
-    rotation_error_left_deg: 3.0011280627031285
-    translation_error_left_mm: 8.674567056519983
-    rotation_error_right_deg: 2.6279169386749515
-    translation_error_right_mm: 5.980764920760774
+    rotation_error_left_deg: 2.986638832681256
+    translation_error_left_mm: 8.669238358994122
+    rotation_error_right_deg: 2.6330215886659754
+    translation_error_right_mm: 5.984191405636263
   CI_003/S2/M4:
     status: "ok"
     mean_ref_to_model_mm: 4.372075562247443

@@ -44,7 +44,7 @@ TEST_P(EveryMethod, RecoversAKnownMotionOfACurvedSurface) {
             << r.time_ms << " ms\n";
   const eval::TransformError e = eval::transform_error(r.T_target_source, T_true);
   // Same points, no noise: every method must land within 0.1° and 0.5 mm (the default profile
-  // stops on a 1 µm step); the fitness is then near zero.
+  // stops on a 0.01 mm step); the fitness is then near zero.
   EXPECT_LT(e.rotation_deg, 0.1) << GetParam();
   EXPECT_LT(e.translation_mm, 0.5) << GetParam();
   EXPECT_LT(r.inlier_rms_mm, 0.5) << GetParam();

@@ -81,6 +81,10 @@ MethodInfo make_info_M4() {
     // PCL's GICP constructor sets a 5 (mm here) correspondence distance: the thesis profile keeps
     // it, as it keeps PCL's defaults wherever the thesis is silent.
     if (s.name == "max_correspondence_mm") s.thesis_value = 5.0;
+    // GICP runs its own loop, which stops on the step itself (never on the cap on thesis7); the
+    // looser step of the ICP methods stopped it 6.5 deg off on one view (T7_003 S2 left).
+    if (s.name == "transformation_epsilon_mm2") s.default_value = 1e-6;
+    if (s.name == "rotation_epsilon_deg") s.default_value = 1e-4;
   }
   params.push_back(
       {"correspondence_randomness", "", "neighbours for each point's covariance", 20, 20, 3, 200});
