@@ -68,7 +68,7 @@ struct PoseParams {
   // smoothed curve's range above its minimum (chosen on thesis7 and the dev preset: README,
   // "What tuning may look at").
   double lateral_level = 0.72;
-  double frontal_level = 0.92;
+  double frontal_level = 0.9;
   FrontalRule frontal_rule = FrontalRule::Level;
   LeftViewSide left_view_side = LeftViewSide::DepthSlope;
   // The out-of-frame check fails a frontal frame where the patient's region reaches the left or
