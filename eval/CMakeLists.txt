@@ -5,6 +5,7 @@ add_library(tb_eval
   distances.cpp
   mesh_distance.cpp
   nearest.cpp
+  paired_stats.cpp
   rigid_align.cpp
   summary.cpp
   transform_error.cpp)

@@ -28,7 +28,8 @@ add_dependencies(test_io torsobench)
 torsobench_test(test_eval
   eval/test_masks.cpp
   eval/test_summary.cpp
-  eval/test_distances.cpp)
+  eval/test_distances.cpp
+  eval/test_paired_stats.cpp)
 target_link_libraries(test_eval PRIVATE torsobench::eval)
 
 torsobench_test(test_pipeline
