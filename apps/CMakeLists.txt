@@ -1,5 +1,6 @@
 add_executable(torsobench
   main.cpp
+  cmd_compare.cpp
   cmd_distance.cpp
   cmd_inspect.cpp
   cmd_methods.cpp

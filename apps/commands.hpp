@@ -21,6 +21,7 @@ Runner add_reconstruct_command(CLI::App& app);
 Runner add_sweep_command(CLI::App& app);
 Runner add_report_command(CLI::App& app);
 Runner add_check_command(CLI::App& app);
+Runner add_compare_command(CLI::App& app);
 Runner add_stages_command(CLI::App& app);
 
 }  // namespace tb::app

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   add(&tb::app::add_sweep_command);
   add(&tb::app::add_report_command);
   add(&tb::app::add_check_command);
+  add(&tb::app::add_compare_command);
 
   try {
     app.parse(argc, argv);

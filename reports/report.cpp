@@ -27,46 +27,6 @@ using Opt = std::optional<double>;
 // ---------------------------------------------------------------------------------------------
 // The run, indexed.
 
-struct Run {
-  std::vector<ResultRow> rows;
-  std::vector<std::string> patients, scenarios, methods;  // in order of first appearance
-  std::map<std::string, std::string> manifest;            // run.yaml, when present
-  std::map<std::string, const ResultRow*> by_key;
-
-  const ResultRow* cell(const std::string& p, const std::string& s, const std::string& m) const {
-    const auto it = by_key.find(p + "/" + s + "/" + m);
-    return it == by_key.end() ? nullptr : it->second;
-  }
-  // The patient-level columns (poses, segmentation) are the same in every row of a patient;
-  // a row that has them, else the first one.
-  const ResultRow* patient_row(const std::string& p) const {
-    const ResultRow* first = nullptr;
-    for (const auto& r : rows) {
-      if (r.text("patient") != p) continue;
-      if (!first) first = &r;
-      if (!r.text("footage_frames").empty()) return &r;
-    }
-    return first;
-  }
-};
-
-void add_unique(std::vector<std::string>& v, const std::string& s) {
-  if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
-}
-
-Run load_run(const fs::path& dir) {
-  Run run;
-  run.rows = read_results(dir / "results.csv");
-  for (const auto& r : run.rows) {
-    add_unique(run.patients, r.text("patient"));
-    add_unique(run.scenarios, r.text("scenario"));
-    add_unique(run.methods, r.text("method"));
-  }
-  for (const auto& r : run.rows) run.by_key[r.key()] = &r;
-  run.manifest = read_run_manifest(dir);
-  return run;
-}
-
 // ---------------------------------------------------------------------------------------------
 // Small helpers.
 
@@ -206,7 +166,7 @@ std::string render_html(const std::vector<Block>& doc, const std::string& title)
 // The report itself.
 
 struct Writer {
-  const Run& run;
+  const RunResults& run;
   fs::path out, tables, figures;
   fs::path ref_dir;
   ThesisSet set;
@@ -624,7 +584,7 @@ void Writer::failed_cells() {
         shown);
 }
 
-CsvTable headline(const Run& run, const fs::path& ref_dir) {
+CsvTable headline(const RunResults& run, const fs::path& ref_dir) {
   CsvTable t;
   t.header = {"mean ref→model (mm)"};
   t.header.insert(t.header.end(), run.methods.begin(), run.methods.end());
@@ -657,7 +617,7 @@ CsvTable headline(const Run& run, const fs::path& ref_dir) {
 }  // namespace
 
 ReportOutcome write_report(const ReportOptions& options) {
-  const Run run = load_run(options.run);
+  const RunResults run = load_run_results(options.run);
   if (run.rows.empty()) {
     throw std::runtime_error((options.run / "results.csv").string() + ": no rows to report");
   }

@@ -181,4 +181,37 @@ std::map<std::string, std::string> read_run_manifest(const std::filesystem::path
   return m;
 }
 
+const ResultRow* RunResults::cell(const std::string& patient, const std::string& scenario,
+                                  const std::string& method) const {
+  const auto it = by_key.find(patient + "/" + scenario + "/" + method);
+  return it == by_key.end() ? nullptr : &rows[it->second];
+}
+
+const ResultRow* RunResults::patient_row(const std::string& patient) const {
+  const ResultRow* first = nullptr;
+  for (const auto& r : rows) {
+    if (r.text("patient") != patient) continue;
+    if (!first) first = &r;
+    if (!r.text("footage_frames").empty()) return &r;
+  }
+  return first;
+}
+
+RunResults load_run_results(const std::filesystem::path& run_dir) {
+  RunResults run;
+  run.rows = read_results(run_dir / "results.csv");
+  const auto add_unique = [](std::vector<std::string>& v, const std::string& s) {
+    if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
+  };
+  for (std::size_t i = 0; i < run.rows.size(); ++i) {
+    const ResultRow& r = run.rows[i];
+    add_unique(run.patients, r.text("patient"));
+    add_unique(run.scenarios, r.text("scenario"));
+    add_unique(run.methods, r.text("method"));
+    run.by_key[r.key()] = i;
+  }
+  run.manifest = read_run_manifest(run_dir);
+  return run;
+}
+
 }  // namespace tb::reports

@@ -57,4 +57,22 @@ void write_results(const std::filesystem::path& file, const std::vector<ResultRo
 // quotes removed. Empty when the file is absent.
 std::map<std::string, std::string> read_run_manifest(const std::filesystem::path& run_dir);
 
+// A run's results.csv and run.yaml, indexed by cell.
+struct RunResults {
+  std::vector<ResultRow> rows;
+  std::vector<std::string> patients, scenarios, methods;  // in order of first appearance
+  std::map<std::string, std::string> manifest;            // run.yaml, when present
+
+  // nullptr when the run has no such cell.
+  const ResultRow* cell(const std::string& patient, const std::string& scenario,
+                        const std::string& method) const;
+  // The patient-level columns (poses, segmentation) are the same in every row of a patient;
+  // a row that has them, else the first one.
+  const ResultRow* patient_row(const std::string& patient) const;
+
+  std::map<std::string, std::size_t> by_key;  // patient/scenario/method -> row index
+};
+// Reads RUN/results.csv (an error naming the file when absent or not this schema) and run.yaml.
+RunResults load_run_results(const std::filesystem::path& run_dir);
+
 }  // namespace tb::reports

@@ -57,7 +57,7 @@ target_link_libraries(test_ground_truth PRIVATE torsobench::ground_truth torsobe
 torsobench_test(test_registration registration/test_methods.cpp)
 target_link_libraries(test_registration PRIVATE torsobench::registration torsobench::eval)
 
-torsobench_test(test_reports reports/test_results_and_check.cpp)
+torsobench_test(test_reports reports/test_results_and_check.cpp reports/test_compare.cpp)
 target_link_libraries(test_reports PRIVATE torsobench::reports)
 
 torsobench_test(test_sweep scenarios/test_sweep.cpp)
