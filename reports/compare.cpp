@@ -230,7 +230,7 @@ const std::vector<std::string>& default_compare_metrics() {
   return m;
 }
 
-CompareOutcome compare_runs(const CompareOptions& o) {
+CompareOutcome compare_results(const RunResults& a, const RunResults* b, const CompareOptions& o) {
   if (o.by != "scenario" && o.by != "all") {
     throw std::invalid_argument("--by " + o.by + ": expected scenario or all");
   }
@@ -253,10 +253,7 @@ CompareOutcome compare_runs(const CompareOptions& o) {
     const auto it = o.tie_tolerance.find(m);
     return it != o.tie_tolerance.end() ? it->second : default_tie_tolerance(m);
   };
-  const RunResults a = load_run_results(o.run);
-  std::optional<RunResults> b;
-  if (!o.against.empty()) b = load_run_results(o.against);
-  if (a.rows.empty()) throw std::runtime_error((o.run / "results.csv").string() + ": no rows");
+  if (a.rows.empty()) throw std::invalid_argument("compare: the run has no rows");
   std::string baseline = o.baseline;
   if (!b) {
     if (baseline.empty()) baseline = a.methods.front();
@@ -331,6 +328,19 @@ CompareOutcome compare_runs(const CompareOptions& o) {
     }
   }
 
+  return out;
+}
+
+CompareOutcome compare_runs(const CompareOptions& o) {
+  const RunResults a = load_run_results(o.run);
+  std::optional<RunResults> b;
+  if (!o.against.empty()) b = load_run_results(o.against);
+  if (a.rows.empty()) throw std::runtime_error((o.run / "results.csv").string() + ": no rows");
+  CompareOutcome out = compare_results(a, b ? &*b : nullptr, o);
+  const std::vector<std::string> groups =
+      o.by == "all" ? std::vector<std::string>{"all"} : a.scenarios;
+  const std::string against_label = b ? run_label(o.against) : "";
+  const std::string baseline = out.rows.empty() ? o.baseline : out.rows.front().baseline;
   const fs::path dir = o.out.empty() ? o.run / "compare" : o.out;
   fs::create_directories(dir / "figures");
   CsvTable csv;

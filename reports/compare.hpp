@@ -73,6 +73,13 @@ struct CompareOutcome {
   std::vector<std::filesystem::path> figures;
 };
 
+struct RunResults;
+// The comparisons of run `a`'s methods (or, with `b`, of a's cells against b's), without writing
+// anything; `options.run`, `out` and `against` only label. Throws std::invalid_argument for an
+// unknown metric, method or `by`.
+CompareOutcome compare_results(const RunResults& a, const RunResults* b,
+                               const CompareOptions& options);
+
 // Throws std::invalid_argument for an unknown metric, method or `by`, std::runtime_error naming
 // the file when a run cannot be read.
 CompareOutcome compare_runs(const CompareOptions& options);
