@@ -116,7 +116,7 @@ std::string p_text(double p) {
 // axis, best on the left, with a bar joining every maximal group whose ranks lie within the CD.
 void write_cd_svg(const fs::path& file, const FriedmanRow& f) {
   const std::size_t k = f.methods.size();
-  const double width = 640, left = 120, right = 520, axis_y = 60;
+  const double width = 640, left = 120, right = 520, axis_y = 70;
   const double row_h = 22;
   const double top = axis_y + 28;
   const auto x_of = [&](double rank) {
@@ -134,7 +134,7 @@ void write_cd_svg(const fs::path& file, const FriedmanRow& f) {
       "font-family=\"sans-serif\" font-size=\"13\">\n<rect width=\"100%\" height=\"100%\" "
       "fill=\"white\"/>\n",
       width, height);
-  s += fmt::format("<text x=\"{:.0f}\" y=\"18\" font-size=\"14\">{}</text>\n", left - 100,
+  s += fmt::format("<text x=\"{:.0f}\" y=\"16\" font-size=\"14\">{}</text>\n", left - 100,
                    xml_escape(fmt::format("{} · {}: average ranks over {} patients (1 = best); "
                                           "Friedman p = {}",
                                           f.scenario, f.metric, f.blocks, p_text(f.p_value))));
@@ -151,12 +151,12 @@ void write_cd_svg(const fs::path& file, const FriedmanRow& f) {
         x, axis_y - 6, axis_y, axis_y - 10, r);
   }
   if (f.critical_difference) {
-    const double x0 = left, x1 = x_of(1.0 + *f.critical_difference);
+    const double x0 = left, x1 = std::min(x_of(1.0 + *f.critical_difference), width - 80);
     s += fmt::format(
-        "<line x1=\"{:.1f}\" y1=\"34\" x2=\"{:.1f}\" y2=\"34\" stroke=\"#c03030\" "
-        "stroke-width=\"2\"/><text x=\"{:.1f}\" y=\"30\" fill=\"#c03030\">CD "
+        "<line x1=\"{:.1f}\" y1=\"36\" x2=\"{:.1f}\" y2=\"36\" stroke=\"#c03030\" "
+        "stroke-width=\"2\"/><text x=\"{:.1f}\" y=\"40\" fill=\"#c03030\">CD "
         "{:.2f}</text>\n",
-        x0, std::min(x1, width - 10), x0, *f.critical_difference);
+        x0, x1, x1 + 6, *f.critical_difference);
   }
   for (std::size_t i = 0; i < k; ++i) {
     const std::size_t m = order[i];

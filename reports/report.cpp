@@ -12,6 +12,7 @@
 
 #include "eval/pose_hits.hpp"
 #include "eval/summary.hpp"
+#include "reports/compare.hpp"
 #include "reports/csv.hpp"
 #include "reports/plot.hpp"
 #include "reports/pose_summary.hpp"
@@ -213,6 +214,8 @@ struct Writer {
   void registration_tables();
   void extra_tables();
   void failed_cells();
+  void paired_headline();
+  void convergence();
 };
 
 const char* kViewNames[3] = {"left", "frontal", "right"};
@@ -584,6 +587,123 @@ void Writer::failed_cells() {
         shown);
 }
 
+void Writer::paired_headline() {
+  const std::string metric = "mean_ref_to_model_mm";
+  if (run.methods.size() < 2) return;
+  CompareOptions o;
+  o.metrics = {metric};
+  const CompareOutcome c = compare_results(run, nullptr, o);
+  const std::string& base = run.methods.front();
+  CsvTable t;
+  t.header = {"scenario",
+              "method",
+              "cells",
+              "mean",
+              "median",
+              "p25–p75",
+              "min–max",
+              "Δ median vs " + base,
+              "Δ mean [95 % interval]",
+              "W/T/L",
+              "p (Holm)",
+              "verdict"};
+  for (const auto& sc : run.scenarios) {
+    for (const auto& m : run.methods) {
+      std::vector<double> v;
+      for (const auto& p : run.patients) {
+        const ResultRow* cell = run.cell(p, sc, m);
+        if (cell && cell->text("status") == "ok") {
+          if (const Opt d = cell->number(metric)) v.push_back(*d);
+        }
+      }
+      CsvRow row = {sc, m, std::to_string(v.size())};
+      if (v.empty()) {
+        row.insert(row.end(), 9, "–");
+      } else {
+        std::sort(v.begin(), v.end());
+        const auto q = [&](double x) { return eval::percentile_sorted(v, x); };
+        row.push_back(f2(mean_of(v)));
+        row.push_back(f2(q(50)));
+        row.push_back(f2(q(25)) + "–" + f2(q(75)));
+        row.push_back(f2(v.front()) + "–" + f2(v.back()));
+        const CompareRow* r = nullptr;
+        for (const auto& x : c.rows) {
+          if (x.scenario == sc && x.method == m) r = &x;
+        }
+        if (m == base || !r || r->pairs == 0) {
+          row.insert(row.end(), 5, m == base ? "(baseline)" : "–");
+        } else {
+          row.push_back(fmt::format("{:+.3f}", r->diff_median.value_or(0.0)));
+          row.push_back(fmt::format("{:+.3f} [{:+.3f}, {:+.3f}]", r->diff_mean.value_or(0.0),
+                                    r->diff_mean_low.value_or(0.0),
+                                    r->diff_mean_high.value_or(0.0)));
+          row.push_back(fmt::format("{}/{}/{}", r->wins, r->ties, r->losses));
+          row.push_back(fmt::format("{:.3f}", r->p_holm));
+          row.push_back(r->verdict);
+        }
+      }
+      t.rows.push_back(std::move(row));
+    }
+  }
+  write_table("headline_paired", t);
+  table(fmt::format(
+            "Spread and the paired comparison behind every headline mean (mm, reference→model; "
+            "`tables/headline_paired.csv`). Δ is the method minus {0} on the same patient: its "
+            "median, its mean with a seeded bootstrap 95 % interval, and wins / ties / losses "
+            "for the method (ties within 0.01 mm); p is Wilcoxon's signed-rank test, "
+            "Holm-adjusted over each scenario's methods. A mean that differs while the "
+            "interval holds 0 or the losses outnumber the wins is one patient's doing, not the "
+            "method's. `torsobench compare` gives the same for every metric (docs/compare.md).",
+            base),
+        t);
+}
+
+void Writer::convergence() {
+  CsvTable t;
+  t.header = {"scenario",           "method",         "registrations",
+              "iterations_median",  "iterations_p90", "iterations_max",
+              "iteration_cap_hits", "converged",      "reasons"};
+  for (const auto& sc : run.scenarios) {
+    for (const auto& m : run.methods) {
+      std::vector<double> it;
+      int cap = 0, converged = 0;
+      std::map<std::string, int> reasons;
+      for (const auto& p : run.patients) {
+        const ResultRow* c = run.cell(p, sc, m);
+        if (!c || c->text("status") != "ok") continue;
+        for (const char* side : {"left", "right"}) {
+          const std::string s = side;
+          const Opt n = c->number("iterations_" + s);
+          if (!n) continue;
+          it.push_back(*n);
+          cap += c->text("iteration_cap_hit_" + s) == "true";
+          converged += c->text("converged_" + s) == "true";
+          const std::string& reason = c->text("reason_" + s);
+          ++reasons[reason.empty() ? "?" : reason];
+        }
+      }
+      std::string why;
+      for (const auto& [r, k] : reasons)
+        why += fmt::format("{}{} {}", why.empty() ? "" : ", ", r, k);
+      std::sort(it.begin(), it.end());
+      const auto q = [&](double x) {
+        return it.empty() ? Opt() : Opt(eval::percentile_sorted(it, x));
+      };
+      t.rows.push_back({sc, m, std::to_string(it.size()), f2(q(50), 0), f2(q(90), 0),
+                        f2(it.empty() ? Opt() : Opt(it.back()), 0), std::to_string(cap),
+                        std::to_string(converged), why});
+    }
+  }
+  write_table("convergence", t);
+  heading("Convergence");
+  table(
+      "Fine registration's iterations per lateral view (two per finished cell), how many "
+      "stopped at the profile's iteration cap, how many PCL reports converged, and the stop "
+      "reasons (`transform`: the step fell below the transformation epsilon; `iterations`: the "
+      "cap; `time_cap`: the wall-clock cap). `tables/convergence.csv`.",
+      t);
+}
+
 CsvTable headline(const RunResults& run, const fs::path& ref_dir) {
   CsvTable t;
   t.header = {"mean ref→model (mm)"};
@@ -659,11 +779,35 @@ ReportOutcome write_report(const ReportOptions& options) {
       "Mean distance from the reference to the model (mm), average over the patients' "
       "finished cells; the thesis's in brackets (tables B.13–B.16).",
       head);
+  w.paired_headline();
+  std::vector<std::string> profiles;
+  for (const auto& r : run.rows) {
+    const std::string& pr = r.text("profile");
+    if (!pr.empty() && std::find(profiles.begin(), profiles.end(), pr) == profiles.end())
+      profiles.push_back(pr);
+  }
+  std::string profile_list;
+  for (const auto& pr : profiles) profile_list += (profile_list.empty() ? "`" : ", `") + pr + "`";
+  w.text(fmt::format(
+      "**What ran.** Registration profile {}. The `default` profile is bounded: an iteration "
+      "cap, a wall-clock cap per registration and a subsampled source (`torsobench methods` "
+      "lists every value; the Convergence section shows how often the caps stopped a run). "
+      "The thesis's times are for its own, unbounded stop criteria (the `thesis` profile), so "
+      "the time tables compare different stop rules as much as different code.",
+      profile_list.empty() ? "not recorded" : profile_list));
+  w.text(
+      "**What the distances measure.** Reference→model (the headline) asks how far each point "
+      "of the reference scan is from the model: registration error and holes. Model→reference "
+      "and the Hausdorff distance also count the model's points outside the reference scan's "
+      "footprint (arms, abdomen, neck: parts the reference does not cover), so they measure "
+      "coverage as much as registration and can be tens of millimetres when the registration "
+      "is right.");
   w.failed_cells();
   w.poses();
   w.segmentation();
   w.registration_tables();
   w.extra_tables();
+  w.convergence();
   w.outcome.headline = render_markdown({Block{Block::Table, 0, "", head}});
   w.outcome.markdown = w.out / "report.md";
   w.outcome.html = w.out / "report.html";

@@ -20,6 +20,9 @@ packages=(
   libbenchmark-dev
 )
 
+# With arguments, those packages instead (scripts/check-report.sh asks for chromium this way).
+if [ $# -gt 0 ]; then packages=("$@"); fi
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

@@ -30,4 +30,5 @@ fi
 run="$build_dir/runs/ci"
 "$tb" sweep --dataset "$dataset" --sweep ci --out "$run" --jobs "$(nproc)" --fresh --no-models
 "$tb" report --run "$run" >/dev/null
+"$root/scripts/check-report.sh" "$run/report.html"  # renders in headless chromium, every image
 "$tb" check --run "$run" --baseline "$root/reports/baselines/ci.yaml"
