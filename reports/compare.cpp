@@ -112,9 +112,9 @@ std::string p_text(double p) {
   return p < 1e-4 ? fmt::format("{:.1e}", p) : fmt::format("{:.4f}", p);
 }
 
-// The critical-difference diagram (Demsar 2006, figure 1): the methods on their average-rank
-// axis, best on the left, with a bar joining every maximal group whose ranks lie within the CD.
-void write_cd_svg(const fs::path& file, const FriedmanRow& f) {
+}  // namespace
+
+void write_cd_diagram(const fs::path& file, const FriedmanRow& f) {
   const std::size_t k = f.methods.size();
   const double width = 640, left = 120, right = 520, axis_y = 70;
   const double row_h = 22;
@@ -196,6 +196,8 @@ void write_cd_svg(const fs::path& file, const FriedmanRow& f) {
   out << s;
   if (!out) throw std::runtime_error(file.string() + ": cannot write the figure");
 }
+
+namespace {
 
 std::string file_safe(std::string s) {
   for (char& c : s) {
@@ -413,7 +415,7 @@ CompareOutcome compare_runs(const CompareOptions& o) {
       }
       const fs::path fig =
           dir / "figures" / ("cd_" + file_safe(f.scenario) + "_" + file_safe(f.metric) + ".svg");
-      write_cd_svg(fig, f);
+      write_cd_diagram(fig, f);
       out.figures.push_back(fig);
     }
     out.friedman_csv = dir / "friedman.csv";

@@ -73,6 +73,10 @@ struct CompareOutcome {
   std::vector<std::filesystem::path> figures;
 };
 
+// The critical-difference diagram (Demsar 2006, figure 1) as SVG: the methods on their
+// average-rank axis, best on the left, a bar joining every maximal group within the CD.
+void write_cd_diagram(const std::filesystem::path& svg, const FriedmanRow& friedman);
+
 struct RunResults;
 // The comparisons of run `a`'s methods (or, with `b`, of a's cells against b's), without writing
 // anything; `options.run`, `out` and `against` only label. Throws std::invalid_argument for an

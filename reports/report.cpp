@@ -14,6 +14,7 @@
 #include "eval/summary.hpp"
 #include "reports/compare.hpp"
 #include "reports/csv.hpp"
+#include "reports/gnuplot.hpp"
 #include "reports/plot.hpp"
 #include "reports/pose_summary.hpp"
 #include "reports/results.hpp"
@@ -186,6 +187,25 @@ struct Writer {
     t.header = {path};
     doc.push_back({Block::Image, 0, alt, t});
   }
+  // A gnuplot figure: figures/<name>.png|svg|pdf (and its script), shown in the report.
+  void figure(const std::string& name, const std::string& script, const std::string& caption,
+              int width = 960, int height = 480) {
+    if (!gnuplot_available()) {
+      if (!gnuplot_missing_said) {
+        text(
+            "Figures skipped: `gnuplot` was not found (scripts/install-deps.sh installs "
+            "Debian's gnuplot-nox).");
+        gnuplot_missing_said = true;
+      }
+      return;
+    }
+    render_gnuplot(figures / name, script, width, height);
+    outcome.figures += 3;
+    text(fmt::format("{} (`figures/{}.svg`, `.pdf`, `.png`; the script `{}.gp`).", caption, name,
+                     name));
+    image(caption, "figures/" + name + ".png");
+  }
+  bool gnuplot_missing_said = false;
   void write_table(const std::string& name, const CsvTable& t) {
     write_csv(tables / (name + ".csv"), t);
     ++outcome.tables;
@@ -366,6 +386,57 @@ void Writer::segmentation() {
         cmp);
 }
 
+// One box of a strip plot: a scenario x method's per-patient values and the thesis's average.
+struct Spread {
+  std::string label;
+  std::vector<double> values;
+  Opt thesis;
+  bool gap_before = false;  // a new scenario starts here
+};
+
+// A box-and-strip plot (gnuplot): per box, each patient as a point, the p25-p75 box with the
+// median line and min-max whiskers, and the thesis's average as a red diamond.
+std::string strip_plot_script(const std::string& title, const std::string& unit,
+                              const std::vector<Spread>& boxes, bool log_y) {
+  std::string points, stats, thesis, tics;
+  double x = 0.0;
+  for (const Spread& b : boxes) {
+    x += b.gap_before ? 1.6 : 1.0;
+    tics += fmt::format("{}\"{}\" {:.1f}", tics.empty() ? "" : ", ", gnuplot_quote(b.label), x);
+    std::vector<double> v = b.values;
+    std::sort(v.begin(), v.end());
+    for (std::size_t i = 0; i < b.values.size(); ++i) {
+      const double n = static_cast<double>(b.values.size());
+      const double jitter = n > 1 ? (static_cast<double>(i) / (n - 1.0) - 0.5) * 0.34 : 0.0;
+      points += fmt::format("{:.3f} {:.6g}\n", x + jitter, b.values[i]);
+    }
+    if (!v.empty()) {
+      const auto q = [&](double p) { return eval::percentile_sorted(v, p); };
+      stats += fmt::format("{:.1f} {:.6g} {:.6g} {:.6g} {:.6g} {:.6g}\n", x, q(25), v.front(),
+                           v.back(), q(75), q(50));
+    }
+    if (b.thesis) thesis += fmt::format("{:.1f} {:.6g}\n", x, *b.thesis);
+  }
+  std::string s;
+  s += "$points << EOD\n" + points + "EOD\n$boxes << EOD\n" + stats + "EOD\n";
+  s += "$thesis << EOD\n" + (thesis.empty() ? std::string("NaN NaN\n") : thesis) + "EOD\n";
+  s += fmt::format("set title \"{}\"\nset ylabel \"{}\"\n", gnuplot_quote(title),
+                   gnuplot_quote(unit));
+  s += "set xtics rotate by -40 nomirror (" + tics + ")\n";
+  s += fmt::format("set xrange [0.3:{:.1f}]\n", x + 0.7);
+  s += "set grid ytics lc rgb \"#dddddd\"\nset key outside top center horizontal\n";
+  s += "set boxwidth 0.55\nset bmargin 5\n";
+  s += log_y ? "set logscale y\nset format y \"%g\"\n" : "set format y \"%g\"\n";
+  s += "plot $boxes using 1:2:3:4:5 with candlesticks whiskerbars 0.5 lc rgb \"#4060c0\" "
+       "title \"p25-p75, min-max\", \\\n"
+       "     $boxes using 1:6:6:6:6 with candlesticks lc rgb \"#4060c0\" lw 2 notitle, \\\n"
+       "     $points using 1:2 with points pt 7 ps 0.55 lc rgb \"#303030\" title \"patients\", "
+       "\\\n"
+       "     $thesis using 1:2 with points pt 13 ps 1.5 lc rgb \"#d02020\" "
+       "title \"thesis average\"\n";
+  return s;
+}
+
 struct RegMetric {
   const char* first_table;  // B.9, B.13, B.17, B.21: the S1 table; S2-S4 follow
   int first_number;
@@ -405,10 +476,7 @@ void Writer::registration_tables() {
   for (const RegMetric& rm : kRegMetrics) {
     CsvTable cmp;
     cmp.header = {"scenario", "method", "average", "thesis", "Δ", "median", "thesis", "Δ", "cells"};
-    BarChart chart;
-    chart.title = std::string(rm.title) + " (" + rm.unit + "), average over patients";
-    chart.y_label = rm.unit;
-    chart.groups = run.methods;
+    std::vector<Spread> boxes;
     for (const auto& sc : run.scenarios) {
       const int k = thesis_scenario(sc);
       const std::string id =
@@ -441,7 +509,6 @@ void Writer::registration_tables() {
       }
       write_table("table_" + id, t.build());
       const auto ref = k >= 0 ? reference(id) : std::nullopt;
-      std::vector<double> bars;
       for (std::size_t m = 0; m < run.methods.size(); ++m) {
         const auto& v = per_method[m];
         const eval::TableSummary sum = eval::table_summary(v);
@@ -457,18 +524,17 @@ void Writer::registration_tables() {
         cmp.rows.push_back({sc, run.methods[m], f2(avg, d), f2(t_avg, d), diff(avg, t_avg, d),
                             f2(med, d), f2(t_med, d), diff(med, t_med, d),
                             fmt::format("{}/{}", v.size(), run.patients.size())});
-        bars.push_back(avg ? *avg : NAN);
+        boxes.push_back({sc + " " + run.methods[m], v, t_avg, m == 0 && !boxes.empty()});
       }
-      chart.series.push_back(sc);
-      chart.values.push_back(bars);
     }
-    write_bar_chart(figures / rm.figure, chart);
-    outcome.figures += 2;
     heading(std::string(rm.title) + " (" + rm.unit + ")", 3);
-    table(fmt::format("Thesis tables B.{}–B.{}; figure `figures/{}.svg`.", rm.first_number,
-                      rm.first_number + 3, rm.figure),
-          cmp);
-    image(rm.title, std::string("figures/") + rm.figure + ".png");
+    table(fmt::format("Thesis tables B.{}–B.{}.", rm.first_number, rm.first_number + 3), cmp);
+    figure(
+        rm.figure,
+        strip_plot_script(std::string(rm.title) + ", per patient", rm.unit, boxes, rm.scale != 1.0),
+        std::string(rm.title) +
+            ": each patient a point, the box p25–p75 with the median, "
+            "the whiskers min–max, the thesis's average a red diamond");
   }
 }
 
@@ -656,6 +722,18 @@ void Writer::paired_headline() {
             "method's. `torsobench compare` gives the same for every metric (docs/compare.md).",
             base),
         t);
+  for (const FriedmanRow& f : c.friedman) {
+    const std::string name = "cd_" + f.scenario;
+    write_cd_diagram(figures / (name + ".svg"), f);
+    ++outcome.figures;
+    image(f.scenario + ": critical-difference diagram", "figures/" + name + ".svg");
+  }
+  if (!c.friedman.empty()) {
+    text(
+        "Critical-difference diagrams (Demšar 2006) of the same distance: the methods' average "
+        "ranks over the patients (1 = best) and Friedman's p; methods joined by a bar are within "
+        "Nemenyi's critical difference of each other (`figures/cd_<scenario>.svg`).");
+  }
 }
 
 void Writer::convergence() {
@@ -702,6 +780,77 @@ void Writer::convergence() {
       "reasons (`transform`: the step fell below the transformation epsilon; `iterations`: the "
       "cap; `time_cap`: the wall-clock cap). `tables/convergence.csv`.",
       t);
+  // The iteration histogram per method (all scenarios), and each cell's error against its time.
+  double most = 1.0;
+  std::map<std::string, std::vector<double>> iterations;
+  std::map<std::string, std::vector<std::pair<double, double>>> error_time;
+  for (const auto& r : run.rows) {
+    if (r.text("status") != "ok") continue;
+    const std::string& m = r.text("method");
+    Opt worst;
+    for (const char* side : {"left", "right"}) {
+      const std::string sd = side;
+      if (const Opt n = r.number("iterations_" + sd)) {
+        iterations[m].push_back(*n);
+        most = std::max(most, *n);
+      }
+      if (const Opt e = r.number("rotation_error_" + sd + "_deg"))
+        worst = std::max(worst.value_or(0.0), *e);
+    }
+    const Opt ms = r.number("time_registration_ms");
+    if (worst && ms && *ms > 0.0) error_time[m].push_back({*ms / 1000.0, std::max(*worst, 1e-3)});
+  }
+  const double bin = std::max(1.0, std::ceil(most / 20.0));
+  std::string hist, hplot, scatter, splot;
+  int block = 0;
+  for (const auto& m : run.methods) {
+    const auto& it = iterations[m];
+    if (!it.empty()) {
+      std::vector<int> counts(static_cast<std::size_t>(std::floor(most / bin)) + 1, 0);
+      for (const double n : it) ++counts[static_cast<std::size_t>(std::floor(n / bin))];
+      hist += fmt::format("$h{} << EOD\n", block);
+      for (std::size_t i = 0; i < counts.size(); ++i)
+        hist += fmt::format("{:.6g} {}\n", (static_cast<double>(i) + 0.5) * bin, counts[i]);
+      hist += "EOD\n";
+      hplot += fmt::format("{}$h{} using 1:2 with histeps lw 2 title \"{}\"",
+                           hplot.empty() ? "plot " : ", \\\n     ", block, gnuplot_quote(m));
+    }
+    const auto& et = error_time[m];
+    if (!et.empty()) {
+      scatter += fmt::format("$s{} << EOD\n", block);
+      for (const auto& [sec, deg] : et) scatter += fmt::format("{:.6g} {:.6g}\n", sec, deg);
+      scatter += "EOD\n";
+      splot += fmt::format("{}$s{} using 1:2 with points pt {} ps 1 title \"{}\"",
+                           splot.empty() ? "plot " : ", \\\n     ", block, 5 + 2 * block,
+                           gnuplot_quote(m));
+    }
+    ++block;
+  }
+  if (!hplot.empty()) {
+    figure("convergence_iterations",
+           hist +
+               fmt::format("set title \"Fine-registration iterations per lateral view\"\n"
+                           "set xlabel \"iterations (bins of {:g})\"\nset ylabel \"views\"\n"
+                           "set grid ytics lc rgb \"#dddddd\"\nset key top center\n"
+                           "set xrange [0:{:g}]\nset yrange [0:*]\n",
+                           bin, (std::floor(most / bin) + 1) * bin) +
+               hplot + "\n",
+           "Iterations of every fine registration, per method (a peak at the right end is the "
+           "iteration cap)",
+           900, 420);
+  }
+  if (!splot.empty()) {
+    figure("error_vs_time",
+           scatter +
+               "set title \"Worse lateral rotation error against registration time, per cell\"\n"
+               "set xlabel \"registration time (s)\"\nset ylabel \"rotation error (deg)\"\n"
+               "set logscale xy\nset format x \"%g\"\nset format y \"%g\"\n"
+               "set grid xtics ytics lc rgb \"#dddddd\"\nset key outside right\n" +
+               splot + "\n",
+           "Each cell's worse lateral rotation error against its registration time (both "
+           "logarithmic): lower left is better and faster",
+           900, 460);
+  }
 }
 
 CsvTable headline(const RunResults& run, const fs::path& ref_dir) {

@@ -18,6 +18,7 @@ packages=(
   nlohmann-json3-dev # JSON records of runs
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  gnuplot-nox        # the report's figures (PNG, SVG, PDF)
 )
 
 # With arguments, those packages instead (scripts/check-report.sh asks for chromium this way).
