@@ -68,7 +68,8 @@ Runner add_compare_command(CLI::App& app) {
                   "the method every other one is compared with (default: the run's first)");
   cmd->add_option("--metric", a->metrics,
                   "a results.csv column to compare (repeatable; default: mean_ref_to_model_mm, "
-                  "the rotation and translation errors, time_registration_ms)");
+                  "mean_model_to_ref_footprint_mm, fscore_5mm_pct, the rotation and "
+                  "translation errors, time_registration_ms)");
   cmd->add_option("--by", a->by,
                   "scenario: compare within each scenario; all: pool the scenarios (pairs are "
                   "patient x scenario)")

@@ -3,6 +3,7 @@ add_library(tb_eval
   masks.cpp
   pose_hits.cpp
   distances.cpp
+  footprint.cpp
   mesh_distance.cpp
   nearest.cpp
   paired_stats.cpp

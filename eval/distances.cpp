@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "eval/footprint.hpp"
 #include "eval/mesh_distance.hpp"
 #include "eval/nearest.hpp"
 
@@ -66,7 +67,7 @@ OneSided measure_with(const std::vector<Eigen::Vector3f>& source, bool to_mesh,
 #pragma omp parallel for schedule(static, 256)
   for (long i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    out.distances[k] = distance(source[k]);
+    out.distances[k] = distance(k, source[k]);
   }
   std::vector<double> kept;
   kept.reserve(out.distances.size());
@@ -88,8 +89,9 @@ OneSided measure_with(const std::vector<Eigen::Vector3f>& source, bool to_mesh,
 OneSided measure(const std::vector<Eigen::Vector3f>& source, const Target& target,
                  const DistanceOptions& options, const std::string& direction) {
   return measure_with(
-      source, target.to_mesh(), [&](const Eigen::Vector3f& q) { return target.distance(q); },
-      options, direction);
+      source, target.to_mesh(),
+      [&](std::size_t, const Eigen::Vector3f& q) { return target.distance(q); }, options,
+      direction);
 }
 
 }  // namespace
@@ -98,8 +100,52 @@ OneSided one_sided_distances_to_mesh(const std::vector<Eigen::Vector3f>& source,
                                      const MeshDistance& target, const DistanceOptions& options,
                                      const std::string& direction) {
   return measure_with(
-      source, true, [&](const Eigen::Vector3f& q) { return target.distance(q.cast<double>()); },
+      source, true,
+      [&](std::size_t, const Eigen::Vector3f& q) { return target.distance(q.cast<double>()); },
       options, direction);
+}
+
+OneSided one_sided_distances_to_mesh(const std::vector<Eigen::Vector3f>& source,
+                                     const MeshDistance& target, const MeshFootprint& footprint,
+                                     std::vector<char>& inside, const DistanceOptions& options,
+                                     const std::string& direction) {
+  inside.assign(source.size(), 0);
+  return measure_with(
+      source, true,
+      [&](std::size_t k, const Eigen::Vector3f& q) {
+        const Eigen::Vector3d c = target.closest_point(q.cast<double>());
+        inside[k] = !footprint.on_boundary(c);
+        return (q.cast<double>() - c).norm();
+      },
+      options, direction);
+}
+
+ThresholdScore threshold_score(const OneSided& model_to_reference,
+                               const OneSided& reference_to_model, double tau_mm) {
+  const auto share = [&](const std::vector<double>& d) {
+    if (d.empty()) return 0.0;
+    std::size_t n = 0;
+    for (const double x : d) n += x < tau_mm;  // NaN (cropped) counts as beyond
+    return 100.0 * static_cast<double>(n) / static_cast<double>(d.size());
+  };
+  ThresholdScore s;
+  s.tau_mm = tau_mm;
+  s.precision_pct = share(model_to_reference.distances);
+  s.recall_pct = share(reference_to_model.distances);
+  const double sum = s.precision_pct + s.recall_pct;
+  s.fscore_pct = sum > 0.0 ? 2.0 * s.precision_pct * s.recall_pct / sum : 0.0;
+  return s;
+}
+
+Summary summarize_where(const std::vector<double>& values, const std::vector<char>& keep) {
+  if (keep.size() != values.size()) {
+    throw std::invalid_argument("summarize_where: one flag per value is needed");
+  }
+  std::vector<double> kept;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (keep[i] && std::isfinite(values[i])) kept.push_back(values[i]);
+  }
+  return summarize(std::move(kept));
 }
 
 OneSided one_sided_distances(const std::vector<Eigen::Vector3f>& source, const Surface& target,

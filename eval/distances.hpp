@@ -54,12 +54,42 @@ OneSided one_sided_distances_to_mesh(const std::vector<Eigen::Vector3f>& source,
                                      const MeshDistance& target, const DistanceOptions& options,
                                      const std::string& direction);
 
+class MeshFootprint;
+
+// The same, and per source point whether its closest point on the mesh lies inside the mesh's
+// footprint (not on its boundary: eval/footprint.hpp); `inside` gets one flag per source point.
+OneSided one_sided_distances_to_mesh(const std::vector<Eigen::Vector3f>& source,
+                                     const MeshDistance& target, const MeshFootprint& footprint,
+                                     std::vector<char>& inside, const DistanceOptions& options,
+                                     const std::string& direction);
+
+// Summary of the finite values whose flag is set (one flag per value).
+Summary summarize_where(const std::vector<double>& values, const std::vector<char>& keep);
+
+// The scores of Tanks and Temples (Knapitsch et al. 2017) at a threshold, in percent:
+// precision, the share of model points within tau of the reference; recall, the share of
+// reference points within tau of the model (the reference's coverage); F, their harmonic mean.
+struct ThresholdScore {
+  double tau_mm = 0.0;
+  double precision_pct = 0.0, recall_pct = 0.0, fscore_pct = 0.0;
+};
+ThresholdScore threshold_score(const OneSided& model_to_reference,
+                               const OneSided& reference_to_model, double tau_mm);
+
 struct Comparison {
   OneSided reference_to_model;
   OneSided model_to_reference;
   double hausdorff_mm = 0.0;  // symmetric: max of both one-sided maxima
   double chamfer_mm = 0.0;    // sum of the two one-sided means (not squared)
+  // Model->reference over the model points inside the reference's footprint, and their share;
+  // known when the reference is a mesh with a footprint.
+  std::optional<Summary> model_to_reference_inside;
+  std::optional<double> inside_share_pct;
+  std::vector<ThresholdScore> scores;  // at kScoreThresholdsMm, when computed
 };
+
+// The thresholds the sweep scores at (mm).
+inline constexpr double kScoreThresholdsMm[] = {2.0, 5.0, 10.0};
 
 Comparison compare_surfaces(const Surface& reference, const Surface& model,
                             const DistanceOptions& options);

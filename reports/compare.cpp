@@ -226,9 +226,14 @@ double default_tie_tolerance(const std::string& column) {
 }
 
 const std::vector<std::string>& default_compare_metrics() {
-  static const std::vector<std::string> m = {
-      "mean_ref_to_model_mm",      "rotation_error_left_deg",    "rotation_error_right_deg",
-      "translation_error_left_mm", "translation_error_right_mm", "time_registration_ms"};
+  static const std::vector<std::string> m = {"mean_ref_to_model_mm",
+                                             "mean_model_to_ref_footprint_mm",
+                                             "fscore_5mm_pct",
+                                             "rotation_error_left_deg",
+                                             "rotation_error_right_deg",
+                                             "translation_error_left_mm",
+                                             "translation_error_right_mm",
+                                             "time_registration_ms"};
   return m;
 }
 

@@ -24,7 +24,8 @@ bool lower_is_better(const std::string& column);
 // The difference below which two cells count as tied: 0.01 in the column's unit for mm, deg and
 // pct columns, 1 ms for timings, 0.001 for Jaccard and Dice, else 1e-9.
 double default_tie_tolerance(const std::string& column);
-// The headline distance, the transform errors and the registration time.
+// The headline distance, model->reference inside the footprint, the F-score at 5 mm, the
+// transform errors and the registration time.
 const std::vector<std::string>& default_compare_metrics();
 
 struct CompareOptions {

@@ -612,6 +612,48 @@ void Writer::extra_tables() {
       "Distance percentiles, averaged over the patients (`tables/distance_percentiles.csv`): "
       "the thesis gave only the means and the Hausdorff distance.",
       pc);
+  // Coverage-aware scores (schema 3; empty for older runs).
+  const std::vector<std::string> cols = {"mean_model_to_ref_footprint_mm",
+                                         "footprint_model_points_pct",
+                                         "precision_2mm_pct",
+                                         "recall_2mm_pct",
+                                         "fscore_2mm_pct",
+                                         "precision_5mm_pct",
+                                         "recall_5mm_pct",
+                                         "fscore_5mm_pct",
+                                         "precision_10mm_pct",
+                                         "recall_10mm_pct",
+                                         "fscore_10mm_pct"};
+  CsvTable cov;
+  cov.header = {"scenario", "method", "cells"};
+  cov.header.insert(cov.header.end(), cols.begin(), cols.end());
+  bool any = false;
+  for (const auto& sc : run.scenarios) {
+    for (const auto& m : run.methods) {
+      std::vector<std::vector<double>> v(cols.size());
+      for (const auto& p : run.patients) {
+        const ResultRow* c = run.cell(p, sc, m);
+        if (!c || c->text("status") != "ok") continue;
+        for (std::size_t i = 0; i < cols.size(); ++i) {
+          if (const Opt x = c->number(cols[i])) v[i].push_back(*x);
+        }
+      }
+      CsvRow row = {sc, m, std::to_string(v[0].size())};
+      for (const auto& x : v) row.push_back(fixed(mean_of(x), 2));
+      any = any || !v[0].empty();
+      cov.rows.push_back(std::move(row));
+    }
+  }
+  if (!any) return;
+  write_table("coverage_scores", cov);
+  table(
+      "Registration apart from coverage (`tables/coverage_scores.csv`, averages over the "
+      "patients; docs/metrics.md): model→reference over the model points inside the reference's "
+      "footprint (closest reference point not on its boundary and within 20 mm) and their share "
+      "of the model; precision (model points within τ of the reference), recall (reference "
+      "points within τ of the model: the reference's coverage) and their F-score at τ = 2, 5 "
+      "and 10 mm, in %, as Tanks and Temples scores reconstructions.",
+      cov);
 }
 
 void Writer::failed_cells() {

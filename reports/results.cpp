@@ -49,6 +49,15 @@ std::vector<std::string> make_columns() {
   // Schema 2: the pose smoothing's sigma used (adapted on short footage) and the stages' notes.
   c.push_back("pose_sigma_frames");
   c.push_back("notes");
+  // Schema 3: model->reference inside the reference's footprint, and the Tanks and Temples
+  // scores (docs/metrics.md).
+  for (const char* stat : {"mean", "median", "p95", "hausdorff"})
+    c.push_back(std::string(stat) + "_model_to_ref_footprint_mm");
+  c.push_back("footprint_model_points_pct");
+  for (const char* tau : {"2", "5", "10"}) {
+    for (const char* score : {"precision", "recall", "fscore"})
+      c.push_back(std::string(score) + "_" + tau + "mm_pct");
+  }
   return c;
 }
 

@@ -144,6 +144,19 @@ void set_comparison(ResultRow& row, const eval::Comparison& c) {
     row.set("hausdorff_" + dir + "_mm", side->stats.max);
   }
   row.set("hausdorff_mm", c.hausdorff_mm);
+  if (const auto& in = c.model_to_reference_inside; in && in->count > 0) {
+    row.set("mean_model_to_ref_footprint_mm", in->mean);
+    row.set("median_model_to_ref_footprint_mm", in->median);
+    row.set("p95_model_to_ref_footprint_mm", in->p95);
+    row.set("hausdorff_model_to_ref_footprint_mm", in->max);
+  }
+  row.set("footprint_model_points_pct", c.inside_share_pct);
+  for (const auto& s : c.scores) {
+    const std::string tau = fmt::format("{:g}mm", s.tau_mm);
+    row.set("precision_" + tau + "_pct", s.precision_pct);
+    row.set("recall_" + tau + "_pct", s.recall_pct);
+    row.set("fscore_" + tau + "_pct", s.fscore_pct);
+  }
 }
 
 std::string now_text() {

@@ -31,6 +31,7 @@ std::optional<ReferenceScan> load_reference(const io::Patient& patient) {
   ref.mesh.normals.clear();
   if (!ref.mesh.faces.empty()) {  // a mesh: distances to its triangles; a cloud: to its points
     ref.index = std::make_shared<const eval::MeshDistance>(ref.mesh.vertices, ref.mesh.faces);
+    ref.footprint = std::make_shared<const eval::MeshFootprint>(ref.mesh.vertices, ref.mesh.faces);
   }
   if (patient.has_pose_annotations()) {
     const io::PoseAnnotations a = patient.read_pose_annotations();
@@ -60,12 +61,24 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
   eval::Comparison c;
   c.reference_to_model = eval::one_sided_distances(
       reference.mesh.vertices, eval::Surface{*points, no_faces}, options, "reference_to_model");
-  c.model_to_reference =
-      reference.index ? eval::one_sided_distances_to_mesh(*points, *reference.index, options,
-                                                          "model_to_reference")
-                      : eval::one_sided_distances(
-                            *points, eval::Surface{reference.mesh.vertices, reference.mesh.faces},
-                            options, "model_to_reference");
+  if (reference.index && reference.footprint) {
+    std::vector<char> inside;
+    c.model_to_reference = eval::one_sided_distances_to_mesh(
+        *points, *reference.index, *reference.footprint, inside, options, "model_to_reference");
+    for (std::size_t k = 0; k < inside.size(); ++k)
+      inside[k] = inside[k] && c.model_to_reference.distances[k] <= kFootprintCropMm;
+    c.model_to_reference_inside = eval::summarize_where(c.model_to_reference.distances, inside);
+    c.inside_share_pct = points->empty()
+                             ? 0.0
+                             : 100.0 * static_cast<double>(c.model_to_reference_inside->count) /
+                                   static_cast<double>(points->size());
+  } else {
+    c.model_to_reference = eval::one_sided_distances(
+        *points, eval::Surface{reference.mesh.vertices, reference.mesh.faces}, options,
+        "model_to_reference");
+  }
+  for (const double tau : eval::kScoreThresholdsMm)
+    c.scores.push_back(eval::threshold_score(c.model_to_reference, c.reference_to_model, tau));
   c.hausdorff_mm = std::max(c.reference_to_model.stats.max, c.model_to_reference.stats.max);
   c.chamfer_mm = c.reference_to_model.stats.mean + c.model_to_reference.stats.mean;
   return c;

@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "eval/distances.hpp"
+#include "eval/footprint.hpp"
 #include "eval/mesh_distance.hpp"
 #include "pipeline/cloud/point_cloud.hpp"
 #include "pipeline/io/frame_truth.hpp"
@@ -23,9 +24,17 @@ namespace tb::model {
 struct ReferenceScan {
   io::Mesh mesh;                                    // in the camera frame of `frame_id`
   std::shared_ptr<const eval::MeshDistance> index;  // its triangles prepared once (null: a cloud)
+  std::shared_ptr<const eval::MeshFootprint> footprint;  // its boundary (null: a cloud)
   std::int64_t frame_id = -1;         // the manual frontal pick; -1 when the dataset has none
   std::vector<io::FrameTruth> truth;  // frames.csv, when present
 };
+
+// Model->reference "inside the footprint" (results.csv *_model_to_ref_footprint_mm, docs/metrics.md)
+// keeps the model points whose closest reference point is not on the reference's boundary and
+// lies within this distance: the arms beside the torso project onto the scan's sides, not past
+// its edge. 20 mm is the default profile's correspondence limit: farther points are no pair of a
+// registration either.
+inline constexpr double kFootprintCropMm = 20.0;
 
 // nullopt when the patient has no reference.ply or no T_frontal_reference.txt. Throws the
 // loader's error naming the file when one of them is unreadable.

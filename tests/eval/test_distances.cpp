@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "eval/distances.hpp"
+#include "eval/footprint.hpp"
 #include "eval/mesh_distance.hpp"
 #include "eval/rigid_align.hpp"
 #include "eval/transform_error.hpp"
@@ -123,6 +124,45 @@ TEST(Distances, BadInputIsAnError) {
   DistanceOptions bad_limit;
   bad_limit.limit = LimitMode::Crop;
   EXPECT_THROW(one_sided_distances(m.vertices, cloud(m), bad_limit, "x"), std::invalid_argument);
+}
+
+TEST(Footprint, PointsBeyondTheReferencesEdgeAreOutside) {
+  // A 200 mm square: a point above its middle is inside; one beyond its edge has its closest
+  // point on the edge; one within the 1 mm margin of the edge counts as on it.
+  const TestMesh plane = tb::testing::plane_grid(3, 100.0, 0.0);
+  const MeshDistance mesh(plane.vertices, plane.faces);
+  const MeshFootprint footprint(plane.vertices, plane.faces);
+  EXPECT_EQ(footprint.boundary_edges(), 8u);  // 2 per side of the 2 x 2 cells
+  const std::vector<Eigen::Vector3f> q = {
+      {0.0f, 0.0f, 5.0f}, {150.0f, 0.0f, 5.0f}, {99.5f, 0.0f, 3.0f}, {97.0f, 20.0f, 3.0f}};
+  std::vector<char> inside;
+  const OneSided d = one_sided_distances_to_mesh(q, mesh, footprint, inside, {}, "q");
+  EXPECT_EQ(inside, (std::vector<char>{1, 0, 0, 1}));
+  EXPECT_NEAR(d.distances[1], std::hypot(50.0, 5.0), 1e-9);  // distances are unchanged
+  const Summary in = summarize_where(d.distances, inside);
+  EXPECT_EQ(in.count, 2u);
+  EXPECT_NEAR(in.mean, 4.0, 1e-9);
+  // A closed surface has no boundary: everything is inside.
+  const TestMesh sphere = tb::testing::uv_sphere(50.0, 16, 32);
+  const MeshFootprint closed(sphere.vertices, sphere.faces);
+  EXPECT_EQ(closed.boundary_edges(), 0u);
+  EXPECT_FALSE(closed.on_boundary({0.0, 0.0, 50.0}));
+}
+
+TEST(ThresholdScore, PrecisionRecallAndF) {
+  OneSided m2r, r2m;
+  m2r.distances = {1.0, 3.0, 6.0, 12.0};
+  r2m.distances = {1.0, 1.0, 4.0, 20.0};
+  // tau 2: 1 of 4 model points, 2 of 4 reference points: F = 2 * 25 * 50 / 75.
+  const ThresholdScore s2 = threshold_score(m2r, r2m, 2.0);
+  EXPECT_DOUBLE_EQ(s2.precision_pct, 25.0);
+  EXPECT_DOUBLE_EQ(s2.recall_pct, 50.0);
+  EXPECT_NEAR(s2.fscore_pct, 100.0 / 3.0, 1e-12);
+  const ThresholdScore s5 = threshold_score(m2r, r2m, 5.0);
+  EXPECT_DOUBLE_EQ(s5.precision_pct, 50.0);
+  EXPECT_DOUBLE_EQ(s5.recall_pct, 75.0);
+  EXPECT_NEAR(s5.fscore_pct, 60.0, 1e-12);
+  EXPECT_DOUBLE_EQ(threshold_score(m2r, r2m, 10.0).fscore_pct, 75.0);
 }
 
 TEST(TransformError, KnownRotationAndTranslation) {

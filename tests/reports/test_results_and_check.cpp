@@ -106,6 +106,10 @@ TEST(Results, AVersion1FileReadsWithTheAppendedColumnsEmpty) {
   ASSERT_GT(c.size(), kResultsSchemaV1Columns);
   EXPECT_EQ(c[kResultsSchemaV1Columns - 1], "time_cell_ms");
   EXPECT_EQ(c[kResultsSchemaV1Columns], "pose_sigma_frames");
+  // Schema 3 appended after version 2's last column.
+  EXPECT_EQ(c[kResultsSchemaV2Columns - 1], "notes");
+  EXPECT_EQ(c[kResultsSchemaV2Columns], "mean_model_to_ref_footprint_mm");
+  EXPECT_EQ(c.back(), "fscore_10mm_pct");
   std::string header, row;
   for (std::size_t i = 0; i < kResultsSchemaV1Columns; ++i) {
     header += (i ? "," : "") + c[i];
