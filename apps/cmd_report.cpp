@@ -38,10 +38,10 @@ int run_check(const CheckArgs& a) {
   for (const auto& w : c.warnings) fmt::print("warning: {}\n", w);
   if (!c.findings.empty()) fmt::print("\n{}\n", c.table);
   fmt::print(
-      "check {}: {} cells and {} metrics compared with {}; {} regression(s), {} "
-      "improvement(s)\n",
-      c.passed() ? "passed" : "FAILED", c.cells_compared, c.metrics_compared, a.baseline,
-      c.regressions, c.improvements);
+      "check {}: {} cells ({} marked hard) and {} metrics compared with {}; {} regression(s), "
+      "{} improvement(s)\n",
+      c.passed() ? "passed" : "FAILED", c.cells_compared, c.hard_cells, c.metrics_compared,
+      a.baseline, c.regressions, c.improvements);
   return c.passed() ? 0 : 1;
 }
 

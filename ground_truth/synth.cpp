@@ -237,7 +237,7 @@ const std::vector<Preset>& presets() {
        "7 patients, 330-630 frames (like the London set of thesis table B.1)"},
       {"independent23", 23, 250, 670, "London", "I23_",
        "23 patients, 250-670 frames (like thesis table B.2)"},
-      {"ci", 3, 90, 110, "CI", "CI_", "3 short patients for the test suite"},
+      {"ci", 3, 220, 280, "CI", "CI_", "3 short patients for the test suite"},
       {"diverse", 36, 40, 700, "Diverse", "DV_",
        "36 patients, 40-700 frames: four arm-posture families, camera 0.8-1.3 m at three "
        "heights and +-10 deg pitch, turns of 150-200 deg, BMI 18-40, cups AA-G, clothes and "

@@ -114,7 +114,9 @@ std::string findings_table(const std::vector<CheckFinding>& f) {
 std::vector<Tolerance> default_tolerances() {
   std::vector<Tolerance> t = {{"mean_ref_to_model_mm", true, 0.2},
                               {"mean_model_to_ref_mm", true, 0.2},
-                              {"hausdorff_ref_to_model_mm", true, 2.0}};
+                              {"hausdorff_ref_to_model_mm", true, 2.0},
+                              {"mean_model_to_ref_footprint_mm", true, 0.2},
+                              {"fscore_5mm_pct", false, 1.0}};
   for (const char* s : {"wPC_F", "rPC_F", "rPC_R", "rPC_L"})
     t.push_back({std::string("jaccard_") + s, false, 0.02});
   for (const char* v : {"left", "frontal", "right"})
@@ -125,6 +127,26 @@ std::vector<Tolerance> default_tolerances() {
   }
   return t;
 }
+
+namespace {
+
+// Why a cell is hard (a pose missed, a lateral view beyond 2 deg / 10 mm), or empty.
+std::string hard_reason(const ResultRow& r) {
+  std::string why;
+  for (const char* v : {"left", "frontal", "right"}) {
+    if (r.text(std::string("pose_hit_") + v) == "false") why += fmt::format("; {} pose missed", v);
+  }
+  for (const char* v : {"left", "right"}) {
+    const std::string s = v;
+    const auto deg = r.number("rotation_error_" + s + "_deg");
+    const auto mm = r.number("translation_error_" + s + "_mm");
+    if (deg && mm && (*deg > 2.0 || *mm > 10.0))
+      why += fmt::format("; {} view {:.2f} deg / {:.1f} mm", s, *deg, *mm);
+  }
+  return why.empty() ? why : why.substr(2);
+}
+
+}  // namespace
 
 CheckOutcome check_run(const fs::path& run_dir, const fs::path& baseline_file) {
   const Baseline b = read_baseline(baseline_file);
@@ -141,6 +163,7 @@ CheckOutcome check_run(const fs::path& run_dir, const fs::path& baseline_file) {
   }
   for (const auto& key : b.order) {
     const auto& base = b.cells.at(key);
+    if (base.count("hard")) ++out.hard_cells;
     const auto it = run.find(key);
     if (it == run.end()) {
       out.findings.push_back(
@@ -196,6 +219,10 @@ CheckOutcome check_run(const fs::path& run_dir, const fs::path& baseline_file) {
     else if (f.note.empty() || f.note == "now finishes")
       ++out.improvements;
   }
+  for (auto& f : out.findings) {
+    const auto it = b.cells.find(f.cell);
+    if (it != b.cells.end() && it->second.count("hard")) f.cell += " (hard)";
+  }
   out.table = findings_table(out.findings);
   return out;
 }
@@ -216,7 +243,8 @@ int update_baseline(const fs::path& run_dir, const fs::path& baseline_file) {
       "# The CI accuracy baseline: `torsobench check --run RUN --baseline THIS` fails when a cell\n"
       "# newly fails or goes missing, or a metric gets worse than below by more than its\n"
       "# tolerance. Rewrite it only on purpose: `torsobench check --run RUN --baseline THIS\n"
-      "# --update` (README, \"Updating the baseline\").\n"
+      "# --update` (README, \"Updating the baseline\"). A cell marked `hard` missed a pose or has\n"
+      "# a lateral view beyond 2 deg / 10 mm: kept on purpose, gated all the same.\n"
       "format: torsobench-baseline/1\n";
   o += "sweep: " + io::yaml_quoted(sweep) + "\n";
   o += "config_hash: " + io::yaml_quoted(rows.front().text("config_hash")) + "\n";
@@ -231,6 +259,8 @@ int update_baseline(const fs::path& run_dir, const fs::path& baseline_file) {
     o += "  " + r.key() + ":\n    status: " + io::yaml_quoted(r.text("status")) + "\n";
     if (!r.text("message").empty())
       o += "    message: " + io::yaml_quoted(r.text("message")) + "\n";
+    if (const std::string why = hard_reason(r); !why.empty())
+      o += "    hard: " + io::yaml_quoted(why) + "\n";
     for (const auto& t : tolerances) {
       if (!r.text(t.metric).empty()) o += "    " + t.metric + ": " + r.text(t.metric) + "\n";
     }

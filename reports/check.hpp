@@ -18,8 +18,9 @@ struct Tolerance {
   double tolerance = 0.0;  // allowed worsening, in the metric's unit
 };
 
-// mean distances +0.2 mm, Hausdorff +2 mm, Jaccard -0.02, pose hits -0 (no pose newly missed),
-// rotation errors +0.5 deg, translation errors +2 mm.
+// mean distances +0.2 mm (both ways and inside the footprint), Hausdorff +2 mm, F-score at 5 mm
+// -1 point, Jaccard -0.02, pose hits -0 (no pose newly missed), rotation errors +0.5 deg,
+// translation errors +2 mm.
 std::vector<Tolerance> default_tolerances();
 
 struct CheckFinding {
@@ -35,6 +36,7 @@ struct CheckFinding {
 struct CheckOutcome {
   int cells_compared = 0, metrics_compared = 0;
   int regressions = 0, improvements = 0;
+  int hard_cells = 0;  // baseline cells marked hard (a pose missed, a view beyond 2 deg / 10 mm)
   std::vector<CheckFinding> findings;  // regressions first
   std::vector<std::string> warnings;   // e.g. the configuration hash differs
   std::string table;                   // the findings as a readable text table

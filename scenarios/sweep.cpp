@@ -100,7 +100,13 @@ SweepConfig load_sweep(const fs::path& file) {
   const fs::path dir = file.parent_path();
   for (const auto& name : name_list(root, "scenarios", file)) {
     try {
-      c.scenarios.push_back(load_scenario(scenario_file(name, dir)));
+      // A bare name: the scenario file beside the sweep file, else the built-in one.
+      fs::path f = scenario_file(name, dir);
+      if (!fs::exists(f) && fs::path(name) == fs::path(name).filename() &&
+          !fs::path(name).has_extension()) {
+        f = scenario_file(name, default_scenario_dir());
+      }
+      c.scenarios.push_back(load_scenario(f));
     } catch (const std::exception& e) {
       throw io::DatasetError(file, "scenarios: '" + name + "': " + e.what());
     }

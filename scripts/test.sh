@@ -32,3 +32,4 @@ run="$build_dir/runs/ci"
 "$tb" report --run "$run" >/dev/null
 "$root/scripts/check-report.sh" "$run/report.html"  # renders in headless chromium, every image
 "$tb" check --run "$run" --baseline "$root/reports/baselines/ci.yaml"
+"$root/scripts/gate-test.sh" "$dataset"  # the gate fails injected regressions, passes a rerun
