@@ -29,11 +29,11 @@ struct ReferenceScan {
   std::vector<io::FrameTruth> truth;  // frames.csv, when present
 };
 
-// Model->reference "inside the footprint" (results.csv *_model_to_ref_footprint_mm, docs/metrics.md)
-// keeps the model points whose closest reference point is not on the reference's boundary and
-// lies within this distance: the arms beside the torso project onto the scan's sides, not past
-// its edge. 20 mm is the default profile's correspondence limit: farther points are no pair of a
-// registration either.
+// Model->reference "inside the footprint" (results.csv *_model_to_ref_footprint_mm,
+// docs/metrics.md) keeps the model points whose closest reference point is not on the reference's
+// boundary and lies within this distance: the arms beside the torso project onto the scan's sides,
+// not past its edge. 20 mm is the default profile's correspondence limit: farther points are no
+// pair of a registration either.
 inline constexpr double kFootprintCropMm = 20.0;
 
 // nullopt when the patient has no reference.ply or no T_frontal_reference.txt. Throws the
