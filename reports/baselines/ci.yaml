@@ -1,15 +1,18 @@
 # The CI accuracy baseline: `torsobench check --run RUN --baseline THIS` fails when a cell
 # newly fails or goes missing, or a metric gets worse than below by more than its
 # tolerance. Rewrite it only on purpose: `torsobench check --run RUN --baseline THIS
-# --update` (README, "Updating the baseline").
+# --update` (README, "Updating the baseline"). A cell marked `hard` missed a pose or has
+# a lateral view beyond 2 deg / 10 mm: kept on purpose, gated all the same.
 format: torsobench-baseline/1
 sweep: "ci"
 config_hash: "d6627eea4270c179"
-git_revision: "27b81df-dirty"
+git_revision: "518901d"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
   hausdorff_ref_to_model_mm: {worse: higher, tolerance: 2}
+  mean_model_to_ref_footprint_mm: {worse: higher, tolerance: 0.2}
+  fscore_5mm_pct: {worse: lower, tolerance: 1}
   jaccard_wPC_F: {worse: lower, tolerance: 0.02}
   jaccard_rPC_F: {worse: lower, tolerance: 0.02}
   jaccard_rPC_R: {worse: lower, tolerance: 0.02}
@@ -24,961 +27,1099 @@ tolerances:
 cells:
   CI_001/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 2.7147608541627766
-    mean_model_to_ref_mm: 32.04452206635909
-    hausdorff_ref_to_model_mm: 44.38253089039965
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 2.8430351624143286
+    mean_model_to_ref_mm: 31.918397221493215
+    hausdorff_ref_to_model_mm: 48.0426023394031
+    mean_model_to_ref_footprint_mm: 1.4117345166524997
+    fscore_5mm_pct: 76.08646875318668
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.8073915071839364
-    translation_error_left_mm: 5.2900285065529955
-    rotation_error_right_deg: 1.1149668376479418
-    translation_error_right_mm: 3.400450914177092
+    rotation_error_left_deg: 0.7011427116275821
+    translation_error_left_mm: 1.776215025432537
+    rotation_error_right_deg: 0.7308435444192798
+    translation_error_right_mm: 1.5890702906465073
   CI_001/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 2.714351073736792
-    mean_model_to_ref_mm: 32.04173326314498
-    hausdorff_ref_to_model_mm: 44.381867233511855
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 2.841637986421779
+    mean_model_to_ref_mm: 31.92157416638334
+    hausdorff_ref_to_model_mm: 48.0426023394031
+    mean_model_to_ref_footprint_mm: 1.4146785151385286
+    fscore_5mm_pct: 76.08019429476263
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.808266355073075
-    translation_error_left_mm: 5.291823106532969
-    rotation_error_right_deg: 1.089100309006967
-    translation_error_right_mm: 3.3878898665583925
+    rotation_error_left_deg: 0.7046949796751454
+    translation_error_left_mm: 1.780113474932955
+    rotation_error_right_deg: 0.7293419372948974
+    translation_error_right_mm: 1.5969702450542302
   CI_001/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 2.747012682913683
-    mean_model_to_ref_mm: 31.817970103131888
-    hausdorff_ref_to_model_mm: 45.782318053383285
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 2.8858246435445905
+    mean_model_to_ref_mm: 31.87961952420654
+    hausdorff_ref_to_model_mm: 48.409430416220815
+    mean_model_to_ref_footprint_mm: 1.3641799133552002
+    fscore_5mm_pct: 76.06010889998427
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.6992343594585886
-    translation_error_left_mm: 5.019768780311122
-    rotation_error_right_deg: 0.5151018144909699
-    translation_error_right_mm: 1.219994134060557
+    rotation_error_left_deg: 0.4966902060692204
+    translation_error_left_mm: 1.1133470379618344
+    rotation_error_right_deg: 0.7402029539169614
+    translation_error_right_mm: 1.6897491772768112
   CI_001/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 2.761156691549429
-    mean_model_to_ref_mm: 31.904088568122905
-    hausdorff_ref_to_model_mm: 45.69174896011466
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 2.896234197131212
+    mean_model_to_ref_mm: 31.964569557697654
+    hausdorff_ref_to_model_mm: 48.282510252664814
+    mean_model_to_ref_footprint_mm: 1.482498998586117
+    fscore_5mm_pct: 75.7781557294685
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.8832790521852005
-    translation_error_left_mm: 5.232432760769494
-    rotation_error_right_deg: 0.5203107428088378
-    translation_error_right_mm: 1.1766909383542001
+    rotation_error_left_deg: 0.626860661414636
+    translation_error_left_mm: 1.2233555154835236
+    rotation_error_right_deg: 0.7403673054028862
+    translation_error_right_mm: 1.7878445639879779
   CI_001/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 2.7474425282319843
-    mean_model_to_ref_mm: 31.820129726887505
-    hausdorff_ref_to_model_mm: 45.78033805045069
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 2.8856708431122735
+    mean_model_to_ref_mm: 31.87973803912878
+    hausdorff_ref_to_model_mm: 48.409430416220815
+    mean_model_to_ref_footprint_mm: 1.3644737579292816
+    fscore_5mm_pct: 76.05978151013045
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.7029270108524945
-    translation_error_left_mm: 5.02126179223887
-    rotation_error_right_deg: 0.5166778169080741
-    translation_error_right_mm: 1.2215708573855788
+    rotation_error_left_deg: 0.487580597998491
+    translation_error_left_mm: 1.1106346743255924
+    rotation_error_right_deg: 0.740183298064625
+    translation_error_right_mm: 1.689753103293605
   CI_001/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.632616410530505
-    mean_model_to_ref_mm: 33.04172995994969
-    hausdorff_ref_to_model_mm: 53.2603168471789
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    hard: "left view 2.94 deg / 4.1 mm"
+    mean_ref_to_model_mm: 3.9714036416266145
+    mean_model_to_ref_mm: 30.02821786999937
+    hausdorff_ref_to_model_mm: 53.05568242821022
+    mean_model_to_ref_footprint_mm: 2.1425870953066326
+    fscore_5mm_pct: 68.48315061982537
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 16.23108217272129
-    translation_error_left_mm: 35.994328693593005
-    rotation_error_right_deg: 0.23886760196541493
-    translation_error_right_mm: 1.0759948198002527
+    rotation_error_left_deg: 2.944129095229252
+    translation_error_left_mm: 4.133042938398043
+    rotation_error_right_deg: 1.9553071885707323
+    translation_error_right_mm: 3.4860650843957153
   CI_001/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.639969873816211
-    mean_model_to_ref_mm: 33.00770223583202
-    hausdorff_ref_to_model_mm: 53.26308229674806
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    hard: "left view 2.98 deg / 4.1 mm"
+    mean_ref_to_model_mm: 3.988212356494749
+    mean_model_to_ref_mm: 30.030752656517052
+    hausdorff_ref_to_model_mm: 53.04702059519694
+    mean_model_to_ref_footprint_mm: 2.143866152067028
+    fscore_5mm_pct: 68.41844845202154
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 16.634437242079567
-    translation_error_left_mm: 36.21960812196597
-    rotation_error_right_deg: 0.2370435436440971
-    translation_error_right_mm: 1.0679812990815474
+    rotation_error_left_deg: 2.976810252988506
+    translation_error_left_mm: 4.107280974629002
+    rotation_error_right_deg: 1.966609892889921
+    translation_error_right_mm: 3.502808430504142
   CI_001/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.6685579951584977
-    mean_model_to_ref_mm: 29.36616670386129
-    hausdorff_ref_to_model_mm: 54.120737543883976
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.915887169720508
+    mean_model_to_ref_mm: 29.95901597494037
+    hausdorff_ref_to_model_mm: 54.54562792795242
+    mean_model_to_ref_footprint_mm: 1.9999015058639085
+    fscore_5mm_pct: 69.61148101046564
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.4960362399346037
-    translation_error_left_mm: 4.119463351248066
-    rotation_error_right_deg: 0.23190246456059585
-    translation_error_right_mm: 0.5882645277480997
+    rotation_error_left_deg: 1.6642656017333726
+    translation_error_left_mm: 3.691363789165226
+    rotation_error_right_deg: 1.5401151741062291
+    translation_error_right_mm: 3.343700514084859
   CI_001/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.6291422671735623
-    mean_model_to_ref_mm: 29.397356506448116
-    hausdorff_ref_to_model_mm: 53.76918318657816
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.866044133031594
+    mean_model_to_ref_mm: 30.048998629432795
+    hausdorff_ref_to_model_mm: 54.12529057114923
+    mean_model_to_ref_footprint_mm: 2.1309606198765105
+    fscore_5mm_pct: 68.65927750998198
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.645977227974971
-    translation_error_left_mm: 4.2945501029584445
-    rotation_error_right_deg: 0.6621851937554639
-    translation_error_right_mm: 0.771097594835051
+    rotation_error_left_deg: 1.7036333449681251
+    translation_error_left_mm: 3.7246755923389707
+    rotation_error_right_deg: 1.835788007493838
+    translation_error_right_mm: 3.3946442051131354
   CI_001/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.66836066490392
-    mean_model_to_ref_mm: 29.365053680918525
-    hausdorff_ref_to_model_mm: 54.12029303933802
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.9162305229850918
+    mean_model_to_ref_mm: 29.95936782313565
+    hausdorff_ref_to_model_mm: 54.55399535317771
+    mean_model_to_ref_footprint_mm: 1.9984169591911216
+    fscore_5mm_pct: 69.62348960850107
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.4951168154420136
-    translation_error_left_mm: 4.120467567507416
-    rotation_error_right_deg: 0.23088898464872998
-    translation_error_right_mm: 0.5887054043716039
+    rotation_error_left_deg: 1.6671516449902888
+    translation_error_left_mm: 3.6953612827855635
+    rotation_error_right_deg: 1.5343084134950038
+    translation_error_right_mm: 3.344246005574036
   CI_001/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.517917862576889
-    mean_model_to_ref_mm: 30.029087504775486
-    hausdorff_ref_to_model_mm: 53.98284659940306
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.8958756552201206
+    mean_model_to_ref_mm: 29.95654903810293
+    hausdorff_ref_to_model_mm: 54.68202752907486
+    mean_model_to_ref_footprint_mm: 2.0181005739763274
+    fscore_5mm_pct: 69.55249210424624
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 7.20771120895788
-    translation_error_left_mm: 14.91132068523102
-    rotation_error_right_deg: 0.34121039035216877
-    translation_error_right_mm: 0.6256173600262335
+    rotation_error_left_deg: 1.870238931925809
+    translation_error_left_mm: 3.581106338929869
+    rotation_error_right_deg: 1.23299597898144
+    translation_error_right_mm: 3.0832284962132963
   CI_001/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.5177404917388135
-    mean_model_to_ref_mm: 30.026250977745008
-    hausdorff_ref_to_model_mm: 53.97937500359951
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.896413821213467
+    mean_model_to_ref_mm: 29.9575043653473
+    hausdorff_ref_to_model_mm: 54.68486537837905
+    mean_model_to_ref_footprint_mm: 2.0188114531061596
+    fscore_5mm_pct: 69.54411721360658
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 7.214966499386612
-    translation_error_left_mm: 14.901675642563967
-    rotation_error_right_deg: 0.3416849930375136
-    translation_error_right_mm: 0.6260603317066422
+    rotation_error_left_deg: 1.871730048219535
+    translation_error_left_mm: 3.5812288897171
+    rotation_error_right_deg: 1.2333435709871128
+    translation_error_right_mm: 3.082874201926985
   CI_001/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.6746763958280764
-    mean_model_to_ref_mm: 29.37513884428352
-    hausdorff_ref_to_model_mm: 54.14112997948213
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.8604918263296075
+    mean_model_to_ref_mm: 29.948507543749376
+    hausdorff_ref_to_model_mm: 54.71930571495643
+    mean_model_to_ref_footprint_mm: 2.012629751521571
+    fscore_5mm_pct: 69.84047642055779
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.5349942909719427
-    translation_error_left_mm: 4.1762529565606625
-    rotation_error_right_deg: 0.20333904557478588
-    translation_error_right_mm: 0.5441329566624284
+    rotation_error_left_deg: 1.258245453521751
+    translation_error_left_mm: 3.560681285689861
+    rotation_error_right_deg: 1.355148156940183
+    translation_error_right_mm: 3.1812249528329795
   CI_001/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.663406398344426
-    mean_model_to_ref_mm: 29.43488167982369
-    hausdorff_ref_to_model_mm: 54.148557354063186
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.890614757582223
+    mean_model_to_ref_mm: 30.04121419355574
+    hausdorff_ref_to_model_mm: 54.9670189609876
+    mean_model_to_ref_footprint_mm: 2.114719202866932
+    fscore_5mm_pct: 68.9568261739048
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.7850334998642603
-    translation_error_left_mm: 4.2722727795266495
-    rotation_error_right_deg: 0.24319805816877643
-    translation_error_right_mm: 0.6096614842314697
+    rotation_error_left_deg: 1.4247924015281048
+    translation_error_left_mm: 3.6705600727848866
+    rotation_error_right_deg: 1.5010846900397536
+    translation_error_right_mm: 3.3306938074752805
   CI_001/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.6746764222452017
-    mean_model_to_ref_mm: 29.37559277870025
-    hausdorff_ref_to_model_mm: 54.13958064882703
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.860423438143659
+    mean_model_to_ref_mm: 29.949251780185563
+    hausdorff_ref_to_model_mm: 54.721820999930955
+    mean_model_to_ref_footprint_mm: 2.0132818916006117
+    fscore_5mm_pct: 69.83430816715645
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.5371004725373885
-    translation_error_left_mm: 4.176902473995334
-    rotation_error_right_deg: 0.20333274575113658
-    translation_error_right_mm: 0.5449496148711495
+    rotation_error_left_deg: 1.2581993097744202
+    translation_error_left_mm: 3.5605917926306905
+    rotation_error_right_deg: 1.3550445466486039
+    translation_error_right_mm: 3.181232951943541
   CI_001/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.5534557046879263
-    mean_model_to_ref_mm: 32.92867373023541
-    hausdorff_ref_to_model_mm: 53.71179638848662
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    hard: "left view 2.17 deg / 3.6 mm"
+    mean_ref_to_model_mm: 3.9774798788388357
+    mean_model_to_ref_mm: 29.901535111742906
+    hausdorff_ref_to_model_mm: 54.39979226837155
+    mean_model_to_ref_footprint_mm: 1.9521248813209222
+    fscore_5mm_pct: 69.66917541623478
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 12.413560115692668
-    translation_error_left_mm: 28.7020617834528
-    rotation_error_right_deg: 0.11260401971031445
-    translation_error_right_mm: 0.5680999052917075
+    rotation_error_left_deg: 2.1717314977477193
+    translation_error_left_mm: 3.631589370525231
+    rotation_error_right_deg: 1.365681969282794
+    translation_error_right_mm: 3.0772897443374196
   CI_001/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.54992921173594
-    mean_model_to_ref_mm: 32.91291582324987
-    hausdorff_ref_to_model_mm: 53.71217857411474
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    hard: "left view 2.17 deg / 3.6 mm"
+    mean_ref_to_model_mm: 3.978033068553699
+    mean_model_to_ref_mm: 29.901517649831398
+    hausdorff_ref_to_model_mm: 54.41073149105
+    mean_model_to_ref_footprint_mm: 1.9517914462936992
+    fscore_5mm_pct: 69.67154143993616
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 12.383032364234603
-    translation_error_left_mm: 28.80768096407414
-    rotation_error_right_deg: 0.11244113425248106
-    translation_error_right_mm: 0.5681075208347317
+    rotation_error_left_deg: 2.171800086917463
+    translation_error_left_mm: 3.6315086003986807
+    rotation_error_right_deg: 1.358187942074955
+    translation_error_right_mm: 3.0794335076131905
   CI_001/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.6673073868037402
-    mean_model_to_ref_mm: 29.37385219206796
-    hausdorff_ref_to_model_mm: 54.12862525510766
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.853262595557309
+    mean_model_to_ref_mm: 29.953063853929677
+    hausdorff_ref_to_model_mm: 54.69784016144894
+    mean_model_to_ref_footprint_mm: 2.030686557791829
+    fscore_5mm_pct: 69.75460938376108
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.519270725020858
-    translation_error_left_mm: 4.20068338616122
-    rotation_error_right_deg: 0.19080463562949634
-    translation_error_right_mm: 0.5533897514855843
+    rotation_error_left_deg: 1.314600335860342
+    translation_error_left_mm: 3.5919866828966787
+    rotation_error_right_deg: 1.348627327459064
+    translation_error_right_mm: 3.167881575845669
   CI_001/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.662307093486762
-    mean_model_to_ref_mm: 29.439706041698493
-    hausdorff_ref_to_model_mm: 54.13997838323093
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.8609116254429443
+    mean_model_to_ref_mm: 30.003235182196175
+    hausdorff_ref_to_model_mm: 54.912868546686184
+    mean_model_to_ref_footprint_mm: 2.077476382777598
+    fscore_5mm_pct: 69.31050470489961
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.7604939870325735
-    translation_error_left_mm: 4.32516108449444
-    rotation_error_right_deg: 0.25977104394688716
-    translation_error_right_mm: 0.6375516721871245
+    rotation_error_left_deg: 1.395550557668249
+    translation_error_left_mm: 3.6448737201982446
+    rotation_error_right_deg: 1.503342002859089
+    translation_error_right_mm: 3.3284767675114826
   CI_001/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.6677209710662266
-    mean_model_to_ref_mm: 29.375584613519674
-    hausdorff_ref_to_model_mm: 54.134868667748755
-    jaccard_wPC_F: 0.9677763767998048
-    jaccard_rPC_F: 0.9218934445581176
-    jaccard_rPC_R: 0.8518661850705195
-    jaccard_rPC_L: 0.7979017376235306
+    mean_ref_to_model_mm: 3.8537272573542167
+    mean_model_to_ref_mm: 29.956390440707267
+    hausdorff_ref_to_model_mm: 54.69738609261675
+    mean_model_to_ref_footprint_mm: 2.0355605781163675
+    fscore_5mm_pct: 69.70833931779738
+    jaccard_wPC_F: 0.9697759464331702
+    jaccard_rPC_F: 0.914872085492228
+    jaccard_rPC_R: 0.8483158904986061
+    jaccard_rPC_L: 0.8301273243565082
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.5137241925236837
-    translation_error_left_mm: 4.199868832320393
-    rotation_error_right_deg: 0.19080277473865367
-    translation_error_right_mm: 0.5533912414333843
+    rotation_error_left_deg: 1.3030971767562731
+    translation_error_left_mm: 3.591158227953249
+    rotation_error_right_deg: 1.349178139517495
+    translation_error_right_mm: 3.167602403376917
   CI_002/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.055601615848374
-    mean_model_to_ref_mm: 35.7314900933899
-    hausdorff_ref_to_model_mm: 49.318966367152484
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.026364572802325
+    mean_model_to_ref_mm: 36.92511692713667
+    hausdorff_ref_to_model_mm: 48.56901340437989
+    mean_model_to_ref_footprint_mm: 1.1042724650085987
+    fscore_5mm_pct: 74.3296530996818
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9522365915181025
-    translation_error_left_mm: 2.560044080615447
-    rotation_error_right_deg: 0.45707125236707713
-    translation_error_right_mm: 0.7102981036222202
+    rotation_error_left_deg: 0.41367945956941904
+    translation_error_left_mm: 1.2125713189771257
+    rotation_error_right_deg: 0.12983252570526574
+    translation_error_right_mm: 0.8081435813606676
   CI_002/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.0559368902286925
-    mean_model_to_ref_mm: 35.731566095250976
-    hausdorff_ref_to_model_mm: 49.31551255322833
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.026372839470346
+    mean_model_to_ref_mm: 36.925116700092914
+    hausdorff_ref_to_model_mm: 48.56914552811639
+    mean_model_to_ref_footprint_mm: 1.104285891329966
+    fscore_5mm_pct: 74.3296530996818
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9549689281773138
-    translation_error_left_mm: 2.558933337240247
-    rotation_error_right_deg: 0.45132970797824
-    translation_error_right_mm: 0.7086441018221764
+    rotation_error_left_deg: 0.4137299102697335
+    translation_error_left_mm: 1.212572374908385
+    rotation_error_right_deg: 0.12984064637835951
+    translation_error_right_mm: 0.8081235489066501
   CI_002/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.0585065221995533
-    mean_model_to_ref_mm: 35.84123330766632
-    hausdorff_ref_to_model_mm: 49.638151423380975
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.0562467926800476
+    mean_model_to_ref_mm: 36.932662213999066
+    hausdorff_ref_to_model_mm: 48.65491813640789
+    mean_model_to_ref_footprint_mm: 1.0669149883623168
+    fscore_5mm_pct: 74.25720485671444
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.5401373876540222
-    translation_error_left_mm: 2.3872251980707158
-    rotation_error_right_deg: 0.26466030223618425
-    translation_error_right_mm: 0.2520891837951791
+    rotation_error_left_deg: 0.29331618236209955
+    translation_error_left_mm: 0.3961231394557276
+    rotation_error_right_deg: 0.1040564969117808
+    translation_error_right_mm: 0.21360678221250046
   CI_002/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.068038245663709
-    mean_model_to_ref_mm: 35.78793585491541
-    hausdorff_ref_to_model_mm: 49.44395549867062
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.058104519648458
+    mean_model_to_ref_mm: 36.92222944146413
+    hausdorff_ref_to_model_mm: 48.626678582018926
+    mean_model_to_ref_footprint_mm: 1.0838234327733192
+    fscore_5mm_pct: 74.27140650801478
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.5906665587097114
-    translation_error_left_mm: 2.634443547257167
-    rotation_error_right_deg: 0.25948087799203284
-    translation_error_right_mm: 0.40869775773681544
+    rotation_error_left_deg: 0.13781481966695844
+    translation_error_left_mm: 0.4493346267007547
+    rotation_error_right_deg: 0.2991850805091956
+    translation_error_right_mm: 0.8527987532032495
   CI_002/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.058257465317932
-    mean_model_to_ref_mm: 35.840772251963955
-    hausdorff_ref_to_model_mm: 49.638151423380975
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.055980896360315
+    mean_model_to_ref_mm: 36.93247950367008
+    hausdorff_ref_to_model_mm: 48.65825835760986
+    mean_model_to_ref_footprint_mm: 1.0672676320557344
+    fscore_5mm_pct: 74.25776472157362
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.5403308496678214
-    translation_error_left_mm: 2.3868524698259597
-    rotation_error_right_deg: 0.26461738075276264
-    translation_error_right_mm: 0.25181822280875726
+    rotation_error_left_deg: 0.2942839629334074
+    translation_error_left_mm: 0.390596805749489
+    rotation_error_right_deg: 0.10530463916053705
+    translation_error_right_mm: 0.21182329014252294
   CI_002/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.81792905419721
-    mean_model_to_ref_mm: 35.071151051559745
-    hausdorff_ref_to_model_mm: 56.873915627047545
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.932719662002791
+    mean_model_to_ref_mm: 34.702151829078616
+    hausdorff_ref_to_model_mm: 55.691129319478215
+    mean_model_to_ref_footprint_mm: 0.9499645543582917
+    fscore_5mm_pct: 73.50722422530909
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.4979357874519716
-    translation_error_left_mm: 2.5679529922632742
-    rotation_error_right_deg: 0.7159096289574257
-    translation_error_right_mm: 1.7155438592824106
+    rotation_error_left_deg: 0.23488824105497993
+    translation_error_left_mm: 0.5255037871716326
+    rotation_error_right_deg: 1.050289304270028
+    translation_error_right_mm: 1.5786257286225847
   CI_002/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.818352516338625
-    mean_model_to_ref_mm: 35.0718239130624
-    hausdorff_ref_to_model_mm: 56.861910508750555
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.9329451907084607
+    mean_model_to_ref_mm: 34.70088649094342
+    hausdorff_ref_to_model_mm: 55.69104029005
+    mean_model_to_ref_footprint_mm: 0.9476280839017359
+    fscore_5mm_pct: 73.50967056896239
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.5018701290039571
-    translation_error_left_mm: 2.5662716532243093
-    rotation_error_right_deg: 0.7158273366097437
-    translation_error_right_mm: 1.7131875341761271
+    rotation_error_left_deg: 0.23523786172023928
+    translation_error_left_mm: 0.5258192351201944
+    rotation_error_right_deg: 1.0472085481322966
+    translation_error_right_mm: 1.5724593000615774
   CI_002/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.7988847257123726
-    mean_model_to_ref_mm: 35.01129125803414
-    hausdorff_ref_to_model_mm: 56.83975077355982
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.829249611812795
+    mean_model_to_ref_mm: 34.687528670177684
+    hausdorff_ref_to_model_mm: 56.00102368170431
+    mean_model_to_ref_footprint_mm: 0.8991791123904337
+    fscore_5mm_pct: 73.80088015004134
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.49149446599441465
-    translation_error_left_mm: 2.397454469238295
-    rotation_error_right_deg: 0.22718985748121648
-    translation_error_right_mm: 1.3429933547510136
+    rotation_error_left_deg: 0.23309216176620273
+    translation_error_left_mm: 0.5081306156627226
+    rotation_error_right_deg: 0.3718751815132007
+    translation_error_right_mm: 1.4380338721404964
   CI_002/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.7878993398900422
-    mean_model_to_ref_mm: 35.00950212063077
-    hausdorff_ref_to_model_mm: 56.5481877871914
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.803228914781839
+    mean_model_to_ref_mm: 34.68344533530596
+    hausdorff_ref_to_model_mm: 56.09508138735859
+    mean_model_to_ref_footprint_mm: 0.9692191435642546
+    fscore_5mm_pct: 73.8591152423915
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.6919472121435667
-    translation_error_left_mm: 2.384598927701195
-    rotation_error_right_deg: 0.23885676608034603
-    translation_error_right_mm: 1.5188263499594992
+    rotation_error_left_deg: 0.33282645814923556
+    translation_error_left_mm: 0.5364908623350465
+    rotation_error_right_deg: 0.4546553079435327
+    translation_error_right_mm: 1.4350620050545937
   CI_002/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8025833957497723
-    mean_model_to_ref_mm: 35.01404899473854
-    hausdorff_ref_to_model_mm: 56.83523300255817
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.8286887847463396
+    mean_model_to_ref_mm: 34.66973258446062
+    hausdorff_ref_to_model_mm: 55.925852227730175
+    mean_model_to_ref_footprint_mm: 0.8753729923094741
+    fscore_5mm_pct: 73.79841734430855
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.49458327252246836
-    translation_error_left_mm: 2.3915056846151934
-    rotation_error_right_deg: 0.23831588824764013
-    translation_error_right_mm: 1.344615135294334
+    rotation_error_left_deg: 0.23533733674394125
+    translation_error_left_mm: 0.5092163677326826
+    rotation_error_right_deg: 0.35452825509043084
+    translation_error_right_mm: 1.422369749249798
   CI_002/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.081622715287144
-    mean_model_to_ref_mm: 35.491314498602875
-    hausdorff_ref_to_model_mm: 57.07973785749753
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 4.095775925490056
+    mean_model_to_ref_mm: 34.98434190400315
+    hausdorff_ref_to_model_mm: 56.067547800335525
+    mean_model_to_ref_footprint_mm: 1.2284548824765207
+    fscore_5mm_pct: 72.53475011861778
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.8013497664815489
-    translation_error_left_mm: 2.481388740344573
-    rotation_error_right_deg: 1.1052029952603133
-    translation_error_right_mm: 1.7425683057277563
+    rotation_error_left_deg: 1.0684082942643158
+    translation_error_left_mm: 0.9469609114080122
+    rotation_error_right_deg: 0.5440731841995887
+    translation_error_right_mm: 1.499614212572253
   CI_002/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.082187703162011
-    mean_model_to_ref_mm: 35.491065373222845
-    hausdorff_ref_to_model_mm: 57.08533784440736
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 4.095906516959188
+    mean_model_to_ref_mm: 34.984530465409364
+    hausdorff_ref_to_model_mm: 56.067265716213136
+    mean_model_to_ref_footprint_mm: 1.228426698248319
+    fscore_5mm_pct: 72.53322396453211
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.7998957386659694
-    translation_error_left_mm: 2.4821962499127452
-    rotation_error_right_deg: 1.1068168233671725
-    translation_error_right_mm: 1.7430945301409577
+    rotation_error_left_deg: 1.0689025454821348
+    translation_error_left_mm: 0.9457207676318011
+    rotation_error_right_deg: 0.5439150915819074
+    translation_error_right_mm: 1.499707877707515
   CI_002/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.971906743068178
-    mean_model_to_ref_mm: 35.14862945656998
-    hausdorff_ref_to_model_mm: 57.145715351707096
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.9354758461527557
+    mean_model_to_ref_mm: 34.80341573541049
+    hausdorff_ref_to_model_mm: 56.05627158606253
+    mean_model_to_ref_footprint_mm: 0.9710636357310813
+    fscore_5mm_pct: 73.72975550739427
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.0118327896784383
-    translation_error_left_mm: 2.4899823463320403
-    rotation_error_right_deg: 0.3604809160762905
-    translation_error_right_mm: 1.5375309657270597
+    rotation_error_left_deg: 0.6208711510143023
+    translation_error_left_mm: 0.5745636456288434
+    rotation_error_right_deg: 0.3100818454392992
+    translation_error_right_mm: 1.4521333324943466
   CI_002/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8968576577757856
-    mean_model_to_ref_mm: 35.082701590650196
-    hausdorff_ref_to_model_mm: 56.99923589869823
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.8878904190247594
+    mean_model_to_ref_mm: 34.775518723002286
+    hausdorff_ref_to_model_mm: 56.18648727939119
+    mean_model_to_ref_footprint_mm: 0.9716977927017807
+    fscore_5mm_pct: 73.77574499726676
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9325546632503063
-    translation_error_left_mm: 2.469924810845024
-    rotation_error_right_deg: 0.173889013446536
-    translation_error_right_mm: 1.5279392552609172
+    rotation_error_left_deg: 0.4598834273252729
+    translation_error_left_mm: 0.5453263134239725
+    rotation_error_right_deg: 0.29923721828982774
+    translation_error_right_mm: 1.4510139919085525
   CI_002/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.9776857719105463
-    mean_model_to_ref_mm: 35.15768464899099
-    hausdorff_ref_to_model_mm: 57.13855803940758
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.9355319922109633
+    mean_model_to_ref_mm: 34.803466262242225
+    hausdorff_ref_to_model_mm: 56.056522212556864
+    mean_model_to_ref_footprint_mm: 0.971185988200701
+    fscore_5mm_pct: 73.72975550739427
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.0117327220372434
-    translation_error_left_mm: 2.4900377197906813
-    rotation_error_right_deg: 0.3813388407193345
-    translation_error_right_mm: 1.5326687786904163
+    rotation_error_left_deg: 0.6209893101160106
+    translation_error_left_mm: 0.5744641333990386
+    rotation_error_right_deg: 0.3101622022403011
+    translation_error_right_mm: 1.4520924972685814
   CI_002/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.451948580947585
-    mean_model_to_ref_mm: 36.250298432129306
-    hausdorff_ref_to_model_mm: 57.11749892422571
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.9405494027239167
+    mean_model_to_ref_mm: 34.827190130421755
+    hausdorff_ref_to_model_mm: 56.18070444997331
+    mean_model_to_ref_footprint_mm: 1.0161809197520721
+    fscore_5mm_pct: 73.74222638400795
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9921701892478147
-    translation_error_left_mm: 2.5281941654595026
-    rotation_error_right_deg: 2.671841402961993
-    translation_error_right_mm: 2.4909043603486936
+    rotation_error_left_deg: 0.4965180545439412
+    translation_error_left_mm: 0.5096986940577048
+    rotation_error_right_deg: 0.420381987220768
+    translation_error_right_mm: 1.4664277186893688
   CI_002/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.451582120488087
-    mean_model_to_ref_mm: 36.25003856118306
-    hausdorff_ref_to_model_mm: 57.117503483756245
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.940450189284357
+    mean_model_to_ref_mm: 34.82738409613211
+    hausdorff_ref_to_model_mm: 56.180635404123294
+    mean_model_to_ref_footprint_mm: 1.0161574966893268
+    fscore_5mm_pct: 73.74231465476035
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9921696053926604
-    translation_error_left_mm: 2.5281929631909534
-    rotation_error_right_deg: 2.6712597606665036
-    translation_error_right_mm: 2.490817967110288
+    rotation_error_left_deg: 0.4959532720396449
+    translation_error_left_mm: 0.5101614522022215
+    rotation_error_right_deg: 0.4205184955326299
+    translation_error_right_mm: 1.4662775022227552
   CI_002/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.9806328457560274
-    mean_model_to_ref_mm: 35.19771100561162
-    hausdorff_ref_to_model_mm: 57.065743212037724
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.954345838970946
+    mean_model_to_ref_mm: 34.80847552092003
+    hausdorff_ref_to_model_mm: 56.12665048852736
+    mean_model_to_ref_footprint_mm: 0.9851966573076876
+    fscore_5mm_pct: 73.72557612926644
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9400517110532107
-    translation_error_left_mm: 2.520116747542891
-    rotation_error_right_deg: 0.4677577448674631
-    translation_error_right_mm: 1.544604275442691
+    rotation_error_left_deg: 0.6652636441600412
+    translation_error_left_mm: 0.5073044793420161
+    rotation_error_right_deg: 0.33602486857029445
+    translation_error_right_mm: 1.4245781100401078
   CI_002/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.909836975845609
-    mean_model_to_ref_mm: 35.15507205781776
-    hausdorff_ref_to_model_mm: 56.72881818389792
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.8969985191514893
+    mean_model_to_ref_mm: 34.77534135823464
+    hausdorff_ref_to_model_mm: 56.156465946841735
+    mean_model_to_ref_footprint_mm: 0.9751104479221415
+    fscore_5mm_pct: 73.77975561812706
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9112359835447154
-    translation_error_left_mm: 2.3883098871762276
-    rotation_error_right_deg: 0.3918515776165293
-    translation_error_right_mm: 1.741257208346646
+    rotation_error_left_deg: 0.5058076693643966
+    translation_error_left_mm: 0.5236813563884744
+    rotation_error_right_deg: 0.3003266681747158
+    translation_error_right_mm: 1.48033495865986
   CI_002/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.9786363710872923
-    mean_model_to_ref_mm: 35.19747065278186
-    hausdorff_ref_to_model_mm: 57.05647260581054
-    jaccard_wPC_F: 0.9789453641720447
-    jaccard_rPC_F: 0.9406464899054904
-    jaccard_rPC_R: 0.8413606739786997
-    jaccard_rPC_L: 0.7420499522314726
+    mean_ref_to_model_mm: 3.9565792544722367
+    mean_model_to_ref_mm: 34.80956641479001
+    hausdorff_ref_to_model_mm: 56.121854871708315
+    mean_model_to_ref_footprint_mm: 0.9876065555451431
+    fscore_5mm_pct: 73.72378307452028
+    jaccard_wPC_F: 0.9631844791512564
+    jaccard_rPC_F: 0.90110706881039
+    jaccard_rPC_R: 0.8400590551181102
+    jaccard_rPC_L: 0.8065736688548505
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.9318683008792777
-    translation_error_left_mm: 2.517494137077642
-    rotation_error_right_deg: 0.4680044941882361
-    translation_error_right_mm: 1.5454478253812054
+    rotation_error_left_deg: 0.6766560974399339
+    translation_error_left_mm: 0.5057549727299715
+    rotation_error_right_deg: 0.3339693483637309
+    translation_error_right_mm: 1.4242997491896103
   CI_003/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.84233142667504
-    mean_model_to_ref_mm: 39.215685963455
-    hausdorff_ref_to_model_mm: 62.58359427555847
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 2.75 deg / 7.7 mm"
+    mean_ref_to_model_mm: 3.3610885963689325
+    mean_model_to_ref_mm: 34.316010213563786
+    hausdorff_ref_to_model_mm: 48.40632909400272
+    mean_model_to_ref_footprint_mm: 2.1604019823574987
+    fscore_5mm_pct: 69.35988848910436
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 15.89145048640863
-    translation_error_left_mm: 41.1932666363314
-    rotation_error_right_deg: 1.7390396892887199
-    translation_error_right_mm: 5.304678003582596
+    rotation_error_left_deg: 2.752903637598007
+    translation_error_left_mm: 7.65197715734286
+    rotation_error_right_deg: 1.2450648030454623
+    translation_error_right_mm: 4.051288123257332
   CI_003/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.836260265082451
-    mean_model_to_ref_mm: 39.17689593446187
-    hausdorff_ref_to_model_mm: 62.363906593787256
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 2.76 deg / 7.7 mm"
+    mean_ref_to_model_mm: 3.373119105868568
+    mean_model_to_ref_mm: 34.33478815065092
+    hausdorff_ref_to_model_mm: 48.42012271428655
+    mean_model_to_ref_footprint_mm: 2.1840124372505594
+    fscore_5mm_pct: 69.04555951651824
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 15.814008366791903
-    translation_error_left_mm: 40.94780734958057
-    rotation_error_right_deg: 1.7400098111008042
-    translation_error_right_mm: 5.3020539009361665
+    rotation_error_left_deg: 2.7617578586775715
+    translation_error_left_mm: 7.693822694445689
+    rotation_error_right_deg: 1.3136762427887718
+    translation_error_right_mm: 4.063198060287971
   CI_003/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.198280888683089
-    mean_model_to_ref_mm: 34.3174809624764
-    hausdorff_ref_to_model_mm: 47.768059155117065
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    mean_ref_to_model_mm: 3.2348831681839645
+    mean_model_to_ref_mm: 33.60546331270596
+    hausdorff_ref_to_model_mm: 51.07531104785218
+    mean_model_to_ref_footprint_mm: 1.5163258514367743
+    fscore_5mm_pct: 73.55507241156833
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.262995721387898
-    translation_error_left_mm: 7.371953827995734
-    rotation_error_right_deg: 1.076412586811849
-    translation_error_right_mm: 5.596143380397938
+    rotation_error_left_deg: 0.7648614820022329
+    translation_error_left_mm: 2.938814358886792
+    rotation_error_right_deg: 1.0620759177504697
+    translation_error_right_mm: 4.240117700861331
   CI_003/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.1955000833937457
-    mean_model_to_ref_mm: 34.36337871556587
-    hausdorff_ref_to_model_mm: 48.32169715697659
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    mean_ref_to_model_mm: 3.24865874900649
+    mean_model_to_ref_mm: 33.73080314403839
+    hausdorff_ref_to_model_mm: 51.40102227365663
+    mean_model_to_ref_footprint_mm: 1.6857347771886073
+    fscore_5mm_pct: 72.62243280362115
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.904594873773004
-    translation_error_left_mm: 7.698088758614036
-    rotation_error_right_deg: 0.9033222623579695
-    translation_error_right_mm: 5.200306445357818
+    rotation_error_left_deg: 0.6545728481855574
+    translation_error_left_mm: 3.135873329591526
+    rotation_error_right_deg: 0.7360986026529499
+    translation_error_right_mm: 4.20579376211602
   CI_003/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.1988029700611595
-    mean_model_to_ref_mm: 34.31787901124231
-    hausdorff_ref_to_model_mm: 47.768059155117065
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    mean_ref_to_model_mm: 3.233644704822915
+    mean_model_to_ref_mm: 33.60203067709376
+    hausdorff_ref_to_model_mm: 51.09102548231971
+    mean_model_to_ref_footprint_mm: 1.511947410514037
+    fscore_5mm_pct: 73.57099185337637
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.265361463109754
-    translation_error_left_mm: 7.379567665665912
-    rotation_error_right_deg: 1.07640564998033
-    translation_error_right_mm: 5.596146960291602
+    rotation_error_left_deg: 0.7714188628238671
+    translation_error_left_mm: 2.9601128938900407
+    rotation_error_right_deg: 1.0610939705046551
+    translation_error_right_mm: 4.240799843112751
   CI_003/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.901025706777485
-    mean_model_to_ref_mm: 41.48709922819707
-    hausdorff_ref_to_model_mm: 62.40137103050187
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 16.35 deg / 53.5 mm"
+    mean_ref_to_model_mm: 5.786550488802729
+    mean_model_to_ref_mm: 36.24874237257616
+    hausdorff_ref_to_model_mm: 63.401009886256844
+    mean_model_to_ref_footprint_mm: 2.695046292760598
+    fscore_5mm_pct: 60.41382542253308
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 24.62129071579394
-    translation_error_left_mm: 61.419050740507124
-    rotation_error_right_deg: 1.5784489386711225
-    translation_error_right_mm: 5.639744968187974
+    rotation_error_left_deg: 16.346607602409506
+    translation_error_left_mm: 53.54440679640947
+    rotation_error_right_deg: 0.7051353276176957
+    translation_error_right_mm: 4.672928428886158
   CI_003/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.899551552127371
-    mean_model_to_ref_mm: 41.47998846460032
-    hausdorff_ref_to_model_mm: 62.3661025617941
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 17.49 deg / 55.7 mm"
+    mean_ref_to_model_mm: 5.917615408793651
+    mean_model_to_ref_mm: 36.82977978468319
+    hausdorff_ref_to_model_mm: 69.19131163826755
+    mean_model_to_ref_footprint_mm: 2.652035825719328
+    fscore_5mm_pct: 60.30913833401331
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 24.601269814906125
-    translation_error_left_mm: 61.43114149478929
-    rotation_error_right_deg: 1.571129209147455
-    translation_error_right_mm: 5.647785305754389
+    rotation_error_left_deg: 17.48975386815605
+    translation_error_left_mm: 55.684686478025455
+    rotation_error_right_deg: 0.7055807383856071
+    translation_error_right_mm: 4.6724940643256545
   CI_003/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 4.360233987422539
-    mean_model_to_ref_mm: 33.19116790726068
-    hausdorff_ref_to_model_mm: 56.4613697328066
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    mean_ref_to_model_mm: 4.1015593820135
+    mean_model_to_ref_mm: 31.193975742998433
+    hausdorff_ref_to_model_mm: 52.258378315346576
+    mean_model_to_ref_footprint_mm: 1.4359685046688686
+    fscore_5mm_pct: 71.58837147466613
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.986638832681256
-    translation_error_left_mm: 8.669238358994122
-    rotation_error_right_deg: 2.6330215886659754
-    translation_error_right_mm: 5.984191405636263
+    rotation_error_left_deg: 0.783894345083176
+    translation_error_left_mm: 4.782058409063274
+    rotation_error_right_deg: 1.6219766119794503
+    translation_error_right_mm: 4.662114513339887
   CI_003/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 4.372075562247443
-    mean_model_to_ref_mm: 33.140758363186414
-    hausdorff_ref_to_model_mm: 55.632179592110894
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 4.96 deg / 9.0 mm"
+    mean_ref_to_model_mm: 4.34597672843374
+    mean_model_to_ref_mm: 32.017689874826814
+    hausdorff_ref_to_model_mm: 55.55604430768111
+    mean_model_to_ref_footprint_mm: 2.341443725454477
+    fscore_5mm_pct: 67.19688624876123
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.2387600763819178
-    translation_error_left_mm: 8.38422211491875
-    rotation_error_right_deg: 2.7322767651719273
-    translation_error_right_mm: 6.95408236545638
+    rotation_error_left_deg: 4.9568749253529125
+    translation_error_left_mm: 9.030434607358638
+    rotation_error_right_deg: 1.1761519288054794
+    translation_error_right_mm: 4.752162465651311
   CI_003/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 4.361591065961939
-    mean_model_to_ref_mm: 33.20751216275519
-    hausdorff_ref_to_model_mm: 56.49029258379901
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    mean_ref_to_model_mm: 4.103301961068403
+    mean_model_to_ref_mm: 31.193892406492992
+    hausdorff_ref_to_model_mm: 52.250413509433024
+    mean_model_to_ref_footprint_mm: 1.4363631176161917
+    fscore_5mm_pct: 71.59255828742235
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.029293897312133
-    translation_error_left_mm: 8.688769475471839
-    rotation_error_right_deg: 2.6281535444591966
-    translation_error_right_mm: 5.984032185587542
+    rotation_error_left_deg: 0.7965722911613822
+    translation_error_left_mm: 4.786676602213429
+    rotation_error_right_deg: 1.6262276859814846
+    translation_error_right_mm: 4.6661145102450075
   CI_003/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 10.135432565391566
-    mean_model_to_ref_mm: 42.13239672100818
-    hausdorff_ref_to_model_mm: 98.35338092739796
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 13.30 deg / 41.6 mm"
+    mean_ref_to_model_mm: 5.354696781271913
+    mean_model_to_ref_mm: 34.651506964459095
+    hausdorff_ref_to_model_mm: 52.40891743160961
+    mean_model_to_ref_footprint_mm: 3.101279681295521
+    fscore_5mm_pct: 58.90422802288198
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 23.217449134444564
-    translation_error_left_mm: 51.401603336606634
-    rotation_error_right_deg: 26.685108927229365
-    translation_error_right_mm: 62.35008209296383
+    rotation_error_left_deg: 13.29717004529693
+    translation_error_left_mm: 41.59580618133467
+    rotation_error_right_deg: 1.744008561182002
+    translation_error_right_mm: 4.645013731400764
   CI_003/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 10.135520150166716
-    mean_model_to_ref_mm: 42.138317505503224
-    hausdorff_ref_to_model_mm: 98.35338092739796
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 13.30 deg / 41.6 mm"
+    mean_ref_to_model_mm: 5.35125382380416
+    mean_model_to_ref_mm: 34.64825941377749
+    hausdorff_ref_to_model_mm: 52.409126974281605
+    mean_model_to_ref_footprint_mm: 3.1008671251491156
+    fscore_5mm_pct: 58.90532174494083
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 23.238145960894048
-    translation_error_left_mm: 51.44344500700708
-    rotation_error_right_deg: 26.68517355196927
-    translation_error_right_mm: 62.35008847042905
+    rotation_error_left_deg: 13.301176587148634
+    translation_error_left_mm: 41.55628668725667
+    rotation_error_right_deg: 1.7441095280940249
+    translation_error_right_mm: 4.644971645822062
   CI_003/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 16.723910269712253
-    mean_model_to_ref_mm: 48.05490086731803
-    hausdorff_ref_to_model_mm: 143.0280079754118
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 3.07 deg / 8.0 mm"
+    mean_ref_to_model_mm: 4.277843537719551
+    mean_model_to_ref_mm: 31.19463567157363
+    hausdorff_ref_to_model_mm: 53.07769862065678
+    mean_model_to_ref_footprint_mm: 1.4273831019690641
+    fscore_5mm_pct: 71.27283620770201
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.4772118985758205
-    translation_error_left_mm: 8.170093544077053
-    rotation_error_right_deg: 90.47550423520003
-    translation_error_right_mm: 180.17740441831924
+    rotation_error_left_deg: 3.0656703776079213
+    translation_error_left_mm: 7.99758487156099
+    rotation_error_right_deg: 0.8645521960452498
+    translation_error_right_mm: 4.904485185239354
   CI_003/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 4.0808752204242165
-    mean_model_to_ref_mm: 32.89728812427713
-    hausdorff_ref_to_model_mm: 55.13024799761261
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 3.85 deg / 11.6 mm"
+    mean_ref_to_model_mm: 4.2095526347214856
+    mean_model_to_ref_mm: 31.846672843517148
+    hausdorff_ref_to_model_mm: 52.22502689284968
+    mean_model_to_ref_footprint_mm: 1.9752180684598228
+    fscore_5mm_pct: 68.40257787892249
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.218295377186784
-    translation_error_left_mm: 8.257606281147943
-    rotation_error_right_deg: 1.201477232977101
-    translation_error_right_mm: 5.812284851835878
+    rotation_error_left_deg: 3.8487680468054193
+    translation_error_left_mm: 11.58279400932297
+    rotation_error_right_deg: 0.7964501118398603
+    translation_error_right_mm: 4.537526684906082
   CI_003/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 16.72261704844541
-    mean_model_to_ref_mm: 48.078303374907726
-    hausdorff_ref_to_model_mm: 143.0280079754118
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 3.08 deg / 8.0 mm"
+    mean_ref_to_model_mm: 4.280384315192474
+    mean_model_to_ref_mm: 31.194316925230524
+    hausdorff_ref_to_model_mm: 53.113448281836305
+    mean_model_to_ref_footprint_mm: 1.426129128359865
+    fscore_5mm_pct: 71.2699655283294
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.4730068165568673
-    translation_error_left_mm: 8.159912649652728
-    rotation_error_right_deg: 90.52750658129845
-    translation_error_right_mm: 180.10325020127632
+    rotation_error_left_deg: 3.0762163373038804
+    translation_error_left_mm: 8.030055888752575
+    rotation_error_right_deg: 0.863268052200041
+    translation_error_right_mm: 4.904294892939783
   CI_003/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 10.280664303667681
-    mean_model_to_ref_mm: 41.98180028749753
-    hausdorff_ref_to_model_mm: 95.37302835244623
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 14.54 deg / 47.0 mm"
+    mean_ref_to_model_mm: 5.100428719667073
+    mean_model_to_ref_mm: 34.985426360547045
+    hausdorff_ref_to_model_mm: 49.97738591761282
+    mean_model_to_ref_footprint_mm: 2.9226410195498698
+    fscore_5mm_pct: 60.00743557438741
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 23.670454024127032
-    translation_error_left_mm: 55.13929813866832
-    rotation_error_right_deg: 27.760057144146675
-    translation_error_right_mm: 71.57226833336773
+    rotation_error_left_deg: 14.536354727723896
+    translation_error_left_mm: 47.01310482263873
+    rotation_error_right_deg: 0.7380600432607761
+    translation_error_right_mm: 4.9833722403184755
   CI_003/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 10.280461640826676
-    mean_model_to_ref_mm: 41.967248509709535
-    hausdorff_ref_to_model_mm: 95.37302835244623
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 14.54 deg / 47.0 mm"
+    mean_ref_to_model_mm: 5.100534614354531
+    mean_model_to_ref_mm: 34.98642877122043
+    hausdorff_ref_to_model_mm: 49.963201016879594
+    mean_model_to_ref_footprint_mm: 2.92461541619326
+    fscore_5mm_pct: 60.00192172172226
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 23.662055576591484
-    translation_error_left_mm: 55.12396669401807
-    rotation_error_right_deg: 27.76000420808614
-    translation_error_right_mm: 71.5723089164203
+    rotation_error_left_deg: 14.537456149747088
+    translation_error_left_mm: 47.01555812254633
+    rotation_error_right_deg: 0.7431818222412409
+    translation_error_right_mm: 4.9869422440797315
   CI_003/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 4.190908895339345
-    mean_model_to_ref_mm: 32.68287817692946
-    hausdorff_ref_to_model_mm: 54.87957064890749
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 3.11 deg / 8.2 mm"
+    mean_ref_to_model_mm: 4.320509866663487
+    mean_model_to_ref_mm: 31.240001724365783
+    hausdorff_ref_to_model_mm: 53.11204996507037
+    mean_model_to_ref_footprint_mm: 1.5125929643652438
+    fscore_5mm_pct: 70.59738489808021
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.4882115526511615
-    translation_error_left_mm: 8.251641841032525
-    rotation_error_right_deg: 1.434280370436349
-    translation_error_right_mm: 6.3469767214147135
+    rotation_error_left_deg: 3.108906614025992
+    translation_error_left_mm: 8.158378554727184
+    rotation_error_right_deg: 1.1406525870462376
+    translation_error_right_mm: 4.93916168103585
   CI_003/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 10.692449836189075
-    mean_model_to_ref_mm: 34.79820515395699
-    hausdorff_ref_to_model_mm: 117.34038421571715
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    mean_ref_to_model_mm: 3.9837019553836366
+    mean_model_to_ref_mm: 31.142465618183902
+    hausdorff_ref_to_model_mm: 51.94525478486895
+    mean_model_to_ref_footprint_mm: 1.3214433907145762
+    fscore_5mm_pct: 73.01571476830844
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.2765702388293034
-    translation_error_left_mm: 8.356513761307715
-    rotation_error_right_deg: 27.239673454717103
-    translation_error_right_mm: 59.78318757311656
+    rotation_error_left_deg: 0.504972648973733
+    translation_error_left_mm: 4.69443842405838
+    rotation_error_right_deg: 1.045644921984813
+    translation_error_right_mm: 4.6189794966218525
   CI_003/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 4.191975836936636
-    mean_model_to_ref_mm: 32.6840862274433
-    hausdorff_ref_to_model_mm: 54.879354262782584
-    jaccard_wPC_F: 0.9690658669332445
-    jaccard_rPC_F: 0.8369479495268138
-    jaccard_rPC_R: 0.6729255620145069
-    jaccard_rPC_L: 0.7433696021761306
+    hard: "left view 3.14 deg / 8.2 mm"
+    mean_ref_to_model_mm: 4.325066798057838
+    mean_model_to_ref_mm: 31.243295752725647
+    hausdorff_ref_to_model_mm: 53.10880651436992
+    mean_model_to_ref_footprint_mm: 1.5166730133970079
+    fscore_5mm_pct: 70.56957719206915
+    jaccard_wPC_F: 0.9548227842205765
+    jaccard_rPC_F: 0.8959306503772907
+    jaccard_rPC_R: 0.7681727904667329
+    jaccard_rPC_L: 0.8272362816336758
     pose_hit_left: true
-    pose_hit_frontal: false
+    pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.4915717461240585
-    translation_error_left_mm: 8.253198903700598
-    rotation_error_right_deg: 1.4358000759121718
-    translation_error_right_mm: 6.344753883633457
+    rotation_error_left_deg: 3.1420578458215993
+    translation_error_left_mm: 8.204787604903771
+    rotation_error_right_deg: 1.1406525565630117
+    translation_error_right_mm: 4.939159896645316
