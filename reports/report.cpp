@@ -12,6 +12,8 @@
 
 #include "eval/pose_hits.hpp"
 #include "eval/summary.hpp"
+#include "pipeline/io/yaml_util.hpp"
+#include "pipeline/registration/method.hpp"
 #include "reports/compare.hpp"
 #include "reports/csv.hpp"
 #include "reports/gnuplot.hpp"
@@ -981,11 +983,36 @@ ReportOutcome write_report(const ReportOptions& options) {
   for (const auto& pr : profiles) profile_list += (profile_list.empty() ? "`" : ", `") + pr + "`";
   w.text(fmt::format(
       "**What ran.** Registration profile {}. The `default` profile is bounded: an iteration "
-      "cap, a wall-clock cap per registration and a subsampled source (`torsobench methods` "
-      "lists every value; the Convergence section shows how often the caps stopped a run). "
-      "The thesis's times are for its own, unbounded stop criteria (the `thesis` profile), so "
-      "the time tables compare different stop rules as much as different code.",
+      "cap, a wall-clock cap per registration and a subsampled source (below, from this "
+      "build's method registry; a sweep's `params:` may have changed them: see its file; the "
+      "Convergence section shows how often the caps stopped a run). The thesis's times are "
+      "for its own, unbounded stop criteria (the `thesis` profile), so the time tables "
+      "compare different stop rules as much as different code.",
       profile_list.empty() ? "not recorded" : profile_list));
+  CsvTable caps;
+  caps.header = {"method",     "profile",       "max_iterations",
+                 "time_cap_s", "source_stride", "max_correspondence_mm"};
+  for (const auto& pr : profiles) {
+    for (const auto& m : run.methods) {
+      CsvRow row = {m, pr};
+      const reg::MethodInfo* info = nullptr;
+      for (const auto& i : reg::registered_methods()) {
+        if (i.name == m) info = &i;
+      }
+      for (const char* name :
+           {"max_iterations", "time_cap_s", "source_stride", "max_correspondence_mm"}) {
+        std::string cell = "–";
+        for (const auto& spec : info ? info->params : std::vector<reg::ParamSpec>{}) {
+          if (spec.name != name) continue;
+          const double v = pr == "thesis" ? spec.thesis_value : spec.default_value;
+          cell = v >= 1e99 ? "unlimited" : io::shortest(v);
+        }
+        row.push_back(cell);
+      }
+      caps.rows.push_back(std::move(row));
+    }
+  }
+  if (!caps.rows.empty()) w.table("The profile's caps per method (`torsobench methods`).", caps);
   w.text(
       "**What the distances measure.** Reference→model (the headline) asks how far each point "
       "of the reference scan is from the model: registration error and holes. Model→reference "

@@ -163,6 +163,13 @@ TEST_F(SweepFile, ACorruptPatientFailsAloneAndAResumedRunEqualsAnUninterruptedOn
       EXPECT_TRUE(r.number("mean_ref_to_model_mm")) << r.key();
       EXPECT_TRUE(r.number("rotation_error_left_deg")) << r.key();
       EXPECT_TRUE(r.number("jaccard_wPC_F")) << r.key();
+      // Schema 3: the footprint keeps part of the model, and its mean is below the whole's.
+      const auto share = r.number("footprint_model_points_pct");
+      ASSERT_TRUE(share) << r.key();
+      EXPECT_GT(*share, 0.0);
+      EXPECT_LT(*share, 100.0);
+      EXPECT_LT(*r.number("mean_model_to_ref_footprint_mm"), *r.number("mean_model_to_ref_mm"));
+      EXPECT_TRUE(r.number("fscore_5mm_pct")) << r.key();
     } else {
       EXPECT_EQ(r.text("status"), "failed");
       // The loader's message, naming the broken file.
@@ -174,6 +181,8 @@ TEST_F(SweepFile, ACorruptPatientFailsAloneAndAResumedRunEqualsAnUninterruptedOn
   // (where it counts as a miss), with the loader's message.
   const reports::ReportOutcome rep = reports::write_report({dir / "full", {}, {}, "auto"});
   EXPECT_EQ(rep.failed_cells, 2);
+  EXPECT_TRUE(fs::exists(dir / "full" / "tables" / "convergence.csv"));
+  EXPECT_TRUE(fs::exists(dir / "full" / "tables" / "headline_paired.csv"));
   const reports::CsvTable b1 = reports::read_csv(dir / "full" / "tables" / "table_B_1.csv");
   ASSERT_GE(b1.rows.size(), 2u);
   EXPECT_EQ(b1.rows[1][0], "SW_2");
