@@ -51,13 +51,18 @@ const CompareRow& find(const CompareOutcome& c, const std::string& method,
   throw std::runtime_error("no row " + method + " " + metric);
 }
 
+// The distance and a Jaccard column of the run in `dir`.
+CompareOptions two_metrics(const fs::path& run, int resamples) {
+  CompareOptions o;
+  o.run = run;
+  o.metrics = {"mean_ref_to_model_mm", "jaccard_rPC_F"};
+  o.resamples = resamples;
+  return o;
+}
+
 TEST(Compare, PairedDifferencesAgainstTheBaseline) {
   testing::TempDir tmp;
-  CompareOptions o;
-  o.run = write_run(tmp / "run");
-  o.metrics = {"mean_ref_to_model_mm", "jaccard_rPC_F"};
-  o.resamples = 2000;
-  const CompareOutcome c = compare_runs(o);
+  const CompareOutcome c = compare_runs(two_metrics(write_run(tmp / "run"), 2000));
   // Baseline: the run's first method, M1; three methods x two metrics in the one scenario.
   ASSERT_EQ(c.rows.size(), 6u);
   const CompareRow& m2 = find(c, "M2", "mean_ref_to_model_mm");
@@ -101,11 +106,7 @@ TEST(Compare, PairedDifferencesAgainstTheBaseline) {
 
 TEST(Compare, HolmAdjustsOverTheScenariosFamily) {
   testing::TempDir tmp;
-  CompareOptions o;
-  o.run = write_run(tmp / "run");
-  o.metrics = {"mean_ref_to_model_mm", "jaccard_rPC_F"};
-  o.resamples = 500;
-  const CompareOutcome c = compare_runs(o);
+  const CompareOutcome c = compare_runs(two_metrics(write_run(tmp / "run"), 500));
   // p of M2's distance is 4/256; the family's other p-values: M2 Jaccard 2/256 (8 of 8 losses),
   // M3's two ties 1, M4 distance 2/128 (7 of 7 worse), M4 Jaccard 1. Sorted, 4/256 sits in
   // place 2 or 3 of 6: Holm multiplies by 5 or 4, and the running maximum gives 5 * 4/256.
@@ -115,11 +116,8 @@ TEST(Compare, HolmAdjustsOverTheScenariosFamily) {
 
 TEST(Compare, TwoIdenticalRunsAreAllTies) {
   testing::TempDir tmp;
-  CompareOptions o;
-  o.run = write_run(tmp / "a");
+  CompareOptions o = two_metrics(write_run(tmp / "a"), 500);
   o.against = write_run(tmp / "b");
-  o.metrics = {"mean_ref_to_model_mm", "jaccard_rPC_F"};
-  o.resamples = 500;
   const CompareOutcome c = compare_runs(o);
   ASSERT_EQ(c.rows.size(), 8u);  // every method with itself
   for (const auto& r : c.rows) {
