@@ -440,12 +440,12 @@ CompareOutcome compare_runs(const CompareOptions& o) {
       100 * o.level, o.resamples, o.seed, o.by == "all" ? "run" : "scenario");
   for (const auto& group : groups) {
     s += fmt::format("\n{}\n", group == "all" ? "all scenarios" : group);
-    s += fmt::format("  {:<10} {:<28} {:>3} {:>10} {:>28} {:>9} {:>9} {:>9}  {}\n", "method",
+    s += fmt::format("  {:<10} {:<32} {:>3} {:>10} {:>28} {:>9} {:>9} {:>9}  {}\n", "method",
                      "metric", "n", "Δ median", "Δ mean [interval]", "W/T/L", "p", "p Holm",
                      "verdict");
     for (const auto& r : out.rows) {
       if (r.scenario != group) continue;
-      s += fmt::format("  {:<10} {:<28} {:>3} {:>10} {:>28} {:>9} {:>9} {:>9}  {}\n", r.method,
+      s += fmt::format("  {:<10} {:<32} {:>3} {:>10} {:>28} {:>9} {:>9} {:>9}  {}\n", r.method,
                        r.metric, r.pairs, g(r.diff_median),
                        r.diff_mean ? fmt::format("{} [{}, {}]", g(r.diff_mean), g(r.diff_mean_low),
                                                  g(r.diff_mean_high))
