@@ -58,6 +58,10 @@ std::vector<std::string> make_columns() {
     for (const char* score : {"precision", "recall", "fscore"})
       c.push_back(std::string(score) + "_" + tau + "mm_pct");
   }
+  // and the fine registration's own time per lateral view (time_registration_* adds the
+  // pre-alignment and the coarse stage).
+  c.push_back("time_fine_left_ms");
+  c.push_back("time_fine_right_ms");
   return c;
 }
 

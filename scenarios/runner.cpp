@@ -131,6 +131,7 @@ void set_registration(ResultRow& row, const std::string& side, const model::Late
   row.set("coarse_turn_" + side + "_deg", v.coarse_turn_deg);
   row.set("keypoints_" + side, std::to_string(v.keypoints_source));
   row.set("time_registration_" + side + "_ms", v.time_ms);
+  row.set("time_fine_" + side + "_ms", v.fine.time_ms);
 }
 
 void set_comparison(ResultRow& row, const eval::Comparison& c) {

@@ -9,6 +9,7 @@
 #include "pipeline/io/hash.hpp"
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/stage_options.hpp"
+#include "pipeline/registration/method.hpp"
 
 namespace tb::scenarios {
 namespace {
@@ -71,7 +72,15 @@ std::string SweepConfig::canonical_text() const {
                      sc.rpc.closing, sc.rpc.grabcut, sc.rpc.outlier_removal);
   }
   s += "\nmethods:";
-  for (const auto& m : methods) s += m + "[" + number_text(overrides_for(m)) + "],";
+  for (const auto& m : methods) {
+    // A YAML method's chain too, so that editing its file changes the hash.
+    std::string definition;
+    for (const auto& info : reg::registered_methods()) {
+      if (info.name == m) definition = info.definition;
+    }
+    s += m + "[" + number_text(overrides_for(m)) + "]" +
+         (definition.empty() ? "" : "{" + definition + "}") + ",";
+  }
   s += "\nprofile:" + profile + "\ncell_time_cap_s:" + io::shortest(cell_time_cap_s) + "\n";
   s += "stages:" + model::stages_text(stages) + "\n";
   return s;

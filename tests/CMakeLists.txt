@@ -54,8 +54,8 @@ torsobench_test(test_ground_truth
   ground_truth/test_variation.cpp)
 target_link_libraries(test_ground_truth PRIVATE torsobench::ground_truth torsobench::eval opencv_imgproc)
 
-torsobench_test(test_registration registration/test_methods.cpp)
-target_link_libraries(test_registration PRIVATE torsobench::registration torsobench::eval)
+torsobench_test(test_registration registration/test_methods.cpp registration/test_core.cpp)
+target_link_libraries(test_registration PRIVATE torsobench::registration torsobench::eval torsobench::io)
 
 torsobench_test(test_reports reports/test_results_and_check.cpp reports/test_compare.cpp)
 target_link_libraries(test_reports PRIVATE torsobench::reports)

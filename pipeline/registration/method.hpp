@@ -59,9 +59,14 @@ struct MethodInfo {
   std::string description;
   std::vector<ParamSpec> params;
   std::function<std::unique_ptr<Method>(const Params&)> make;
+  // What defines it beyond its parameters (a YAML method's chain), for the configuration hash;
+  // empty for a C++ method.
+  std::string definition = {};
 };
 
-// Every registered method, in registry order (methods.def).
+// Every registered method: the C++ ones in methods.def order, then the YAML ones of
+// default_method_dir() (core/yaml_methods.hpp) in name order. A YAML file that does not load, or a
+// name used twice, is an error naming the file.
 const std::vector<MethodInfo>& registered_methods();
 const MethodInfo& method_info(
     const std::string& name);  // throws std::invalid_argument listing the names

@@ -20,6 +20,7 @@
 
 #include "eval/nearest.hpp"
 #include "pipeline/registration/method.hpp"
+#include "pipeline/registration/scoring.hpp"
 #include "pipeline/registration/nanoflann_search.hpp"
 
 namespace tb::reg::detail {
@@ -105,28 +106,6 @@ inline const char* reason_of(
   return "unknown";
 }
 
-// Fitness and inlier RMS of the source under T against the target (original coordinates).
-inline void score(const cloud::ViewCloud& source, const cloud::ViewCloud& target,
-                  double max_corr_mm, RegistrationResult& r) {
-  if (target.points.empty() || source.points.empty()) return;
-  const eval::NearestNeighbors nn(target.points);
-  const Eigen::Matrix3f R = r.T_target_source.topLeftCorner<3, 3>().cast<float>();
-  const Eigen::Vector3f t = r.T_target_source.topRightCorner<3, 1>().cast<float>();
-  double sum = 0.0;
-  std::size_t n = 0;
-  for (const auto& p : source.points) {
-    float d2 = 0.0f;
-    nn.nearest(R * p + t, d2);
-    if (d2 <= max_corr_mm * max_corr_mm) {
-      sum += d2;
-      ++n;
-    }
-  }
-  r.fitness = n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
-  r.inlier_rms_mm =
-      n > 0 ? std::sqrt(sum / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
-}
-
 // The chunked run. `make(max_iterations)` returns a fresh, configured registration object with
 // its inputs set (centred clouds); `has_criteria` says whether it reports PCL's convergence state
 // (GICP runs its own loop and does not).
@@ -189,7 +168,7 @@ RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p,
       r.ok() && (r.reason == "transform" || r.reason == "rel_mse" || r.reason == "abs_mse");
   r.identity_flag = r.ok() && T == T_start;
   r.T_target_source = translation(origin) * T * translation(-origin);
-  score(source, target, p.get("max_correspondence_mm"), r);
+  score_result(source, target, p.get("max_correspondence_mm"), r);
   r.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;

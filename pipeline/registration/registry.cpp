@@ -1,20 +1,36 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "pipeline/io/errors.hpp"
+#include "pipeline/registration/core/yaml_methods.hpp"
 #include "pipeline/registration/method.hpp"
 
 namespace tb::reg {
+namespace fs = std::filesystem;
 
 #define TB_METHOD(name) MethodInfo make_info_##name();
 #include "pipeline/registration/methods.def"
 #undef TB_METHOD
 
 const std::vector<MethodInfo>& registered_methods() {
-  static const std::vector<MethodInfo> all = {
+  static const std::vector<MethodInfo> all = [] {
+    std::vector<MethodInfo> m = {
 #define TB_METHOD(name) make_info_##name(),
 #include "pipeline/registration/methods.def"
 #undef TB_METHOD
-  };
+    };
+    const fs::path dir = default_method_dir();
+    for (MethodInfo& y : load_yaml_methods(dir)) {
+      for (const auto& c : m) {
+        if (c.name == y.name) {
+          throw io::DatasetError(dir / (y.name + ".yaml"),
+                                 "name: '" + y.name + "' is already a method's name");
+        }
+      }
+      m.push_back(std::move(y));
+    }
+    return m;
+  }();
   return all;
 }
 

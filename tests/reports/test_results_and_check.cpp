@@ -109,7 +109,7 @@ TEST(Results, AVersion1FileReadsWithTheAppendedColumnsEmpty) {
   // Schema 3 appended after version 2's last column.
   EXPECT_EQ(c[kResultsSchemaV2Columns - 1], "notes");
   EXPECT_EQ(c[kResultsSchemaV2Columns], "mean_model_to_ref_footprint_mm");
-  EXPECT_EQ(c.back(), "fscore_10mm_pct");
+  EXPECT_EQ(c.back(), "time_fine_right_ms");
   std::string header, row;
   for (std::size_t i = 0; i < kResultsSchemaV1Columns; ++i) {
     header += (i ? "," : "") + c[i];

@@ -1,0 +1,444 @@
+#include "pipeline/registration/core/icp_core.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <optional>
+#include <stdexcept>
+
+#include "eval/nearest.hpp"
+
+namespace tb::reg::core {
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+template <class E>
+E parse(const std::string& text, std::initializer_list<E> all, const char* what) {
+  std::string names;
+  for (const E e : all) {
+    if (text == to_string(e)) return e;
+    names += (names.empty() ? "" : ", ") + std::string(to_string(e));
+  }
+  throw std::invalid_argument(std::string(what) + " '" + text + "' (known: " + names + ")");
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+// exp of the twist (w, v) as a left update: p -> R(w) p + v.
+Eigen::Matrix4d twist(const Vec6& x) {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  const Eigen::Vector3d w = x.head<3>();
+  const double a = w.norm();
+  if (a > 0.0) T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+  T.topRightCorner<3, 1>() = x.tail<3>();
+  return T;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+struct Pair {
+  std::size_t source = 0, target = 0;
+  double distance = 0.0;
+};
+
+// The normal equations of one iteration at its pairs, and the mean robust cost there.
+struct System {
+  Mat6 H = Mat6::Zero();
+  Vec6 g = Vec6::Zero();
+  double cost = 0.0;
+};
+
+}  // namespace
+
+const char* to_string(Residual r) {
+  switch (r) {
+    case Residual::PointToPoint:
+      return "point_to_point";
+    case Residual::PointToPlane:
+      return "point_to_plane";
+    case Residual::Symmetric:
+      return "symmetric";
+    case Residual::PlaneToPlane:
+      return "plane_to_plane";
+  }
+  return "?";
+}
+const char* to_string(Kernel k) {
+  switch (k) {
+    case Kernel::None:
+      return "none";
+    case Kernel::Huber:
+      return "huber";
+    case Kernel::Cauchy:
+      return "cauchy";
+    case Kernel::Tukey:
+      return "tukey";
+    case Kernel::GemanMcClure:
+      return "geman_mcclure";
+  }
+  return "?";
+}
+const char* to_string(Solver s) {
+  return s == Solver::GaussNewton ? "gauss_newton" : "levenberg_marquardt";
+}
+Residual residual_from(const std::string& t) {
+  return parse(
+      t,
+      {Residual::PointToPoint, Residual::PointToPlane, Residual::Symmetric, Residual::PlaneToPlane},
+      "residual");
+}
+Kernel kernel_from(const std::string& t) {
+  return parse(t,
+               {Kernel::None, Kernel::Huber, Kernel::Cauchy, Kernel::Tukey, Kernel::GemanMcClure},
+               "kernel");
+}
+Solver solver_from(const std::string& t) {
+  return parse(t, {Solver::GaussNewton, Solver::LevenbergMarquardt}, "solver");
+}
+
+double kernel_weight(Kernel k, double u) {
+  const double a = std::abs(u), u2 = u * u;
+  switch (k) {
+    case Kernel::None:
+      return 1.0;
+    case Kernel::Huber:
+      return a <= 1.0 ? 1.0 : 1.0 / a;
+    case Kernel::Cauchy:
+      return 1.0 / (1.0 + u2);
+    case Kernel::Tukey:
+      return a < 1.0 ? (1.0 - u2) * (1.0 - u2) : 0.0;
+    case Kernel::GemanMcClure:
+      return 1.0 / ((1.0 + u2) * (1.0 + u2));
+  }
+  return 1.0;
+}
+
+double kernel_cost(Kernel k, double u) {
+  const double a = std::abs(u), u2 = u * u;
+  switch (k) {
+    case Kernel::None:
+      return 0.5 * u2;
+    case Kernel::Huber:
+      return a <= 1.0 ? 0.5 * u2 : a - 0.5;
+    case Kernel::Cauchy:
+      return 0.5 * std::log1p(u2);
+    case Kernel::Tukey:
+      return a < 1.0 ? (1.0 - std::pow(1.0 - u2, 3)) / 6.0 : 1.0 / 6.0;
+    case Kernel::GemanMcClure:
+      return 0.5 * u2 / (1.0 + u2);
+  }
+  return 0.5 * u2;
+}
+
+double kernel_constant(Kernel k) {
+  switch (k) {
+    case Kernel::None:
+      return 1.0;
+    case Kernel::Huber:
+      return 1.345;
+    case Kernel::Cauchy:
+      return 2.3849;
+    case Kernel::Tukey:
+      return 4.6851;
+    case Kernel::GemanMcClure:
+      return 1.0;
+  }
+  return 1.0;
+}
+
+std::vector<Eigen::Vector3d> pca_normals(const std::vector<Eigen::Vector3f>& points, int k,
+                                         std::vector<Eigen::Matrix3d>* covariances,
+                                         double covariance_epsilon) {
+  std::vector<Eigen::Vector3d> normals(points.size(), Eigen::Vector3d::Zero());
+  if (covariances) covariances->assign(points.size(), Eigen::Matrix3d::Identity());
+  if (points.empty()) return normals;
+  const eval::NearestNeighbors nn(points);
+  const auto kk = static_cast<std::size_t>(std::max(3, k));
+  const auto n = static_cast<long>(points.size());
+#pragma omp parallel
+  {
+    std::vector<std::size_t> idx(kk);
+    std::vector<float> d2(kk);
+#pragma omp for schedule(static, 256)
+    for (long i = 0; i < n; ++i) {
+      const auto pi = static_cast<std::size_t>(i);
+      const std::size_t got = nn.knn(points[pi], kk, idx.data(), d2.data());
+      if (got < 3) continue;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (std::size_t j = 0; j < got; ++j) mean += points[idx[j]].cast<double>();
+      mean /= static_cast<double>(got);
+      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+      for (std::size_t j = 0; j < got; ++j) {
+        const Eigen::Vector3d d = points[idx[j]].cast<double>() - mean;
+        C += d * d.transpose();
+      }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+      Eigen::Vector3d nrm = es.eigenvectors().col(0);
+      // Towards the camera at the origin.
+      if (nrm.dot(points[pi].cast<double>()) > 0.0) nrm = -nrm;
+      normals[pi] = nrm;
+      if (covariances) {
+        // Segal's plane covariance: variance epsilon along the normal, 1 in the plane.
+        Eigen::Matrix3d E = es.eigenvectors();
+        (*covariances)[pi] =
+            E * Eigen::Vector3d(covariance_epsilon, 1.0, 1.0).asDiagonal() * E.transpose();
+      }
+    }
+  }
+  return normals;
+}
+
+RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
+                         const cloud::ViewCloud& source, const cloud::ViewCloud& target,
+                         const Eigen::Matrix4d& T_init) {
+  RegistrationResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto elapsed_s = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  r.T_target_source = T_init;
+  if (source.size() < 6 || target.size() < 6) {
+    r.status = "failed";
+    r.reason = "failed";
+    r.message = std::string("fewer than 6 points in the ") +
+                (source.size() < 6 ? "source" : "target") + " cloud";
+    return r;
+  }
+  const bool planes = spec.residual != Residual::PointToPoint;
+  const bool gicp = spec.residual == Residual::PlaneToPlane;
+  // The sampled source, and what each part needs of both clouds, computed once.
+  std::vector<Eigen::Vector3f> src;
+  for (std::size_t i = 0; i < source.points.size();
+       i += static_cast<std::size_t>(std::max(1, p.source_stride)))
+    src.push_back(source.points[i]);
+  std::vector<Eigen::Matrix3d> cov_src, cov_tgt;
+  std::vector<Eigen::Vector3d> n_src, n_tgt;
+  const bool need_src_normals =
+      spec.residual == Residual::Symmetric || gicp || p.normal_max_angle_deg > 0.0;
+  if (need_src_normals)
+    n_src = pca_normals(src, p.normal_k, gicp ? &cov_src : nullptr, p.covariance_epsilon);
+  if (planes || p.normal_max_angle_deg > 0.0)
+    n_tgt = pca_normals(target.points, p.normal_k, gicp ? &cov_tgt : nullptr, p.covariance_epsilon);
+  const eval::NearestNeighbors tree(target.points);
+  const double max_d2 = p.max_correspondence_mm * p.max_correspondence_mm;
+  const double cos_max = std::cos(p.normal_max_angle_deg * M_PI / 180.0);
+
+  Eigen::Matrix4d T = T_init;
+  std::vector<double> costs;
+  std::vector<Eigen::Vector3d> moved(src.size()), moved_n(n_src.size());
+  std::vector<Eigen::Vector3f> moved_f(src.size());
+  std::vector<Pair> pairs;
+  std::vector<long> match(src.size());
+  std::vector<float> match_d2(src.size());
+  double lambda = -1.0;  // Levenberg-Marquardt damping, set at the first step
+  r.reason = "iterations";
+  int it = 0;
+  for (; it < p.max_iterations; ++it) {
+    if (elapsed_s() > p.time_cap_s) {
+      r.reason = "time_cap";
+      break;
+    }
+    const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+    const Eigen::Vector3d t = T.topRightCorner<3, 1>();
+    const auto n = static_cast<long>(src.size());
+#pragma omp parallel for schedule(static, 512)
+    for (long i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      moved[k] = R * src[k].cast<double>() + t;
+      moved_f[k] = moved[k].cast<float>();
+      if (!n_src.empty()) moved_n[k] = R * n_src[k];
+      float d2 = 0.0f;
+      match[k] = static_cast<long>(tree.nearest(moved_f[k], d2));
+      match_d2[k] = d2;
+    }
+    // Rejectors: distance, normals, mutual, trimming.
+    pairs.clear();
+    std::optional<eval::NearestNeighbors> back;
+    if (spec.mutual) back.emplace(moved_f);
+    for (std::size_t k = 0; k < src.size(); ++k) {
+      if (match_d2[k] > max_d2) continue;
+      const auto j = static_cast<std::size_t>(match[k]);
+      if (p.normal_max_angle_deg > 0.0 && !n_src.empty() && moved_n[k].dot(n_tgt[j]) < cos_max)
+        continue;
+      if (back) {
+        float d2 = 0.0f;
+        if (back->nearest(target.points[j], d2) != k) continue;
+      }
+      pairs.push_back({k, j, std::sqrt(static_cast<double>(match_d2[k]))});
+    }
+    if (p.trim_fraction < 1.0 && !pairs.empty()) {
+      const auto keep = std::max<std::size_t>(
+          6, static_cast<std::size_t>(std::ceil(p.trim_fraction * pairs.size())));
+      if (keep < pairs.size()) {
+        std::nth_element(pairs.begin(), pairs.begin() + static_cast<long>(keep), pairs.end(),
+                         [](const Pair& a, const Pair& b) { return a.distance < b.distance; });
+        pairs.resize(keep);
+      }
+    }
+    if (pairs.size() < 6) {
+      r.reason = "no_correspondences";
+      break;
+    }
+    // Residuals (scalar for the plane residuals, 3-vectors otherwise) and their Jacobians at
+    // the source point `a` moved by (R, t), with the pair's information matrix M for
+    // plane-to-plane.
+    const bool scalar =
+        spec.residual == Residual::PointToPlane || spec.residual == Residual::Symmetric;
+    const auto residual_of = [&](const Pair& q, const Eigen::Matrix3d& Rc, const Eigen::Vector3d& a,
+                                 Eigen::Vector3d& res, Eigen::Matrix<double, 3, 6>* J,
+                                 Eigen::Matrix3d& M) {
+      const Eigen::Vector3d b = target.points[q.target].cast<double>();
+      if (scalar) {
+        Eigen::Vector3d nrm = n_tgt[q.target];
+        if (spec.residual == Residual::Symmetric) {
+          const Eigen::Vector3d sum = Rc * n_src[q.source] + nrm;
+          if (sum.squaredNorm() > 1e-12) nrm = sum.normalized();
+        }
+        res = Eigen::Vector3d(nrm.dot(a - b), 0, 0);
+        if (J) {
+          J->setZero();
+          J->block<1, 3>(0, 0) = a.cross(nrm).transpose();
+          J->block<1, 3>(0, 3) = nrm.transpose();
+        }
+        M.setIdentity();
+        return std::abs(res.x());
+      }
+      res = a - b;
+      if (J) {
+        J->block<3, 3>(0, 0) = -skew(a);
+        J->block<3, 3>(0, 3).setIdentity();
+      }
+      if (gicp) {
+        M = (cov_tgt[q.target] + Rc * cov_src[q.source] * Rc.transpose() +
+             1e-9 * Eigen::Matrix3d::Identity())
+                .inverse();
+      } else {
+        M.setIdentity();
+      }
+      return std::sqrt(res.dot(M * res));
+    };
+    // The scale of the kernel: fixed, or from the MAD of this iteration's residual norms.
+    double scale = p.kernel_scale_mm;
+    std::vector<double> norms(pairs.size());
+    {
+      Eigen::Vector3d res;
+      Eigen::Matrix3d M;
+      for (std::size_t i = 0; i < pairs.size(); ++i)
+        norms[i] = residual_of(pairs[i], R, moved[pairs[i].source], res, nullptr, M);
+    }
+    if (spec.kernel != Kernel::None && !(scale > 0.0)) {
+      scale = kernel_constant(spec.kernel) * 1.4826 * median_of(norms);
+      if (!(scale > 1e-9)) scale = 1e-9;
+    }
+    const auto rho = [&](double d) {
+      return spec.kernel == Kernel::None ? 0.5 * d * d
+                                         : scale * scale * kernel_cost(spec.kernel, d / scale);
+    };
+    System sys;
+    {
+      Eigen::Vector3d res;
+      Eigen::Matrix<double, 3, 6> J;
+      Eigen::Matrix3d M;
+      for (std::size_t i = 0; i < pairs.size(); ++i) {
+        residual_of(pairs[i], R, moved[pairs[i].source], res, &J, M);
+        sys.cost += rho(norms[i]);
+        const double w =
+            spec.kernel == Kernel::None ? 1.0 : kernel_weight(spec.kernel, norms[i] / scale);
+        if (w == 0.0) continue;
+        if (scalar) {
+          const Vec6 j = J.row(0).transpose();
+          sys.H += w * j * j.transpose();
+          sys.g += w * j * res.x();
+        } else {
+          sys.H += w * J.transpose() * M * J;
+          sys.g += w * J.transpose() * M * res;
+        }
+      }
+      sys.cost /= static_cast<double>(pairs.size());
+    }
+    // The robust cost of this iteration's pairs under another transform.
+    const auto cost_at = [&](const Eigen::Matrix4d& Tc) {
+      const Eigen::Matrix3d Rc = Tc.topLeftCorner<3, 3>();
+      const Eigen::Vector3d tc = Tc.topRightCorner<3, 1>();
+      Eigen::Vector3d res;
+      Eigen::Matrix3d M;
+      double c = 0.0;
+      for (const Pair& q : pairs)
+        c += rho(residual_of(q, Rc, Rc * src[q.source].cast<double>() + tc, res, nullptr, M));
+      return c / static_cast<double>(pairs.size());
+    };
+    Vec6 step;
+    if (spec.solver == Solver::GaussNewton) {
+      step = sys.H.ldlt().solve(-sys.g);
+    } else {
+      // Levenberg-Marquardt: damp until the step lowers the cost of these pairs.
+      if (lambda < 0.0) lambda = 1e-4;
+      step.setZero();
+      for (int attempt = 0; attempt < 10; ++attempt) {
+        Mat6 A = sys.H;
+        A.diagonal() *= 1.0 + lambda;
+        const Vec6 trial = A.ldlt().solve(-sys.g);
+        if (trial.allFinite() && cost_at(twist(trial) * T) < sys.cost) {
+          step = trial;
+          lambda = std::max(lambda / 3.0, 1e-9);
+          break;
+        }
+        lambda *= 4.0;
+      }
+    }
+    if (!step.allFinite()) {
+      r.status = "failed";
+      r.reason = "failed";
+      r.message = "the linear system of an iteration is singular";
+      break;
+    }
+    T = twist(step) * T;
+    costs.push_back(sys.cost);
+    const double turn_deg = step.head<3>().norm() * 180.0 / M_PI;
+    if (step.tail<3>().norm() < p.step_translation_mm && turn_deg < p.step_rotation_deg) {
+      r.reason = "transform";
+      ++it;
+      break;
+    }
+    // Patience: the cost's best of the last cost_window iterations is no better, by
+    // cost_relative_change, than the best before them (a run that flickers between pair sets
+    // stops here instead of at the cap).
+    const auto w = static_cast<std::size_t>(std::max(1, p.cost_window));
+    if (p.cost_relative_change > 0.0 && costs.size() > w) {
+      const auto split = costs.end() - static_cast<long>(w);
+      const double before = *std::min_element(costs.begin(), split);
+      const double recent = *std::min_element(split, costs.end());
+      if (recent > before * (1.0 - p.cost_relative_change)) {
+        r.reason = "cost";
+        ++it;
+        break;
+      }
+    }
+  }
+  r.iterations = it;
+  if (r.ok()) {
+    r.T_target_source = T;
+    r.converged = r.reason == "transform" || r.reason == "cost";
+    r.iteration_cap_hit = r.reason == "iterations";
+    r.identity_flag = T == T_init;
+  }
+  r.time_ms = elapsed_s() * 1000.0;
+  return r;
+}
+
+}  // namespace tb::reg::core

@@ -1,0 +1,77 @@
+#pragma once
+
+// The registration core (docs/registration_core.md): ICP from small parts on Eigen + nanoflann
+// + OpenMP, no PCL. A method is a chain — correspondences on a k-d tree of the target built once
+// per registration, rejectors, a residual, a robust kernel, a Gauss-Newton or Levenberg-Marquardt
+// step on SE(3), and a termination test that says which criterion ended the run — declared in
+// YAML (pipeline/registration/methods/*.yaml).
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "pipeline/cloud/point_cloud.hpp"
+#include "pipeline/registration/result.hpp"
+
+namespace tb::reg::core {
+
+enum class Residual { PointToPoint, PointToPlane, Symmetric, PlaneToPlane };
+enum class Kernel { None, Huber, Cauchy, Tukey, GemanMcClure };
+enum class Solver { GaussNewton, LevenbergMarquardt };
+
+const char* to_string(Residual r);
+const char* to_string(Kernel k);
+const char* to_string(Solver s);
+// Parse the YAML spelling (point_to_plane, tukey, gauss_newton, ...); throws
+// std::invalid_argument listing the choices.
+Residual residual_from(const std::string& text);
+Kernel kernel_from(const std::string& text);
+Solver solver_from(const std::string& text);
+
+// The structure of a chain (what the YAML names).
+struct ChainSpec {
+  Residual residual = Residual::PointToPlane;
+  Kernel kernel = Kernel::None;
+  Solver solver = Solver::GaussNewton;
+  bool mutual = false;  // rejector: only mutual nearest neighbours are pairs
+};
+
+// The numbers of a chain (the method's parameters, overridable with --param / params:).
+struct ChainParams {
+  double max_correspondence_mm = 20.0;  // rejector: pairs farther apart are dropped
+  double trim_fraction = 1.0;           // rejector: keep this share of the nearest pairs
+  double normal_max_angle_deg = 0.0;    // rejector: normals further apart are dropped (0: off)
+  double kernel_scale_mm = 0.0;         // the kernel's scale; 0: its constant x 1.4826 MAD
+  int max_iterations = 100;
+  double step_translation_mm = 1e-3;   // stop when a step moves less than this ...
+  double step_rotation_deg = 1e-3;     // ... and turns less than this
+  int cost_window = 3;                 // stop when the robust cost changed by less than
+  double cost_relative_change = 1e-6;  // this fraction over the last cost_window steps (0: off)
+  double time_cap_s = 30.0;
+  int source_stride = 3;             // every n-th source point takes part
+  int normal_k = 20;                 // neighbours of the PCA normals (and GICP's covariances)
+  double covariance_epsilon = 1e-3;  // GICP: the plane covariance's normal variance (Segal)
+};
+
+// The robust kernel's weight w(u) = psi(u) / u and cost rho(u) at u = residual / scale.
+double kernel_weight(Kernel k, double u);
+double kernel_cost(Kernel k, double u);
+// The tuning constant that scales 1.4826 MAD when kernel_scale_mm is 0 (95 % efficiency under
+// Gaussian noise: Huber 1.345, Cauchy 2.3849, Tukey 4.6851, Geman-McClure 1).
+double kernel_constant(Kernel k);
+
+// Registers `source` into `target` from T_init (T_target_source). Reasons: transform (the step
+// fell below both step limits), cost (the robust cost stopped improving), iterations, time_cap,
+// no_correspondences (fewer than 6 pairs), failed. Fitness and inlier RMS are left to the caller
+// (reg::score_result). Never throws on bad data.
+RegistrationResult align(const ChainSpec& spec, const ChainParams& params,
+                         const cloud::ViewCloud& source, const cloud::ViewCloud& target,
+                         const Eigen::Matrix4d& T_init);
+
+// PCA normals over k neighbours, turned towards the camera at the cloud's origin; a point with
+// fewer than 3 neighbours gets a zero normal.
+std::vector<Eigen::Vector3d> pca_normals(const std::vector<Eigen::Vector3f>& points, int k,
+                                         std::vector<Eigen::Matrix3d>* covariances = nullptr,
+                                         double covariance_epsilon = 1e-3);
+
+}  // namespace tb::reg::core

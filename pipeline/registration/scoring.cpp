@@ -1,0 +1,31 @@
+#include "pipeline/registration/scoring.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "eval/nearest.hpp"
+
+namespace tb::reg {
+
+void score_result(const cloud::ViewCloud& source, const cloud::ViewCloud& target,
+                  double max_corr_mm, RegistrationResult& r) {
+  if (target.points.empty() || source.points.empty()) return;
+  const eval::NearestNeighbors nn(target.points);
+  const Eigen::Matrix3f R = r.T_target_source.topLeftCorner<3, 3>().cast<float>();
+  const Eigen::Vector3f t = r.T_target_source.topRightCorner<3, 1>().cast<float>();
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const auto& p : source.points) {
+    float d2 = 0.0f;
+    nn.nearest(R * p + t, d2);
+    if (d2 <= max_corr_mm * max_corr_mm) {
+      sum += d2;
+      ++n;
+    }
+  }
+  r.fitness = n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+  r.inlier_rms_mm =
+      n > 0 ? std::sqrt(sum / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace tb::reg
