@@ -466,8 +466,9 @@ CompareOutcome compare_runs(const CompareOptions& o) {
             fmt::format("{}{} {:.2f}", ranks.empty() ? "" : ", ", f.methods[i], f.average_ranks[i]);
       }
       s += fmt::format(
-          "  Friedman {}: chi2 {:.2f}, p {}, {} patients; average ranks {}{}\n", f.metric,
-          f.chi_square, p_text(f.p_value), f.blocks, ranks,
+          "  Friedman {}: chi2 {:.2f}, p {}, {} {}; average ranks {}{}\n", f.metric, f.chi_square,
+          p_text(f.p_value), f.blocks, o.by == "all" ? "patient x scenario blocks" : "patients",
+          ranks,
           f.critical_difference ? fmt::format("; Nemenyi CD {:.2f}", *f.critical_difference) : "");
     }
   }

@@ -14,10 +14,12 @@ void score_result(const cloud::ViewCloud& source, const cloud::ViewCloud& target
   const Eigen::Matrix3f R = r.T_target_source.topLeftCorner<3, 3>().cast<float>();
   const Eigen::Vector3f t = r.T_target_source.topRightCorner<3, 1>().cast<float>();
   double sum = 0.0;
-  std::size_t n = 0;
-  for (const auto& p : source.points) {
+  long n = 0;
+  const auto count = static_cast<long>(source.points.size());
+#pragma omp parallel for reduction(+ : sum, n) schedule(static, 1024)
+  for (long i = 0; i < count; ++i) {
     float d2 = 0.0f;
-    nn.nearest(R * p + t, d2);
+    nn.nearest(R * source.points[static_cast<std::size_t>(i)] + t, d2);
     if (d2 <= max_corr_mm * max_corr_mm) {
       sum += d2;
       ++n;

@@ -1,5 +1,6 @@
-// Each registration method on a fixed pair of clouds: the front of a phantom torso (about 28,000
-// points) against itself moved by 4° and 6.9 mm (tests/support/torso_cloud), default profile.
+// Each registered method (the C++ ones and the YAML ones of the core) on a fixed pair of clouds:
+// the front of a phantom torso (about 28,000 points) against itself moved by 4° and 6.9 mm
+// (tests/support/torso_cloud), default profile.
 #include <benchmark/benchmark.h>
 
 #include "pipeline/registration/method.hpp"
@@ -22,11 +23,16 @@ void BM_Method(benchmark::State& state, const std::string& name) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_Method, M1, std::string("M1"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Method, M2, std::string("M2"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Method, M3, std::string("M3"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Method, M4, std::string("M4"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Method, M5, std::string("M5"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Method, SYM, std::string("SYM"))->Unit(benchmark::kMillisecond)->UseRealTime();
-
-BENCHMARK_MAIN();
+// Every registered method: the C++ ones and the YAML ones of the core.
+int main(int argc, char** argv) {
+  for (const auto& info : tb::reg::registered_methods()) {
+    benchmark::RegisterBenchmark(("BM_Method/" + info.name).c_str(), BM_Method, info.name)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

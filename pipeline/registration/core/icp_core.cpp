@@ -161,45 +161,67 @@ double kernel_constant(Kernel k) {
   return 1.0;
 }
 
+namespace {
+
+// The PCA normal at points[i] (towards the camera at the origin) from its k nearest neighbours
+// in `tree` (built over `points`), and Segal's plane covariance there: variance epsilon along the
+// normal, 1 in the plane. False (zero normal) with fewer than 3 neighbours.
+bool pca_at(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vector3f>& points,
+            std::size_t i, std::size_t k, double epsilon, std::size_t* idx, float* d2,
+            Eigen::Vector3d& normal, Eigen::Matrix3d* covariance) {
+  const std::size_t got = tree.knn(points[i], k, idx, d2);
+  normal.setZero();
+  if (got < 3) return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t j = 0; j < got; ++j) mean += points[idx[j]].cast<double>();
+  mean /= static_cast<double>(got);
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (std::size_t j = 0; j < got; ++j) {
+    const Eigen::Vector3d d = points[idx[j]].cast<double>() - mean;
+    C += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(C);  // closed form for 3 x 3: several times faster than the iterative solver
+  normal = es.eigenvectors().col(0);
+  if (normal.dot(points[i].cast<double>()) > 0.0) normal = -normal;
+  if (covariance) {
+    const Eigen::Matrix3d E = es.eigenvectors();
+    *covariance = E * Eigen::Vector3d(epsilon, 1.0, 1.0).asDiagonal() * E.transpose();
+  }
+  return true;
+}
+
+// Normals (and covariances) of the points `which` of a cloud, in parallel.
+void normals_of(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vector3f>& points,
+                const std::vector<std::size_t>& which, int k, double epsilon,
+                std::vector<Eigen::Vector3d>& normals, std::vector<Eigen::Matrix3d>* covariances) {
+  const auto kk = static_cast<std::size_t>(std::max(3, k));
+  const auto n = static_cast<long>(which.size());
+#pragma omp parallel
+  {
+    std::vector<std::size_t> idx(kk);
+    std::vector<float> d2(kk);
+#pragma omp for schedule(static, 256)
+    for (long w = 0; w < n; ++w) {
+      const std::size_t i = which[static_cast<std::size_t>(w)];
+      pca_at(tree, points, i, kk, epsilon, idx.data(), d2.data(), normals[i],
+             covariances ? &(*covariances)[i] : nullptr);
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector3d> pca_normals(const std::vector<Eigen::Vector3f>& points, int k,
                                          std::vector<Eigen::Matrix3d>* covariances,
                                          double covariance_epsilon) {
   std::vector<Eigen::Vector3d> normals(points.size(), Eigen::Vector3d::Zero());
   if (covariances) covariances->assign(points.size(), Eigen::Matrix3d::Identity());
   if (points.empty()) return normals;
-  const eval::NearestNeighbors nn(points);
-  const auto kk = static_cast<std::size_t>(std::max(3, k));
-  const auto n = static_cast<long>(points.size());
-#pragma omp parallel
-  {
-    std::vector<std::size_t> idx(kk);
-    std::vector<float> d2(kk);
-#pragma omp for schedule(static, 256)
-    for (long i = 0; i < n; ++i) {
-      const auto pi = static_cast<std::size_t>(i);
-      const std::size_t got = nn.knn(points[pi], kk, idx.data(), d2.data());
-      if (got < 3) continue;
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (std::size_t j = 0; j < got; ++j) mean += points[idx[j]].cast<double>();
-      mean /= static_cast<double>(got);
-      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-      for (std::size_t j = 0; j < got; ++j) {
-        const Eigen::Vector3d d = points[idx[j]].cast<double>() - mean;
-        C += d * d.transpose();
-      }
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-      Eigen::Vector3d nrm = es.eigenvectors().col(0);
-      // Towards the camera at the origin.
-      if (nrm.dot(points[pi].cast<double>()) > 0.0) nrm = -nrm;
-      normals[pi] = nrm;
-      if (covariances) {
-        // Segal's plane covariance: variance epsilon along the normal, 1 in the plane.
-        Eigen::Matrix3d E = es.eigenvectors();
-        (*covariances)[pi] =
-            E * Eigen::Vector3d(covariance_epsilon, 1.0, 1.0).asDiagonal() * E.transpose();
-      }
-    }
-  }
+  const eval::NearestNeighbors tree(points);
+  std::vector<std::size_t> all(points.size());
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  normals_of(tree, points, all, k, covariance_epsilon, normals, covariances);
   return normals;
 }
 
@@ -221,20 +243,39 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
   }
   const bool planes = spec.residual != Residual::PointToPoint;
   const bool gicp = spec.residual == Residual::PlaneToPlane;
-  // The sampled source, and what each part needs of both clouds, computed once.
-  std::vector<Eigen::Vector3f> src;
+  // The sampled source, and what each part needs of both clouds: the source's normals at its
+  // sampled points (from all its points), the target's where a pair needs them, each once.
+  std::vector<std::size_t> sampled;
   for (std::size_t i = 0; i < source.points.size();
        i += static_cast<std::size_t>(std::max(1, p.source_stride)))
-    src.push_back(source.points[i]);
-  std::vector<Eigen::Matrix3d> cov_src, cov_tgt;
-  std::vector<Eigen::Vector3d> n_src, n_tgt;
+    sampled.push_back(i);
+  std::vector<Eigen::Vector3f> src;
+  src.reserve(sampled.size());
+  for (const std::size_t i : sampled) src.push_back(source.points[i]);
   const bool need_src_normals =
       spec.residual == Residual::Symmetric || gicp || p.normal_max_angle_deg > 0.0;
-  if (need_src_normals)
-    n_src = pca_normals(src, p.normal_k, gicp ? &cov_src : nullptr, p.covariance_epsilon);
-  if (planes || p.normal_max_angle_deg > 0.0)
-    n_tgt = pca_normals(target.points, p.normal_k, gicp ? &cov_tgt : nullptr, p.covariance_epsilon);
+  const bool need_tgt_normals = planes || p.normal_max_angle_deg > 0.0;
+  std::vector<Eigen::Matrix3d> cov_src, cov_tgt;
+  std::vector<Eigen::Vector3d> n_src, n_tgt;
+  if (need_src_normals) {
+    const eval::NearestNeighbors source_tree(source.points);
+    std::vector<Eigen::Vector3d> all_n(source.points.size());
+    std::vector<Eigen::Matrix3d> all_c(gicp ? source.points.size() : 0);
+    normals_of(source_tree, source.points, sampled, p.normal_k, p.covariance_epsilon, all_n,
+               gicp ? &all_c : nullptr);
+    for (const std::size_t i : sampled) {
+      n_src.push_back(all_n[i]);
+      if (gicp) cov_src.push_back(all_c[i]);
+    }
+  }
   const eval::NearestNeighbors tree(target.points);
+  std::vector<char> tgt_done;
+  if (need_tgt_normals) {
+    n_tgt.assign(target.points.size(), Eigen::Vector3d::Zero());
+    if (gicp) cov_tgt.assign(target.points.size(), Eigen::Matrix3d::Identity());
+    tgt_done.assign(target.points.size(), 0);
+  }
+  std::vector<std::size_t> wanted;
   const double max_d2 = p.max_correspondence_mm * p.max_correspondence_mm;
   const double cos_max = std::cos(p.normal_max_angle_deg * M_PI / 180.0);
 
@@ -265,6 +306,18 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       float d2 = 0.0f;
       match[k] = static_cast<long>(tree.nearest(moved_f[k], d2));
       match_d2[k] = d2;
+    }
+    if (need_tgt_normals) {
+      wanted.clear();
+      for (std::size_t k = 0; k < src.size(); ++k) {
+        const auto j = static_cast<std::size_t>(match[k]);
+        if (match_d2[k] <= max_d2 && !tgt_done[j]) {
+          tgt_done[j] = 1;
+          wanted.push_back(j);
+        }
+      }
+      normals_of(tree, target.points, wanted, p.normal_k, p.covariance_epsilon, n_tgt,
+                 gicp ? &cov_tgt : nullptr);
     }
     // Rejectors: distance, normals, mutual, trimming.
     pairs.clear();

@@ -48,8 +48,8 @@ struct ChainParams {
   int cost_window = 3;                 // stop when the robust cost changed by less than
   double cost_relative_change = 1e-6;  // this fraction over the last cost_window steps (0: off)
   double time_cap_s = 30.0;
-  int source_stride = 3;             // every n-th source point takes part
-  int normal_k = 20;                 // neighbours of the PCA normals (and GICP's covariances)
+  int source_stride = 6;  // every n-th source point takes part (chosen on thesis7: README)
+  int normal_k = 20;      // neighbours of the PCA normals (and GICP's covariances)
   double covariance_epsilon = 1e-3;  // GICP: the plane covariance's normal variance (Segal)
 };
 

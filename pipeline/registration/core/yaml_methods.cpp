@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 
 #include "pipeline/io/errors.hpp"
@@ -38,8 +39,12 @@ class CoreMethod : public Method {
   CoreMethod(core::ChainSpec spec, core::ChainParams params) : spec_(spec), params_(params) {}
   RegistrationResult align(const cloud::ViewCloud& source, const cloud::ViewCloud& target,
                            const Eigen::Matrix4d& T_init) const override {
+    const auto t0 = std::chrono::steady_clock::now();
     RegistrationResult r = core::align(spec_, params_, source, target, T_init);
     if (r.ok()) score_result(source, target, params_.max_correspondence_mm, r);
+    // The time includes the scoring, as the PCL methods' does.
+    r.time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return r;
   }
 
