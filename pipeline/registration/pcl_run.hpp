@@ -20,8 +20,8 @@
 
 #include "eval/nearest.hpp"
 #include "pipeline/registration/method.hpp"
-#include "pipeline/registration/scoring.hpp"
 #include "pipeline/registration/nanoflann_search.hpp"
+#include "pipeline/registration/scoring.hpp"
 
 namespace tb::reg::detail {
 
