@@ -1,12 +1,19 @@
 #!/usr/bin/env bash
 # Renders a report.html in headless Chromium (Debian's `chromium`, installed when missing) and
-# fails when the page does not load or any image in it does not: prints how many loaded.
+# fails (exit 1) when the page does not load or any image in it does not: prints how many loaded.
 # Usage: scripts/check-report.sh RUN/report.html
 set -euo pipefail
 report="${1:?usage: check-report.sh REPORT.html}"
 [ -f "$report" ] || { echo "check-report: $report: no such file" >&2; exit 1; }
+# Exit 3 when no headless chromium can be had here (test.sh then says it skipped the check).
 if ! command -v chromium >/dev/null 2>&1; then
-  "$(dirname "${BASH_SOURCE[0]}")/install-deps.sh" chromium
+  "$(dirname "${BASH_SOURCE[0]}")/install-deps.sh" chromium || true
+fi
+chrome=(chromium --headless --no-sandbox --disable-gpu --allow-file-access-from-files)
+if ! command -v chromium >/dev/null 2>&1 ||
+  ! timeout 120 "${chrome[@]}" --dump-dom about:blank 2>/dev/null | grep -q "<html"; then
+  echo "check-report: no working headless chromium (Debian's chromium): not checked" >&2
+  exit 3
 fi
 dir="$(cd "$(dirname "$report")" && pwd)"
 name="$(basename "$report")"
@@ -28,8 +35,8 @@ document.getElementById('f').onload = function () {
 };
 </script></body></html>
 HTML
-dom="$(timeout 120 chromium --headless --no-sandbox --disable-gpu --allow-file-access-from-files \
-  --virtual-time-budget=15000 --dump-dom "file://$wrapper" 2>/dev/null || true)"
+dom="$(timeout 120 "${chrome[@]}" --virtual-time-budget=15000 --dump-dom "file://$wrapper" \
+  2>/dev/null || true)"
 result="$(printf '%s\n' "$dom" | sed -n 's/.*\(RESULT [^<]*\).*/\1/p' | head -n 1)"
 if [ -z "$result" ]; then
   echo "check-report: $report did not render in headless chromium" >&2

@@ -30,6 +30,13 @@ fi
 run="$build_dir/runs/ci"
 "$tb" sweep --dataset "$dataset" --sweep ci --out "$run" --jobs "$(nproc)" --fresh --no-models
 "$tb" report --run "$run" >/dev/null
-"$root/scripts/check-report.sh" "$run/report.html"  # renders in headless chromium, every image
+# The report renders in headless chromium with every image; a machine without chromium skips it.
+rc=0
+"$root/scripts/check-report.sh" "$run/report.html" || rc=$?
+if [ "$rc" -eq 3 ]; then
+  echo "test: the report's render check was skipped (no headless chromium)"
+elif [ "$rc" -ne 0 ]; then
+  exit "$rc"
+fi
 "$tb" check --run "$run" --baseline "$root/reports/baselines/ci.yaml"
 "$root/scripts/gate-test.sh" "$dataset"  # the gate fails injected regressions, passes a rerun
