@@ -134,10 +134,12 @@ void write_cd_diagram(const fs::path& file, const FriedmanRow& f) {
       "font-family=\"sans-serif\" font-size=\"13\">\n<rect width=\"100%\" height=\"100%\" "
       "fill=\"white\"/>\n",
       width, height);
-  s += fmt::format("<text x=\"{:.0f}\" y=\"16\" font-size=\"14\">{}</text>\n", left - 100,
-                   xml_escape(fmt::format("{} · {}: average ranks over {} patients (1 = best); "
-                                          "Friedman p = {}",
-                                          f.scenario, f.metric, f.blocks, p_text(f.p_value))));
+  s += fmt::format(
+      "<text x=\"{:.0f}\" y=\"16\" font-size=\"14\">{}</text>\n", left - 100,
+      xml_escape(fmt::format("{} · {}: average ranks over {} {} (1 = best); "
+                             "Friedman p = {}",
+                             f.scenario, f.metric, f.blocks,
+                             f.scenario == "all" ? "blocks" : "patients", p_text(f.p_value))));
   s += fmt::format(
       "<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" "
       "stroke=\"black\"/>\n",
