@@ -1,5 +1,6 @@
 #include "pipeline/io/calibration.hpp"
 
+#include <algorithm>
 #include <iomanip>
 #include <sstream>
 
@@ -28,14 +29,32 @@ Intrinsics read_intrinsics(const YAML::Node& root, const std::string& name,
   return k;
 }
 
+// Plausible ranges (the bound is in every message): an image up to 8192 px a side; focal lengths
+// from 0.1 to 100 times the image's larger side (fields of view from ~160 deg down to ~0.6 deg);
+// the principal point within the image, give or take its size; distortion coefficients within
+// +-100 (a Kinect's are below 2). Beyond them a later stage would index far outside its images.
 void validate_intrinsics(const Intrinsics& k, const std::string& name,
                          const std::filesystem::path& file) {
-  if (k.width <= 0 || k.height <= 0 || k.width > 20000 || k.height > 20000) {
+  constexpr int kMaxSide = 8192;
+  if (k.width <= 0 || k.height <= 0 || k.width > kMaxSide || k.height > kMaxSide) {
     throw DatasetError(file, name + ": image size " + std::to_string(k.width) + "x" +
-                                 std::to_string(k.height) + " is not plausible");
+                                 std::to_string(k.height) + " is outside 1.." +
+                                 std::to_string(kMaxSide) + " a side");
   }
-  if (k.fx <= 0.0 || k.fy <= 0.0) {
-    throw DatasetError(file, name + ": focal lengths fx, fy must be positive");
+  const double side = std::max(k.width, k.height);
+  const auto range = [&](const char* key, double v, double lo, double hi, const char* why) {
+    if (!(v >= lo && v <= hi)) {
+      throw DatasetError(file, name + "." + key + ": " + shortest(v) + " is outside [" +
+                                   shortest(lo) + ", " + shortest(hi) + "] (" + why + ")");
+    }
+  };
+  range("fx", k.fx, 0.1 * side, 100.0 * side, "0.1 to 100 times the image's larger side");
+  range("fy", k.fy, 0.1 * side, 100.0 * side, "0.1 to 100 times the image's larger side");
+  range("cx", k.cx, -k.width, 2.0 * k.width, "the image's width, give or take its width");
+  range("cy", k.cy, -k.height, 2.0 * k.height, "the image's height, give or take its height");
+  for (std::size_t i = 0; i < k.distortion.size(); ++i) {
+    range(("distortion[" + std::to_string(i) + "]").c_str(), k.distortion[i], -100.0, 100.0,
+          "k1 k2 p1 p2 k3 of a real lens are far smaller");
   }
 }
 
@@ -57,7 +76,12 @@ void emit_intrinsics(std::ostringstream& out, const char* name, const Intrinsics
 void Calibration::validate(const std::filesystem::path& file) const {
   validate_intrinsics(depth, "depth", file);
   validate_intrinsics(color, "color", file);
-  if (!(depth_unit_mm > 0.0)) throw DatasetError(file, "depth_unit_mm must be positive");
+  // 0.1 um to 10 mm per depth unit: millimetres (1), 0.1 mm (0.1), metres as float would be
+  // 1000 per unit and are converted on import instead.
+  if (!(depth_unit_mm >= 1e-4 && depth_unit_mm <= 10.0)) {
+    throw DatasetError(
+        file, "depth_unit_mm: " + shortest(depth_unit_mm) + " is outside [0.0001, 10] mm per unit");
+  }
   check_rigid(T_color_depth, file, "T_color_depth");
 }
 

@@ -147,6 +147,43 @@ std::vector<Damage> damages() {
          return p.calibration_yaml;
        },
        "not a finite number"},
+      // Plausible ranges: each of these once crashed or hung a later stage (issue #19).
+      {"principal_point_outside",
+       [](const PatientPaths& p) {
+         replace_in_file(p.calibration_yaml, "cx: 339.308", "cx: 1e300");
+         return p.calibration_yaml;
+       },
+       "depth.cx: 1e+300 is outside [-640, 1280]"},
+      {"focal_length_implausible",
+       [](const PatientPaths& p) {
+         replace_in_file(p.calibration_yaml, "fx: 594.214", "fx: 1e9");
+         return p.calibration_yaml;
+       },
+       "depth.fx: 1e+09 is outside [64, 64000]"},
+      {"depth_unit_huge",
+       [](const PatientPaths& p) {
+         replace_in_file(p.calibration_yaml, "depth_unit_mm: 1", "depth_unit_mm: 1e300");
+         return p.calibration_yaml;
+       },
+       "depth_unit_mm: 1e+300 is outside [0.0001, 10]"},
+      {"depth_unit_tiny",
+       [](const PatientPaths& p) {
+         replace_in_file(p.calibration_yaml, "depth_unit_mm: 1", "depth_unit_mm: 1e-300");
+         return p.calibration_yaml;
+       },
+       "depth_unit_mm: 1e-300 is outside [0.0001, 10]"},
+      {"distortion_implausible",
+       [](const PatientPaths& p) {
+         replace_in_file(p.calibration_yaml, "distortion: [-0.26386", "distortion: [1e30");
+         return p.calibration_yaml;
+       },
+       "depth.distortion[0]: 1e+30 is outside [-100, 100]"},
+      {"image_too_large",
+       [](const PatientPaths& p) {
+         replace_in_file(p.calibration_yaml, "width: 640", "width: 60000");
+         return p.calibration_yaml;
+       },
+       "image size 60000x480 is outside 1..8192 a side"},
       {"non_rigid",
        [](const PatientPaths& p) {
          Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
