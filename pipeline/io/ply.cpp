@@ -352,9 +352,35 @@ void skip_element(BodyReader& r, const Element& e) {
 
 }  // namespace
 
+namespace {
+
+// The declared counts must fit the file before anything is allocated for them: a record takes
+// at least its scalars' bytes (binary) or two characters per property (ASCII: a digit and a
+// separator). A header claiming billions of vertices is refused here instead of ending in
+// std::bad_alloc.
+void check_declared_counts(const Header& h, std::size_t body_bytes,
+                           const std::filesystem::path& file) {
+  long double need = 0.0L;
+  for (const Element& e : h.elements) {
+    std::size_t per = 0;
+    for (const Property& p : e.properties) {
+      per += h.encoding == Encoding::Ascii ? 2 : type_size(p.is_list ? p.count_type : p.type);
+    }
+    need += static_cast<long double>(e.count) * static_cast<long double>(per);
+    if (need > static_cast<long double>(body_bytes)) {
+      throw DatasetError(file, "truncated PLY: element '" + e.name + "' declares " +
+                                   std::to_string(e.count) + " records, more than the " +
+                                   std::to_string(body_bytes) + " bytes after the header can hold");
+    }
+  }
+}
+
+}  // namespace
+
 Mesh read_ply(const std::filesystem::path& file) {
   const std::vector<unsigned char> bytes = read_file_bytes(file);
   const Header h = parse_header(bytes, file);
+  check_declared_counts(h, bytes.size() - std::min(bytes.size(), h.body_offset), file);
   BodyReader reader(bytes, h.body_offset, h.encoding, file);
   Mesh m;
   bool have_vertices = false;

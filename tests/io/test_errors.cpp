@@ -208,6 +208,15 @@ std::vector<Damage> damages() {
          return p.reference_ply;
        },
        "truncated"},
+      {"ply_count_beyond_the_file",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply,
+                   "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n"
+                   "property float x\nproperty float y\nproperty float z\nend_header\n"
+                   "0123456789ab");
+         return p.reference_ply;
+       },
+       "declares 4000000000 records, more than the 12 bytes"},
       {"mask_size",
        [](const PatientPaths& p) {
          cv::imwrite(p.mask("rPC_L").string(), cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)));
