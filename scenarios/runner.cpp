@@ -1,13 +1,17 @@
 #include "scenarios/runner.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <omp.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <deque>
 #include <fstream>
@@ -167,6 +171,45 @@ std::string now_text() {
   return buf;
 }
 
+// One writer per run folder: an exclusive flock on OUT/.lock, held for the sweep's life (the
+// kernel drops it when the process ends, however it ends). A second sweep on the folder is
+// refused, naming the holder's pid, before it touches results.csv.
+class RunLock {
+ public:
+  explicit RunLock(const fs::path& dir) : file_(dir / ".lock") {
+    fd_ = ::open(file_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+      throw std::runtime_error(file_.string() +
+                               ": cannot open the run's lock file: " + std::strerror(errno));
+    }
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      char buf[32] = {};
+      const ssize_t n = ::pread(fd_, buf, sizeof(buf) - 1, 0);
+      ::close(fd_);
+      fd_ = -1;
+      std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
+      while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
+      throw std::runtime_error(dir.string() + ": another sweep (pid " +
+                               (holder.empty() ? std::string("unknown") : holder) +
+                               ") is writing this run folder; wait for it to end, or choose "
+                               "another --out");
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {
+      // The lock holds all the same; only the pid in the message of a refused sweep is lost.
+    }
+  }
+  ~RunLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  fs::path file_;
+  int fd_ = -1;
+};
+
 class Runner {
  public:
   explicit Runner(const SweepOptions& o) : o_(o), c_(o.config) {}
@@ -190,6 +233,7 @@ class Runner {
   std::vector<std::string> patients_;
   std::vector<reg::MethodConfig> method_configs_;
   std::string hash_, revision_;
+  std::unique_ptr<RunLock> lock_;
   fs::path results_file_;
   std::set<std::string> done_keys_;
   struct Group {
@@ -250,6 +294,7 @@ void Runner::plan() {
 
 void Runner::open_results() {
   fs::create_directories(o_.out);
+  lock_ = std::make_unique<RunLock>(o_.out);
   results_file_ = o_.out / "results.csv";
   std::vector<ResultRow> kept;
   if (fs::exists(results_file_)) {

@@ -1,8 +1,11 @@
 // The sweep definition's validation, and the runner end to end on two short synthetic patients,
 // one of them with a corrupt frame: failed rows for that patient only, and a resumed run that
 // equals an uninterrupted one.
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <fstream>
 
@@ -207,6 +210,21 @@ TEST_F(SweepFile, ACorruptPatientFailsAloneAndAResumedRunEqualsAnUninterruptedOn
   EXPECT_EQ(comparable(dir / "resumed" / "results.csv"), comparable(dir / "full" / "results.csv"));
   // Resuming a finished run computes nothing.
   EXPECT_EQ(sweep::run_sweep(again).computed, 0);
+}
+
+TEST_F(SweepFile, ASecondSweepOnTheSameFolderIsRefusedNamingTheHolder) {
+  // Another sweep holds the folder's lock (flock conflicts between two opens, even in one
+  // process): this one is refused before it writes anything.
+  write_text(file, kSweep);
+  fs::create_directories(dir / "out");
+  const int fd = ::open((dir / "out" / ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  ASSERT_EQ(::write(fd, "4242\n", 5), 5);
+  const std::string e = error_of([&] { sweep::run_sweep(options(file, dir / "out", 1)); });
+  EXPECT_NE(e.find("another sweep (pid 4242) is writing this run folder"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(dir / "out" / "results.csv"));
+  ::close(fd);
 }
 
 TEST_F(SweepFile, FortyFramesRunS2WithAnAdaptedSigmaSaidInTheResults) {
