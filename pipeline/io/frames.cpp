@@ -18,7 +18,15 @@ FrameListing scan_frames(const std::filesystem::path& dir,
   // Sorted names make the report deterministic (which of two duplicates is named, and the order).
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-    if (entry.is_regular_file()) files.push_back(entry.path());
+    // With an error code: a symlink loop or a dangling link is a problem of that file, not an
+    // exception that ends the listing.
+    std::error_code entry_ec;
+    const bool regular = entry.is_regular_file(entry_ec);
+    if (entry_ec) {
+      out.problems.push_back({entry.path(), "cannot be read: " + entry_ec.message()});
+    } else if (regular) {
+      files.push_back(entry.path());
+    }
   }
   std::sort(files.begin(), files.end());
   std::map<std::int64_t, std::filesystem::path> seen;

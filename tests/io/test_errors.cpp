@@ -217,6 +217,13 @@ std::vector<Damage> damages() {
          return p.reference_ply;
        },
        "declares 4000000000 records, more than the 12 bytes"},
+      {"symlink_loop",
+       [](const PatientPaths& p) {
+         fs::create_symlink("loop_b.png", p.depth_dir / "loop_a.png");
+         fs::create_symlink("loop_a.png", p.depth_dir / "loop_b.png");
+         return p.depth_dir / "loop_a.png";
+       },
+       "cannot be read: Too many levels of symbolic links"},
       {"mask_size",
        [](const PatientPaths& p) {
          cv::imwrite(p.mask("rPC_L").string(), cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)));
