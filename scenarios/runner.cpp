@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -234,6 +235,8 @@ class Runner {
   std::vector<reg::MethodConfig> method_configs_;
   std::string hash_, revision_;
   std::unique_ptr<RunLock> lock_;
+  std::atomic<bool> stopping_{false};  // an append failed: no more groups, no more rows
+  std::string write_error_;
   fs::path results_file_;
   std::set<std::string> done_keys_;
   struct Group {
@@ -388,8 +391,21 @@ ResultRow Runner::row_for(const std::string& patient, std::size_t scenario,
 
 void Runner::finish(ResultRow row, double seconds) {
   std::lock_guard<std::mutex> lock(out_mutex_);
+  if (stopping_) return;
+  errno = 0;
   results_ << reports::results_line(row);
   results_.flush();
+  if (!results_) {
+    // A row that did not reach the disk (full, or an I/O error) is not finished: the sweep
+    // stops here, and --resume continues it once the disk has room (a torn line is dropped).
+    const int err = errno != 0 ? errno : EIO;
+    write_error_ = results_file_.string() + ": cannot append the row of " + row.key() + ": " +
+                   std::strerror(err) + "; the sweep stopped, the rows before it are kept (" +
+                   "run it again with --resume)";
+    stopping_ = true;
+    log(write_error_);
+    return;
+  }
   ++done_;
   ++outcome_.computed;
   const std::string status = row.text("status");
@@ -501,7 +517,7 @@ void Runner::worker() {
     Group g;
     {
       std::lock_guard<std::mutex> lock(queue_mutex_);
-      if (queue_.empty()) return;
+      if (queue_.empty() || stopping_) return;
       g = std::move(queue_.front());
       queue_.pop_front();
     }
@@ -559,6 +575,7 @@ SweepOutcome Runner::run() {
   for (int j = 0; j < std::max(1, o_.jobs); ++j) workers.emplace_back([this] { worker(); });
   for (auto& w : workers) w.join();
   results_.close();
+  if (stopping_) throw std::runtime_error(write_error_);
   // Sweep order, so that the file does not depend on which worker finished first.
   std::vector<ResultRow> rows = reports::read_results(results_file_, true);
   std::map<std::string, std::size_t> order;

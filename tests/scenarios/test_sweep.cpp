@@ -5,8 +5,10 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <fstream>
 
 #include "ground_truth/synth.hpp"
@@ -225,6 +227,34 @@ TEST_F(SweepFile, ASecondSweepOnTheSameFolderIsRefusedNamingTheHolder) {
   EXPECT_NE(e.find("another sweep (pid 4242) is writing this run folder"), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(dir / "out" / "results.csv"));
   ::close(fd);
+}
+
+TEST_F(SweepFile, AFailedAppendStopsTheSweepAndResumeCompletesIt) {
+  // A file-size limit just above results.csv's header makes the first row's append fail as a
+  // full disk would: the sweep stops with the error, naming the file, and counts nothing more
+  // as finished; resumed without the limit it ends equal to an uninterrupted run.
+  write_text(file, kSweep);
+  const sweep::SweepOutcome full = sweep::run_sweep(options(file, dir / "full", 1));
+  ASSERT_EQ(full.computed, 4);
+  const auto header = static_cast<rlim_t>(reports::results_header_line().size());
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  const auto previous = std::signal(SIGXFSZ, SIG_IGN);  // the write fails with EFBIG instead
+  rlimit small = old;
+  small.rlim_cur = header + 200;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  const std::string e = error_of([&] { sweep::run_sweep(options(file, dir / "cut", 1)); });
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &old), 0);
+  std::signal(SIGXFSZ, previous);
+  EXPECT_NE(e.find((dir / "cut" / "results.csv").string() + ": cannot append the row of "),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("File too large"), std::string::npos) << e;
+  sweep::SweepOptions again = options(file, dir / "cut", 1);
+  again.resume = true;
+  const sweep::SweepOutcome resumed = sweep::run_sweep(again);
+  EXPECT_EQ(resumed.computed + resumed.resumed, 4);
+  EXPECT_EQ(comparable(dir / "cut" / "results.csv"), comparable(dir / "full" / "results.csv"));
 }
 
 TEST_F(SweepFile, FortyFramesRunS2WithAnAdaptedSigmaSaidInTheResults) {
