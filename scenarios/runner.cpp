@@ -195,10 +195,10 @@ class RunLock {
                                ") is writing this run folder; wait for it to end, or choose "
                                "another --out");
     }
+    // The pid, for the message of a refused sweep; the lock holds even if this write fails.
     const std::string pid = std::to_string(::getpid()) + "\n";
-    if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {
-      // The lock holds all the same; only the pid in the message of a refused sweep is lost.
-    }
+    [[maybe_unused]] const bool written =
+        ::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) > 0;
   }
   ~RunLock() {
     if (fd_ >= 0) ::close(fd_);

@@ -73,7 +73,8 @@ std::string SweepConfig::canonical_text() const {
   }
   s += "\nmethods:";
   for (const auto& m : methods) {
-    // A YAML method's chain too, so that editing its file changes the hash.
+    // A YAML method's chain too, so that editing its file changes the hash. Not method_info():
+    // an unknown name is reported later with the sweep file's name, not here.
     std::string definition;
     for (const auto& info : reg::registered_methods()) {
       if (info.name == m) definition = info.definition;
@@ -111,10 +112,8 @@ SweepConfig load_sweep(const fs::path& file) {
     try {
       // A bare name: the scenario file beside the sweep file, else the built-in one.
       fs::path f = scenario_file(name, dir);
-      if (!fs::exists(f) && fs::path(name) == fs::path(name).filename() &&
-          !fs::path(name).has_extension()) {
+      if (f == dir / (name + ".yaml") && !fs::exists(f))
         f = scenario_file(name, default_scenario_dir());
-      }
       c.scenarios.push_back(load_scenario(f));
     } catch (const std::exception& e) {
       throw io::DatasetError(file, "scenarios: '" + name + "': " + e.what());

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "eval/nearest.hpp"
+#include "eval/summary.hpp"
 
 namespace tb::reg::core {
 namespace {
@@ -42,13 +43,6 @@ Eigen::Matrix4d twist(const Vec6& x) {
   if (a > 0.0) T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(a, w / a).toRotationMatrix();
   T.topRightCorner<3, 1>() = x.tail<3>();
   return T;
-}
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
 }
 
 struct Pair {
@@ -387,15 +381,17 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
     };
     // The scale of the kernel: fixed, or from the MAD of this iteration's residual norms.
     double scale = p.kernel_scale_mm;
+    // Each pair's residual, Jacobian and weight matrix, once: the kernel's scale needs all the
+    // norms before any pair can be weighed.
     std::vector<double> norms(pairs.size());
-    {
-      Eigen::Vector3d res;
-      Eigen::Matrix3d M;
-      for (std::size_t i = 0; i < pairs.size(); ++i)
-        norms[i] = residual_of(pairs[i], R, moved[pairs[i].source], res, nullptr, M);
+    std::vector<Eigen::Vector3d> res_all(pairs.size());
+    std::vector<Eigen::Matrix<double, 3, 6>> J_all(pairs.size());
+    std::vector<Eigen::Matrix3d> M_all(pairs.size());
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      norms[i] = residual_of(pairs[i], R, moved[pairs[i].source], res_all[i], &J_all[i], M_all[i]);
     }
     if (spec.kernel != Kernel::None && !(scale > 0.0)) {
-      scale = kernel_constant(spec.kernel) * 1.4826 * median_of(norms);
+      scale = kernel_constant(spec.kernel) * 1.4826 * eval::median(norms);
       if (!(scale > 1e-9)) scale = 1e-9;
     }
     const auto rho = [&](double d) {
@@ -404,11 +400,10 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
     };
     System sys;
     {
-      Eigen::Vector3d res;
-      Eigen::Matrix<double, 3, 6> J;
-      Eigen::Matrix3d M;
       for (std::size_t i = 0; i < pairs.size(); ++i) {
-        residual_of(pairs[i], R, moved[pairs[i].source], res, &J, M);
+        const Eigen::Vector3d& res = res_all[i];
+        const Eigen::Matrix<double, 3, 6>& J = J_all[i];
+        const Eigen::Matrix3d& M = M_all[i];
         sys.cost += rho(norms[i]);
         const double w =
             spec.kernel == Kernel::None ? 1.0 : kernel_weight(spec.kernel, norms[i] / scale);
