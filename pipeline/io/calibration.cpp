@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "pipeline/io/errors.hpp"
+#include "pipeline/io/images.hpp"
 #include "pipeline/io/transform_io.hpp"
 #include "pipeline/io/yaml_util.hpp"
 
@@ -35,7 +36,7 @@ Intrinsics read_intrinsics(const YAML::Node& root, const std::string& name,
 // +-100 (a Kinect's are below 2). Beyond them a later stage would index far outside its images.
 void validate_intrinsics(const Intrinsics& k, const std::string& name,
                          const std::filesystem::path& file) {
-  constexpr int kMaxSide = 8192;
+  constexpr int kMaxSide = kMaxImageSide;
   if (k.width <= 0 || k.height <= 0 || k.width > kMaxSide || k.height > kMaxSide) {
     throw DatasetError(file, name + ": image size " + std::to_string(k.width) + "x" +
                                  std::to_string(k.height) + " is outside 1.." +

@@ -41,8 +41,8 @@ FrameListing scan_frames(const std::filesystem::path& dir,
         !parse_frame_id(stem.substr(us + 1), f.timestamp_ms)) {
       out.problems.push_back(
           {p,
-           "frame name must be <id>_<timestamp_ms> with digits only (non-numeric frame id or "
-           "timestamp)"});
+           "frame name must be <id>_<timestamp_ms>, each digits only and at most 18 digits "
+           "(non-numeric or too long frame id or timestamp)"});
       continue;
     }
     f.id_text = stem.substr(0, us);

@@ -82,15 +82,65 @@ void check_size(const cv::Mat& m, std::optional<cv::Size> expected,
   }
 }
 
+// The size a JPEG declares in its first start-of-frame marker (SOF0..SOF15 but DHT, JPG, DAC);
+// {0, 0} when there is none before the data ends.
+cv::Size jpeg_declared_size(const std::vector<unsigned char>& b) {
+  std::size_t at = 2;
+  while (at + 9 < b.size()) {
+    if (b[at] != 0xFF) return {};
+    const unsigned marker = b[at + 1];
+    if (marker == 0xFF) {  // fill byte
+      ++at;
+      continue;
+    }
+    const std::size_t len = (static_cast<std::size_t>(b[at + 2]) << 8) | b[at + 3];
+    if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {
+      return {(b[at + 7] << 8) | b[at + 8], (b[at + 5] << 8) | b[at + 6]};
+    }
+    if (len < 2) return {};
+    at += 2 + len;
+  }
+  return {};
+}
+
+// An image is refused by the size its header declares, before any pixel memory is allocated:
+// 1..kMaxImageSide a side, and the calibration's size when one is expected.
+void check_declared_size(cv::Size declared, std::optional<cv::Size> expected,
+                         const std::filesystem::path& file) {
+  if (declared.width <= 0 || declared.height <= 0 || declared.width > kMaxImageSide ||
+      declared.height > kMaxImageSide) {
+    throw DatasetError(file, "image header declares " + std::to_string(declared.width) + "x" +
+                                 std::to_string(declared.height) + ", outside 1.." +
+                                 std::to_string(kMaxImageSide) + " a side");
+  }
+  if (expected && declared != *expected) {
+    throw DatasetError(file, "image is " + std::to_string(declared.width) + "x" +
+                                 std::to_string(declared.height) + ", expected " +
+                                 std::to_string(expected->width) + "x" +
+                                 std::to_string(expected->height) + " (from the calibration)");
+  }
+}
+
 cv::Mat decode_checked(const std::vector<unsigned char>& bytes, int flags,
-                       const std::filesystem::path& file) {
+                       const std::filesystem::path& file,
+                       std::optional<cv::Size> expected = std::nullopt) {
   if (bytes.empty()) throw DatasetError(file, "image file is empty");
   if (is_png(bytes)) {
     if (!png_complete(bytes))
       throw DatasetError(file, "PNG is truncated (no IEND chunk at the end)");
+    if (std::memcmp(bytes.data() + 12, "IHDR", 4) != 0) {
+      throw DatasetError(file, "malformed PNG: the first chunk is not IHDR");
+    }
+    const PngHeader h = png_header(bytes);
+    check_declared_size({h.width, h.height}, expected, file);
   } else if (is_jpeg(bytes)) {
     if (!jpeg_complete(bytes))
       throw DatasetError(file, "JPEG is truncated (no end-of-image marker)");
+    const cv::Size declared = jpeg_declared_size(bytes);
+    if (declared == cv::Size()) {
+      throw DatasetError(file, "JPEG has no frame header (SOF marker)");
+    }
+    check_declared_size(declared, expected, file);
   } else {
     throw DatasetError(file, "not a PNG or JPEG image (unrecognised signature)");
   }
@@ -128,7 +178,7 @@ cv::Mat read_8bit_single(const std::filesystem::path& file, std::optional<cv::Si
                          const char* what) {
   const auto bytes = read_file_bytes(file);
   if (!is_png(bytes)) throw DatasetError(file, std::string(what) + " must be a PNG");
-  const cv::Mat m = decode_checked(bytes, cv::IMREAD_UNCHANGED, file);
+  const cv::Mat m = decode_checked(bytes, cv::IMREAD_UNCHANGED, file, expected);
   if (m.type() != CV_8UC1) {
     throw DatasetError(file, std::string(what) + " must be an 8-bit single-channel PNG");
   }
@@ -168,7 +218,7 @@ cv::Mat decode_depth_png(const std::vector<unsigned char>& bytes, const std::fil
                                    png_color_name(h.color_type));
     }
   }
-  const cv::Mat m = decode_checked(bytes, cv::IMREAD_UNCHANGED, file);
+  const cv::Mat m = decode_checked(bytes, cv::IMREAD_UNCHANGED, file, expected);
   if (m.type() != CV_16UC1) throw DatasetError(file, "depth PNG must be 16-bit single-channel");
   check_size(m, expected, file);
   return m;
@@ -187,7 +237,7 @@ cv::Mat read_color_image(const std::filesystem::path& file, std::optional<cv::Si
           file, "color image must be 8-bit, found " + std::to_string(h.bit_depth) + "-bit");
     }
   }
-  const cv::Mat m = decode_checked(bytes, cv::IMREAD_COLOR, file);
+  const cv::Mat m = decode_checked(bytes, cv::IMREAD_COLOR, file, expected);
   check_size(m, expected, file);
   return m;
 }

@@ -35,6 +35,10 @@ void write_mask_png(const std::filesystem::path& file, const cv::Mat& mask);
 // Label images are written by the run encoder (deflate.hpp).
 void write_label_png(const std::filesystem::path& file, const cv::Mat& labels);
 
+// Images larger than this a side are refused by their header, before decoding (and so are
+// calibrations declaring them).
+inline constexpr int kMaxImageSide = 8192;
+
 // Whole file as bytes; DatasetError when missing or unreadable.
 std::vector<unsigned char> read_file_bytes(const std::filesystem::path& file);
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "pipeline/io/errors.hpp"
@@ -53,6 +54,53 @@ std::size_t type_size(Type t) {
   return 0;
 }
 
+const char* type_name(Type t) {
+  switch (t) {
+    case Type::Int8:
+      return "char";
+    case Type::UInt8:
+      return "uchar";
+    case Type::Int16:
+      return "short";
+    case Type::UInt16:
+      return "ushort";
+    case Type::Int32:
+      return "int";
+    case Type::UInt32:
+      return "uint";
+    case Type::Float32:
+      return "float";
+    case Type::Float64:
+      return "double";
+  }
+  return "?";
+}
+
+// Whole numbers as integers (counts, indices), anything else in its shortest form.
+std::string number_text(double v) {
+  if (v == std::floor(v) && std::abs(v) < 1e18) return std::to_string(static_cast<long long>(v));
+  return shortest(v);
+}
+
+bool is_integer(Type t) { return t != Type::Float32 && t != Type::Float64; }
+
+std::pair<double, double> integer_range(Type t) {
+  switch (t) {
+    case Type::Int8:
+      return {-128.0, 127.0};
+    case Type::UInt8:
+      return {0.0, 255.0};
+    case Type::Int16:
+      return {-32768.0, 32767.0};
+    case Type::UInt16:
+      return {0.0, 65535.0};
+    case Type::Int32:
+      return {-2147483648.0, 2147483647.0};
+    default:
+      return {0.0, 4294967295.0};
+  }
+}
+
 struct Property {
   std::string name;
   Type type = Type::Float32;
@@ -75,8 +123,11 @@ class BodyReader {
              const std::filesystem::path& file)
       : b_(bytes), pos_(offset), enc_(enc), file_(file) {}
 
+  // Bytes (binary) or characters (ASCII) left after the read position.
+  std::size_t remaining() const { return b_.size() - std::min(b_.size(), pos_); }
+
   double read(Type t) {
-    if (enc_ == Encoding::Ascii) return read_ascii();
+    if (enc_ == Encoding::Ascii) return read_ascii(t);
     const std::size_t n = type_size(t);
     if (pos_ + n > b_.size()) throw DatasetError(file_, "PLY data is truncated");
     unsigned char tmp[8];
@@ -126,7 +177,7 @@ class BodyReader {
   }
 
  private:
-  double read_ascii() {
+  double read_ascii(Type t) {
     while (pos_ < b_.size() && std::isspace(b_[pos_])) ++pos_;
     if (pos_ >= b_.size()) throw DatasetError(file_, "PLY data is truncated");
     const std::size_t start = pos_;
@@ -135,6 +186,15 @@ class BodyReader {
     double v = 0.0;
     if (!parse_number(token, v))
       throw DatasetError(file_, "malformed PLY: '" + token + "' is not a number");
+    // Binary values hold their type by construction; ASCII text must be checked against it.
+    if (t != Type::Float32 && t != Type::Float64) {
+      const auto [lo, hi] = integer_range(t);
+      if (!(v == std::floor(v)) || v < lo || v > hi) {
+        throw DatasetError(file_, "malformed PLY: '" + token + "' is not of type " + type_name(t) +
+                                      " (a whole number in [" + shortest(lo) + ", " + shortest(hi) +
+                                      "])");
+      }
+    }
     return v;
   }
 
@@ -194,6 +254,11 @@ Header parse_header(const std::vector<unsigned char>& bytes, const std::filesyst
       ls >> e.name >> count;
       if (e.name.empty() || !ls || count < 0) throw DatasetError(file, where + "bad element line");
       e.count = static_cast<std::size_t>(count);
+      for (const Element& d : h.elements) {
+        if (d.name == e.name && (e.name == "vertex" || e.name == "face")) {
+          throw DatasetError(file, where + "a second '" + e.name + "' element");
+        }
+      }
       h.elements.push_back(e);
     } else if (word == "property") {
       if (h.elements.empty()) throw DatasetError(file, where + "property before any element");
@@ -207,12 +272,22 @@ Header parse_header(const std::vector<unsigned char>& bytes, const std::filesyst
         if (!parse_type(tc, p.count_type) || !parse_type(tv, p.type)) {
           throw DatasetError(file, where + "unknown list property type");
         }
+        if (!is_integer(p.count_type)) {
+          throw DatasetError(file, where + "list count type '" + tc + "' is not an integer type");
+        }
       } else {
         ls >> p.name;
         if (!parse_type(t1, p.type)) throw DatasetError(file, where + "unknown type '" + t1 + "'");
       }
       if (p.name.empty()) throw DatasetError(file, where + "property without a name");
-      h.elements.back().properties.push_back(p);
+      Element& owner = h.elements.back();
+      for (const Property& q : owner.properties) {
+        if (q.name == p.name) {
+          throw DatasetError(file, where + "element '" + owner.name + "' declares property '" +
+                                       p.name + "' twice");
+        }
+      }
+      owner.properties.push_back(p);
     } else {
       throw DatasetError(file, where + "unexpected keyword '" + word + "'");
     }
@@ -233,10 +308,58 @@ bool is_color_or_position(const std::string& n) {
   return std::any_of(std::begin(kKnown), std::end(kKnown), [&](const char* k) { return n == k; });
 }
 
+// A list's count: a whole number (the count type is an integer type), not negative, and
+// bounded by what is left of the file (each entry takes at least one byte or two characters).
+std::size_t read_list_count(BodyReader& r, const Property& prop, const Element& e,
+                            std::size_t record, const std::filesystem::path& file) {
+  const double n = r.read(prop.count_type);
+  const std::size_t per = std::max<std::size_t>(1, type_size(prop.type));
+  if (n < 0 || n * static_cast<double>(per) > static_cast<double>(r.remaining()) * 2.0 + 1.0) {
+    throw DatasetError(
+        file, "malformed PLY: " + e.name + " " + std::to_string(record) + ": list '" + prop.name +
+                  "' has count " + number_text(n) +
+                  (n < 0 ? " (negative)" : ", more than the rest of the file holds"));
+  }
+  return static_cast<std::size_t>(n);
+}
+
+void skip_list(BodyReader& r, const Property& prop, const Element& e, std::size_t record,
+               const std::filesystem::path& file) {
+  const std::size_t n = read_list_count(r, prop, e, record, file);
+  for (std::size_t k = 0; k < n; ++k) r.read(prop.type);
+}
+
+// Values kept as float: a finite double beyond float's range would become infinite in the cast.
+float to_float(double v, const Element& e, std::size_t record, const Property& prop,
+               const std::filesystem::path& file) {
+  if (std::isfinite(v) && std::abs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
+    throw DatasetError(file, "malformed PLY: " + e.name + " " + std::to_string(record) +
+                                 " property '" + prop.name + "': " + shortest(v) +
+                                 " is outside the float range");
+  }
+  return static_cast<float>(v);
+}
+
+std::uint8_t to_color(double v, const Element& e, std::size_t record, const Property& prop,
+                      const std::filesystem::path& file) {
+  if (!(v >= 0.0 && v <= 255.0)) {
+    throw DatasetError(file, "malformed PLY: " + e.name + " " + std::to_string(record) +
+                                 " property '" + prop.name + "': colour " + shortest(v) +
+                                 " is outside [0, 255]");
+  }
+  return static_cast<std::uint8_t>(std::lround(v));
+}
+
 void read_vertices(BodyReader& r, const Element& e, Mesh& m, const std::filesystem::path& file) {
   const int ix = find_property(e, "x"), iy = find_property(e, "y"), iz = find_property(e, "z");
   if (ix < 0 || iy < 0 || iz < 0) {
     throw DatasetError(file, "malformed PLY: vertex element lacks x, y or z");
+  }
+  for (const Property& prop : e.properties) {
+    if (prop.is_list && is_color_or_position(prop.name)) {
+      throw DatasetError(file, "malformed PLY: vertex property '" + prop.name +
+                                   "' is a list; a scalar is expected");
+    }
   }
   const int inx = find_property(e, "nx"), iny = find_property(e, "ny"),
             inz = find_property(e, "nz");
@@ -256,38 +379,40 @@ void read_vertices(BodyReader& r, const Element& e, Mesh& m, const std::filesyst
   if (colors) m.colors.resize(e.count);
   for (auto& s : m.scalars) s.values.resize(e.count);
   std::vector<double> values(e.properties.size());
+  const auto prop_at = [&](int i) -> const Property& {
+    return e.properties[static_cast<std::size_t>(i)];
+  };
+  const auto value_at = [&](int i) { return values[static_cast<std::size_t>(i)]; };
   for (std::size_t v = 0; v < e.count; ++v) {
     for (std::size_t p = 0; p < e.properties.size(); ++p) {
       const Property& prop = e.properties[p];
       if (prop.is_list) {
-        const auto n = static_cast<std::size_t>(r.read(prop.count_type));
-        for (std::size_t k = 0; k < n; ++k) r.read(prop.type);
+        skip_list(r, prop, e, v, file);
         values[p] = 0.0;
       } else {
         values[p] = r.read(prop.type);
       }
     }
-    const Eigen::Vector3d pos(values[static_cast<std::size_t>(ix)],
-                              values[static_cast<std::size_t>(iy)],
-                              values[static_cast<std::size_t>(iz)]);
+    const Eigen::Vector3f pos(to_float(value_at(ix), e, v, prop_at(ix), file),
+                              to_float(value_at(iy), e, v, prop_at(iy), file),
+                              to_float(value_at(iz), e, v, prop_at(iz), file));
     if (!pos.allFinite()) {
       throw DatasetError(file, "vertex " + std::to_string(v) + " has a non-finite coordinate");
     }
-    m.vertices[v] = pos.cast<float>();
+    m.vertices[v] = pos;
     if (normals) {
-      m.normals[v] = Eigen::Vector3d(values[static_cast<std::size_t>(inx)],
-                                     values[static_cast<std::size_t>(iny)],
-                                     values[static_cast<std::size_t>(inz)])
-                         .cast<float>();
+      m.normals[v] = Eigen::Vector3f(to_float(value_at(inx), e, v, prop_at(inx), file),
+                                     to_float(value_at(iny), e, v, prop_at(iny), file),
+                                     to_float(value_at(inz), e, v, prop_at(inz), file));
     }
     if (colors) {
-      m.colors[v] = {static_cast<std::uint8_t>(values[static_cast<std::size_t>(ir)]),
-                     static_cast<std::uint8_t>(values[static_cast<std::size_t>(ig)]),
-                     static_cast<std::uint8_t>(values[static_cast<std::size_t>(ib)])};
+      m.colors[v] = {to_color(value_at(ir), e, v, prop_at(ir), file),
+                     to_color(value_at(ig), e, v, prop_at(ig), file),
+                     to_color(value_at(ib), e, v, prop_at(ib), file)};
     }
     for (std::size_t s = 0; s < scalar_props.size(); ++s) {
       m.scalars[s].values[v] =
-          static_cast<float>(values[static_cast<std::size_t>(scalar_props[s])]);
+          to_float(value_at(scalar_props[s]), e, v, prop_at(scalar_props[s]), file);
     }
   }
 }
@@ -308,41 +433,39 @@ void read_faces(BodyReader& r, const Element& e, Mesh& m, const std::filesystem:
         r.read(prop.type);
         continue;
       }
-      const double n = r.read(prop.count_type);
-      if (n < 0 || n > 1000)
+      if (static_cast<int>(p) != list_index) {
+        skip_list(r, prop, e, f, file);
+        continue;
+      }
+      const std::size_t n = read_list_count(r, prop, e, f, file);
+      if (n > 1000)
         throw DatasetError(file, "malformed PLY: face " + std::to_string(f) + " has " +
-                                     std::to_string(n) + " vertices");
+                                     std::to_string(n) + " vertices (at most 1000)");
       poly.clear();
-      for (int k = 0; k < static_cast<int>(n); ++k) {
+      for (std::size_t k = 0; k < n; ++k) {
         const double idx = r.read(prop.type);
-        if (static_cast<int>(p) == list_index) {
-          if (idx < 0 || idx >= nverts) {
-            throw DatasetError(file, "face " + std::to_string(f) + " refers to vertex " +
-                                         std::to_string(static_cast<long long>(idx)) +
-                                         ", but there are only " +
-                                         std::to_string(m.vertices.size()));
-          }
-          poly.push_back(static_cast<int>(idx));
+        if (!(idx == std::floor(idx)) || idx < 0 || idx >= nverts) {
+          throw DatasetError(file, "face " + std::to_string(f) + " refers to vertex " +
+                                       number_text(idx) + ", but the vertex indices are 0.." +
+                                       std::to_string(m.vertices.size() - 1));
         }
+        poly.push_back(static_cast<int>(idx));
       }
-      if (static_cast<int>(p) == list_index) {
-        if (poly.size() < 3 && !poly.empty()) {
-          throw DatasetError(
-              file, "malformed PLY: face " + std::to_string(f) + " has fewer than 3 vertices");
-        }
-        for (std::size_t k = 2; k < poly.size(); ++k)
-          m.faces.emplace_back(poly[0], poly[k - 1], poly[k]);
+      if (poly.size() < 3 && !poly.empty()) {
+        throw DatasetError(
+            file, "malformed PLY: face " + std::to_string(f) + " has fewer than 3 vertices");
       }
+      for (std::size_t k = 2; k < poly.size(); ++k)
+        m.faces.emplace_back(poly[0], poly[k - 1], poly[k]);
     }
   }
 }
 
-void skip_element(BodyReader& r, const Element& e) {
+void skip_element(BodyReader& r, const Element& e, const std::filesystem::path& file) {
   for (std::size_t i = 0; i < e.count; ++i) {
     for (const Property& prop : e.properties) {
       if (prop.is_list) {
-        const auto n = static_cast<std::size_t>(r.read(prop.count_type));
-        for (std::size_t k = 0; k < n; ++k) r.read(prop.type);
+        skip_list(r, prop, e, i, file);
       } else {
         r.read(prop.type);
       }
@@ -377,8 +500,9 @@ void check_declared_counts(const Header& h, std::size_t body_bytes,
 
 }  // namespace
 
-Mesh read_ply(const std::filesystem::path& file) {
-  const std::vector<unsigned char> bytes = read_file_bytes(file);
+Mesh read_ply(const std::filesystem::path& file) { return parse_ply(read_file_bytes(file), file); }
+
+Mesh parse_ply(const std::vector<unsigned char>& bytes, const std::filesystem::path& file) {
   const Header h = parse_header(bytes, file);
   check_declared_counts(h, bytes.size() - std::min(bytes.size(), h.body_offset), file);
   BodyReader reader(bytes, h.body_offset, h.encoding, file);
@@ -392,7 +516,7 @@ Mesh read_ply(const std::filesystem::path& file) {
       if (!have_vertices) throw DatasetError(file, "malformed PLY: faces come before vertices");
       read_faces(reader, e, m, file);
     } else {
-      skip_element(reader, e);
+      skip_element(reader, e, file);
     }
   }
   if (!have_vertices) throw DatasetError(file, "malformed PLY: no vertex element");

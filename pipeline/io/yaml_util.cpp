@@ -3,12 +3,51 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <unordered_map>
 
 namespace tb::io {
 namespace {
 
 std::string qualified(const std::string& context, const std::string& key) {
   return context.empty() ? key : context + "." + key;
+}
+
+std::string at_line(const YAML::Node& n) {
+  return n.Mark().is_null() ? std::string() : " at line " + std::to_string(n.Mark().line + 1);
+}
+
+// yaml-cpp accepts keys that are lists or maps and keeps both entries of a duplicated key (a
+// lookup then finds the first): neither is a configuration anyone meant, so both are errors.
+// The depth bound keeps a pathological nesting from exhausting the stack of a later walk, and the
+// node budget keeps aliases that refer to aliases ("billion laughs") from expanding without end.
+void check_tree(const YAML::Node& n, const std::filesystem::path& file, int depth,
+                std::size_t& budget) {
+  if (budget-- == 0) {
+    throw DatasetError(file, "malformed YAML: more than " + std::to_string(kMaxYamlNodes) +
+                                 " values once aliases are expanded");
+  }
+  if (depth > kMaxYamlDepth) {
+    throw DatasetError(file, "malformed YAML" + at_line(n) + ": nested deeper than " +
+                                 std::to_string(kMaxYamlDepth) + " levels");
+  }
+  if (n.IsSequence()) {
+    for (const auto& item : n) check_tree(item, file, depth + 1, budget);
+  } else if (n.IsMap()) {
+    std::unordered_map<std::string, int> seen;  // key -> its line
+    for (const auto& entry : n) {
+      if (!entry.first.IsScalar()) {
+        throw DatasetError(file, "malformed YAML" + at_line(entry.first) +
+                                     ": a key must be a plain value, not a list or a mapping");
+      }
+      const std::string& key = entry.first.Scalar();
+      const auto [it, fresh] = seen.emplace(key, entry.first.Mark().line + 1);
+      if (!fresh) {
+        throw DatasetError(file, "duplicate key '" + key + "'" + at_line(entry.first) +
+                                     " (first at line " + std::to_string(it->second) + ")");
+      }
+      check_tree(entry.second, file, depth + 1, budget);
+    }
+  }
 }
 
 }  // namespace
@@ -18,17 +57,26 @@ YAML::Node load_yaml_file(const std::filesystem::path& file) {
   if (!std::filesystem::is_regular_file(file, ec)) {
     throw DatasetError(file, "file is missing");
   }
+  const auto size = std::filesystem::file_size(file, ec);
+  if (!ec && size > kMaxYamlBytes) {
+    throw DatasetError(file, "YAML file is " + std::to_string(size) + " bytes, more than the " +
+                                 std::to_string(kMaxYamlBytes) + "-byte limit");
+  }
   try {
     YAML::Node root = YAML::LoadFile(file.string());
     if (!root.IsMap()) {
       throw DatasetError(file, "malformed YAML: the document is not a mapping of keys to values");
     }
+    std::size_t budget = kMaxYamlNodes;
+    check_tree(root, file, 0, budget);
     return root;
   } catch (const YAML::ParserException& e) {
     throw DatasetError(file, "malformed YAML at line " + std::to_string(e.mark.line + 1) +
                                  ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
   } catch (const YAML::BadFile&) {
     throw DatasetError(file, "cannot be read");
+  } catch (const YAML::Exception& e) {
+    throw DatasetError(file, std::string("malformed YAML: ") + e.what());
   }
 }
 

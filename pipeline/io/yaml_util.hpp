@@ -14,7 +14,14 @@
 
 namespace tb::io {
 
-// Parses a YAML file; a missing file, an unreadable one or a syntax error is a DatasetError.
+// Configuration files are small: anything larger than this is refused before it is read.
+inline constexpr std::uintmax_t kMaxYamlBytes = 16u << 20;
+inline constexpr int kMaxYamlDepth = 64;
+inline constexpr std::size_t kMaxYamlNodes = 1u << 20;
+
+// Parses a YAML file; a missing file, an unreadable one, a syntax error, a file over
+// kMaxYamlBytes, nesting deeper than kMaxYamlDepth, more than kMaxYamlNodes values, a key that is
+// not a plain value and a duplicate key are each a DatasetError.
 YAML::Node load_yaml_file(const std::filesystem::path& file);
 
 // A required map entry; `key` may be dotted ("depth.fx") only for the message.

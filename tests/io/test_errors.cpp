@@ -50,6 +50,35 @@ void write_all(const fs::path& p, const std::string& s) {
   std::ofstream(p, std::ios::binary | std::ios::trunc) << s;
 }
 
+// An ASCII PLY of a triangle: `vertex_props` and `face_props` are header lines, `body` the data.
+std::string ascii_ply(const std::string& vertex_props, const std::string& body,
+                      const std::string& face_block = "") {
+  return "ply\nformat ascii 1.0\nelement vertex 3\n" + vertex_props + face_block + "end_header\n" +
+         body;
+}
+const std::string kXyz = "property float x\nproperty float y\nproperty float z\n";
+const std::string kFaceInt = "element face 1\nproperty list uchar int vertex_indices\n";
+
+// A binary little-endian PLY of one vertex whose x, y, z are doubles.
+std::string binary_double_vertex(double x, double y, double z) {
+  std::string s =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty double x\n"
+      "property double y\nproperty double z\nend_header\n";
+  for (const double v : {x, y, z}) s.append(reinterpret_cast<const char*>(&v), sizeof v);
+  return s;
+}
+
+// Sets the width and height that a PNG's IHDR declares (the CRC goes stale: a decoder that got
+// that far would say so, which is the point of refusing before decoding).
+void patch_png_size(const fs::path& f, std::uint32_t w, std::uint32_t h) {
+  std::string s = read_all(f);
+  for (int i = 0; i < 4; ++i) {
+    s[static_cast<std::size_t>(16 + i)] = static_cast<char>((w >> (24 - 8 * i)) & 0xFF);
+    s[static_cast<std::size_t>(20 + i)] = static_cast<char>((h >> (24 - 8 * i)) & 0xFF);
+  }
+  write_all(f, s);
+}
+
 void replace_in_file(const fs::path& p, const std::string& from, const std::string& to) {
   std::string s = read_all(p);
   const auto at = s.find(from);
@@ -224,6 +253,177 @@ std::vector<Damage> damages() {
          return p.depth_dir / "loop_a.png";
        },
        "cannot be read: Too many levels of symbolic links"},
+      // PLY values against their declared types and the elements they index (issue #19).
+      {"ply_negative_list_count",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply, ascii_ply(kXyz + "property list int int extra\n",
+                                              "0 0 0 -1\n1 0 0 0\n0 1 0 0\n"));
+         return p.reference_ply;
+       },
+       "vertex 0: list 'extra' has count -1 (negative)"},
+      {"ply_negative_face_count",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply,
+                   ascii_ply(kXyz, "0 0 0\n1 0 0\n0 1 0\n-1 0 1 2\n",
+                             "element face 1\nproperty list char int vertex_indices\n"));
+         return p.reference_ply;
+       },
+       "face 0: list 'vertex_indices' has count -1 (negative)"},
+      {"ply_list_count_beyond_the_file",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply, ascii_ply(kXyz, "0 0 0\n1 0 0\n0 1 0\n200000000 0 1 2\n",
+                                              "element face 1\nproperty list int int "
+                                              "vertex_indices\n"));
+         return p.reference_ply;
+       },
+       "has count 200000000, more than the rest of the file holds"},
+      {"ply_float_count_type",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply,
+                   ascii_ply(kXyz, "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+                             "element face 1\nproperty list float int vertex_indices\n"));
+         return p.reference_ply;
+       },
+       "list count type 'float' is not an integer type"},
+      {"ply_colour_out_of_range",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply, ascii_ply(kXyz + "property float red\nproperty float green\n"
+                                                     "property float blue\n",
+                                              "0 0 0 300 0 0\n1 0 0 0 0 0\n0 1 0 0 0 0\n"));
+         return p.reference_ply;
+       },
+       "vertex 0 property 'red': colour 300 is outside [0, 255]"},
+      {"ply_ascii_float_overflow",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply, ascii_ply(kXyz, "1e39 0 0\n1 0 0\n0 1 0\n"));
+         return p.reference_ply;
+       },
+       "vertex 0 property 'x': 1e+39 is outside the float range"},
+      {"ply_binary_double_overflows_float",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply, binary_double_vertex(0.0, 1e300, 0.0));
+         return p.reference_ply;
+       },
+       "vertex 0 property 'y': 1e+300 is outside the float range"},
+      {"ply_fractional_index",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply,
+                   ascii_ply(kXyz, "0 0 0\n1 0 0\n0 1 0\n3 0.2 1.9 2.99\n", kFaceInt));
+         return p.reference_ply;
+       },
+       "'0.2' is not of type int"},
+      {"ply_index_out_of_range",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply, ascii_ply(kXyz, "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", kFaceInt));
+         return p.reference_ply;
+       },
+       "face 0 refers to vertex 7, but the vertex indices are 0..2"},
+      {"ply_list_where_scalar_expected",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply,
+                   ascii_ply("property list uchar float x\nproperty float y\nproperty float z\n",
+                             "1 5 0 0\n1 5 0 0\n1 5 0 0\n"));
+         return p.reference_ply;
+       },
+       "vertex property 'x' is a list; a scalar is expected"},
+      {"ply_two_vertex_elements",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply, "ply\nformat ascii 1.0\nelement vertex 1\n" + kXyz +
+                                        "element vertex 3\n" + kXyz + kFaceInt +
+                                        "end_header\n0 0 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n");
+         return p.reference_ply;
+       },
+       "a second 'vertex' element"},
+      {"ply_duplicate_property",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply,
+                   ascii_ply(kXyz + "property float x\n", "0 0 0 0\n1 0 0 0\n0 1 0 0\n"));
+         return p.reference_ply;
+       },
+       "declares property 'x' twice"},
+      // YAML structure and size.
+      {"yaml_duplicate_key",
+       [](const PatientPaths& p) {
+         replace_in_file(p.calibration_yaml, "  fy:", "  fx: 1\n  fy:");
+         return p.calibration_yaml;
+       },
+       "duplicate key 'fx'"},
+      {"yaml_key_not_a_scalar",
+       [](const PatientPaths& p) {
+         write_all(p.patient_yaml, read_all(p.patient_yaml) + "? [a, b]\n: 1\n");
+         return p.patient_yaml;
+       },
+       "a key must be a plain value, not a list or a mapping"},
+      {"yaml_too_large",
+       [](const PatientPaths& p) {
+         // sparse: a gigabyte of zeros costs no disk and must cost no memory either
+         fs::resize_file(p.patient_yaml, std::uintmax_t{1} << 30);
+         return p.patient_yaml;
+       },
+       "YAML file is 1073741824 bytes, more than the 16777216-byte limit"},
+      {"yaml_too_deep",
+       [](const PatientPaths& p) {
+         write_all(p.patient_yaml, read_all(p.patient_yaml) + "deep: " + std::string(100, '[') +
+                                       std::string(100, ']') + "\n");
+         return p.patient_yaml;
+       },
+       "nested deeper than 64 levels"},
+      {"yaml_alias_bomb",
+       [](const PatientPaths& p) {
+         std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+         for (int i = 1; i <= 7; ++i) {
+           const std::string prev = "*a" + std::to_string(i - 1);
+           bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+           for (int k = 0; k < 10; ++k) bomb += (k ? ", " : "") + prev;
+           bomb += "]\n";
+         }
+         write_all(p.calibration_yaml, read_all(p.calibration_yaml) + bomb);
+         return p.calibration_yaml;
+       },
+       "values once aliases are expanded"},
+      // Images refused by their declared size, before decoding.
+      {"png_declares_60000_square",
+       [](const PatientPaths& p) {
+         const fs::path f = first_file(p.depth_dir);
+         patch_png_size(f, 60000, 60000);
+         return f;
+       },
+       "image header declares 60000x60000, outside 1..8192 a side"},
+      {"jpeg_declares_60000_square",
+       [](const PatientPaths& p) {
+         const fs::path f = first_file(p.color_dir);
+         std::vector<unsigned char> jpg;
+         cv::imencode(".jpg", cv::Mat(8, 8, CV_8UC3, cv::Scalar(1, 2, 3)), jpg);
+         for (std::size_t i = 2; i + 8 < jpg.size(); ++i) {
+           if (jpg[i] == 0xFF && jpg[i + 1] == 0xC0) {  // SOF0: height, width after 5 bytes
+             jpg[i + 5] = jpg[i + 7] = 0xEA;
+             jpg[i + 6] = jpg[i + 8] = 0x60;
+             break;
+           }
+         }
+         write_all(f, std::string(jpg.begin(), jpg.end()));
+         return f;
+       },
+       "image header declares 60000x60000, outside 1..8192 a side"},
+      {"timestamp_beyond_64_bits",
+       [](const PatientPaths& p) {
+         const fs::path f = p.depth_dir / "099_123456789012345678901.png";
+         fs::copy_file(first_file(p.depth_dir), f);
+         return f;
+       },
+       "at most 18 digits"},
+      {"transform_non_finite",
+       [](const PatientPaths& p) {
+         write_all(p.T_frontal_reference_txt, "1 0 0 0\n0 1 0 0\n0 0 1 nan\n0 0 0 1\n");
+         return p.T_frontal_reference_txt;
+       },
+       "non-finite number 'nan'"},
+      {"transform_too_few_numbers",
+       [](const PatientPaths& p) {
+         write_all(p.T_frontal_reference_txt, "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0\n");
+         return p.T_frontal_reference_txt;
+       },
+       "has 15 numbers; expected 16"},
       {"mask_size",
        [](const PatientPaths& p) {
          cv::imwrite(p.mask("rPC_L").string(), cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)));
