@@ -9,6 +9,16 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(TORSOBENCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TORSOBENCH_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
+option(TORSOBENCH_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
+if(TORSOBENCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TORSOBENCH_FUZZ needs clang (CXX=clang++): libFuzzer is clang's")
+  endif()
+  # Everything the fuzz targets link is instrumented for coverage and checked by ASan/UBSan.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -34,6 +44,10 @@ add_subdirectory(reports)
 add_subdirectory(scenarios)
 add_subdirectory(ground_truth)
 add_subdirectory(apps)
+
+if(TORSOBENCH_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(TORSOBENCH_BUILD_TESTS)
   enable_testing()

@@ -22,8 +22,28 @@ torsobench_test(test_io
   io/test_roundtrip.cpp
   io/test_errors.cpp)
 target_link_libraries(test_io PRIVATE opencv_imgcodecs opencv_imgproc PkgConfig::libdeflate)
-target_compile_definitions(test_io PRIVATE TORSOBENCH_CLI="$<TARGET_FILE:torsobench>")
-add_dependencies(test_io torsobench)
+# The CLI that test_io runs: this build's, or (the sanitizer build, scripts/sanitize.sh) a given
+# one, so that instrumenting the loaders does not mean compiling all of PCL's code again.
+set(TORSOBENCH_TEST_CLI "" CACHE FILEPATH "torsobench executable for test_io (default: this build's)")
+if(TORSOBENCH_TEST_CLI)
+  set(TB_TEST_CLI "${TORSOBENCH_TEST_CLI}")
+else()
+  set(TB_TEST_CLI "$<TARGET_FILE:torsobench>")
+  add_dependencies(test_io torsobench)
+endif()
+target_compile_definitions(test_io PRIVATE TORSOBENCH_CLI="${TB_TEST_CLI}"
+                           TORSOBENCH_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
+
+# The fuzz targets' code, each under its own entry name, replaying tests/fuzz/regressions/.
+set(TB_FUZZ_TARGETS ply yaml text image deflate)
+set(TB_FUZZ_SOURCES)
+foreach(t ${TB_FUZZ_TARGETS})
+  list(APPEND TB_FUZZ_SOURCES fuzz/fuzz_${t}.cpp)
+  set_source_files_properties(fuzz/fuzz_${t}.cpp PROPERTIES COMPILE_DEFINITIONS TB_FUZZ_ENTRY=fuzz_${t}_entry)
+endforeach()
+torsobench_test(test_fuzz_regressions io/test_fuzz_regressions.cpp ${TB_FUZZ_SOURCES})
+target_link_libraries(test_fuzz_regressions PRIVATE torsobench::scenarios torsobench::reports opencv_core PkgConfig::libdeflate)
+target_compile_definitions(test_fuzz_regressions PRIVATE TORSOBENCH_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
 
 torsobench_test(test_eval
   eval/test_masks.cpp

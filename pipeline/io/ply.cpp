@@ -489,6 +489,10 @@ void check_declared_counts(const Header& h, std::size_t body_bytes,
     for (const Property& p : e.properties) {
       per += h.encoding == Encoding::Ascii ? 2 : type_size(p.is_list ? p.count_type : p.type);
     }
+    if (per == 0 && e.count > 0) {
+      throw DatasetError(file, "malformed PLY: element '" + e.name + "' declares " +
+                                   std::to_string(e.count) + " records but no properties");
+    }
     need += static_cast<long double>(e.count) * static_cast<long double>(per);
     if (need > static_cast<long double>(body_bytes)) {
       throw DatasetError(file, "truncated PLY: element '" + e.name + "' declares " +

@@ -341,6 +341,13 @@ std::vector<Damage> damages() {
          return p.reference_ply;
        },
        "declares property 'x' twice"},
+      {"ply_element_without_properties",  // found by scripts/fuzz.sh: looped 2e11 times
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply, read_all(fs::path(TORSOBENCH_FUZZ_REGRESSIONS) / "ply" /
+                                             "element_without_properties"));
+         return p.reference_ply;
+       },
+       "element 'junk' declares 222222222818 records but no properties"},
       // YAML structure and size.
       {"yaml_duplicate_key",
        [](const PatientPaths& p) {
