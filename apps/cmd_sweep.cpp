@@ -56,6 +56,14 @@ int run_sweep_command(const SweepArgs& a) {
   }
   const sweep::SweepOutcome r = sweep::run_sweep(o);
   if (tty) fmt::print(stderr, "\n");
+  if (r.interrupted_by != 0) {
+    fmt::print(stderr,
+               "interrupted: {} of {} cells are in {}; to finish the run:\n  torsobench sweep "
+               "--dataset {} --sweep {} --out {}{} --resume\n",
+               r.computed + r.resumed, r.cells, r.results.string(), a.dataset, a.sweep, a.out,
+               a.stages.empty() ? "" : " --stages " + a.stages);
+    return 128 + r.interrupted_by;  // 130 for SIGINT, 143 for SIGTERM, as a shell reports them
+  }
   fmt::print("wrote {} ({} cells: {} computed, {} resumed; {} failed) in {}\n", r.results.string(),
              r.cells, r.computed, r.resumed, r.failed, duration_text(r.seconds));
   return 0;  // failed cells are data (rows with their message), not a failure of the sweep

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <omp.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -24,6 +25,7 @@
 #include <thread>
 
 #include "eval/pose_hits.hpp"
+#include "pipeline/io/calibration.hpp"
 #include "pipeline/io/dataset.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/yaml_util.hpp"
@@ -175,6 +177,42 @@ std::string now_text() {
 // One writer per run folder: an exclusive flock on OUT/.lock, held for the sweep's life (the
 // kernel drops it when the process ends, however it ends). A second sweep on the folder is
 // refused, naming the holder's pid, before it touches results.csv.
+// SIGINT / SIGTERM during a sweep: the first one lets the running cells finish (their rows are
+// written) and starts no other; a second one abandons them at once (_exit). Either way every row
+// in results.csv is a whole line, and --resume continues the run.
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs a lock-free flag");
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop_signal.exchange(sig) != 0) _exit(128 + sig);
+  static const char kMsg[] =
+      "\ninterrupted: finishing the running cells (interrupt again to abandon them)\n";
+  const ssize_t ignored = ::write(STDERR_FILENO, kMsg, sizeof kMsg - 1);
+  (void)ignored;
+}
+
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
 class RunLock {
  public:
   explicit RunLock(const fs::path& dir) : file_(dir / ".lock") {
@@ -226,6 +264,8 @@ class Runner {
                  const std::vector<std::size_t>& methods);
   std::shared_ptr<PatientContext> context(const std::string& patient);
   void release(const std::string& patient);
+  void check_free_space() const;
+  void stop_on_write_error(const std::string& error);
   void finish(ResultRow row, double seconds);
   ResultRow row_for(const std::string& patient, std::size_t scenario, std::size_t method) const;
 
@@ -263,6 +303,37 @@ void Runner::log(const std::string& line) {
   if (o_.on_log) o_.on_log(line);
 }
 
+void Runner::check_free_space() const {
+  int pixels = 640 * 480;
+  if (!patients_.empty()) {
+    try {  // a patient's broken calibration is its own failed rows later, not this check's
+      const io::Calibration cal =
+          io::read_calibration(io::PatientPaths(o_.dataset / patients_.front()).calibration_yaml);
+      pixels = cal.depth.width * cal.depth.height;
+    } catch (const io::DatasetError&) {
+    }
+  }
+  const auto cells = static_cast<int>(c_.scenarios.size() * c_.methods.size());
+  const std::uintmax_t need = estimated_patient_bytes(cells, o_.save_models, pixels);
+  std::uintmax_t free = 0;
+  if (o_.free_space) {
+    free = o_.free_space(o_.out);
+  } else {
+    std::error_code ec;
+    const fs::space_info space = fs::space(o_.out, ec);
+    if (ec) return;  // a file system that cannot say: the writes' own checks remain
+    free = space.available;
+  }
+  if (free < need) {
+    const auto mb = [](std::uintmax_t b) { return fmt::format("{:.1f} MB", b / 1e6); };
+    throw std::runtime_error(
+        o_.out.string() + ": only " + mb(free) + " free on its disk, and one patient's " +
+        (o_.save_models ? "models need" : "rows need") + " about " + mb(need) +
+        (o_.save_models ? " (free some space, choose another --out, or pass --no-models)"
+                        : " (free some space or choose another --out)"));
+  }
+}
+
 void Runner::plan() {
   const io::DatasetInfo info = io::read_dataset_info(o_.dataset);
   if (c_.patients.empty()) {
@@ -298,6 +369,7 @@ void Runner::plan() {
 void Runner::open_results() {
   fs::create_directories(o_.out);
   lock_ = std::make_unique<RunLock>(o_.out);
+  check_free_space();
   results_file_ = o_.out / "results.csv";
   std::vector<ResultRow> kept;
   if (fs::exists(results_file_)) {
@@ -389,6 +461,14 @@ ResultRow Runner::row_for(const std::string& patient, std::size_t scenario,
   return row;
 }
 
+void Runner::stop_on_write_error(const std::string& error) {
+  std::lock_guard<std::mutex> lock(out_mutex_);
+  if (stopping_) return;
+  write_error_ = error;
+  stopping_ = true;
+  log(write_error_);
+}
+
 void Runner::finish(ResultRow row, double seconds) {
   std::lock_guard<std::mutex> lock(out_mutex_);
   if (stopping_) return;
@@ -456,6 +536,7 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
     return;
   }
   for (const std::size_t m : methods) {
+    if (g_stop_signal) return;  // interrupted: this cell is not started, --resume computes it
     const auto t_cell = Clock::now();
     ResultRow row = ctx->base;
     const ResultRow id = row_for(patient, scenario, m);
@@ -486,11 +567,20 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
       row.set("time_evaluation_ms", ms_since(t_eval));
       if (o_.save_models && r.model.size() > 0) {
         const fs::path dir = o_.out / "models" / patient;
-        fs::create_directories(dir);
         io::Mesh mesh;
         mesh.vertices = r.model.points;
         if (r.model.rgb.size() == r.model.points.size()) mesh.colors = r.model.rgb;
-        io::write_ply(dir / (sc.name + "_" + c_.methods[m] + ".ply"), mesh);
+        try {
+          std::error_code ec;
+          fs::create_directories(dir, ec);
+          if (ec) throw io::DatasetError(dir, "cannot be created: " + ec.message());
+          io::write_ply(dir / (sc.name + "_" + c_.methods[m] + ".ply"), mesh);
+        } catch (const io::DatasetError& e) {
+          // The disk, not the patient: the cell is not finished, and --resume computes it.
+          stop_on_write_error(std::string(e.what()) + "; the sweep stopped, the rows before it " +
+                              "are kept (run it again with --resume)");
+          return;
+        }
       }
       if (r.status != "ok") {
         row.set("status", r.status);
@@ -517,7 +607,7 @@ void Runner::worker() {
     Group g;
     {
       std::lock_guard<std::mutex> lock(queue_mutex_);
-      if (queue_.empty() || stopping_) return;
+      if (queue_.empty() || stopping_ || g_stop_signal) return;
       g = std::move(queue_.front());
       queue_.pop_front();
     }
@@ -572,10 +662,25 @@ SweepOutcome Runner::run() {
                   c_.name, c_.file.string(), o_.dataset.string(), outcome_.cells, outcome_.resumed,
                   queue_.size(), o_.jobs, hash_, revision_));
   std::vector<std::thread> workers;
-  for (int j = 0; j < std::max(1, o_.jobs); ++j) workers.emplace_back([this] { worker(); });
-  for (auto& w : workers) w.join();
+  {
+    const StopSignals signals;
+    for (int j = 0; j < std::max(1, o_.jobs); ++j) workers.emplace_back([this] { worker(); });
+    for (auto& w : workers) w.join();
+    outcome_.interrupted_by = g_stop_signal;
+  }
   results_.close();
   if (stopping_) throw std::runtime_error(write_error_);
+  if (outcome_.interrupted_by != 0) {
+    // The rows on disk are whole lines in finishing order; the sweep-order rewrite waits for
+    // the run that completes them.
+    outcome_.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
+    log(
+        fmt::format("sweep {} interrupted by {}: {} of {} cells in results.csv ({} computed now); "
+                    "run it again with --resume to finish",
+                    c_.name, outcome_.interrupted_by == SIGINT ? "SIGINT" : "SIGTERM",
+                    outcome_.computed + outcome_.resumed, outcome_.cells, outcome_.computed));
+    return outcome_;
+  }
   // Sweep order, so that the file does not depend on which worker finished first.
   std::vector<ResultRow> rows = reports::read_results(results_file_, true);
   std::map<std::string, std::size_t> order;
@@ -594,6 +699,11 @@ SweepOutcome Runner::run() {
 }
 
 }  // namespace
+
+std::uintmax_t estimated_patient_bytes(int cells_per_patient, bool models, int frame_pixels) {
+  const double per_cell = models ? 3.0 * frame_pixels * 0.3 * 15.0 : 8192.0;
+  return static_cast<std::uintmax_t>(std::max(1, cells_per_patient) * per_cell);
+}
 
 std::string git_revision() {
   if (const char* env = std::getenv("TORSOBENCH_GIT_REVISION")) return env;

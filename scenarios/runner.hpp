@@ -12,6 +12,7 @@
 // loader's, for a file that cannot be read); the others go on. At the end results.csv is
 // rewritten in sweep order, so a resumed run's file equals an uninterrupted one's, timings aside.
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -38,7 +39,15 @@ struct SweepOptions {
   bool save_models = true;  // OUT/models/<patient>/<scenario>_<method>.ply
   std::function<void(const Progress&)> on_progress;  // called under a lock, in finish order
   std::function<void(const std::string&)> on_log;    // every log line (also in OUT/sweep.log)
+  // Free bytes on OUT's disk (default: std::filesystem::space); the sweep refuses to start when
+  // they cannot hold one patient's models (estimated_patient_bytes).
+  std::function<std::uintmax_t(const std::filesystem::path&)> free_space;
 };
+
+// What one patient's outputs take, for the free-space check: with models, every cell's merged
+// model (three views of a torso covering ~30 % of a `frame` of pixels, 15 bytes a point in
+// binary PLY: xyz float and RGB); without, its rows (8 KB a cell is generous).
+std::uintmax_t estimated_patient_bytes(int cells_per_patient, bool models, int frame_pixels);
 
 struct SweepOutcome {
   int cells = 0;     // planned
@@ -47,6 +56,9 @@ struct SweepOutcome {
   int failed = 0;    // rows with a status other than ok, resumed ones included
   double seconds = 0.0;
   std::filesystem::path results;
+  // SIGINT or SIGTERM stopped the run (0: it completed); the rows written are whole, and a
+  // --resume finishes the rest.
+  int interrupted_by = 0;
 };
 
 // Throws (before any work) on a bad configuration: an unknown method or parameter (naming the

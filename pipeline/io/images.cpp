@@ -3,6 +3,7 @@
 #include <libdeflate.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -11,6 +12,7 @@
 
 #include "pipeline/io/deflate.hpp"
 #include "pipeline/io/errors.hpp"
+#include "pipeline/io/yaml_util.hpp"
 
 namespace tb::io {
 namespace {
@@ -155,9 +157,11 @@ cv::Mat decode_checked(const std::vector<unsigned char>& bytes, int flags,
 }
 
 void write_bytes(const std::filesystem::path& file, const std::vector<unsigned char>& buf) {
+  errno = 0;
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
-  if (!out) throw DatasetError(file, "write failed");
+  out.close();
+  if (!out) throw DatasetError(file, "write failed: " + errno_text());
 }
 
 void write_image(const std::filesystem::path& file, const cv::Mat& m,

@@ -1,7 +1,9 @@
 #include "pipeline/io/yaml_util.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <unordered_map>
 
@@ -51,6 +53,12 @@ void check_tree(const YAML::Node& n, const std::filesystem::path& file, int dept
 }
 
 }  // namespace
+
+std::string errno_text() {
+  // After a failed stream write errno holds the system's reason (ENOSPC, EFBIG, EIO); a stream
+  // may also fail without one.
+  return errno != 0 ? std::strerror(errno) : "I/O error";
+}
 
 YAML::Node load_yaml_file(const std::filesystem::path& file) {
   std::error_code ec;
@@ -189,11 +197,12 @@ void reject_unknown_keys(const YAML::Node& map, const std::vector<std::string>& 
 
 void write_text_file(const std::filesystem::path& file, const std::string& text) {
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+  errno = 0;
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) throw DatasetError(file, "cannot be opened for writing");
+  if (!out) throw DatasetError(file, "cannot be opened for writing: " + errno_text());
   out << text;
   out.close();
-  if (!out) throw DatasetError(file, "write failed");
+  if (!out) throw DatasetError(file, "write failed: " + errno_text());
 }
 
 }  // namespace tb::io

@@ -43,7 +43,11 @@ std::vector<double> as_double_list(const YAML::Node& node, const std::string& ke
 void reject_unknown_keys(const YAML::Node& map, const std::vector<std::string>& allowed,
                          const std::filesystem::path& file, const std::string& context = "");
 
-// Writes text atomically enough for our use (write to file, fail loudly).
+// The reason of the last failed system call (strerror(errno)), or "I/O error" when none is set.
+std::string errno_text();
+
+// Writes text atomically enough for our use (write to file, fail loudly, with the system's
+// reason: "write failed: No space left on device").
 void write_text_file(const std::filesystem::path& file, const std::string& text);
 
 // A double-quoted YAML scalar (backslash, quote and newline escaped), so that ids like 007 and

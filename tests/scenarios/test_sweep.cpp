@@ -4,14 +4,17 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <csignal>
 #include <fstream>
+#include <utility>
 
 #include "ground_truth/synth.hpp"
+#include "pipeline/io/calibration.hpp"
 #include "pipeline/io/dataset.hpp"
 #include "pipeline/model/stage_options.hpp"
 #include "reports/csv.hpp"
@@ -255,6 +258,90 @@ TEST_F(SweepFile, AFailedAppendStopsTheSweepAndResumeCompletesIt) {
   const sweep::SweepOutcome resumed = sweep::run_sweep(again);
   EXPECT_EQ(resumed.computed + resumed.resumed, 4);
   EXPECT_EQ(comparable(dir / "cut" / "results.csv"), comparable(dir / "full" / "results.csv"));
+}
+
+TEST_F(SweepFile, AModelThatCannotBeWrittenStopsTheSweepAndResumeCompletesIt) {
+  // A file-size limit that holds results.csv's rows but not a model: the first model's write
+  // fails as on a full disk. That is the disk's failure, not the patient's: the sweep stops with
+  // the error naming the model file, its cell is not counted, and a resume completes the run.
+  write_text(file, kSweep);
+  sweep::SweepOptions with_models = options(file, dir / "full", 1);
+  with_models.save_models = true;
+  ASSERT_EQ(sweep::run_sweep(with_models).computed, 4);
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  const auto previous = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit small = old;
+  small.rlim_cur = 64 * 1024;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  sweep::SweepOptions cut = options(file, dir / "cut", 1);
+  cut.save_models = true;
+  const std::string e = error_of([&] { sweep::run_sweep(cut); });
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &old), 0);
+  std::signal(SIGXFSZ, previous);
+  EXPECT_NE(e.find((dir / "cut" / "models").string()), std::string::npos) << e;
+  EXPECT_NE(e.find(".ply: write failed: File too large"), std::string::npos) << e;
+  EXPECT_NE(e.find("--resume"), std::string::npos) << e;
+  EXPECT_TRUE(reports::read_results(dir / "cut" / "results.csv").empty());
+  cut.resume = true;
+  const sweep::SweepOutcome resumed = sweep::run_sweep(cut);
+  EXPECT_EQ(resumed.computed, 4);
+  EXPECT_EQ(comparable(dir / "cut" / "results.csv"), comparable(dir / "full" / "results.csv"));
+}
+
+TEST_F(SweepFile, TooLittleFreeSpaceForOnePatientsModelsRefusesToStart) {
+  write_text(file, kSweep);
+  sweep::SweepOptions o = options(file, dir / "out", 1);
+  o.save_models = true;
+  // 2 cells of a patient need 2 x 3 x W x H x 0.3 x 15 bytes (W x H of its depth frames).
+  const std::string first = io::read_dataset_info(data().dir.path()).patients.at(0);
+  const io::Calibration cal =
+      io::read_calibration(io::PatientPaths(data().dir.path() / first).calibration_yaml);
+  const int pixels = cal.depth.width * cal.depth.height;
+  const std::uintmax_t need = sweep::estimated_patient_bytes(2, true, pixels);
+  EXPECT_EQ(need, 2u * 3u * static_cast<std::uintmax_t>(pixels) * 3u * 15u / 10u);
+  o.free_space = [&](const fs::path&) { return need - 1; };
+  const std::string e = error_of([&] { sweep::run_sweep(o); });
+  const std::string mb = fmt::format("{:.1f} MB", need / 1e6);
+  EXPECT_NE(e.find((dir / "out").string() + ": only " + mb +
+                   " free on its disk, and one patient's models need about " + mb),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("--no-models"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(dir / "out" / "results.csv"));
+  o.free_space = [&](const fs::path&) { return need; };
+  o.save_models = false;  // rows only: 16 KB is plenty
+  EXPECT_EQ(sweep::run_sweep(o).computed, 4);
+}
+
+TEST_F(SweepFile, AnInterruptFinishesTheRunningCellStartsNoOtherAndResumeCompletesTheRun) {
+  // SIGINT after the first row: the sweep ends with the signal in its outcome (the CLI exits
+  // 128 + it), results.csv holds that whole row, and --resume gives an uninterrupted run's rows.
+  write_text(file, kSweep);
+  const sweep::SweepOutcome full = sweep::run_sweep(options(file, dir / "full", 1));
+  ASSERT_EQ(full.computed, 4);
+  for (const int sig : {SIGINT, SIGTERM}) {
+    const fs::path out = dir / ("cut" + std::to_string(sig));
+    sweep::SweepOptions o = options(file, out, 1);
+    bool raised = false;
+    o.on_progress = [&](const sweep::Progress&) {
+      if (!std::exchange(raised, true)) std::raise(sig);
+    };
+    const sweep::SweepOutcome cut = sweep::run_sweep(o);
+    EXPECT_EQ(cut.interrupted_by, sig);
+    EXPECT_EQ(cut.computed, 1);
+    EXPECT_EQ(reports::read_results(out / "results.csv").size(), 1u);
+    struct sigaction now {};
+    ::sigaction(sig, nullptr, &now);
+    EXPECT_EQ(now.sa_handler, SIG_DFL) << "the sweep must restore the signal's disposition";
+    sweep::SweepOptions again = options(file, out, 1);
+    again.resume = true;
+    const sweep::SweepOutcome resumed = sweep::run_sweep(again);
+    EXPECT_EQ(resumed.interrupted_by, 0);
+    EXPECT_EQ(resumed.resumed, 1);
+    EXPECT_EQ(resumed.computed, 3);
+    EXPECT_EQ(comparable(out / "results.csv"), comparable(dir / "full" / "results.csv"));
+  }
 }
 
 TEST_F(SweepFile, FortyFramesRunS2WithAnAdaptedSigmaSaidInTheResults) {
