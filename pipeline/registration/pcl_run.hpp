@@ -14,9 +14,12 @@
 #include <pcl/point_types.h>
 #include <pcl/registration/default_convergence_criteria.h>
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <memory>
+#include <utility>
 
 #include "eval/nearest.hpp"
 #include "pipeline/registration/method.hpp"
@@ -106,6 +109,43 @@ inline const char* reason_of(
   return "unknown";
 }
 
+// Thrown from PCL's per-iteration callback when the time cap has passed: it carries the estimate
+// of that iteration out of align(). Not a std::exception, so that no handler in between takes it.
+struct TimeCapReached {
+  Eigen::Matrix4d T;
+};
+
+// The rigid motion that maps `from` onto `moved` (the same cloud, moved by the current estimate):
+// Umeyama on up to 256 of its points, which is exact up to float rounding.
+template <class Cloud>
+Eigen::Matrix4d motion_between(const Cloud& from, const Cloud& moved) {
+  const std::size_t n = std::min(from.size(), moved.size());
+  const std::size_t step = std::max<std::size_t>(1, n / 256);
+  Eigen::Matrix3Xd a(3, (n + step - 1) / step), b(3, (n + step - 1) / step);
+  for (std::size_t i = 0, k = 0; i < n; i += step, ++k) {
+    a.col(static_cast<Eigen::Index>(k)) = from[i].getVector3fMap().template cast<double>();
+    b.col(static_cast<Eigen::Index>(k)) = moved[i].getVector3fMap().template cast<double>();
+  }
+  return Eigen::umeyama(a, b, false);
+}
+
+// The time cap inside the iterations: PCL calls this after each one (ICP and GICP alike), and
+// past the cap it ends align() with that iteration's estimate. Watching costs a pass over the
+// correspondences per iteration and changes no result.
+template <class Reg>
+void watch_time_cap(Reg& reg, std::chrono::steady_clock::time_point t0, double cap_s) {
+  if (!(cap_s < 1e300)) return;
+  std::function<typename Reg::UpdateVisualizerCallbackSignature> watch =
+      [&reg, t0, cap_s, first = true](const auto& moved, const pcl::Indices&, const auto&,
+                                      const pcl::Indices&) mutable {
+        if (std::exchange(first, false)) return;  // the call at registration, before iterating
+        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < cap_s)
+          return;
+        throw TimeCapReached{motion_between(*reg.getInputSource(), moved)};
+      };
+  reg.registerVisualizationCallback(watch);
+}
+
 // The chunked run. `make(max_iterations)` returns a fresh, configured registration object with
 // its inputs set (centred clouds); `has_criteria` says whether it reports PCL's convergence state
 // (GICP runs its own loop and does not).
@@ -133,21 +173,29 @@ RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p,
     for (;;) {
       const long n = std::min(chunk, max_iter - done);
       auto reg = make(static_cast<int>(n));
+      watch_time_cap(*reg, t0, cap_s);
       typename Reg::PointCloudSource aligned;
-      reg->align(aligned, T);  // every method here runs in double
+      std::string reason;
+      try {
+        reg->align(aligned, T);  // every method here runs in double
+      } catch (const TimeCapReached& cap) {
+        reason = "time_cap";
+        T = cap.T;
+      }
       const int it = reg->iterations();
       done += it;
-      T = reg->getFinalTransformation().template cast<double>();
-      std::string reason;
-      if (has_criteria) {
-        reason = reason_of(reg->getConvergeCriteria()->getConvergenceState());
-      } else {
-        reason = it >= n ? "iterations" : "transform";
+      if (reason.empty()) {
+        T = reg->getFinalTransformation().template cast<double>();
+        if (has_criteria) {
+          reason = reason_of(reg->getConvergeCriteria()->getConvergenceState());
+        } else {
+          reason = it >= n ? "iterations" : "transform";
+        }
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (reason == "iterations" && done < max_iter && elapsed < cap_s && it > 0) continue;
+        if (reason == "iterations" && done < max_iter && it > 0) reason = "time_cap";
       }
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (reason == "iterations" && done < max_iter && elapsed < cap_s && it > 0) continue;
-      if (reason == "iterations" && done < max_iter && it > 0) reason = "time_cap";
       if (!T.allFinite()) {
         r.status = "failed";
         r.reason = "failed";

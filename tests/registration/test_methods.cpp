@@ -74,6 +74,37 @@ TEST_P(EveryMethod, EitherNeighbourSearchGivesTheSameRegistration) {
   EXPECT_LT(d.translation_mm, 0.05) << GetParam();
 }
 
+TEST_P(EveryMethod, TheTimeCapEndsARunInsideItsIterationsWithThatIterationsEstimate) {
+  // No stop criterion can fire (every epsilon 0) and 10 ms cannot hold 2000 iterations: the
+  // cap ends the run inside PCL's loop, and the estimate returned is the one of the iteration it
+  // stopped at, i.e. what a run capped at that many iterations gives.
+  const cloud::ViewCloud target = surface();
+  const cloud::ViewCloud source = moved(target, tb::testing::known_torso_motion());
+  MethodConfig endless;
+  endless.overrides = {
+      {"transformation_epsilon_mm2", 0.0}, {"rotation_epsilon_deg", 0.0}, {"fitness_epsilon", 0.0},
+      {"max_iterations", 2000.0},          {"time_cap_s", 0.01},          {"source_stride", 1.0}};
+  const RegistrationResult capped =
+      make_method(GetParam(), endless)->align(source, target, Eigen::Matrix4d::Identity());
+  ASSERT_TRUE(capped.ok()) << capped.message;
+  EXPECT_EQ(capped.reason, "time_cap");
+  ASSERT_GE(capped.iterations, 1);
+  ASSERT_LT(capped.iterations, 2000);
+  EXPECT_FALSE(capped.iteration_cap_hit);
+  MethodConfig counted = endless;
+  counted.overrides["time_cap_s"] = 1e6;
+  counted.overrides["max_iterations"] = capped.iterations;
+  const RegistrationResult same =
+      make_method(GetParam(), counted)->align(source, target, Eigen::Matrix4d::Identity());
+  ASSERT_TRUE(same.ok()) << same.message;
+  EXPECT_EQ(same.iterations, capped.iterations);
+  // Recovered from the moved points (float) by Umeyama: equal to ~1e-5 mm and ~1e-6 deg.
+  const eval::TransformError d =
+      eval::transform_error(capped.T_target_source, same.T_target_source);
+  EXPECT_LT(d.rotation_deg, 1e-4) << GetParam();
+  EXPECT_LT(d.translation_mm, 1e-3) << GetParam();
+}
+
 INSTANTIATE_TEST_SUITE_P(Registry, EveryMethod,
                          ::testing::Values("M1", "M2", "M3", "M4", "M5", "SYM"));
 
