@@ -155,6 +155,12 @@ Reconstruction prepare_views(const io::Patient& patient, const Scenario& sc,
     const auto k = static_cast<std::size_t>(v);
     depth[k] = patient.read_depth(index[k]);
     r.views[k].depth_frame_id = patient.depth_frames()[index[k]].id;
+    if (cv::countNonZero(depth[k]) == 0) {
+      return fail(patient.depth_frames()[index[k]].path.string() + ": the " +
+                  io::view_key(io::kViews[k]) +
+                  " view's depth frame holds no depth (every pixel is 0); pick another frame " +
+                  "in annotations/poses.yaml");
+    }
   }
   if (sc.segmentation == Source::Manual) {
     if (sc.poses != Source::Manual)
@@ -198,6 +204,13 @@ Reconstruction prepare_views(const io::Patient& patient, const Scenario& sc,
     const auto c = nearest_color(patient, index[k], o.pairing.max_gap_ms);
     View& view = r.views[k];
     const std::string frames = fmt::format("d{}/c{}", view.depth_frame_id, c);
+    if (c < 0 && (sc.rpc.grabcut || sc.wpc.grabcut)) {
+      // Said in the row: without a colour frame GrabCut cannot run and the view is uncoloured.
+      r.notes += fmt::format(
+          "{}no colour frame within {:g} ms of depth frame {} ({} view): "
+          "GrabCut skipped, the view uncoloured",
+          r.notes.empty() ? "" : "; ", o.pairing.max_gap_ms, view.depth_frame_id, io::view_key(v));
+    }
     if (c >= 0) {
       view.color_frame_id = patient.color_frames()[static_cast<std::size_t>(c)].id;
       auto align = [&] {
@@ -217,6 +230,11 @@ Reconstruction prepare_views(const io::Patient& patient, const Scenario& sc,
     };
     view.rpc = cloud_of(view.rpc_mask, sc.rpc, false);
     view.wpc = cloud_of(view.wpc_mask, sc.wpc, true);
+    if (view.rpc.size() < 3) {
+      return fail(fmt::format(
+          "{}: the {} view's registration cloud holds {} points (its mask covers no valid depth)",
+          patient.depth_frames()[index[k]].path.string(), io::view_key(v), view.rpc.size()));
+    }
   }
   r.time_clouds_ms = ms_since(t);
   return r;

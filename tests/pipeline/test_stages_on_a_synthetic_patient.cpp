@@ -3,9 +3,11 @@
 
 #include <cmath>
 #include <fstream>
+#include <opencv2/core.hpp>
 
 #include "eval/masks.hpp"
 #include "ground_truth/synth.hpp"
+#include "pipeline/io/images.hpp"
 #include "pipeline/io/patient.hpp"
 #include "pipeline/model/reconstruct.hpp"
 #include "pipeline/pose/patient_poses.hpp"
@@ -87,6 +89,52 @@ TEST(Stages, ACorruptFrameIsTheLoadersErrorNamingTheFile) {
   } catch (const io::DatasetError& e) {
     EXPECT_EQ(e.file(), victim);
   }
+}
+
+TEST(Stages, AnAllZeroDepthFrameFailsTheCellNamingTheFrame) {
+  // A pose frame whose sensor lost the scene: the row names the frame's file, not a search over
+  // an empty cloud three stages later.
+  tb::testing::TempDir copy{"torsobench_stages_zero"};
+  fs::copy(patient_data().dir.path(), copy.path(), fs::copy_options::recursive);
+  const io::Patient before = io::Patient::open(copy.path(), "P_STAGES");
+  const auto manual = *before.read_pose_annotations().manual;
+  const fs::path victim =
+      before.depth_frames()[*before.depth_index(manual[static_cast<int>(io::View::Frontal)])].path;
+  io::write_depth_png(victim, cv::Mat(before.depth_size(), CV_16UC1, cv::Scalar(0)));
+  const io::Patient p = io::Patient::open(copy.path(), "P_STAGES");
+  const scenarios::Scenario s1 =
+      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
+  const auto m4 = reg::make_method("M4", reg::MethodConfig{});
+  const model::Reconstruction r = model::reconstruct(p, s1, *m4, model::ReconstructOptions{});
+  EXPECT_EQ(r.status, "failed");
+  EXPECT_NE(r.message.find(victim.string() + ": the frontal view's depth frame holds no depth"),
+            std::string::npos)
+      << r.message;
+}
+
+TEST(Stages, AViewWithoutAColourFrameSaysSoInTheNotes) {
+  // No colour frame within the pairing gap of the left pick: GrabCut cannot run there, and the
+  // reconstruction says so instead of skipping it silently.
+  tb::testing::TempDir copy{"torsobench_stages_nocolor"};
+  fs::copy(patient_data().dir.path(), copy.path(), fs::copy_options::recursive);
+  const io::Patient before = io::Patient::open(copy.path(), "P_STAGES");
+  const auto manual = *before.read_pose_annotations().manual;
+  const std::int64_t left = manual[static_cast<int>(io::View::Left)];
+  const std::int64_t t_left = before.depth_frames()[*before.depth_index(left)].timestamp_ms;
+  for (const auto& c : before.color_frames()) {
+    if (std::abs(static_cast<double>(c.timestamp_ms - t_left)) < 300.0) fs::remove(c.path);
+  }
+  const io::Patient p = io::Patient::open(copy.path(), "P_STAGES");
+  scenarios::Scenario s =
+      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
+  s.rpc.grabcut = true;
+  const auto m4 = reg::make_method("M4", reg::MethodConfig{});
+  const model::Reconstruction r = model::reconstruct(p, s, *m4, model::ReconstructOptions{});
+  EXPECT_EQ(r.status, "ok") << r.message;
+  EXPECT_NE(r.notes.find("no colour frame within 70 ms of depth frame " + std::to_string(left) +
+                         " (left view): GrabCut skipped, the view uncoloured"),
+            std::string::npos)
+      << r.notes;
 }
 
 TEST(Stages, ReconstructionFromTheManualPicksRecoversTheTorsoMotion) {
