@@ -13,7 +13,7 @@ function(torsobench_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE tb_test_support GTest::gtest_main)
   torsobench_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
 endfunction()
 
 torsobench_test(test_io

@@ -269,6 +269,15 @@ std::vector<Damage> damages() {
          return p.reference_ply;
        },
        "face 0: list 'vertex_indices' has count -1 (negative)"},
+      {"ply_negative_count_in_a_skipped_element",
+       [](const PatientPaths& p) {
+         write_all(p.reference_ply,
+                   "ply\nformat binary_little_endian 1.0\nelement vertex 3\n" + kXyz +
+                       "element extra 1\nproperty list char int values\nend_header\n" +
+                       std::string(36, '\0') + "\xff");
+         return p.reference_ply;
+       },
+       "extra 0: list 'values' has count -1 (negative)"},
       {"ply_list_count_beyond_the_file",
        [](const PatientPaths& p) {
          write_all(p.reference_ply, ascii_ply(kXyz, "0 0 0\n1 0 0\n0 1 0\n200000000 0 1 2\n",

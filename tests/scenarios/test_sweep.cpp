@@ -91,6 +91,11 @@ TEST_F(SweepFile, StagesAreReadAndCoveredByTheHash) {
 TEST_F(SweepFile, BadValuesAreErrorsNamingTheFileAndKey) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {std::string(kSweep) + "jobs: 3\n", "unknown key 'jobs'"},
+      {std::string(kSweep) + "params:\n  ? [max_iterations]\n  : 3\n",
+       "a key must be a plain value, not a list or a mapping"},
+      {std::string(kSweep) + "profile: thesis\n",
+       "duplicate key 'profile' at line 7 (first at "
+       "line 5)"},
       {"name: t\npatients: all\nscenarios: [S9]\nmethods: [M3]\n", "scenarios: 'S9'"},
       {"name: t\npatients: all\nscenarios: [S1, S1]\nmethods: [M3]\n", "scenarios: 'S1' twice"},
       {"name: t\npatients: all\nscenarios: [S1]\nmethods: [M3]\nprofile: fast\n",
