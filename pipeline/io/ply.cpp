@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "pipeline/io/errors.hpp"
@@ -187,7 +188,7 @@ class BodyReader {
     if (!parse_number(token, v))
       throw DatasetError(file_, "malformed PLY: '" + token + "' is not a number");
     // Binary values hold their type by construction; ASCII text must be checked against it.
-    if (t != Type::Float32 && t != Type::Float64) {
+    if (is_integer(t)) {
       const auto [lo, hi] = integer_range(t);
       if (!(v == std::floor(v)) || v < lo || v > hi) {
         throw DatasetError(file_, "malformed PLY: '" + token + "' is not of type " + type_name(t) +
@@ -228,6 +229,7 @@ Header parse_header(const std::vector<unsigned char>& bytes, const std::filesyst
   std::string line;
   bool have_format = false;
   int line_no = 0;
+  std::set<std::string> singular, names;  // vertex/face elements seen; the last one's properties
   while (std::getline(text, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -254,12 +256,11 @@ Header parse_header(const std::vector<unsigned char>& bytes, const std::filesyst
       ls >> e.name >> count;
       if (e.name.empty() || !ls || count < 0) throw DatasetError(file, where + "bad element line");
       e.count = static_cast<std::size_t>(count);
-      for (const Element& d : h.elements) {
-        if (d.name == e.name && (e.name == "vertex" || e.name == "face")) {
-          throw DatasetError(file, where + "a second '" + e.name + "' element");
-        }
+      if ((e.name == "vertex" || e.name == "face") && !singular.insert(e.name).second) {
+        throw DatasetError(file, where + "a second '" + e.name + "' element");
       }
       h.elements.push_back(e);
+      names.clear();
     } else if (word == "property") {
       if (h.elements.empty()) throw DatasetError(file, where + "property before any element");
       Property p;
@@ -281,11 +282,9 @@ Header parse_header(const std::vector<unsigned char>& bytes, const std::filesyst
       }
       if (p.name.empty()) throw DatasetError(file, where + "property without a name");
       Element& owner = h.elements.back();
-      for (const Property& q : owner.properties) {
-        if (q.name == p.name) {
-          throw DatasetError(file, where + "element '" + owner.name + "' declares property '" +
-                                       p.name + "' twice");
-        }
+      if (!names.insert(p.name).second) {
+        throw DatasetError(
+            file, where + "element '" + owner.name + "' declares property '" + p.name + "' twice");
       }
       owner.properties.push_back(p);
     } else {
