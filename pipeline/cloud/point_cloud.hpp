@@ -13,13 +13,29 @@
 
 namespace tb::cloud {
 
+// The depth frame a cloud was back-projected from: its size and pinhole intrinsics (the lens
+// distortion left out), for matching by projection into that frame (the core's projective
+// association, docs/registration_core.md).
+struct DepthGrid {
+  int width = 0, height = 0;
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
+};
+
 struct ViewCloud {
   std::vector<Eigen::Vector3f> points;           // mm
   std::vector<std::array<std::uint8_t, 3>> rgb;  // same length as points when colored, else empty
   std::vector<Eigen::Vector3f> normals;          // when computed (same length), else empty
+  // Each point's pixel (y * width + x) in `grid`'s frame; empty once the cloud is moved out of
+  // its camera's frame or merged.
+  std::vector<std::int32_t> pixels;
+  DepthGrid grid;
 
   std::size_t size() const { return points.size(); }
   Eigen::Vector3f centroid() const;
+  // Points and pixels agree: the cloud can be searched by projection.
+  bool has_grid() const {
+    return grid.width > 0 && grid.height > 0 && pixels.size() == points.size() && !points.empty();
+  }
 };
 
 // Every valid pixel of `depth_mm` inside `mask` (empty: all valid pixels); `aligned_bgr` (the

@@ -8,6 +8,7 @@
 
 #include "eval/nearest.hpp"
 #include "pipeline/registration/keypoints.hpp"
+#include "pipeline/registration/scoring.hpp"
 #include "pipeline/segmentation/vertical_cut.hpp"
 
 namespace tb::reg {
@@ -28,6 +29,7 @@ cloud::ViewCloud transformed(const cloud::ViewCloud& c, const Eigen::Matrix4d& T
   const Eigen::Vector3f t = T.topRightCorner<3, 1>().cast<float>();
   for (auto& p : out.points) p = R * p + t;
   for (auto& n : out.normals) n = R * n;
+  out.pixels.clear();  // no longer in its camera's frame
   return out;
 }
 
@@ -209,6 +211,8 @@ ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::
     if (v.coarse_accepted) T_coarse = v.coarse.T_target_source;
   }
   v.fine = fine.align(lateral, best_half, T_coarse);
+  // Scored here, the same for every method (and outside the method's time).
+  if (v.fine.ok()) score_result(lateral, best_half, kScoreDistanceMm, v.fine);
   v.T_frontal_lateral = v.fine.ok() ? v.fine.T_target_source : T_coarse;
   v.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

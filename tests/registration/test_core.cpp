@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <fstream>
 #include <random>
 
@@ -12,6 +13,7 @@
 #include "pipeline/registration/core/icp_core.hpp"
 #include "pipeline/registration/core/yaml_methods.hpp"
 #include "pipeline/registration/method.hpp"
+#include "pipeline/registration/scoring.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/support/torso_cloud.hpp"
 
@@ -162,6 +164,94 @@ TEST(Rejectors, MutualAndTrimmedStillRecoverTheMotion) {
   }
 }
 
+// A depth frame of a smooth bump in front of a tilted wall (160 x 120 px, f = 200 px), its cloud
+// kept with its grid, exactly (no quantisation): what back_project makes of a depth image.
+cloud::ViewCloud grid_surface() {
+  cloud::ViewCloud c;
+  c.grid = {160, 120, 200.0, 200.0, 79.5, 59.5};
+  for (int v = 0; v < c.grid.height; ++v) {
+    for (int u = 0; u < c.grid.width; ++u) {
+      const double du = u - 80.0, dv = v - 60.0;
+      const double z =
+          900.0 + 0.4 * du - 90.0 * std::exp(-(du * du + dv * dv) / (2.0 * 28.0 * 28.0));
+      c.points.emplace_back(static_cast<float>((u - c.grid.cx) / c.grid.fx * z),
+                            static_cast<float>((v - c.grid.cy) / c.grid.fy * z),
+                            static_cast<float>(z));
+      c.pixels.push_back(v * c.grid.width + u);
+    }
+  }
+  return c;
+}
+
+TEST(ProjectiveAssociation, GridNormalsOfAPlaneAreItsNormal) {
+  // z = 1000 + 0.5 x seen by a pinhole: the normal is (0.5, 0, -1) / |.| (towards the camera).
+  cloud::ViewCloud c;
+  c.grid = {40, 30, 100.0, 100.0, 19.5, 14.5};
+  for (int v = 0; v < 30; ++v) {
+    for (int u = 0; u < 40; ++u) {
+      const double a = (u - 19.5) / 100.0, b = (v - 14.5) / 100.0;
+      const double z = 1000.0 / (1.0 - 0.5 * a);  // the ray (a, b, 1) meets the plane here
+      c.points.emplace_back(static_cast<float>(a * z), static_cast<float>(b * z),
+                            static_cast<float>(z));
+      if (!(u == 7 && v == 9)) c.pixels.push_back(v * 40 + u);
+    }
+  }
+  c.points.erase(c.points.begin() + 9 * 40 + 7);  // a hole: its neighbours look past it
+  std::vector<Eigen::Matrix3d> cov;
+  const auto n = core::grid_normals(c, &cov, 1e-3);
+  const Eigen::Vector3d expected = Eigen::Vector3d(0.5, 0.0, -1.0).normalized();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    ASSERT_LT((n[i] - expected).norm(), 1e-5) << i;
+    EXPECT_NEAR(n[i].dot(cov[i] * n[i]), 1e-3, 1e-9);  // epsilon along the normal
+  }
+  c.pixels.pop_back();  // points and pixels disagree: no grid, no normals
+  EXPECT_FALSE(c.has_grid());
+  EXPECT_EQ(core::grid_normals(c)[0].squaredNorm(), 0.0);
+}
+
+TEST(ProjectiveAssociation, RecoversAKnownMotionWithEveryPlaneResidual) {
+  // The source is the grid surface moved by 3° and 5 mm; matched by projection into the
+  // target's grid (a 5 x 5 px window) every plane residual lands within 0.05° and 0.3 mm, as
+  // with the k-d tree.
+  const cloud::ViewCloud t = grid_surface();
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  const Eigen::Vector3d c = t.centroid().cast<double>();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d(0.3, 1.0, 0.2).normalized())
+          .toRotationMatrix();
+  T.topLeftCorner<3, 3>() = R;
+  T.topRightCorner<3, 1>() = c + Eigen::Vector3d(4.0, -2.0, 3.0) - R * c;
+  const cloud::ViewCloud source = tb::testing::moved_cloud(t, T);
+  for (const Residual res : {Residual::PointToPlane, Residual::Symmetric, Residual::PlaneToPlane}) {
+    ChainSpec spec;
+    spec.residual = res;
+    spec.association = core::Association::Projective;
+    spec.solver = res == Residual::PlaneToPlane ? core::Solver::LevenbergMarquardt
+                                                : core::Solver::GaussNewton;
+    const RegistrationResult r =
+        core::align(spec, ChainParams{}, source, t, Eigen::Matrix4d::Identity());
+    ASSERT_TRUE(r.ok()) << r.message;
+    const eval::TransformError e = error_of(r, T.inverse());
+    EXPECT_LT(e.rotation_deg, 0.05) << core::to_string(res) << " " << r.reason;
+    EXPECT_LT(e.translation_mm, 0.3) << core::to_string(res);
+    EXPECT_FALSE(r.iteration_cap_hit) << core::to_string(res);
+  }
+  // The shipped YAML method does the same.
+  const RegistrationResult y =
+      make_method("P2L_PROJ", MethodConfig{})->align(source, t, Eigen::Matrix4d::Identity());
+  ASSERT_TRUE(y.ok()) << y.message;
+  EXPECT_LT(error_of(y, T.inverse()).rotation_deg, 0.05);
+  // A target moved out of its camera's frame has no grid to project into: a failed run that
+  // says so, not a wrong answer.
+  ChainSpec spec;
+  spec.association = core::Association::Projective;
+  const RegistrationResult no_grid =
+      core::align(spec, ChainParams{}, t, source, Eigen::Matrix4d::Identity());
+  EXPECT_FALSE(no_grid.ok());
+  EXPECT_NE(no_grid.message.find("projective association needs the target's depth grid"),
+            std::string::npos);
+}
+
 TEST(YamlMethods, TheShippedOnesAreRegisteredAndRecoverTheMotion) {
   const Case c = known_case();
   for (const char* name : {"P2P", "P2L", "P2L_TUKEY", "SYM_CORE", "GICP"}) {
@@ -169,7 +259,9 @@ TEST(YamlMethods, TheShippedOnesAreRegisteredAndRecoverTheMotion) {
         make_method(name, MethodConfig{})->align(c.source, target(), Eigen::Matrix4d::Identity());
     ASSERT_TRUE(r.ok()) << name << ": " << r.message;
     EXPECT_LT(error_of(r, c.T_true).rotation_deg, 0.1) << name;
-    EXPECT_LT(r.inlier_rms_mm, 0.5) << name;  // scored like every other method
+    RegistrationResult scored = r;  // the stage scores every method alike
+    score_result(c.source, target(), kScoreDistanceMm, scored);
+    EXPECT_LT(scored.inlier_rms_mm, 0.5) << name;
     EXPECT_FALSE(method_info(name).definition.empty());
   }
   // A parameter of the core is overridable like a C++ method's, and checked against its bounds.

@@ -90,6 +90,10 @@ const char* to_string(Kernel k) {
 const char* to_string(Solver s) {
   return s == Solver::GaussNewton ? "gauss_newton" : "levenberg_marquardt";
 }
+const char* to_string(Association a) { return a == Association::KdTree ? "kd_tree" : "projective"; }
+Association association_from(const std::string& t) {
+  return parse(t, {Association::KdTree, Association::Projective}, "association");
+}
 Residual residual_from(const std::string& t) {
   return parse(
       t,
@@ -206,6 +210,101 @@ void normals_of(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vec
 
 }  // namespace
 
+namespace {
+
+// A cloud's grid as a pixel -> point index map (-1: no point there).
+std::vector<std::int32_t> pixel_map(const cloud::ViewCloud& c) {
+  std::vector<std::int32_t> map(
+      static_cast<std::size_t>(c.grid.width) * static_cast<std::size_t>(c.grid.height), -1);
+  for (std::size_t i = 0; i < c.pixels.size(); ++i) {
+    const auto px = c.pixels[i];
+    if (px >= 0 && static_cast<std::size_t>(px) < map.size())
+      map[static_cast<std::size_t>(px)] = static_cast<std::int32_t>(i);
+  }
+  return map;
+}
+
+// The target's grid for projective association: a source point moved into the target's frame
+// is projected (pinhole), and its pair is the nearest target point among the window's pixels.
+class ProjectiveMatcher {
+ public:
+  ProjectiveMatcher(const cloud::ViewCloud& target, int window)
+      : t_(target), map_(pixel_map(target)), r_(std::max(0, window)) {}
+
+  // Index of the nearest target point and its squared distance; -1 when none is in the window.
+  long nearest(const Eigen::Vector3f& q, float& d2) const {
+    d2 = INFINITY;
+    if (!(q.z() > 1e-3f)) return -1;
+    const cloud::DepthGrid& g = t_.grid;
+    const long u = std::lround(g.fx * q.x() / q.z() + g.cx);
+    const long v = std::lround(g.fy * q.y() / q.z() + g.cy);
+    long best = -1;
+    for (long y = std::max(0L, v - r_); y <= std::min<long>(g.height - 1, v + r_); ++y) {
+      for (long x = std::max(0L, u - r_); x <= std::min<long>(g.width - 1, u + r_); ++x) {
+        const std::int32_t j = map_[static_cast<std::size_t>(y * g.width + x)];
+        if (j < 0) continue;
+        const float d = (t_.points[static_cast<std::size_t>(j)] - q).squaredNorm();
+        if (d < d2) {
+          d2 = d;
+          best = j;
+        }
+      }
+    }
+    return best;
+  }
+
+ private:
+  const cloud::ViewCloud& t_;
+  std::vector<std::int32_t> map_;
+  long r_;
+};
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> grid_normals(const cloud::ViewCloud& c,
+                                          std::vector<Eigen::Matrix3d>* covariances,
+                                          double covariance_epsilon) {
+  std::vector<Eigen::Vector3d> normals(c.size(), Eigen::Vector3d::Zero());
+  if (covariances) covariances->assign(c.size(), Eigen::Matrix3d::Identity());
+  if (!c.has_grid()) return normals;
+  const std::vector<std::int32_t> map = pixel_map(c);
+  const int W = c.grid.width, H = c.grid.height;
+  // The nearest present neighbour at offsets 1, 2 along (dx, dy) of pixel (x, y); -1: none.
+  const auto neighbour = [&](int x, int y, int dx, int dy) -> long {
+    for (int s = 1; s <= 2; ++s) {
+      const int xx = x + s * dx, yy = y + s * dy;
+      if (xx < 0 || yy < 0 || xx >= W || yy >= H) return -1;
+      const std::int32_t j = map[static_cast<std::size_t>(yy * W + xx)];
+      if (j >= 0) return j;
+    }
+    return -1;
+  };
+  const auto n = static_cast<long>(c.size());
+#pragma omp parallel for schedule(static, 1024)
+  for (long i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const int x = c.pixels[k] % W, y = c.pixels[k] / W;
+    const Eigen::Vector3d p = c.points[k].cast<double>();
+    const long l = neighbour(x, y, -1, 0), r = neighbour(x, y, 1, 0);
+    const long u = neighbour(x, y, 0, -1), d = neighbour(x, y, 0, 1);
+    const auto at = [&](long j) { return c.points[static_cast<std::size_t>(j)].cast<double>(); };
+    // Central differences where both sides exist, one-sided otherwise.
+    const Eigen::Vector3d dx = (r >= 0 ? at(r) : p) - (l >= 0 ? at(l) : p);
+    const Eigen::Vector3d dy = (d >= 0 ? at(d) : p) - (u >= 0 ? at(u) : p);
+    if ((l < 0 && r < 0) || (u < 0 && d < 0)) continue;
+    Eigen::Vector3d nrm = dx.cross(dy);
+    if (!(nrm.squaredNorm() > 1e-18)) continue;
+    nrm.normalize();
+    if (nrm.dot(p) > 0.0) nrm = -nrm;  // towards the camera at the origin
+    normals[k] = nrm;
+    if (covariances) {
+      (*covariances)[k] =
+          Eigen::Matrix3d::Identity() - (1.0 - covariance_epsilon) * nrm * nrm.transpose();
+    }
+  }
+  return normals;
+}
+
 std::vector<Eigen::Vector3d> pca_normals(const std::vector<Eigen::Vector3f>& points, int k,
                                          std::vector<Eigen::Matrix3d>* covariances,
                                          double covariance_epsilon) {
@@ -237,6 +336,15 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
   }
   const bool planes = spec.residual != Residual::PointToPoint;
   const bool gicp = spec.residual == Residual::PlaneToPlane;
+  const bool projective = spec.association == Association::Projective;
+  if (projective && !target.has_grid()) {
+    r.status = "failed";
+    r.reason = "failed";
+    r.message =
+        "projective association needs the target's depth grid (a cloud back-projected from a "
+        "depth frame and not moved since)";
+    return r;
+  }
   // The sampled source, and what each part needs of both clouds: the source's normals at its
   // sampled points (from all its points), the target's where a pair needs them, each once.
   std::vector<std::size_t> sampled;
@@ -252,22 +360,36 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
   std::vector<Eigen::Matrix3d> cov_src, cov_tgt;
   std::vector<Eigen::Vector3d> n_src, n_tgt;
   if (need_src_normals) {
-    const eval::NearestNeighbors source_tree(source.points);
     std::vector<Eigen::Vector3d> all_n(source.points.size());
     std::vector<Eigen::Matrix3d> all_c(gicp ? source.points.size() : 0);
-    normals_of(source_tree, source.points, sampled, p.normal_k, p.covariance_epsilon, all_n,
-               gicp ? &all_c : nullptr);
+    if (projective && source.has_grid()) {
+      all_n = grid_normals(source, gicp ? &all_c : nullptr, p.covariance_epsilon);
+    } else {
+      const eval::NearestNeighbors source_tree(source.points);
+      normals_of(source_tree, source.points, sampled, p.normal_k, p.covariance_epsilon, all_n,
+                 gicp ? &all_c : nullptr);
+    }
     for (const std::size_t i : sampled) {
       n_src.push_back(all_n[i]);
       if (gicp) cov_src.push_back(all_c[i]);
     }
   }
-  const eval::NearestNeighbors tree(target.points);
+  // The target's search: a k-d tree built once, or its grid; with the grid every normal comes
+  // from its pixel neighbours at once, cheaper than a kNN query for the few pairs that need one.
+  std::optional<eval::NearestNeighbors> tree;
+  std::optional<ProjectiveMatcher> matcher;
   std::vector<char> tgt_done;
-  if (need_tgt_normals) {
-    n_tgt.assign(target.points.size(), Eigen::Vector3d::Zero());
-    if (gicp) cov_tgt.assign(target.points.size(), Eigen::Matrix3d::Identity());
-    tgt_done.assign(target.points.size(), 0);
+  if (projective) {
+    matcher.emplace(target, p.projective_window_px);
+    if (need_tgt_normals)
+      n_tgt = grid_normals(target, gicp ? &cov_tgt : nullptr, p.covariance_epsilon);
+  } else {
+    tree.emplace(target.points);
+    if (need_tgt_normals) {
+      n_tgt.assign(target.points.size(), Eigen::Vector3d::Zero());
+      if (gicp) cov_tgt.assign(target.points.size(), Eigen::Matrix3d::Identity());
+      tgt_done.assign(target.points.size(), 0);
+    }
   }
   std::vector<std::size_t> wanted;
   const double max_d2 = p.max_correspondence_mm * p.max_correspondence_mm;
@@ -298,10 +420,11 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       moved_f[k] = moved[k].cast<float>();
       if (!n_src.empty()) moved_n[k] = R * n_src[k];
       float d2 = 0.0f;
-      match[k] = static_cast<long>(tree.nearest(moved_f[k], d2));
+      match[k] = matcher ? matcher->nearest(moved_f[k], d2)
+                         : static_cast<long>(tree->nearest(moved_f[k], d2));
       match_d2[k] = d2;
     }
-    if (need_tgt_normals) {
+    if (need_tgt_normals && tree) {
       wanted.clear();
       for (std::size_t k = 0; k < src.size(); ++k) {
         const auto j = static_cast<std::size_t>(match[k]);
@@ -310,7 +433,7 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
           wanted.push_back(j);
         }
       }
-      normals_of(tree, target.points, wanted, p.normal_k, p.covariance_epsilon, n_tgt,
+      normals_of(*tree, target.points, wanted, p.normal_k, p.covariance_epsilon, n_tgt,
                  gicp ? &cov_tgt : nullptr);
     }
     // Rejectors: distance, normals, mutual, trimming.
@@ -318,8 +441,10 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
     std::optional<eval::NearestNeighbors> back;
     if (spec.mutual) back.emplace(moved_f);
     for (std::size_t k = 0; k < src.size(); ++k) {
-      if (match_d2[k] > max_d2) continue;
+      if (!(match_d2[k] <= max_d2)) continue;
       const auto j = static_cast<std::size_t>(match[k]);
+      // A grid normal needs pixel neighbours: a lone target pixel has none to pair along.
+      if (projective && planes && n_tgt[j].squaredNorm() == 0.0) continue;
       if (p.normal_max_angle_deg > 0.0 && !n_src.empty() && moved_n[k].dot(n_tgt[j]) < cos_max)
         continue;
       if (back) {

@@ -18,15 +18,22 @@ namespace tb::reg::core {
 enum class Residual { PointToPoint, PointToPlane, Symmetric, PlaneToPlane };
 enum class Kernel { None, Huber, Cauchy, Tukey, GemanMcClure };
 enum class Solver { GaussNewton, LevenbergMarquardt };
+// How a moved source point finds its target point: the nearest one in a k-d tree of the target,
+// or by projection into the target's depth frame (the nearest within a window of pixels around
+// where it lands; the target must keep its grid, cloud::ViewCloud::has_grid), where the normals
+// come from the grid's neighbours too.
+enum class Association { KdTree, Projective };
 
 const char* to_string(Residual r);
 const char* to_string(Kernel k);
 const char* to_string(Solver s);
+const char* to_string(Association a);
 // Parse the YAML spelling (point_to_plane, tukey, gauss_newton, ...); throws
 // std::invalid_argument listing the choices.
 Residual residual_from(const std::string& text);
 Kernel kernel_from(const std::string& text);
 Solver solver_from(const std::string& text);
+Association association_from(const std::string& text);
 
 // The structure of a chain (what the YAML names).
 struct ChainSpec {
@@ -34,6 +41,7 @@ struct ChainSpec {
   Kernel kernel = Kernel::None;
   Solver solver = Solver::GaussNewton;
   bool mutual = false;  // rejector: only mutual nearest neighbours are pairs
+  Association association = Association::KdTree;
 };
 
 // The numbers of a chain (the method's parameters, overridable with --param / params:).
@@ -51,6 +59,7 @@ struct ChainParams {
   int source_stride = 6;  // every n-th source point takes part (chosen on thesis7: README)
   int normal_k = 20;      // neighbours of the PCA normals (and GICP's covariances)
   double covariance_epsilon = 1e-3;  // GICP: the plane covariance's normal variance (Segal)
+  int projective_window_px = 2;      // projective association: search (2r + 1)^2 pixels
 };
 
 // The robust kernel's weight w(u) = psi(u) / u and cost rho(u) at u = residual / scale.
@@ -63,10 +72,18 @@ double kernel_constant(Kernel k);
 // Registers `source` into `target` from T_init (T_target_source). Reasons: transform (the step
 // fell below both step limits), cost (the robust cost stopped improving), iterations, time_cap,
 // no_correspondences (fewer than 6 pairs), failed. Fitness and inlier RMS are left to the caller
-// (reg::score_result). Never throws on bad data.
+// (reg::score_result, by the stage). Never throws on bad data.
 RegistrationResult align(const ChainSpec& spec, const ChainParams& params,
                          const cloud::ViewCloud& source, const cloud::ViewCloud& target,
                          const Eigen::Matrix4d& T_init);
+
+// Normals from a cloud's depth grid: the cross product of the differences to the nearest present
+// neighbours left/right and up/down (within 2 pixels), turned towards the camera; a point
+// without such neighbours gets a zero normal. With `covariances`, GICP's plane covariance of
+// each (epsilon along the normal, 1 in the plane).
+std::vector<Eigen::Vector3d> grid_normals(const cloud::ViewCloud& cloud,
+                                          std::vector<Eigen::Matrix3d>* covariances = nullptr,
+                                          double covariance_epsilon = 1e-3);
 
 // PCA normals over k neighbours, turned towards the camera at the cloud's origin; a point with
 // fewer than 3 neighbours gets a zero normal.

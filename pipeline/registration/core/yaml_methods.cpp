@@ -9,7 +9,6 @@
 #include "pipeline/io/errors.hpp"
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/registration/core/icp_core.hpp"
-#include "pipeline/registration/scoring.hpp"
 
 namespace tb::reg {
 namespace fs = std::filesystem;
@@ -31,6 +30,7 @@ core::ChainParams chain_params(const Params& p) {
   c.source_stride = static_cast<int>(p.get("source_stride"));
   c.normal_k = static_cast<int>(p.get("normal_k"));
   c.covariance_epsilon = p.get("covariance_epsilon");
+  c.projective_window_px = static_cast<int>(p.get("projective_window_px"));
   return c;
 }
 
@@ -41,8 +41,6 @@ class CoreMethod : public Method {
                            const Eigen::Matrix4d& T_init) const override {
     const auto t0 = std::chrono::steady_clock::now();
     RegistrationResult r = core::align(spec_, params_, source, target, T_init);
-    if (r.ok()) score_result(source, target, params_.max_correspondence_mm, r);
-    // The time includes the scoring, as the PCL methods' does.
     r.time_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return r;
@@ -95,6 +93,11 @@ std::vector<ParamSpec> core_params() {
        static_cast<double>(d.normal_k), static_cast<double>(d.normal_k), 3, 500},
       {"covariance_epsilon", "", "GICP: the plane covariance's variance along the normal",
        d.covariance_epsilon, d.covariance_epsilon, 1e-9, 1},
+      {"projective_window_px", "px",
+       "projective association: the pair is the nearest target point within this many pixels "
+       "of where the source point projects",
+       static_cast<double>(d.projective_window_px), static_cast<double>(d.projective_window_px), 0,
+       20},
   };
 }
 
@@ -109,8 +112,10 @@ std::vector<MethodInfo> load_yaml_methods(const fs::path& dir) {
   for (const fs::path& file : files) {
     const YAML::Node root = io::load_yaml_file(file);
     if (!root.IsMap()) throw io::DatasetError(file, "a method must be a YAML map");
-    io::reject_unknown_keys(
-        root, {"name", "description", "residual", "kernel", "solver", "rejectors", "params"}, file);
+    io::reject_unknown_keys(root,
+                            {"name", "description", "residual", "kernel", "solver", "association",
+                             "rejectors", "params"},
+                            file);
     MethodInfo info;
     info.name = io::as_string(io::require_key(root, "name", file), "name", file);
     if (info.name != file.stem().string()) {
@@ -125,6 +130,10 @@ std::vector<MethodInfo> load_yaml_methods(const fs::path& dir) {
         spec.kernel = core::kernel_from(io::as_string(root["kernel"], "kernel", file));
       if (root["solver"])
         spec.solver = core::solver_from(io::as_string(root["solver"], "solver", file));
+      if (root["association"]) {
+        spec.association =
+            core::association_from(io::as_string(root["association"], "association", file));
+      }
     } catch (const std::invalid_argument& e) {
       throw io::DatasetError(file, e.what());
     }
@@ -161,9 +170,10 @@ std::vector<MethodInfo> load_yaml_methods(const fs::path& dir) {
         it->default_value = it->thesis_value = v;
       }
     }
-    const std::string chain = std::string(core::to_string(spec.residual)) + " + " +
-                              core::to_string(spec.kernel) + " kernel, " +
-                              core::to_string(spec.solver) + (spec.mutual ? ", mutual pairs" : "");
+    const std::string chain =
+        std::string(core::to_string(spec.residual)) + " + " + core::to_string(spec.kernel) +
+        " kernel, " + core::to_string(spec.solver) + (spec.mutual ? ", mutual pairs" : "") +
+        (spec.association == core::Association::Projective ? ", projective association" : "");
     info.description =
         (root["description"] ? io::as_string(root["description"], "description", file) + "; "
                              : std::string()) +
