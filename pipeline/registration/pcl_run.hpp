@@ -24,7 +24,6 @@
 #include "eval/nearest.hpp"
 #include "pipeline/registration/method.hpp"
 #include "pipeline/registration/nanoflann_search.hpp"
-#include "pipeline/registration/scoring.hpp"
 
 namespace tb::reg::detail {
 
@@ -216,7 +215,6 @@ RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p,
       r.ok() && (r.reason == "transform" || r.reason == "rel_mse" || r.reason == "abs_mse");
   r.identity_flag = r.ok() && T == T_start;
   r.T_target_source = translation(origin) * T * translation(-origin);
-  score_result(source, target, p.get("max_correspondence_mm"), r);
   r.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;

@@ -17,7 +17,8 @@ struct RegistrationResult {
   double fitness =
       std::numeric_limits<double>::quiet_NaN();  // PCL's fitness: mean squared NN distance, mm²
   double inlier_rms_mm =
-      std::numeric_limits<double>::quiet_NaN();  // RMS NN distance within max_correspondence_mm
+      std::numeric_limits<double>::quiet_NaN();  // RMS NN distance within kScoreDistanceMm
+  // (fitness and inlier RMS are set by the stage that calls the method: reg::score_result)
   double time_ms = 0.0;
   std::string status = "ok";  // ok | failed
   std::string message;

@@ -7,6 +7,7 @@
 
 #include "eval/transform_error.hpp"
 #include "pipeline/registration/method.hpp"
+#include "pipeline/registration/scoring.hpp"
 #include "tests/support/torso_cloud.hpp"
 
 namespace tb::reg {
@@ -47,7 +48,9 @@ TEST_P(EveryMethod, RecoversAKnownMotionOfACurvedSurface) {
   // stops on a 0.01 mm step); the fitness is then near zero.
   EXPECT_LT(e.rotation_deg, 0.1) << GetParam();
   EXPECT_LT(e.translation_mm, 0.5) << GetParam();
-  EXPECT_LT(r.inlier_rms_mm, 0.5) << GetParam();
+  RegistrationResult scored = r;  // as register_lateral scores every method's result
+  score_result(source, target, kScoreDistanceMm, scored);
+  EXPECT_LT(scored.inlier_rms_mm, 0.5) << GetParam();
   EXPECT_GT(r.iterations, 0);
   EXPECT_FALSE(r.identity_flag);
   EXPECT_FALSE(r.reason.empty());
