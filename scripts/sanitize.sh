@@ -46,7 +46,7 @@ for t in "${targets[@]}"; do
       "$asan_dir/$t.log" >&2 || true
     failed=1
   else
-    echo "sanitize: $t clean ($(grep -o '[0-9]* tests passed' "$asan_dir/$t.log" || true))"
+    echo "sanitize: $t clean ($(grep -o '[0-9]* tests failed out of [0-9]*' "$asan_dir/$t.log" || true))"
   fi
 done
 echo "sanitize: tests ran in $(( $(date +%s) - start )) s"
