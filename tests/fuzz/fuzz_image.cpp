@@ -7,10 +7,8 @@
 #include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int TB_FUZZ_ENTRY(const std::uint8_t* data, std::size_t size) {
-  if (size == 0) return 0;
-  const std::uint8_t which = data[0] % 5;
-  ++data;
-  --size;
+  unsigned which = 0;
+  if (!tb::fuzz::take_selector(data, size, 5, which)) return 0;
   using namespace tb;
   const cv::Size kinect(640, 480);
   static const char* kNames[] = {"depth.png", "depth.png", "color.img", "mask.png", "label.png"};

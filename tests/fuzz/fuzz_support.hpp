@@ -46,6 +46,17 @@ inline std::filesystem::path write_input(const std::string& name, const std::uin
   return p;
 }
 
+// Targets that serve several readers: the input's first byte picks one of `choices`, the rest
+// is the file. False for an empty input.
+inline bool take_selector(const std::uint8_t*& data, std::size_t& size, unsigned choices,
+                          unsigned& which) {
+  if (size == 0) return false;
+  which = data[0] % choices;
+  ++data;
+  --size;
+  return true;
+}
+
 // Runs a loader on one input. The expected refusal is a DatasetError, or another
 // std::runtime_error whose message names the file; anything else that escapes (std::bad_alloc,
 // a parser's own exception, std::out_of_range, an error naming no file) is reported and aborts

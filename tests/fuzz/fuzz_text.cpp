@@ -4,9 +4,10 @@
 #include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int TB_FUZZ_ENTRY(const std::uint8_t* data, std::size_t size) {
-  if (size == 0) return 0;
-  const bool transform = data[0] % 2 == 0;
-  const auto f = tb::fuzz::write_input(transform ? "T.txt" : "frames.csv", data + 1, size - 1);
+  unsigned which = 0;
+  if (!tb::fuzz::take_selector(data, size, 2, which)) return 0;
+  const bool transform = which == 0;
+  const auto f = tb::fuzz::write_input(transform ? "T.txt" : "frames.csv", data, size);
   tb::fuzz::expect_clean_refusal(f, [&] {
     if (transform) {
       tb::io::read_transform_txt(f);

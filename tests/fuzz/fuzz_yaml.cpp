@@ -3,6 +3,8 @@
 // and the registered methods, which links the whole pipeline, PCL's registration code with it,
 // into the fuzz build (minutes of compilation); their YAML goes through the same
 // load_yaml_file and checked accessors as the others.
+#include <iterator>
+
 #include "pipeline/io/annotations.hpp"
 #include "pipeline/io/calibration.hpp"
 #include "pipeline/io/dataset.hpp"
@@ -31,45 +33,29 @@ const std::filesystem::path& run_dir() {
   return dir;
 }
 
+// What the first byte picks: the file the input becomes and the loader that reads it.
+struct Loader {
+  const char* file;
+  void (*load)(const std::filesystem::path&);
+};
+const Loader kLoaders[] = {
+    {"ds/dataset.yaml",
+     [](const std::filesystem::path& f) { tb::io::read_dataset_info(f.parent_path()); }},
+    {"patient.yaml", [](const std::filesystem::path& f) { tb::io::read_patient_info(f); }},
+    {"calibration.yaml", [](const std::filesystem::path& f) { tb::io::read_calibration(f); }},
+    {"poses.yaml", [](const std::filesystem::path& f) { tb::io::read_pose_annotations(f); }},
+    {"scenario.yaml", [](const std::filesystem::path& f) { tb::scenarios::load_scenario(f); }},
+    {"baseline.yaml", [](const std::filesystem::path& f) { tb::reports::check_run(run_dir(), f); }},
+};
+
 }  // namespace
 
 extern "C" int TB_FUZZ_ENTRY(const std::uint8_t* data, std::size_t size) {
-  if (size == 0) return 0;
-  const std::uint8_t which = data[0] % 6;
-  ++data;
-  --size;
-  using namespace tb;
-  switch (which) {
-    case 0: {
-      const auto f = fuzz::write_input("ds/dataset.yaml", data, size);
-      fuzz::expect_clean_refusal(f, [&] { io::read_dataset_info(f.parent_path()); });
-      break;
-    }
-    case 1: {
-      const auto f = fuzz::write_input("patient.yaml", data, size);
-      fuzz::expect_clean_refusal(f, [&] { io::read_patient_info(f); });
-      break;
-    }
-    case 2: {
-      const auto f = fuzz::write_input("calibration.yaml", data, size);
-      fuzz::expect_clean_refusal(f, [&] { io::read_calibration(f); });
-      break;
-    }
-    case 3: {
-      const auto f = fuzz::write_input("poses.yaml", data, size);
-      fuzz::expect_clean_refusal(f, [&] { io::read_pose_annotations(f); });
-      break;
-    }
-    case 4: {
-      const auto f = fuzz::write_input("scenario.yaml", data, size);
-      fuzz::expect_clean_refusal(f, [&] { scenarios::load_scenario(f); });
-      break;
-    }
-    default: {
-      const auto f = fuzz::write_input("baseline.yaml", data, size);
-      fuzz::expect_clean_refusal(f, [&] { reports::check_run(run_dir(), f); });
-      break;
-    }
-  }
+  unsigned which = 0;
+  if (!tb::fuzz::take_selector(data, size, static_cast<unsigned>(std::size(kLoaders)), which))
+    return 0;
+  const Loader& l = kLoaders[which];
+  const auto f = tb::fuzz::write_input(l.file, data, size);
+  tb::fuzz::expect_clean_refusal(f, [&] { l.load(f); });
   return 0;
 }
