@@ -236,11 +236,13 @@ TEST(ProjectiveAssociation, RecoversAKnownMotionWithEveryPlaneResidual) {
     EXPECT_LT(e.translation_mm, 0.3) << core::to_string(res);
     EXPECT_FALSE(r.iteration_cap_hit) << core::to_string(res);
   }
-  // The shipped YAML method does the same.
-  const RegistrationResult y =
-      make_method("P2L_PROJ", MethodConfig{})->align(source, t, Eigen::Matrix4d::Identity());
-  ASSERT_TRUE(y.ok()) << y.message;
-  EXPECT_LT(error_of(y, T.inverse()).rotation_deg, 0.05);
+  // The shipped YAML methods do the same.
+  for (const char* name : {"P2L_PROJ", "SYM_PROJ"}) {
+    const RegistrationResult y =
+        make_method(name, MethodConfig{})->align(source, t, Eigen::Matrix4d::Identity());
+    ASSERT_TRUE(y.ok()) << name << ": " << y.message;
+    EXPECT_LT(error_of(y, T.inverse()).rotation_deg, 0.05) << name;
+  }
   // A target moved out of its camera's frame has no grid to project into: a failed run that
   // says so, not a wrong answer.
   ChainSpec spec;
@@ -250,6 +252,31 @@ TEST(ProjectiveAssociation, RecoversAKnownMotionWithEveryPlaneResidual) {
   EXPECT_FALSE(no_grid.ok());
   EXPECT_NE(no_grid.message.find("projective association needs the target's depth grid"),
             std::string::npos);
+}
+
+TEST(ProjectiveAssociation, AKdTreeStartReachesAMotionBeyondTheWindow) {
+  // 8° and 25 mm put the source tens of pixels off: the first iterations pair on the k-d tree
+  // (kd_tree_iterations), the projective ones finish.
+  const cloud::ViewCloud t = grid_surface();
+  const Eigen::Vector3d c = t.centroid().cast<double>();
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(8.0 * M_PI / 180.0, Eigen::Vector3d(0.2, 1.0, 0.3).normalized())
+          .toRotationMatrix();
+  T.topLeftCorner<3, 3>() = R;
+  T.topRightCorner<3, 1>() = c + Eigen::Vector3d(20.0, -12.0, 8.0) - R * c;
+  const cloud::ViewCloud source = tb::testing::moved_cloud(t, T);
+  ChainSpec spec;
+  spec.association = core::Association::Projective;
+  ChainParams p;
+  p.kd_tree_iterations = 2;
+  p.max_correspondence_mm = 60.0;
+  const RegistrationResult r = core::align(spec, p, source, t, Eigen::Matrix4d::Identity());
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_GT(r.iterations, p.kd_tree_iterations);  // it went on by projection
+  const eval::TransformError e = error_of(r, T.inverse());
+  EXPECT_LT(e.rotation_deg, 0.05) << r.reason << " after " << r.iterations;
+  EXPECT_LT(e.translation_mm, 0.3);
 }
 
 TEST(YamlMethods, TheShippedOnesAreRegisteredAndRecoverTheMotion) {

@@ -383,6 +383,7 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
     matcher.emplace(target, p.projective_window_px);
     if (need_tgt_normals)
       n_tgt = grid_normals(target, gicp ? &cov_tgt : nullptr, p.covariance_epsilon);
+    if (p.kd_tree_iterations > 0) tree.emplace(target.points);  // the first iterations' pairs
   } else {
     tree.emplace(target.points);
     if (need_tgt_normals) {
@@ -413,6 +414,9 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
     const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
     const Eigen::Vector3d t = T.topRightCorner<3, 1>();
     const auto n = static_cast<long>(src.size());
+    // Projective runs may start on the k-d tree: its pairs reach beyond the window while the
+    // source is still far off.
+    const bool by_tree = !matcher || it < p.kd_tree_iterations;
 #pragma omp parallel for schedule(static, 512)
     for (long i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
@@ -420,11 +424,11 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       moved_f[k] = moved[k].cast<float>();
       if (!n_src.empty()) moved_n[k] = R * n_src[k];
       float d2 = 0.0f;
-      match[k] = matcher ? matcher->nearest(moved_f[k], d2)
-                         : static_cast<long>(tree->nearest(moved_f[k], d2));
+      match[k] = by_tree ? static_cast<long>(tree->nearest(moved_f[k], d2))
+                         : matcher->nearest(moved_f[k], d2);
       match_d2[k] = d2;
     }
-    if (need_tgt_normals && tree) {
+    if (need_tgt_normals && !projective) {
       wanted.clear();
       for (std::size_t k = 0; k < src.size(); ++k) {
         const auto j = static_cast<std::size_t>(match[k]);

@@ -60,6 +60,7 @@ struct ChainParams {
   int normal_k = 20;      // neighbours of the PCA normals (and GICP's covariances)
   double covariance_epsilon = 1e-3;  // GICP: the plane covariance's normal variance (Segal)
   int projective_window_px = 2;      // projective association: search (2r + 1)^2 pixels
+  int kd_tree_iterations = 0;        // projective association: the first ones pair on a k-d tree
 };
 
 // The robust kernel's weight w(u) = psi(u) / u and cost rho(u) at u = residual / scale.

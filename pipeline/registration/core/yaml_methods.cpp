@@ -31,6 +31,7 @@ core::ChainParams chain_params(const Params& p) {
   c.normal_k = static_cast<int>(p.get("normal_k"));
   c.covariance_epsilon = p.get("covariance_epsilon");
   c.projective_window_px = static_cast<int>(p.get("projective_window_px"));
+  c.kd_tree_iterations = static_cast<int>(p.get("kd_tree_iterations"));
   return c;
 }
 
@@ -98,6 +99,11 @@ std::vector<ParamSpec> core_params() {
        "of where the source point projects",
        static_cast<double>(d.projective_window_px), static_cast<double>(d.projective_window_px), 0,
        20},
+      {"kd_tree_iterations", "",
+       "projective association: this many first iterations pair on a k-d tree of the target "
+       "instead (0: none)",
+       static_cast<double>(d.kd_tree_iterations), static_cast<double>(d.kd_tree_iterations), 0,
+       1e6},
   };
 }
 
