@@ -174,9 +174,6 @@ std::string now_text() {
   return buf;
 }
 
-// One writer per run folder: an exclusive flock on OUT/.lock, held for the sweep's life (the
-// kernel drops it when the process ends, however it ends). A second sweep on the folder is
-// refused, naming the holder's pid, before it touches results.csv.
 // SIGINT / SIGTERM during a sweep: the first one lets the running cells finish (their rows are
 // written) and starts no other; a second one abandons them at once (_exit). Either way every row
 // in results.csv is a whole line, and --resume continues the run.
@@ -209,10 +206,13 @@ class StopSignals {
   StopSignals& operator=(const StopSignals&) = delete;
 
  private:
-  struct sigaction old_int_ {
-  }, old_term_{};
+  struct sigaction old_int_ = {};
+  struct sigaction old_term_ = {};
 };
 
+// One writer per run folder: an exclusive flock on OUT/.lock, held for the sweep's life (the
+// kernel drops it when the process ends, however it ends). A second sweep on the folder is
+// refused, naming the holder's pid, before it touches results.csv.
 class RunLock {
  public:
   explicit RunLock(const fs::path& dir) : file_(dir / ".lock") {
