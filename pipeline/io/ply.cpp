@@ -126,6 +126,7 @@ class BodyReader {
 
   // Bytes (binary) or characters (ASCII) left after the read position.
   std::size_t remaining() const { return b_.size() - std::min(b_.size(), pos_); }
+  bool ascii() const { return enc_ == Encoding::Ascii; }
 
   double read(Type t) {
     if (enc_ == Encoding::Ascii) return read_ascii(t);
@@ -308,12 +309,15 @@ bool is_color_or_position(const std::string& n) {
 }
 
 // A list's count: a whole number (the count type is an integer type), not negative, and
-// bounded by what is left of the file (each entry takes at least one byte or two characters).
+// bounded by what is left of the file.
 std::size_t read_list_count(BodyReader& r, const Property& prop, const Element& e,
                             std::size_t record, const std::filesystem::path& file) {
   const double n = r.read(prop.count_type);
-  const std::size_t per = std::max<std::size_t>(1, type_size(prop.type));
-  if (n < 0 || n * static_cast<double>(per) > static_cast<double>(r.remaining()) * 2.0 + 1.0) {
+  // Binary entries take their type's bytes; ASCII ones at least a digit and a separator.
+  const double room =
+      r.ascii() ? (static_cast<double>(r.remaining()) + 1.0) / 2.0
+                : static_cast<double>(r.remaining()) / static_cast<double>(type_size(prop.type));
+  if (n < 0 || n > room) {
     throw DatasetError(
         file, "malformed PLY: " + e.name + " " + std::to_string(record) + ": list '" + prop.name +
                   "' has count " + number_text(n) +

@@ -214,6 +214,18 @@ TEST(RoundTrip, PlyBinaryAndAsciiMeshAndCloud) {
   expect_same(cloud, back);
 }
 
+TEST(RoundTrip, PlyAsciiListsOfWideTypesWithShortValuesRead) {
+  // An ASCII list of doubles written "0 0 0 ..." takes two characters an entry, not eight bytes:
+  // its count must be bounded by the text that is left, not by the binary size.
+  TempDir tmp;
+  std::ofstream(tmp / "l.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                  "property float y\nproperty float z\n"
+                                  "property list uchar double extra\nend_header\n"
+                                  "0 0 0 10 0 0 0 0 0 0 0 0 0 0\n1 0 0 0\n0 1 0 0\n";
+  const Mesh m = read_ply(tmp / "l.ply");
+  EXPECT_EQ(m.vertices.size(), 3u);
+}
+
 TEST(RoundTrip, PlyBigEndianDoublesAndQuads) {
   TempDir tmp;
   // A hand-written big-endian file: two double vertices... and a quad over four vertices.
