@@ -231,6 +231,8 @@ class ProjectiveMatcher {
   ProjectiveMatcher(const cloud::ViewCloud& target, int window)
       : t_(target), map_(pixel_map(target)), r_(std::max(0, window)) {}
 
+  const std::vector<std::int32_t>& map() const { return map_; }
+
   // Index of the nearest target point and its squared distance; -1 when none is in the window.
   long nearest(const Eigen::Vector3f& q, float& d2) const {
     d2 = INFINITY;
@@ -259,15 +261,14 @@ class ProjectiveMatcher {
   long r_;
 };
 
-}  // namespace
-
-std::vector<Eigen::Vector3d> grid_normals(const cloud::ViewCloud& c,
-                                          std::vector<Eigen::Matrix3d>* covariances,
-                                          double covariance_epsilon) {
+// grid_normals on a pixel map already made (the projective matcher's).
+std::vector<Eigen::Vector3d> grid_normals_on(const cloud::ViewCloud& c,
+                                             const std::vector<std::int32_t>& map,
+                                             std::vector<Eigen::Matrix3d>* covariances,
+                                             double covariance_epsilon) {
   std::vector<Eigen::Vector3d> normals(c.size(), Eigen::Vector3d::Zero());
   if (covariances) covariances->assign(c.size(), Eigen::Matrix3d::Identity());
   if (!c.has_grid()) return normals;
-  const std::vector<std::int32_t> map = pixel_map(c);
   const int W = c.grid.width, H = c.grid.height;
   // The nearest present neighbour at offsets 1, 2 along (dx, dy) of pixel (x, y); -1: none.
   const auto neighbour = [&](int x, int y, int dx, int dy) -> long {
@@ -287,11 +288,11 @@ std::vector<Eigen::Vector3d> grid_normals(const cloud::ViewCloud& c,
     const Eigen::Vector3d p = c.points[k].cast<double>();
     const long l = neighbour(x, y, -1, 0), r = neighbour(x, y, 1, 0);
     const long u = neighbour(x, y, 0, -1), d = neighbour(x, y, 0, 1);
+    if ((l < 0 && r < 0) || (u < 0 && d < 0)) continue;
     const auto at = [&](long j) { return c.points[static_cast<std::size_t>(j)].cast<double>(); };
     // Central differences where both sides exist, one-sided otherwise.
     const Eigen::Vector3d dx = (r >= 0 ? at(r) : p) - (l >= 0 ? at(l) : p);
     const Eigen::Vector3d dy = (d >= 0 ? at(d) : p) - (u >= 0 ? at(u) : p);
-    if ((l < 0 && r < 0) || (u < 0 && d < 0)) continue;
     Eigen::Vector3d nrm = dx.cross(dy);
     if (!(nrm.squaredNorm() > 1e-18)) continue;
     nrm.normalize();
@@ -303,6 +304,15 @@ std::vector<Eigen::Vector3d> grid_normals(const cloud::ViewCloud& c,
     }
   }
   return normals;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> grid_normals(const cloud::ViewCloud& c,
+                                          std::vector<Eigen::Matrix3d>* covariances,
+                                          double covariance_epsilon) {
+  return grid_normals_on(c, c.has_grid() ? pixel_map(c) : std::vector<std::int32_t>(), covariances,
+                         covariance_epsilon);
 }
 
 std::vector<Eigen::Vector3d> pca_normals(const std::vector<Eigen::Vector3f>& points, int k,
@@ -382,7 +392,8 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
   if (projective) {
     matcher.emplace(target, p.projective_window_px);
     if (need_tgt_normals)
-      n_tgt = grid_normals(target, gicp ? &cov_tgt : nullptr, p.covariance_epsilon);
+      n_tgt =
+          grid_normals_on(target, matcher->map(), gicp ? &cov_tgt : nullptr, p.covariance_epsilon);
     if (p.kd_tree_iterations > 0) tree.emplace(target.points);  // the first iterations' pairs
   } else {
     tree.emplace(target.points);
