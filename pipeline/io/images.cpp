@@ -95,6 +95,10 @@ cv::Size jpeg_declared_size(const std::vector<unsigned char>& b) {
       ++at;
       continue;
     }
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) {  // TEM, RSTn, SOI: no length
+      at += 2;
+      continue;
+    }
     const std::size_t len = (static_cast<std::size_t>(b[at + 2]) << 8) | b[at + 3];
     if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {
       return {(b[at + 7] << 8) | b[at + 8], (b[at + 5] << 8) | b[at + 6]};
