@@ -24,17 +24,25 @@
 namespace tb::fuzz {
 
 // One folder per process, in memory when /dev/shm exists (libFuzzer runs millions of inputs).
+// Removed when the process exits normally (a crash leaves it, beside the finding).
 inline const std::filesystem::path& scratch() {
-  static const std::filesystem::path dir = [] {
-    std::error_code ec;
-    const std::filesystem::path base = std::filesystem::is_directory("/dev/shm", ec)
-                                           ? std::filesystem::path("/dev/shm")
-                                           : std::filesystem::temp_directory_path();
-    std::filesystem::path d = base / ("torsobench_fuzz_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
+  struct Scratch {
+    std::filesystem::path dir;
+    Scratch() {
+      std::error_code ec;
+      const std::filesystem::path base = std::filesystem::is_directory("/dev/shm", ec)
+                                             ? std::filesystem::path("/dev/shm")
+                                             : std::filesystem::temp_directory_path();
+      dir = base / ("torsobench_fuzz_" + std::to_string(::getpid()));
+      std::filesystem::create_directories(dir);
+    }
+    ~Scratch() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  };
+  static const Scratch s;
+  return s.dir;
 }
 
 inline std::filesystem::path write_input(const std::string& name, const std::uint8_t* data,

@@ -1,7 +1,6 @@
-// Every input that a fuzz target once found (tests/fuzz/regressions/<target>/, minimised) and
-// every seed of the corpora's formats is replayed through the same target code that libFuzzer
-// runs: a crash, an exception other than a file's error, or a broken promise aborts this test,
-// and a hang runs into ctest's timeout.
+// Every input that a fuzz target once found (tests/fuzz/regressions/<target>/, minimised) is
+// replayed through the same target code that libFuzzer runs: a crash, an exception other than a
+// file's error, or a broken promise aborts this test, and a hang runs into ctest's timeout.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -44,6 +43,12 @@ TEST_P(FuzzRegressions, ReplayWithoutAFinding) {
   EXPECT_EQ(GetParam().entry(one, 0), 0);
   EXPECT_EQ(GetParam().entry(one, 1), 0);
   RecordProperty("replayed", static_cast<int>(replayed));
+}
+
+TEST(FuzzRegressions, TheFolderIsFoundAndHoldsTheFindings) {
+  // Without this a wrong path would replay nothing and pass.
+  EXPECT_TRUE(fs::is_regular_file(fs::path(TORSOBENCH_FUZZ_REGRESSIONS) / "ply" /
+                                  "element_without_properties"));
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryTarget, FuzzRegressions,
