@@ -48,6 +48,36 @@ std::size_t NearestNeighbors::nearest(const Eigen::Vector3f& query, float& squar
   return index;
 }
 
+namespace {
+
+// nanoflann's result-set interface for one neighbour, starting from a bound instead of infinity:
+// the search skips every leaf and branch farther than the best so far, as its own 1-NN set does,
+// so the point found is the one knnSearch(k = 1) finds whenever that one is within the bound.
+struct NearestWithinSet {
+  float best;
+  std::size_t index = NearestNeighbors::npos;
+  float worstDist() const { return best; }
+  bool full() const { return index != NearestNeighbors::npos; }
+  bool addPoint(float d, std::size_t i) {
+    if (d < best) {
+      best = d;
+      index = i;
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+std::size_t NearestNeighbors::nearest_within(const Eigen::Vector3f& query,
+                                             float max_squared_distance,
+                                             float& squared_distance) const {
+  NearestWithinSet set{max_squared_distance};
+  impl_->tree.findNeighbors(set, query.data(), nanoflann::SearchParams());
+  squared_distance = set.best;
+  return set.index;
+}
+
 std::vector<std::size_t> NearestNeighbors::knn(const Eigen::Vector3f& query, std::size_t k) const {
   k = std::min(k, impl_->points.size());
   std::vector<std::size_t> indices(k);

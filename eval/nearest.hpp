@@ -18,6 +18,12 @@ class NearestNeighbors {
 
   // Index of the nearest point and its squared distance (mm²). The set must not be empty.
   std::size_t nearest(const Eigen::Vector3f& query, float& squared_distance) const;
+  // The nearest point closer than sqrt(max_squared_distance), found by a search that prunes
+  // every branch beyond it (the pairing of an ICP with a correspondence limit); the index and
+  // squared distance of the same point `nearest` finds when that one is closer, else npos.
+  static constexpr std::size_t npos = static_cast<std::size_t>(-1);
+  std::size_t nearest_within(const Eigen::Vector3f& query, float max_squared_distance,
+                             float& squared_distance) const;
   // Indices of the k nearest points (fewer when the set is smaller), nearest first.
   std::vector<std::size_t> knn(const Eigen::Vector3f& query, std::size_t k) const;
   // The same into caller buffers of k entries, with the squared distances; returns how many.

@@ -2,10 +2,12 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <random>
 
 #include "eval/distances.hpp"
 #include "eval/footprint.hpp"
 #include "eval/mesh_distance.hpp"
+#include "eval/nearest.hpp"
 #include "eval/rigid_align.hpp"
 #include "eval/transform_error.hpp"
 #include "tests/support/surfaces.hpp"
@@ -222,6 +224,40 @@ TEST(RigidAlign, RecoversAKnownMotionOfACurvedSurface) {
   EXPECT_LT(e.translation_mm, 0.05);
   // The point-to-point RMS left is the sampling offset between the grids, about spacing/√12·√2.
   EXPECT_LT(r.inlier_rms_mm, 1.5);
+}
+
+}  // namespace
+}  // namespace tb::eval
+
+namespace tb::eval {
+namespace {
+
+TEST(NearestNeighbors, ABoundedSearchFindsTheNearestWithinTheBoundAndNothingBeyond) {
+  // 2,000 random points in a 100 mm cube and 500 queries around it: nearest_within gives the same
+  // point and distance as nearest whenever that one is within the bound, and npos otherwise.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 100.0f), q(-20.0f, 120.0f);
+  std::vector<Eigen::Vector3f> pts(2000);
+  for (auto& p : pts) p = {u(rng), u(rng), u(rng)};
+  const NearestNeighbors nn(pts);
+  int within = 0, beyond = 0;
+  for (int i = 0; i < 500; ++i) {
+    const Eigen::Vector3f x(q(rng), q(rng), q(rng));
+    float d_all = 0.0f, d_bounded = 0.0f;
+    const std::size_t all = nn.nearest(x, d_all);
+    const float bound = 16.0f;  // 4 mm
+    const std::size_t bounded = nn.nearest_within(x, bound, d_bounded);
+    if (d_all < bound) {
+      ++within;
+      EXPECT_EQ(bounded, all);
+      EXPECT_EQ(d_bounded, d_all);
+    } else {
+      ++beyond;
+      EXPECT_EQ(bounded, NearestNeighbors::npos);
+    }
+  }
+  EXPECT_GT(within, 50);  // both branches were exercised
+  EXPECT_GT(beyond, 50);
 }
 
 }  // namespace

@@ -209,6 +209,36 @@ TEST(ProjectiveAssociation, GridNormalsOfAPlaneAreItsNormal) {
   EXPECT_EQ(core::grid_normals(c)[0].squaredNorm(), 0.0);
 }
 
+TEST(GridPcaNormals, APlaneGivesItsNormalAndADepthStepIsNoNeighbour) {
+  // z = 1000 + 0.5 x seen by a pinhole, with a block 40 mm nearer in columns 20-39: every
+  // normal is the plane's, (0.5, 0, -1) / |.|, the pixels beside the step included, because the
+  // block's points are more than 15 mm away.
+  cloud::ViewCloud c;
+  c.grid = {40, 30, 100.0, 100.0, 19.5, 14.5};
+  for (int v = 0; v < 30; ++v) {
+    for (int u = 0; u < 40; ++u) {
+      const double a = (u - 19.5) / 100.0, b = (v - 14.5) / 100.0;
+      const double z = (u < 20 ? 1000.0 : 960.0) / (1.0 - 0.5 * a);
+      c.points.emplace_back(static_cast<float>(a * z), static_cast<float>(b * z),
+                            static_cast<float>(z));
+      c.pixels.push_back(v * 40 + u);
+    }
+  }
+  std::vector<Eigen::Matrix3d> cov;
+  const auto n = core::grid_pca_normals(c, 2, &cov, 1e-2);
+  const Eigen::Vector3d expected = Eigen::Vector3d(0.5, 0.0, -1.0).normalized();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    ASSERT_LT((n[i] - expected).norm(), 1e-4) << i;
+    EXPECT_NEAR(n[i].dot(cov[i] * n[i]), 1e-2, 1e-9);  // epsilon along the normal
+  }
+  // The cross-product stencil of grid_normals, by contrast, spans the step at column 19/20.
+  const auto stencil = core::grid_normals(c);
+  EXPECT_GT((stencil[5 * 40 + 19] - expected).norm(), 0.1);
+  // A lone pixel (no neighbour within 15 mm) has no normal.
+  c.points[0].z() -= 200.0f;
+  EXPECT_EQ(core::grid_pca_normals(c, 2)[0].squaredNorm(), 0.0);
+}
+
 TEST(ProjectiveAssociation, RecoversAKnownMotionWithEveryPlaneResidual) {
   // The source is the grid surface moved by 3° and 5 mm; matched by projection into the
   // target's grid (a 5 x 5 px window) every plane residual lands within 0.05° and 0.3 mm, as
@@ -222,19 +252,30 @@ TEST(ProjectiveAssociation, RecoversAKnownMotionWithEveryPlaneResidual) {
   T.topLeftCorner<3, 3>() = R;
   T.topRightCorner<3, 1>() = c + Eigen::Vector3d(4.0, -2.0, 3.0) - R * c;
   const cloud::ViewCloud source = tb::testing::moved_cloud(t, T);
+  // Each with the stencil's normals and with the grid-window PCA's (grid_normal_radius_px), and
+  // the window's normals also under k-d-tree association.
   for (const Residual res : {Residual::PointToPlane, Residual::Symmetric, Residual::PlaneToPlane}) {
-    ChainSpec spec;
-    spec.residual = res;
-    spec.association = core::Association::Projective;
-    spec.solver = res == Residual::PlaneToPlane ? core::Solver::LevenbergMarquardt
-                                                : core::Solver::GaussNewton;
-    const RegistrationResult r =
-        core::align(spec, ChainParams{}, source, t, Eigen::Matrix4d::Identity());
-    ASSERT_TRUE(r.ok()) << r.message;
-    const eval::TransformError e = error_of(r, T.inverse());
-    EXPECT_LT(e.rotation_deg, 0.05) << core::to_string(res) << " " << r.reason;
-    EXPECT_LT(e.translation_mm, 0.3) << core::to_string(res);
-    EXPECT_FALSE(r.iteration_cap_hit) << core::to_string(res);
+    for (const int radius : {0, 2}) {
+      for (const auto assoc : {core::Association::Projective, core::Association::KdTree}) {
+        if (radius == 0 && assoc == core::Association::KdTree) continue;
+        ChainSpec spec;
+        spec.residual = res;
+        spec.association = assoc;
+        spec.solver = res == Residual::PlaneToPlane ? core::Solver::LevenbergMarquardt
+                                                    : core::Solver::GaussNewton;
+        ChainParams p;
+        p.grid_normal_radius_px = radius;
+        const std::string what = std::string(core::to_string(res)) + " radius " +
+                                 std::to_string(radius) +
+                                 (assoc == core::Association::KdTree ? " k-d tree" : " projective");
+        const RegistrationResult r = core::align(spec, p, source, t, Eigen::Matrix4d::Identity());
+        ASSERT_TRUE(r.ok()) << r.message;
+        const eval::TransformError e = error_of(r, T.inverse());
+        EXPECT_LT(e.rotation_deg, 0.05) << what << " " << r.reason;
+        EXPECT_LT(e.translation_mm, 0.3) << what;
+        EXPECT_FALSE(r.iteration_cap_hit) << what;
+      }
+    }
   }
   // The shipped YAML methods do the same.
   for (const char* name : {"P2L_PROJ", "SYM_PROJ"}) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <stdexcept>
@@ -164,24 +165,27 @@ namespace {
 // The PCA normal at points[i] (towards the camera at the origin) from its k nearest neighbours
 // in `tree` (built over `points`), and Segal's plane covariance there: variance epsilon along the
 // normal, 1 in the plane. False (zero normal) with fewer than 3 neighbours.
-bool pca_at(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vector3f>& points,
-            std::size_t i, std::size_t k, double epsilon, std::size_t* idx, float* d2,
-            Eigen::Vector3d& normal, Eigen::Matrix3d* covariance) {
-  const std::size_t got = tree.knn(points[i], k, idx, d2);
+// The PCA normal at `at` (towards the camera at the origin) of the `got` points points[idx[..]],
+// and Segal's plane covariance there. False (zero normal) with fewer than 3 points.
+template <typename Index>
+bool pca_of(const std::vector<Eigen::Vector3f>& points, const Index* idx, std::size_t got,
+            const Eigen::Vector3f& at, double epsilon, Eigen::Vector3d& normal,
+            Eigen::Matrix3d* covariance) {
   normal.setZero();
   if (got < 3) return false;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (std::size_t j = 0; j < got; ++j) mean += points[idx[j]].cast<double>();
+  for (std::size_t j = 0; j < got; ++j)
+    mean += points[static_cast<std::size_t>(idx[j])].cast<double>();
   mean /= static_cast<double>(got);
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   for (std::size_t j = 0; j < got; ++j) {
-    const Eigen::Vector3d d = points[idx[j]].cast<double>() - mean;
+    const Eigen::Vector3d d = points[static_cast<std::size_t>(idx[j])].cast<double>() - mean;
     C += d * d.transpose();
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(C);  // closed form for 3 x 3: several times faster than the iterative solver
   normal = es.eigenvectors().col(0);
-  if (normal.dot(points[i].cast<double>()) > 0.0) normal = -normal;
+  if (normal.dot(at.cast<double>()) > 0.0) normal = -normal;
   if (covariance) {
     const Eigen::Matrix3d E = es.eigenvectors();
     *covariance = E * Eigen::Vector3d(epsilon, 1.0, 1.0).asDiagonal() * E.transpose();
@@ -189,7 +193,13 @@ bool pca_at(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vector3
   return true;
 }
 
-// Normals (and covariances) of the points `which` of a cloud, in parallel.
+bool pca_at(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vector3f>& points,
+            std::size_t i, std::size_t k, double epsilon, std::size_t* idx, float* d2,
+            Eigen::Vector3d& normal, Eigen::Matrix3d* covariance) {
+  const std::size_t got = tree.knn(points[i], k, idx, d2);
+  return pca_of(points, idx, got, points[i], epsilon, normal, covariance);
+}
+
 void normals_of(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vector3f>& points,
                 const std::vector<std::size_t>& which, int k, double epsilon,
                 std::vector<Eigen::Vector3d>& normals, std::vector<Eigen::Matrix3d>* covariances) {
@@ -306,6 +316,54 @@ std::vector<Eigen::Vector3d> grid_normals_on(const cloud::ViewCloud& c,
   return normals;
 }
 
+// The PCA normal (and covariance) of every grid point from the present pixels within `radius`
+// pixels of its own that lie within kGridPcaReachMm of it in 3D (a depth step is no neighbour):
+// the kNN normal's quality without a tree, all at once.
+constexpr float kGridPcaReachMm = 15.0f;
+// grid_pca_normals_on for the points `which` (null: every point), into `normals` (and
+// `covariances`), which are sized to the cloud; the other entries are left as they are.
+void grid_pca_into(const cloud::ViewCloud& c, const std::vector<std::int32_t>& map, int radius,
+                   double covariance_epsilon, const std::vector<std::size_t>* which,
+                   std::vector<Eigen::Vector3d>& normals,
+                   std::vector<Eigen::Matrix3d>* covariances) {
+  if (!c.has_grid()) return;
+  const int W = c.grid.width, H = c.grid.height;
+  const auto n = static_cast<long>(which ? which->size() : c.size());
+#pragma omp parallel
+  {
+    std::vector<std::int32_t> idx;
+    idx.reserve(static_cast<std::size_t>((2 * radius + 1) * (2 * radius + 1)));
+#pragma omp for schedule(static, 256)
+    for (long i = 0; i < n; ++i) {
+      const auto k = which ? (*which)[static_cast<std::size_t>(i)] : static_cast<std::size_t>(i);
+      const int x = c.pixels[k] % W, y = c.pixels[k] / W;
+      idx.clear();
+      for (int yy = std::max(0, y - radius); yy <= std::min(H - 1, y + radius); ++yy) {
+        for (int xx = std::max(0, x - radius); xx <= std::min(W - 1, x + radius); ++xx) {
+          const std::int32_t j = map[static_cast<std::size_t>(yy * W + xx)];
+          if (j >= 0 && (c.points[static_cast<std::size_t>(j)] - c.points[k]).squaredNorm() <=
+                            kGridPcaReachMm * kGridPcaReachMm)
+            idx.push_back(j);
+        }
+      }
+      pca_of(c.points, idx.data(), idx.size(), c.points[k], covariance_epsilon, normals[k],
+             covariances ? &(*covariances)[k] : nullptr);
+    }
+  }
+}
+
+// `which`: only those points (the others keep a zero normal); null: every point.
+std::vector<Eigen::Vector3d> grid_pca_normals_on(const cloud::ViewCloud& c,
+                                                 const std::vector<std::int32_t>& map, int radius,
+                                                 std::vector<Eigen::Matrix3d>* covariances,
+                                                 double covariance_epsilon,
+                                                 const std::vector<std::size_t>* which = nullptr) {
+  std::vector<Eigen::Vector3d> normals(c.size(), Eigen::Vector3d::Zero());
+  if (covariances) covariances->assign(c.size(), Eigen::Matrix3d::Identity());
+  grid_pca_into(c, map, radius, covariance_epsilon, which, normals, covariances);
+  return normals;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> grid_normals(const cloud::ViewCloud& c,
@@ -313,6 +371,13 @@ std::vector<Eigen::Vector3d> grid_normals(const cloud::ViewCloud& c,
                                           double covariance_epsilon) {
   return grid_normals_on(c, c.has_grid() ? pixel_map(c) : std::vector<std::int32_t>(), covariances,
                          covariance_epsilon);
+}
+
+std::vector<Eigen::Vector3d> grid_pca_normals(const cloud::ViewCloud& c, int radius_px,
+                                              std::vector<Eigen::Matrix3d>* covariances,
+                                              double covariance_epsilon) {
+  return grid_pca_normals_on(c, c.has_grid() ? pixel_map(c) : std::vector<std::int32_t>(),
+                             radius_px, covariances, covariance_epsilon);
 }
 
 std::vector<Eigen::Vector3d> pca_normals(const std::vector<Eigen::Vector3f>& points, int k,
@@ -372,7 +437,10 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
   if (need_src_normals) {
     std::vector<Eigen::Vector3d> all_n(source.points.size());
     std::vector<Eigen::Matrix3d> all_c(gicp ? source.points.size() : 0);
-    if (projective && source.has_grid()) {
+    if (p.grid_normal_radius_px > 0 && source.has_grid()) {
+      all_n = grid_pca_normals_on(source, pixel_map(source), p.grid_normal_radius_px,
+                                  gicp ? &all_c : nullptr, p.covariance_epsilon, &sampled);
+    } else if (projective && source.has_grid()) {
       all_n = grid_normals(source, gicp ? &all_c : nullptr, p.covariance_epsilon);
     } else {
       const eval::NearestNeighbors source_tree(source.points);
@@ -389,22 +457,32 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
   std::optional<eval::NearestNeighbors> tree;
   std::optional<ProjectiveMatcher> matcher;
   std::vector<char> tgt_done;
+  // With grid_normal_radius_px the target's normals come from its grid window, else from its
+  // grid's stencil (projective) or its kNN (k-d tree); the window's and the kNN's lazily, for the
+  // target points a pair needs, each once.
+  const bool grid_pca = p.grid_normal_radius_px > 0 && target.has_grid();
+  std::vector<std::int32_t> target_map;
   if (projective) {
     matcher.emplace(target, p.projective_window_px);
-    if (need_tgt_normals)
+    if (need_tgt_normals && !grid_pca)
       n_tgt =
           grid_normals_on(target, matcher->map(), gicp ? &cov_tgt : nullptr, p.covariance_epsilon);
     if (p.kd_tree_iterations > 0) tree.emplace(target.points);  // the first iterations' pairs
   } else {
     tree.emplace(target.points);
-    if (need_tgt_normals) {
-      n_tgt.assign(target.points.size(), Eigen::Vector3d::Zero());
-      if (gicp) cov_tgt.assign(target.points.size(), Eigen::Matrix3d::Identity());
-      tgt_done.assign(target.points.size(), 0);
-    }
+    if (grid_pca && need_tgt_normals) target_map = pixel_map(target);
   }
+  const bool lazy_tgt = need_tgt_normals && (grid_pca || !projective);
+  if (lazy_tgt) {
+    n_tgt.assign(target.points.size(), Eigen::Vector3d::Zero());
+    if (gicp) cov_tgt.assign(target.points.size(), Eigen::Matrix3d::Identity());
+    tgt_done.assign(target.points.size(), 0);
+  }
+  const std::vector<std::int32_t>& grid_map = matcher ? matcher->map() : target_map;
   std::vector<std::size_t> wanted;
   const double max_d2 = p.max_correspondence_mm * p.max_correspondence_mm;
+  // A hair above the limit, so that a pair at exactly the limit is still found and kept.
+  const float search_d2 = std::nextafter(static_cast<float>(max_d2), INFINITY);
   const double cos_max = std::cos(p.normal_max_angle_deg * M_PI / 180.0);
 
   Eigen::Matrix4d T = T_init;
@@ -435,11 +513,17 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       moved_f[k] = moved[k].cast<float>();
       if (!n_src.empty()) moved_n[k] = R * n_src[k];
       float d2 = 0.0f;
-      match[k] = by_tree ? static_cast<long>(tree->nearest(moved_f[k], d2))
-                         : matcher->nearest(moved_f[k], d2);
+      if (by_tree) {
+        // Bounded by the correspondence limit: a point beyond it is no pair either way.
+        const std::size_t j = tree->nearest_within(moved_f[k], search_d2, d2);
+        match[k] = j == eval::NearestNeighbors::npos ? 0 : static_cast<long>(j);
+        if (j == eval::NearestNeighbors::npos) d2 = std::numeric_limits<float>::infinity();
+      } else {
+        match[k] = matcher->nearest(moved_f[k], d2);
+      }
       match_d2[k] = d2;
     }
-    if (need_tgt_normals && !projective) {
+    if (lazy_tgt) {
       wanted.clear();
       for (std::size_t k = 0; k < src.size(); ++k) {
         const auto j = static_cast<std::size_t>(match[k]);
@@ -448,8 +532,12 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
           wanted.push_back(j);
         }
       }
-      normals_of(*tree, target.points, wanted, p.normal_k, p.covariance_epsilon, n_tgt,
-                 gicp ? &cov_tgt : nullptr);
+      if (grid_pca)
+        grid_pca_into(target, grid_map, p.grid_normal_radius_px, p.covariance_epsilon, &wanted,
+                      n_tgt, gicp ? &cov_tgt : nullptr);
+      else
+        normals_of(*tree, target.points, wanted, p.normal_k, p.covariance_epsilon, n_tgt,
+                   gicp ? &cov_tgt : nullptr);
     }
     // Rejectors: distance, normals, mutual, trimming.
     pairs.clear();
@@ -459,7 +547,7 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       if (!(match_d2[k] <= max_d2)) continue;
       const auto j = static_cast<std::size_t>(match[k]);
       // A grid normal needs pixel neighbours: a lone target pixel has none to pair along.
-      if (projective && planes && n_tgt[j].squaredNorm() == 0.0) continue;
+      if ((projective || grid_pca) && planes && n_tgt[j].squaredNorm() == 0.0) continue;
       if (p.normal_max_angle_deg > 0.0 && !n_src.empty() && moved_n[k].dot(n_tgt[j]) < cos_max)
         continue;
       if (back) {

@@ -61,6 +61,7 @@ struct ChainParams {
   double covariance_epsilon = 1e-3;  // GICP: the plane covariance's normal variance (Segal)
   int projective_window_px = 2;      // projective association: search (2r + 1)^2 pixels
   int kd_tree_iterations = 0;        // projective association: the first ones pair on a k-d tree
+  int grid_normal_radius_px = 0;     // > 0: normals by PCA over this pixel radius of a grid cloud
 };
 
 // The robust kernel's weight w(u) = psi(u) / u and cost rho(u) at u = residual / scale.
@@ -85,6 +86,14 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& params,
 std::vector<Eigen::Vector3d> grid_normals(const cloud::ViewCloud& cloud,
                                           std::vector<Eigen::Matrix3d>* covariances = nullptr,
                                           double covariance_epsilon = 1e-3);
+
+// Normals from a cloud's depth grid by PCA: over the present pixels within `radius_px` pixels
+// of each point that lie within 15 mm of it in 3D (a depth step is no neighbour), turned towards
+// the camera; fewer than 3 such points give a zero normal. The method parameter
+// grid_normal_radius_px.
+std::vector<Eigen::Vector3d> grid_pca_normals(const cloud::ViewCloud& cloud, int radius_px,
+                                              std::vector<Eigen::Matrix3d>* covariances = nullptr,
+                                              double covariance_epsilon = 1e-3);
 
 // PCA normals over k neighbours, turned towards the camera at the cloud's origin; a point with
 // fewer than 3 neighbours gets a zero normal.

@@ -32,6 +32,7 @@ core::ChainParams chain_params(const Params& p) {
   c.covariance_epsilon = p.get("covariance_epsilon");
   c.projective_window_px = static_cast<int>(p.get("projective_window_px"));
   c.kd_tree_iterations = static_cast<int>(p.get("kd_tree_iterations"));
+  c.grid_normal_radius_px = static_cast<int>(p.get("grid_normal_radius_px"));
   return c;
 }
 
@@ -104,6 +105,12 @@ std::vector<ParamSpec> core_params() {
        "instead (0: none)",
        static_cast<double>(d.kd_tree_iterations), static_cast<double>(d.kd_tree_iterations), 0,
        1e6},
+      {"grid_normal_radius_px", "px",
+       "> 0: the normals (and GICP's covariances) of a cloud that keeps its depth grid come from "
+       "a PCA over the points within this many pixels (and 15 mm) of each point, all at once, "
+       "instead of from normal_k nearest neighbours or pixel differences (0: off)",
+       static_cast<double>(d.grid_normal_radius_px), static_cast<double>(d.grid_normal_radius_px),
+       0, 10},
   };
 }
 
