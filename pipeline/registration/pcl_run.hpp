@@ -15,11 +15,13 @@
 #include <pcl/registration/default_convergence_criteria.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <memory>
 #include <utility>
+#include <vector>
 
 #include "eval/nearest.hpp"
 #include "pipeline/registration/method.hpp"
@@ -108,10 +110,12 @@ inline const char* reason_of(
   return "unknown";
 }
 
-// Thrown from PCL's per-iteration callback when the time cap has passed: it carries the estimate
-// of that iteration out of align(). Not a std::exception, so that no handler in between takes it.
-struct TimeCapReached {
+// Thrown from PCL's per-iteration callback to end a run there (the time cap, or a stalled cost):
+// it carries the estimate of that iteration out of align(). Not a std::exception, so that no
+// handler in between takes it.
+struct StopInside {
   Eigen::Matrix4d T;
+  const char* reason;
 };
 
 // The rigid motion that maps `from` onto `moved` (the same cloud, moved by the current estimate):
@@ -128,19 +132,51 @@ Eigen::Matrix4d motion_between(const Cloud& from, const Cloud& moved) {
   return Eigen::umeyama(a, b, false);
 }
 
-// The time cap inside the iterations: PCL calls this after each one (ICP and GICP alike), and
-// past the cap it ends align() with that iteration's estimate. Watching costs a pass over the
-// correspondences per iteration and changes no result.
+// The stalled-cost rule of the core (core::align's `cost`), on the mean squared distance of each
+// iteration's pairs after its step: the run ends when the best of the last `window` iterations is
+// not lower than the best before them by the fraction `relative`. A run whose pair set flickers
+// (mutual pairs, a subsampled source) stops there instead of at the iteration cap.
+class CostStall {
+ public:
+  CostStall(int window, double relative) : window_(window), relative_(relative) {}
+  bool on() const { return window_ > 0 && relative_ > 0.0; }
+  bool stalled(double cost) {
+    costs_.push_back(cost);
+    const auto n = costs_.size(), w = static_cast<std::size_t>(window_);
+    if (n <= w) return false;
+    const double before = *std::min_element(costs_.begin(), costs_.end() - window_);
+    const double recent = *std::min_element(costs_.end() - window_, costs_.end());
+    return recent >= before * (1.0 - relative_);
+  }
+
+ private:
+  int window_;
+  double relative_;
+  std::vector<double> costs_;
+};
+
+// PCL calls this after each iteration (ICP and GICP alike). Past the time cap, or when the cost
+// stalls, it ends align() with that iteration's estimate. Watching costs a pass over the pairs
+// per iteration; with the stall rule off it changes no result.
 template <class Reg>
-void watch_time_cap(Reg& reg, std::chrono::steady_clock::time_point t0, double cap_s) {
-  if (!(cap_s < 1e300)) return;
+void watch_iterations(Reg& reg, std::chrono::steady_clock::time_point t0, double cap_s,
+                      CostStall stall) {
+  if (!(cap_s < 1e300) && !stall.on()) return;
   std::function<typename Reg::UpdateVisualizerCallbackSignature> watch =
-      [&reg, t0, cap_s, first = true](const auto& moved, const pcl::Indices&, const auto&,
-                                      const pcl::Indices&) mutable {
+      [&reg, t0, cap_s, stall, first = true](const auto& moved, const pcl::Indices& src,
+                                             const auto& target, const pcl::Indices& tgt) mutable {
         if (std::exchange(first, false)) return;  // the call at registration, before iterating
-        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < cap_s)
-          return;
-        throw TimeCapReached{motion_between(*reg.getInputSource(), moved)};
+        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= cap_s)
+          throw StopInside{motion_between(*reg.getInputSource(), moved), "time_cap"};
+        if (!stall.on() || src.empty() || src.size() != tgt.size()) return;
+        double sum = 0.0;
+        for (std::size_t i = 0; i < src.size(); ++i) {
+          sum += (moved[static_cast<std::size_t>(src[i])].getVector3fMap() -
+                  target[static_cast<std::size_t>(tgt[i])].getVector3fMap())
+                     .squaredNorm();
+        }
+        if (stall.stalled(sum / static_cast<double>(src.size())))
+          throw StopInside{motion_between(*reg.getInputSource(), moved), "cost"};
       };
   reg.registerVisualizationCallback(watch);
 }
@@ -172,14 +208,16 @@ RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p,
     for (;;) {
       const long n = std::min(chunk, max_iter - done);
       auto reg = make(static_cast<int>(n));
-      watch_time_cap(*reg, t0, cap_s);
+      watch_iterations(
+          *reg, t0, cap_s,
+          CostStall(static_cast<int>(p.get("cost_window")), p.get("cost_relative_change")));
       typename Reg::PointCloudSource aligned;
       std::string reason;
       try {
         reg->align(aligned, T);  // every method here runs in double
-      } catch (const TimeCapReached& cap) {
-        reason = "time_cap";
-        T = cap.T;
+      } catch (const StopInside& stop) {
+        reason = stop.reason;
+        T = stop.T;
       }
       const int it = reg->iterations();
       done += it;
@@ -211,8 +249,8 @@ RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p,
   }
   r.iterations = static_cast<int>(done);
   r.iteration_cap_hit = r.reason == "iterations";
-  r.converged =
-      r.ok() && (r.reason == "transform" || r.reason == "rel_mse" || r.reason == "abs_mse");
+  r.converged = r.ok() && (r.reason == "transform" || r.reason == "rel_mse" ||
+                           r.reason == "abs_mse" || r.reason == "cost");
   r.identity_flag = r.ok() && T == T_start;
   r.T_target_source = translation(origin) * T * translation(-origin);
   r.time_ms =

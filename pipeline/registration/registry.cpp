@@ -97,6 +97,15 @@ std::vector<ParamSpec> common_params() {
        "stop when the mean squared error drops by less than this fraction in one iteration (PCL's "
        "Euclidean fitness epsilon, relative; 0: off)",
        0, 1e-9, 0, 1},
+      {"cost_window", "",
+       "iterations over which the pairs' mean squared distance must improve (the core's `cost` "
+       "stop)",
+       10, 10, 1, 1000},
+      {"cost_relative_change", "",
+       "stop (reason `cost`) when the best mean squared distance of the last cost_window "
+       "iterations is not lower than the best before them by this fraction (0: off; on by "
+       "default for the point-to-plane methods only, never in the thesis profile)",
+       0, 0, 0, 1},
       {"max_correspondence_mm", "mm", "pairs farther apart than this are not matched", 20, 1e100,
        0.1, 1e300},
       {"time_cap_s", "s", "wall-clock cap per registration: the run stops and is marked time_cap",

@@ -11,8 +11,8 @@ namespace tb::reg {
 struct RegistrationResult {
   Eigen::Matrix4d T_target_source = Eigen::Matrix4d::Identity();  // maps source into target
   bool converged = false;  // stopped by a convergence criterion, not by a cap or a failure
-  std::string reason;      // transform | rotation | rel_mse | abs_mse | iterations | time_cap |
-                           // no_correspondences | failed
+  std::string reason;  // transform | rotation | rel_mse | abs_mse | cost | iterations | time_cap |
+                       // no_correspondences | failed
   int iterations = 0;
   double fitness =
       std::numeric_limits<double>::quiet_NaN();  // PCL's fitness: mean squared NN distance, mm²

@@ -163,27 +163,30 @@ std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left,
   return best;
 }
 
-ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
-                                  const Method& fine, const CoarseParams& p,
-                                  const PreAlignment& pre) {
+CoarseStart coarse_register(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
+                            const CoarseParams& p, const PreAlignment& pre) {
   p.validate();
-  const auto t0 = std::chrono::steady_clock::now();
-  ViewRegistration v;
+  CoarseStart c;
+  ViewRegistration& v = c.registration;
   if (lateral.size() < 3 || frontal.size() < 3) {
     v.fine.status = v.coarse.status = "failed";
     v.fine.message = "fewer than 3 points in the lateral or frontal registration cloud";
-    return v;
+    return c;
   }
   v.T_pre = pre.T;
   v.pre_rotation_deg = pre.rotation_deg;
   v.frontal_half_positive_x = pre.positive_half;
-  const cloud::ViewCloud best_half = frontal_half(frontal, pre.positive_half);
+  c.half = frontal_half(frontal, pre.positive_half);
+  const cloud::ViewCloud& best_half = c.half;
   // Coarse ICP on the Delaunay keypoints of both clouds (or on the whole clouds).
   MethodConfig coarse_config;
   coarse_config.overrides["max_correspondence_mm"] = p.max_correspondence_mm;
   // Plain one-way pairs on the sparse keypoints (mutual pairs would leave too few of them).
+  // And its own stop rule: its result is every method's start, and the stalled-cost rule was
+  // chosen on the fine stage.
   for (const auto& spec : method_info(p.method).params) {
     if (spec.name == "reciprocal") coarse_config.overrides["reciprocal"] = 0.0;
+    if (spec.name == "cost_relative_change") coarse_config.overrides["cost_relative_change"] = 0.0;
   }
   const auto coarse = make_method(p.method, coarse_config);
   if (p.keypoints) {
@@ -199,7 +202,7 @@ ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::
   }
   // The coarse result is kept only when it brings the whole lateral cloud nearer to the frontal
   // half than the pre-alignment did: on sparse hull keypoints ICP can also make things worse.
-  Eigen::Matrix4d T_coarse = v.T_pre;
+  c.T_coarse = v.T_pre;
   if (v.coarse.ok()) {
     const eval::NearestNeighbors nn(best_half.points);
     const Eigen::Matrix3d dR =
@@ -208,12 +211,23 @@ ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::
     v.coarse_accepted = v.coarse_turn_deg <= p.max_coarse_turn_deg &&
                         alignment_rms(transformed(lateral, v.coarse.T_target_source), nn) <
                             alignment_rms(transformed(lateral, v.T_pre), nn);
-    if (v.coarse_accepted) T_coarse = v.coarse.T_target_source;
+    if (v.coarse_accepted) c.T_coarse = v.coarse.T_target_source;
   }
-  v.fine = fine.align(lateral, best_half, T_coarse);
+  c.ok = true;
+  return c;
+}
+
+ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
+                                  const Method& fine, const CoarseParams& p,
+                                  const PreAlignment& pre) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CoarseStart c = coarse_register(lateral, frontal, p, pre);
+  ViewRegistration& v = c.registration;
+  if (!c.ok) return v;
+  v.fine = fine.align(lateral, c.half, c.T_coarse);
   // Scored here, the same for every method (and outside the method's time).
-  if (v.fine.ok()) score_result(lateral, best_half, kScoreDistanceMm, v.fine);
-  v.T_frontal_lateral = v.fine.ok() ? v.fine.T_target_source : T_coarse;
+  if (v.fine.ok()) score_result(lateral, c.half, kScoreDistanceMm, v.fine);
+  v.T_frontal_lateral = v.fine.ok() ? v.fine.T_target_source : c.T_coarse;
   v.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return v;

@@ -82,6 +82,18 @@ std::array<PreAlignment, 2> choose_pre_alignments(
     const cloud::ViewCloud& left, const cloud::ViewCloud& right, const cloud::ViewCloud& frontal,
     double pre_rotation_deg, LateralSides sides = LateralSides::LeftAtPositiveX);
 
+// The pre-alignment and the coarse stage of register_lateral: the fine method starts from
+// T_coarse against `half` (the frontal half facing the lateral view). ok is false, and the
+// registration's status says why, when a cloud has fewer than 3 points.
+struct CoarseStart {
+  ViewRegistration registration;  // pre-alignment and coarse fields set
+  cloud::ViewCloud half;
+  Eigen::Matrix4d T_coarse = Eigen::Matrix4d::Identity();
+  bool ok = false;
+};
+CoarseStart coarse_register(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
+                            const CoarseParams& params, const PreAlignment& pre);
+
 // `lateral` and `frontal` are the rPC clouds, each in its own depth camera frame; `pre` the
 // lateral view's pre-alignment.
 ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,

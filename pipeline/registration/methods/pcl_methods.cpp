@@ -20,6 +20,17 @@ ParamSpec reciprocal_param() {
   return {"reciprocal", "0/1", "1: only mutual nearest neighbours are pairs", 1, 0, 0, 1};
 }
 
+// The stalled-cost stop, on in the default profile for the point-to-plane methods (M3, M5): their
+// pair sets flicker once converged, and 13 and 7 of thesis7's 42 lateral runs went to the
+// 200-iteration cap. Chosen on thesis7 S1-S3 (window 10; 1e-5 to 1e-3 gave the same errors).
+// Point-to-point ICP (M1, M2) is still moving at the cap, along a shallow valley where the mean
+// squared distance of the mutual pairs hardly falls: the rule stopped it 2-5° short there.
+void stop_on_stalled_cost(std::vector<ParamSpec>& params) {
+  for (auto& s : params) {
+    if (s.name == "cost_relative_change") s.default_value = 1e-4;
+  }
+}
+
 }  // namespace
 
 using detail::NormalMethod;
@@ -62,6 +73,7 @@ MethodInfo make_info_M2() {
 MethodInfo make_info_M3() {
   using Reg = pcl::IterativeClosestPointWithNormals<PointN, PointN, double>;
   auto params = common_params();
+  stop_on_stalled_cost(params);
   params.push_back(detail::normal_k_param());
   params.push_back(reciprocal_param());
   return {"M3",
@@ -111,6 +123,7 @@ MethodInfo make_info_M4() {
 MethodInfo make_info_M5() {
   using Reg = pcl::IterativeClosestPoint<PointN, PointN, double>;
   auto params = common_params();
+  stop_on_stalled_cost(params);
   params.push_back(detail::normal_k_param());
   params.push_back(reciprocal_param());
   return {"M5",
