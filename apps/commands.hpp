@@ -23,5 +23,7 @@ Runner add_report_command(CLI::App& app);
 Runner add_check_command(CLI::App& app);
 Runner add_compare_command(CLI::App& app);
 Runner add_stages_command(CLI::App& app);
+Runner add_export_pairs_command(CLI::App& app);
+Runner add_bench_pairs_command(CLI::App& app);
 
 }  // namespace tb::app

@@ -17,17 +17,9 @@ tb="$build_dir/apps/torsobench"
 "$root/scripts/build.sh" torsobench  # the tests and benchmarks are test.sh's
 
 dataset="$out/dataset"
-# The marker names the generator's version (the git tree of ground_truth/), so a dataset left by
-# an older generator is made again.
-generator=$(git -C "$root" rev-parse --short HEAD:ground_truth 2>/dev/null || echo unknown)
-marker="$dataset/.complete-$preset-$generator"
-if [ -f "$marker" ]; then
-  echo "run: reusing $dataset (delete it to regenerate)"
-else
-  rm -rf "$dataset"
-  "$tb" synth --preset "$preset" --seed 1 --out "$dataset"
-  touch "$marker"
-fi
+# shellcheck source=lib/dataset.sh
+source "$root/scripts/lib/dataset.sh"
+ensure_dataset "$tb" "$preset" "$dataset"
 "$tb" inspect --dataset "$dataset" --no-decode
 first=$(sed -n 's/^  - "\(.*\)"$/\1/p' "$dataset/dataset.yaml" | head -n 1)
 "$tb" synth --preview "$dataset/$first"

@@ -17,16 +17,11 @@ if command -v clang-format >/dev/null 2>&1 && git -C "$root" rev-parse --git-dir
 fi
 ctest --test-dir "$build_dir" --output-on-failure --parallel "$(nproc)"
 
-# The ci dataset, made again when the generator changed (the marker names the git tree of
-# ground_truth/).
+# The ci dataset, made again when the generator changed.
 dataset="$build_dir/ci-dataset"
-generator=$(git -C "$root" rev-parse --short HEAD:ground_truth 2>/dev/null || echo unknown)
-marker="$dataset/.complete-ci-$generator"
-if [ ! -f "$marker" ]; then
-  rm -rf "$dataset"
-  "$tb" synth --preset ci --seed 1 --out "$dataset"
-  touch "$marker"
-fi
+# shellcheck source=lib/dataset.sh
+source "$root/scripts/lib/dataset.sh"
+ensure_dataset "$tb" ci "$dataset" >/dev/null
 run="$build_dir/runs/ci"
 "$tb" sweep --dataset "$dataset" --sweep ci --out "$run" --jobs "$(nproc)" --fresh --no-models
 "$tb" report --run "$run" >/dev/null

@@ -240,6 +240,27 @@ Reconstruction prepare_views(const io::Patient& patient, const Scenario& sc,
   return r;
 }
 
+std::array<std::optional<Eigen::Matrix4d>, 2> true_lateral_motions(const io::Patient& patient,
+                                                                   const Reconstruction& r) {
+  std::array<std::optional<Eigen::Matrix4d>, 2> out;
+  if (!std::filesystem::exists(patient.paths().frames_csv)) return out;
+  const auto truth = io::read_frame_truth(patient.paths().frames_csv);
+  auto pose_of = [&](std::int64_t id) -> const Eigen::Matrix4d* {
+    for (const auto& row : truth) {
+      if (row.frame_id == id) return &row.T_camera_body;
+    }
+    return nullptr;
+  };
+  const Eigen::Matrix4d* Tf = pose_of(r.views[1].depth_frame_id);
+  for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
+    const Eigen::Matrix4d* Tl = pose_of(r.views[k].depth_frame_id);
+    // The torso's true motion between the views: T_frontal_lateral = T_cam_body(F)
+    // T_cam_body(L)^-1.
+    if (Tf && Tl) out[k / 2] = *Tf * Tl->inverse();
+  }
+  return out;
+}
+
 Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r,
                                   const reg::Method& fine, const ReconstructOptions& o) {
   if (r.status != "ok") return r;
@@ -252,22 +273,11 @@ Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r,
   r.right.registration =
       reg::register_lateral(r.views[2].rpc, r.views[1].rpc, fine, o.coarse, pre[1]);
   r.time_registration_ms = ms_since(t);
-  if (std::filesystem::exists(patient.paths().frames_csv)) {
-    const auto truth = io::read_frame_truth(patient.paths().frames_csv);
-    auto pose_of = [&](std::int64_t id) -> const Eigen::Matrix4d* {
-      for (const auto& row : truth) {
-        if (row.frame_id == id) return &row.T_camera_body;
-      }
-      return nullptr;
-    };
-    const Eigen::Matrix4d* Tf = pose_of(r.views[1].depth_frame_id);
-    for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
-      const Eigen::Matrix4d* Tl = pose_of(r.views[k].depth_frame_id);
-      if (!Tf || !Tl) continue;
-      // The torso's true motion between the views: T_frontal_lateral = T_cam_body(F)
-      // T_cam_body(L)^-1; the translation error is measured at the lateral registration cloud's
-      // centroid.
-      set_errors(k == 0 ? r.left : r.right, *Tf * Tl->inverse(),
+  const auto truth = true_lateral_motions(patient, r);
+  for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
+    // The translation error is measured at the lateral registration cloud's centroid.
+    if (truth[k / 2]) {
+      set_errors(k == 0 ? r.left : r.right, *truth[k / 2],
                  r.views[k].rpc.centroid().cast<double>());
     }
   }

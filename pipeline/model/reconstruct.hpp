@@ -100,6 +100,11 @@ Reconstruction prepare_views(const io::Patient& patient, const Scenario& scenari
 Reconstruction register_and_merge(const io::Patient& patient, Reconstruction views,
                                   const reg::Method& fine, const ReconstructOptions& options);
 
+// The true T_frontal_lateral of the left and right views of `r` (their depth frames' poses in
+// the patient's frames.csv); empty without frames.csv or for a frame not in it.
+std::array<std::optional<Eigen::Matrix4d>, 2> true_lateral_motions(const io::Patient& patient,
+                                                                   const Reconstruction& r);
+
 // The 3D data generation of one view's cloud (§4.4) with the scenario's steps.
 cloud::ViewCloud make_cloud(const cv::Mat& depth_mm, const cv::Mat& mask,
                             const cv::Mat& aligned_bgr, const io::Calibration& calibration,

@@ -1,0 +1,333 @@
+// `export-pairs` and `bench-pairs`: the fine registration's inputs of a dataset as files, and every
+// method timed on them side by side. scripts/bench-peers.sh runs Open3D on the same files
+// (docs/registration_core.md, "Peer benchmark").
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "commands.hpp"
+#include "eval/nearest.hpp"
+#include "eval/transform_error.hpp"
+#include "patient_loop.hpp"
+#include "pipeline/io/ply.hpp"
+#include "pipeline/io/transform_io.hpp"
+#include "pipeline/io/yaml_util.hpp"
+#include "pipeline/model/reconstruct.hpp"
+#include "pipeline/model/stage_options.hpp"
+#include "reports/csv.hpp"
+#include "scenarios/scenario.hpp"
+
+namespace tb::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+// A cloud as PLY; its pixels, when it has them, as the scalar `pixel` (exact in float: < 2^24).
+void write_cloud(const fs::path& file, const cloud::ViewCloud& c) {
+  io::Mesh m;
+  m.vertices = c.points;
+  if (c.has_grid()) {
+    io::Mesh::ScalarField f{"pixel", {}};
+    f.values.reserve(c.pixels.size());
+    for (const std::int32_t p : c.pixels) f.values.push_back(static_cast<float>(p));
+    m.scalars.push_back(std::move(f));
+  }
+  io::write_ply(file, m, io::PlyFormat::BinaryLittleEndian);
+}
+
+std::string grid_yaml(const cloud::DepthGrid& g) {
+  return fmt::format("{{width: {}, height: {}, fx: {}, fy: {}, cx: {}, cy: {}}}", g.width, g.height,
+                     io::shortest(g.fx), io::shortest(g.fy), io::shortest(g.cx),
+                     io::shortest(g.cy));
+}
+
+// ---- export-pairs ----
+
+struct ExportArgs {
+  std::string dataset, out, scenario_dir, stages;
+  std::vector<std::string> scenarios = {"S1", "S2", "S3"}, patients;
+};
+
+int run_export(const ExportArgs& a) {
+  const fs::path out(a.out);
+  const model::ReconstructOptions options =
+      a.stages.empty() ? model::ReconstructOptions{} : model::load_stages_file(a.stages);
+  const fs::path scenario_dir =
+      a.scenario_dir.empty() ? scenarios::default_scenario_dir() : fs::path(a.scenario_dir);
+  std::vector<scenarios::Scenario> scs;
+  for (const auto& s : a.scenarios)
+    scs.push_back(scenarios::load_scenario(scenarios::scenario_file(s, scenario_dir)));
+  int pairs = 0, failed = 0;
+  for (const auto& id : dataset_patients(a.dataset, a.patients)) {
+    const io::Patient patient = io::Patient::open(a.dataset, id);
+    for (const auto& sc : scs) {
+      const model::Reconstruction r = model::prepare_views(patient, sc, options);
+      if (r.status != "ok") {
+        fmt::print("{} {}: {}: {}\n", id, sc.name, r.status, r.message);
+        ++failed;
+        continue;
+      }
+      const auto pre =
+          reg::choose_pre_alignments(r.views[0].rpc, r.views[2].rpc, r.views[1].rpc,
+                                     options.coarse.pre_rotation_deg, options.coarse.sides);
+      const auto truth = model::true_lateral_motions(patient, r);
+      for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
+        const cloud::ViewCloud& lateral = r.views[k].rpc;
+        const reg::CoarseStart c =
+            reg::coarse_register(lateral, r.views[1].rpc, options.coarse, pre[k / 2]);
+        const std::string name = fmt::format("{}_{}_{}", id, sc.name, k == 0 ? "L" : "R");
+        if (!c.ok) {
+          fmt::print("{}: {}\n", name, c.registration.fine.message);
+          ++failed;
+          continue;
+        }
+        const fs::path dir = out / name;
+        fs::create_directories(dir);
+        write_cloud(dir / "source.ply", lateral);
+        write_cloud(dir / "target.ply", c.half);
+        io::write_transform_txt(dir / "T_init.txt", c.T_coarse);
+        if (truth[k / 2]) io::write_transform_txt(dir / "T_true.txt", *truth[k / 2]);
+        std::string y = fmt::format(
+            "# One fine registration's inputs (torsobench export-pairs): source.ply (the lateral "
+            "rPC),\n# target.ply (the frontal half it faces), T_init.txt (after the coarse "
+            "stage), T_true.txt.\npatient: {}\nscenario: {}\nview: {}\nlateral_frame: {}\n"
+            "frontal_frame: {}\n",
+            id, sc.name, k == 0 ? "L" : "R", r.views[k].depth_frame_id, r.views[1].depth_frame_id);
+        if (lateral.has_grid()) y += "source_grid: " + grid_yaml(lateral.grid) + "\n";
+        if (c.half.has_grid()) y += "target_grid: " + grid_yaml(c.half.grid) + "\n";
+        io::write_text_file(dir / "pair.yaml", y);
+        ++pairs;
+      }
+    }
+  }
+  fmt::print("wrote {} pairs into {}{}\n", pairs, out.string(),
+             failed ? fmt::format(" ({} failed, above)", failed) : "");
+  return failed ? 1 : 0;
+}
+
+// ---- bench-pairs ----
+
+struct Pair {
+  std::string name;
+  cloud::ViewCloud source, target;
+  Eigen::Matrix4d T_init = Eigen::Matrix4d::Identity();
+  std::optional<Eigen::Matrix4d> T_true;
+};
+
+cloud::DepthGrid read_grid(const YAML::Node& n, const fs::path& file) {
+  cloud::DepthGrid g;
+  g.width = io::as_int(io::require_key(n, "width", file), "width", file);
+  g.height = io::as_int(io::require_key(n, "height", file), "height", file);
+  g.fx = io::as_finite_double(io::require_key(n, "fx", file), "fx", file);
+  g.fy = io::as_finite_double(io::require_key(n, "fy", file), "fy", file);
+  g.cx = io::as_finite_double(io::require_key(n, "cx", file), "cx", file);
+  g.cy = io::as_finite_double(io::require_key(n, "cy", file), "cy", file);
+  return g;
+}
+
+cloud::ViewCloud read_cloud(const fs::path& file, const YAML::Node& pair, const std::string& key,
+                            const fs::path& yaml) {
+  io::Mesh m = io::read_ply(file);
+  cloud::ViewCloud c;
+  c.points = std::move(m.vertices);
+  for (const auto& f : m.scalars) {
+    if (f.name != "pixel" || !pair[key]) continue;
+    c.grid = read_grid(pair[key], yaml);
+    for (const float v : f.values) c.pixels.push_back(static_cast<std::int32_t>(v));
+  }
+  return c;
+}
+
+std::vector<Pair> read_pairs(const fs::path& dir) {
+  if (!fs::is_directory(dir))
+    throw std::invalid_argument("--pairs " + dir.string() + ": not a folder");
+  std::vector<fs::path> dirs;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.is_directory() && fs::exists(e.path() / "pair.yaml")) dirs.push_back(e.path());
+  }
+  std::sort(dirs.begin(), dirs.end());
+  if (dirs.empty())
+    throw std::invalid_argument("--pairs " + dir.string() +
+                                ": no pair folders (made by `torsobench export-pairs`)");
+  std::vector<Pair> pairs;
+  for (const auto& d : dirs) {
+    const fs::path yaml = d / "pair.yaml";
+    const YAML::Node y = io::load_yaml_file(yaml);
+    Pair p;
+    p.name = d.filename().string();
+    p.source = read_cloud(d / "source.ply", y, "source_grid", yaml);
+    p.target = read_cloud(d / "target.ply", y, "target_grid", yaml);
+    p.T_init = io::read_transform_txt(d / "T_init.txt");
+    if (fs::exists(d / "T_true.txt")) p.T_true = io::read_transform_txt(d / "T_true.txt");
+    pairs.push_back(std::move(p));
+  }
+  return pairs;
+}
+
+struct BenchArgs {
+  std::string pairs, out, profile = "default";
+  std::vector<std::string> methods, params;
+  int repeats = 3, threads = 1, first_repeat = 0;
+};
+
+std::string num(double v) { return std::isfinite(v) ? io::shortest(v) : ""; }
+
+volatile float sink = 0.0f;
+
+int run_bench(const BenchArgs& a) {
+  reg::MethodConfig config;
+  config.profile = a.profile;
+  for (const auto& kv : a.params) {
+    const auto eq = kv.find('=');
+    double value = 0.0;
+    if (eq == std::string::npos || !io::parse_number(kv.substr(eq + 1), value))
+      throw std::invalid_argument("--param " + kv + ": expected NAME=NUMBER");
+    config.overrides[kv.substr(0, eq)] = value;
+  }
+  struct Entry {
+    std::string name;
+    std::unique_ptr<reg::Method> method;
+    int stride = 1;
+  };
+  std::vector<Entry> methods;
+  for (const auto& name : a.methods) {
+    reg::MethodConfig c = config;
+    const auto& specs = reg::method_info(name).params;
+    // An override a method does not take is left out for it (one --param for several methods).
+    for (auto it = c.overrides.begin(); it != c.overrides.end();) {
+      const bool takes = std::any_of(specs.begin(), specs.end(),
+                                     [&](const reg::ParamSpec& s) { return s.name == it->first; });
+      it = takes ? std::next(it) : c.overrides.erase(it);
+    }
+    const reg::Params resolved(specs, c);
+    const auto& v = resolved.values();
+    const int stride = v.count("source_stride") ? static_cast<int>(v.at("source_stride")) : 1;
+    methods.push_back({name, reg::make_method(name, c), stride});
+  }
+  const std::vector<Pair> pairs = read_pairs(a.pairs);
+  omp_set_num_threads(a.threads);
+  reports::CsvTable t;
+  t.header = {"pair",
+              "method",
+              "repeat",
+              "time_ms",
+              "iterations",
+              "reason",
+              "cap_hit",
+              "status",
+              "rotation_error_deg",
+              "translation_error_mm",
+              "source_used",
+              "target_points",
+              "knn_build_ms",
+              "knn_query_ms",
+              "knn_bound_ms"};
+  for (int rep = a.first_repeat; rep < a.first_repeat + a.repeats; ++rep) {
+    for (const Pair& p : pairs) {
+      // The kNN lower bound's parts, measured beside the methods: a tree over the target, and
+      // one nearest-neighbour query per sampled source point (moved by the initial guess).
+      const auto tb = Clock::now();
+      const eval::NearestNeighbors nn(p.target.points);
+      const double build_ms = ms_since(tb);
+      std::vector<double> query_ms;
+      for (const Entry& m : methods) {
+        std::vector<Eigen::Vector3f> q;
+        const Eigen::Matrix3f R = p.T_init.topLeftCorner<3, 3>().cast<float>();
+        const Eigen::Vector3f tr = p.T_init.topRightCorner<3, 1>().cast<float>();
+        for (std::size_t i = 0; i < p.source.size(); i += static_cast<std::size_t>(m.stride))
+          q.push_back(R * p.source.points[i] + tr);
+        const auto tq = Clock::now();
+        float d2 = 0.0f, sum = 0.0f;
+        for (const auto& x : q) {
+          nn.nearest(x, d2);
+          sum += d2;
+        }
+        query_ms.push_back(ms_since(tq));
+        sink = sum;  // keeps the queries from being optimised away
+      }
+      // The methods in a rotated order each repeat, so that none always runs first.
+      for (std::size_t j = 0; j < methods.size(); ++j) {
+        const std::size_t mi = (j + static_cast<std::size_t>(rep)) % methods.size();
+        const Entry& m = methods[mi];
+        const reg::RegistrationResult r = m.method->align(p.source, p.target, p.T_init);
+        std::string rot, trans;
+        if (p.T_true && r.ok()) {
+          const eval::TransformError e = eval::transform_error_at(
+              r.T_target_source, *p.T_true, p.source.centroid().cast<double>());
+          rot = num(e.rotation_deg);
+          trans = num(e.translation_mm);
+        }
+        const std::size_t used = (p.source.size() + static_cast<std::size_t>(m.stride) - 1) /
+                                 static_cast<std::size_t>(m.stride);
+        t.rows.push_back(
+            {p.name, m.name, std::to_string(rep), num(r.time_ms), std::to_string(r.iterations),
+             r.reason, r.iteration_cap_hit ? "true" : "false", r.status, rot, trans,
+             std::to_string(used), std::to_string(p.target.size()), num(build_ms),
+             num(query_ms[mi]), num(build_ms + std::max(1, r.iterations) * query_ms[mi])});
+      }
+    }
+    fmt::print("repeat {}: {} pairs x {} methods\n", rep, pairs.size(), methods.size());
+  }
+  reports::write_csv(a.out, t);
+  fmt::print("wrote {}\n", a.out);
+  return 0;
+}
+
+}  // namespace
+
+Runner add_export_pairs_command(CLI::App& app) {
+  auto a = std::make_shared<ExportArgs>();
+  auto* cmd = app.add_subcommand(
+      "export-pairs",
+      "Write each lateral view's fine-registration inputs (the lateral rPC, the frontal half it "
+      "faces, the initial guess after the coarse stage, the true motion) as files, one folder per "
+      "pair, for `bench-pairs` and peer libraries");
+  cmd->add_option("--dataset", a->dataset, "dataset folder")->required();
+  cmd->add_option("--scenario", a->scenarios, "scenario (repeatable)")->capture_default_str();
+  cmd->add_option("--scenario-dir", a->scenario_dir,
+                  "folder of the scenario files (default: the repository's scenarios/)");
+  cmd->add_option("--patient", a->patients, "patient id (repeatable; default: every patient)");
+  cmd->add_option("--stages", a->stages, "YAML file whose `stages:` map sets the stages");
+  cmd->add_option("--out", a->out, "output folder (created)")->required();
+  return [a] { return run_export(*a); };
+}
+
+Runner add_bench_pairs_command(CLI::App& app) {
+  auto a = std::make_shared<BenchArgs>();
+  auto* cmd = app.add_subcommand(
+      "bench-pairs",
+      "Time registration methods side by side on exported pairs (`export-pairs`): each repeat "
+      "runs every method on every pair, in a rotated order; one CSV row per run, with the errors "
+      "against the true motion and the kNN lower bound");
+  cmd->add_option("--pairs", a->pairs, "folder written by export-pairs")->required();
+  cmd->add_option("--method", a->methods, "method (repeatable)")->required();
+  cmd->add_option("--profile", a->profile, "parameter profile")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"default", "thesis"}));
+  cmd->add_option("--param", a->params,
+                  "override a parameter, NAME=NUMBER, for each method that takes it (repeatable)");
+  cmd->add_option("--repeats", a->repeats, "repeats")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--first-repeat", a->first_repeat,
+                  "index of the first repeat (a CSV column; it also rotates the methods' order), "
+                  "for runs alternated with another program")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--threads", a->threads, "OpenMP threads of every method")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--out", a->out, "CSV file to write")->required();
+  return [a] { return run_bench(*a); };
+}
+
+}  // namespace tb::app
