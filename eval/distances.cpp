@@ -59,16 +59,27 @@ OneSided measure_with(const std::vector<Eigen::Vector3f>& source, bool to_mesh,
   if (options.limit != LimitMode::None && !(options.max_mm > 0.0)) {
     throw std::invalid_argument("a distance limit needs max_mm > 0");
   }
-  OneSided out;
-  out.direction = direction;
-  out.to_mesh = to_mesh;
-  out.distances.resize(source.size());
+  std::vector<double> distances(source.size());
   const auto n = static_cast<long>(source.size());
 #pragma omp parallel for schedule(static, 256)
   for (long i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    out.distances[k] = distance(k, source[k]);
+    distances[k] = distance(k, source[k]);
   }
+  return one_sided_from(std::move(distances), to_mesh, options, direction);
+}
+
+}  // namespace
+
+OneSided one_sided_from(std::vector<double> distances, bool to_mesh, const DistanceOptions& options,
+                        const std::string& direction) {
+  if (options.limit != LimitMode::None && !(options.max_mm > 0.0)) {
+    throw std::invalid_argument("a distance limit needs max_mm > 0");
+  }
+  OneSided out;
+  out.direction = direction;
+  out.to_mesh = to_mesh;
+  out.distances = std::move(distances);
   std::vector<double> kept;
   kept.reserve(out.distances.size());
   for (double& d : out.distances) {
@@ -85,6 +96,8 @@ OneSided measure_with(const std::vector<Eigen::Vector3f>& source, bool to_mesh,
   out.stats = summarize(std::move(kept));
   return out;
 }
+
+namespace {
 
 OneSided measure(const std::vector<Eigen::Vector3f>& source, const Target& target,
                  const DistanceOptions& options, const std::string& direction) {

@@ -46,6 +46,11 @@ struct OneSided {
 OneSided one_sided_distances(const std::vector<Eigen::Vector3f>& source, const Surface& target,
                              const DistanceOptions& options, const std::string& direction);
 
+// A OneSided from distances measured elsewhere (e.g. assembled from parts): the limit applied and
+// the statistics taken as one_sided_distances does.
+OneSided one_sided_from(std::vector<double> distances, bool to_mesh, const DistanceOptions& options,
+                        const std::string& direction);
+
 class MeshDistance;
 
 // The same against a mesh prepared once (MeshDistance) and queried for many sources: the sweep

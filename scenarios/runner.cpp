@@ -23,6 +23,7 @@
 #include <optional>
 #include <set>
 #include <thread>
+#include <utility>
 
 #include "eval/pose_hits.hpp"
 #include "pipeline/io/calibration.hpp"
@@ -535,6 +536,20 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
     fail_all(e.what(), methods);
     return;
   }
+  // The frontal view's part of the reference distances, measured once for the group's methods;
+  // its time goes to the first cell's evaluation time.
+  std::optional<model::FrontalShare> frontal_share;
+  double share_ms = 0.0;
+  if (ctx->reference && views.status == "ok" && !views.views[1].wpc.points.empty()) {
+    const auto t_share = Clock::now();
+    try {
+      frontal_share =
+          model::share_frontal(*ctx->reference, views.views[1].wpc, views.views[1].depth_frame_id);
+    } catch (const std::exception&) {
+      frontal_share.reset();  // each cell then measures its whole model, and fails on its own
+    }
+    share_ms = ms_since(t_share);
+  }
   for (const std::size_t m : methods) {
     if (g_stop_signal) return;  // interrupted: this cell is not started, --resume computes it
     const auto t_cell = Clock::now();
@@ -561,10 +576,11 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
       row.set("time_model_ms", r.time_model_ms);
       const auto t_eval = Clock::now();
       if (ctx->reference && r.model.size() > 0) {
-        set_comparison(row, model::compare_with_reference(*ctx->reference, r.model,
-                                                          r.views[1].depth_frame_id));
+        set_comparison(
+            row, model::compare_with_reference(*ctx->reference, r.model, r.views[1].depth_frame_id,
+                                               frontal_share ? &*frontal_share : nullptr));
       }
-      row.set("time_evaluation_ms", ms_since(t_eval));
+      row.set("time_evaluation_ms", ms_since(t_eval) + std::exchange(share_ms, 0.0));
       if (o_.save_models && r.model.size() > 0) {
         const fs::path dir = o_.out / "models" / patient;
         io::Mesh mesh;

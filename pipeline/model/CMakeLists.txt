@@ -3,5 +3,5 @@ add_library(tb_model reconstruct.cpp reference_eval.cpp segmentation_eval.cpp st
 add_library(torsobench::model ALIAS tb_model)
 target_include_directories(tb_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tb_model PUBLIC torsobench::registration torsobench::cloud torsobench::segmentation
-                      torsobench::pose torsobench::eval)
+                      torsobench::pose torsobench::eval PRIVATE OpenMP::OpenMP_CXX)
 torsobench_warnings(tb_model)

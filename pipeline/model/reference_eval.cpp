@@ -1,8 +1,12 @@
 #include "pipeline/model/reference_eval.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
+#include <stdexcept>
 
+#include "eval/nearest.hpp"
 #include "pipeline/io/transform_io.hpp"
 
 namespace tb::model {
@@ -41,41 +45,131 @@ std::optional<ReferenceScan> load_reference(const io::Patient& patient) {
   return ref;
 }
 
-eval::Comparison compare_with_reference(const ReferenceScan& reference,
-                                        const cloud::ViewCloud& model,
-                                        std::int64_t model_frontal_frame) {
-  const std::vector<Eigen::Vector3i> no_faces;
+namespace {
+
+// The model's points in the reference's frame: (T_cam_body(model) T_cam_body(ref)^-1)^-1 when
+// the model was built on another frontal frame than the reference's (and frames.csv says how the
+// body moved between them); else as they are.
+std::vector<Eigen::Vector3f> in_reference_frame(const ReferenceScan& reference,
+                                                const std::vector<Eigen::Vector3f>& points,
+                                                std::int64_t model_frontal_frame) {
   const Eigen::Matrix4d* T_model = body_pose(reference.truth, model_frontal_frame);
   const Eigen::Matrix4d* T_ref = body_pose(reference.truth, reference.frame_id);
+  if (model_frontal_frame == reference.frame_id || !T_model || !T_ref) return points;
+  const Eigen::Matrix4d T = *T_ref * T_model->inverse();
   std::vector<Eigen::Vector3f> moved;
-  const std::vector<Eigen::Vector3f>* points = &model.points;
-  if (model_frontal_frame != reference.frame_id && T_model && T_ref) {
-    // The model's frame -> the reference's: (T_cam_body(model) T_cam_body(ref)^-1)^-1.
-    const Eigen::Matrix4d T = *T_ref * T_model->inverse();
-    moved.reserve(model.points.size());
-    for (const auto& p : model.points)
-      moved.push_back((T * p.cast<double>().homogeneous()).head<3>().cast<float>());
-    points = &moved;
-  }
+  moved.reserve(points.size());
+  for (const auto& p : points)
+    moved.push_back((T * p.cast<double>().homogeneous()).head<3>().cast<float>());
+  return moved;
+}
+
+// Each point's distance to the reference, and with a footprint whether its closest point lies
+// inside it (within kFootprintCropMm).
+eval::OneSided to_reference(const ReferenceScan& reference,
+                            const std::vector<Eigen::Vector3f>& points, std::vector<char>& inside) {
   const eval::DistanceOptions options;
+  inside.clear();
+  if (!(reference.index && reference.footprint)) {
+    return eval::one_sided_distances(points,
+                                     eval::Surface{reference.mesh.vertices, reference.mesh.faces},
+                                     options, "model_to_reference");
+  }
+  eval::OneSided d = eval::one_sided_distances_to_mesh(
+      points, *reference.index, *reference.footprint, inside, options, "model_to_reference");
+  for (std::size_t k = 0; k < inside.size(); ++k)
+    inside[k] = inside[k] && d.distances[k] <= kFootprintCropMm;
+  return d;
+}
+
+// Each reference vertex's distance to the nearest of `points` (infinite when there are none).
+std::vector<double> reference_to(const ReferenceScan& reference,
+                                 const std::vector<Eigen::Vector3f>& points) {
+  if (points.empty())
+    return std::vector<double>(reference.mesh.vertices.size(),
+                               std::numeric_limits<double>::infinity());
+  const std::vector<Eigen::Vector3i> no_faces;
+  return eval::one_sided_distances(reference.mesh.vertices, eval::Surface{points, no_faces},
+                                   eval::DistanceOptions{}, "reference_to_model")
+      .distances;
+}
+
+}  // namespace
+
+FrontalShare share_frontal(const ReferenceScan& reference, const cloud::ViewCloud& frontal_wpc,
+                           std::int64_t frontal_frame) {
+  FrontalShare s;
+  s.frame = frontal_frame;
+  s.points = frontal_wpc.points;
+  const std::vector<Eigen::Vector3f> moved =
+      in_reference_frame(reference, frontal_wpc.points, frontal_frame);
+  s.model_to_reference = to_reference(reference, moved, s.inside).distances;
+  s.reference_to_frontal = reference_to(reference, moved);
+  return s;
+}
+
+eval::Comparison compare_with_reference(const ReferenceScan& reference,
+                                        const cloud::ViewCloud& model,
+                                        std::int64_t model_frontal_frame,
+                                        const FrontalShare* share) {
+  if (model.points.empty())
+    throw std::invalid_argument("reference_to_model: the target surface is empty");
+  const eval::DistanceOptions options;
+  const bool shared = share && share->frame == model_frontal_frame &&
+                      share->points.size() <= model.points.size() &&
+                      std::equal(share->points.begin(), share->points.end(), model.points.begin());
+  const std::size_t skip = shared ? share->points.size() : 0;
+  const std::vector<Eigen::Vector3f> moved = in_reference_frame(
+      reference,
+      std::vector<Eigen::Vector3f>(model.points.begin() + static_cast<std::ptrdiff_t>(skip),
+                                   model.points.end()),
+      model_frontal_frame);
   eval::Comparison c;
-  c.reference_to_model = eval::one_sided_distances(
-      reference.mesh.vertices, eval::Surface{*points, no_faces}, options, "reference_to_model");
+  std::vector<char> inside;
+  eval::OneSided rest = to_reference(reference, moved, inside);
+  std::vector<double> ref_to_model;
+  if (!shared) {
+    ref_to_model = reference_to(reference, moved);
+  } else {
+    // Each reference vertex's nearest lateral point matters only when it is nearer than the
+    // nearest frontal one: the search starts from that distance and prunes everything beyond.
+    ref_to_model = share->reference_to_frontal;
+    if (!moved.empty()) {
+      const eval::NearestNeighbors lateral(moved);
+      const auto& verts = reference.mesh.vertices;
+      const auto n = static_cast<long>(verts.size());
+#pragma omp parallel for schedule(static, 256)
+      for (long i = 0; i < n; ++i) {
+        const auto v = static_cast<std::size_t>(i);
+        const double d = ref_to_model[v];
+        // A hair above, so that a float rounding of the bound cannot drop an equal point.
+        const float bound = std::isfinite(d) ? std::nextafter(static_cast<float>(d * d), INFINITY)
+                                             : std::numeric_limits<float>::infinity();
+        float sq = 0.0f;
+        const std::size_t j = lateral.nearest_within(verts[v], bound, sq);
+        if (j == eval::NearestNeighbors::npos) continue;
+        // In double, as the whole-model search measures it.
+        ref_to_model[v] = std::min(d, (verts[v].cast<double>() - moved[j].cast<double>()).norm());
+      }
+    }
+  }
+  if (shared) {
+    std::vector<double> d = share->model_to_reference;
+    d.insert(d.end(), rest.distances.begin(), rest.distances.end());
+    std::vector<char> in = share->inside;
+    in.insert(in.end(), inside.begin(), inside.end());
+    inside = std::move(in);
+    rest = eval::one_sided_from(std::move(d), rest.to_mesh, options, "model_to_reference");
+  }
+  c.model_to_reference = std::move(rest);
+  c.reference_to_model =
+      eval::one_sided_from(std::move(ref_to_model), false, options, "reference_to_model");
   if (reference.index && reference.footprint) {
-    std::vector<char> inside;
-    c.model_to_reference = eval::one_sided_distances_to_mesh(
-        *points, *reference.index, *reference.footprint, inside, options, "model_to_reference");
-    for (std::size_t k = 0; k < inside.size(); ++k)
-      inside[k] = inside[k] && c.model_to_reference.distances[k] <= kFootprintCropMm;
     c.model_to_reference_inside = eval::summarize_where(c.model_to_reference.distances, inside);
-    c.inside_share_pct = points->empty()
+    c.inside_share_pct = model.points.empty()
                              ? 0.0
                              : 100.0 * static_cast<double>(c.model_to_reference_inside->count) /
-                                   static_cast<double>(points->size());
-  } else {
-    c.model_to_reference = eval::one_sided_distances(
-        *points, eval::Surface{reference.mesh.vertices, reference.mesh.faces}, options,
-        "model_to_reference");
+                                   static_cast<double>(model.points.size());
   }
   for (const double tau : eval::kScoreThresholdsMm)
     c.scores.push_back(eval::threshold_score(c.model_to_reference, c.reference_to_model, tau));

@@ -40,11 +40,29 @@ inline constexpr double kFootprintCropMm = 20.0;
 // loader's error naming the file when one of them is unreadable.
 std::optional<ReferenceScan> load_reference(const io::Patient& patient);
 
+// The frontal view's part of the comparison, the same for every method of a patient and
+// scenario: a model is wPC_F followed by the lateral views' parts (register_and_merge), so the
+// distances of wPC_F's points to the reference and of each reference vertex to the nearest wPC_F
+// point are measured once.
+struct FrontalShare {
+  std::int64_t frame = -1;                 // the frontal depth frame
+  std::vector<Eigen::Vector3f> points;     // wPC_F, in the model's frame (the check of the prefix)
+  std::vector<double> model_to_reference;  // per wPC_F point
+  std::vector<char> inside;                // per wPC_F point (a mesh with a footprint)
+  std::vector<double> reference_to_frontal;  // per reference vertex; infinite without wPC_F
+};
+FrontalShare share_frontal(const ReferenceScan& reference, const cloud::ViewCloud& frontal_wpc,
+                           std::int64_t frontal_frame);
+
 // `model` lives in the camera frame of depth frame `model_frontal_frame`. The model is moved into
 // the reference's frame (distances do not change under a rigid motion), so the reference's
-// search structure is built once per patient.
+// search structure is built once per patient. With `share` (its frame the model's, its points
+// the model's first ones) only the rest of the model is measured: the model-to-reference
+// distances come out identical, the reference-to-model ones as the smaller of the frontal and the
+// lateral nearest distance (equal to a search over the whole model up to float ties, ~1e-6 mm).
 eval::Comparison compare_with_reference(const ReferenceScan& reference,
                                         const cloud::ViewCloud& model,
-                                        std::int64_t model_frontal_frame);
+                                        std::int64_t model_frontal_frame,
+                                        const FrontalShare* share = nullptr);
 
 }  // namespace tb::model

@@ -10,6 +10,7 @@
 #include "pipeline/io/images.hpp"
 #include "pipeline/io/patient.hpp"
 #include "pipeline/model/reconstruct.hpp"
+#include "pipeline/model/reference_eval.hpp"
 #include "pipeline/pose/patient_poses.hpp"
 #include "pipeline/segmentation/segmentation.hpp"
 #include "scenarios/scenario.hpp"
@@ -160,6 +161,48 @@ TEST(Stages, ReconstructionFromTheManualPicksRecoversTheTorsoMotion) {
     EXPECT_LT(*lr->translation_error_mm, 15.0);
     EXPECT_TRUE(lr->registration.fine.ok());
   }
+}
+
+TEST(Stages, TheSharedFrontalEvaluationEqualsTheWholeModelsOne) {
+  // The sweep measures wPC_F against the reference once per patient and scenario
+  // (model::share_frontal); a model's comparison with that share equals the one over its whole
+  // cloud: model-to-reference exactly (the same points, the same queries), reference-to-model to
+  // 1e-6 mm (the smaller of two nearest distances, which only a float tie can tell apart).
+  const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
+  const scenarios::Scenario s1 =
+      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
+  const auto method = reg::make_method("P2L_TUKEY", reg::MethodConfig{});
+  const model::Reconstruction r = model::reconstruct(p, s1, *method, model::ReconstructOptions{});
+  ASSERT_EQ(r.status, "ok") << r.message;
+  const std::optional<model::ReferenceScan> ref = model::load_reference(p);
+  ASSERT_TRUE(ref.has_value());
+  const std::int64_t frame = r.views[1].depth_frame_id;
+  const eval::Comparison whole = model::compare_with_reference(*ref, r.model, frame);
+  const model::FrontalShare share = model::share_frontal(*ref, r.views[1].wpc, frame);
+  const eval::Comparison parts = model::compare_with_reference(*ref, r.model, frame, &share);
+  ASSERT_EQ(parts.model_to_reference.distances.size(), whole.model_to_reference.distances.size());
+  EXPECT_EQ(parts.model_to_reference.distances, whole.model_to_reference.distances);
+  ASSERT_EQ(parts.reference_to_model.distances.size(), whole.reference_to_model.distances.size());
+  for (std::size_t v = 0; v < whole.reference_to_model.distances.size(); ++v)
+    ASSERT_NEAR(parts.reference_to_model.distances[v], whole.reference_to_model.distances[v], 1e-6)
+        << v;
+  EXPECT_NEAR(parts.reference_to_model.stats.mean, whole.reference_to_model.stats.mean, 1e-6);
+  EXPECT_EQ(parts.model_to_reference.stats.mean, whole.model_to_reference.stats.mean);
+  ASSERT_TRUE(parts.model_to_reference_inside && whole.model_to_reference_inside);
+  EXPECT_EQ(parts.model_to_reference_inside->mean, whole.model_to_reference_inside->mean);
+  EXPECT_EQ(parts.inside_share_pct, whole.inside_share_pct);
+  // A share of another frame, or of other points, is not used: the whole model is measured.
+  model::FrontalShare other = share;
+  other.frame += 1;
+  EXPECT_EQ(
+      model::compare_with_reference(*ref, r.model, frame, &other).model_to_reference.stats.mean,
+      whole.model_to_reference.stats.mean);
+  other = share;
+  other.points[0].x() += 1.0f;
+  other.model_to_reference.assign(other.model_to_reference.size(), 0.0);
+  EXPECT_EQ(
+      model::compare_with_reference(*ref, r.model, frame, &other).model_to_reference.stats.mean,
+      whole.model_to_reference.stats.mean);
 }
 
 TEST(Stages, AutomaticReconstructionRunsEveryStageAndReportsItsErrors) {
