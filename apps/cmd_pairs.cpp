@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "eval/nearest.hpp"
 #include "eval/transform_error.hpp"
+#include "method_config.hpp"
 #include "patient_loop.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/transform_io.hpp"
@@ -184,15 +185,7 @@ std::string num(double v) { return std::isfinite(v) ? io::shortest(v) : ""; }
 volatile float sink = 0.0f;
 
 int run_bench(const BenchArgs& a) {
-  reg::MethodConfig config;
-  config.profile = a.profile;
-  for (const auto& kv : a.params) {
-    const auto eq = kv.find('=');
-    double value = 0.0;
-    if (eq == std::string::npos || !io::parse_number(kv.substr(eq + 1), value))
-      throw std::invalid_argument("--param " + kv + ": expected NAME=NUMBER");
-    config.overrides[kv.substr(0, eq)] = value;
-  }
+  const reg::MethodConfig config = method_config(a.profile, a.params);
   struct Entry {
     std::string name;
     std::unique_ptr<reg::Method> method;

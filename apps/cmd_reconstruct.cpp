@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "eval/distances.hpp"
+#include "method_config.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/transform_io.hpp"
 #include "pipeline/io/yaml_util.hpp"
@@ -171,16 +172,7 @@ int run_reconstruct(const ReconstructArgs& a) {
   const scenarios::Scenario sc = scenarios::load_scenario(scenarios::scenario_file(
       a.scenario,
       a.scenario_dir.empty() ? scenarios::default_scenario_dir() : fs::path(a.scenario_dir)));
-  reg::MethodConfig config;
-  config.profile = a.profile;
-  for (const auto& kv : a.params) {
-    const auto eq = kv.find('=');
-    double value = 0.0;
-    if (eq == std::string::npos || !io::parse_number(kv.substr(eq + 1), value)) {
-      throw std::invalid_argument("--param " + kv + ": expected NAME=NUMBER");
-    }
-    config.overrides[kv.substr(0, eq)] = value;
-  }
+  const reg::MethodConfig config = method_config(a.profile, a.params);
   std::vector<std::unique_ptr<reg::Method>> methods;
   for (const auto& m : a.methods)
     methods.push_back(reg::make_method(m, config));  // all checked before any work

@@ -298,6 +298,8 @@ Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r,
     }
   }
   r.model.normals.clear();
+  r.model.pixels.clear();  // a merge of three frames has no single pixel grid
+  r.model.grid = {};
   r.time_model_ms = ms_since(t);
   if (!r.left.registration.fine.ok() || !r.right.registration.fine.ok()) {
     r.status = "failed";

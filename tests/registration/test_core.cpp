@@ -244,13 +244,9 @@ TEST(ProjectiveAssociation, RecoversAKnownMotionWithEveryPlaneResidual) {
   // target's grid (a 5 x 5 px window) every plane residual lands within 0.05° and 0.3 mm, as
   // with the k-d tree.
   const cloud::ViewCloud t = grid_surface();
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  const Eigen::Vector3d c = t.centroid().cast<double>();
-  const Eigen::Matrix3d R =
-      Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d(0.3, 1.0, 0.2).normalized())
-          .toRotationMatrix();
-  T.topLeftCorner<3, 3>() = R;
-  T.topRightCorner<3, 1>() = c + Eigen::Vector3d(4.0, -2.0, 3.0) - R * c;
+  const Eigen::Matrix4d T =
+      tb::testing::motion_about(t.centroid().cast<double>(), 3.0, Eigen::Vector3d(0.3, 1.0, 0.2),
+                                Eigen::Vector3d(4.0, -2.0, 3.0));
   const cloud::ViewCloud source = tb::testing::moved_cloud(t, T);
   // Each with the stencil's normals and with the grid-window PCA's (grid_normal_radius_px), and
   // the window's normals also under k-d-tree association.
@@ -299,13 +295,9 @@ TEST(ProjectiveAssociation, AKdTreeStartReachesAMotionBeyondTheWindow) {
   // 8° and 25 mm put the source tens of pixels off: the first iterations pair on the k-d tree
   // (kd_tree_iterations), the projective ones finish.
   const cloud::ViewCloud t = grid_surface();
-  const Eigen::Vector3d c = t.centroid().cast<double>();
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  const Eigen::Matrix3d R =
-      Eigen::AngleAxisd(8.0 * M_PI / 180.0, Eigen::Vector3d(0.2, 1.0, 0.3).normalized())
-          .toRotationMatrix();
-  T.topLeftCorner<3, 3>() = R;
-  T.topRightCorner<3, 1>() = c + Eigen::Vector3d(20.0, -12.0, 8.0) - R * c;
+  const Eigen::Matrix4d T =
+      tb::testing::motion_about(t.centroid().cast<double>(), 8.0, Eigen::Vector3d(0.2, 1.0, 0.3),
+                                Eigen::Vector3d(20.0, -12.0, 8.0));
   const cloud::ViewCloud source = tb::testing::moved_cloud(t, T);
   ChainSpec spec;
   spec.association = core::Association::Projective;

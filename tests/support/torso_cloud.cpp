@@ -23,15 +23,19 @@ const cloud::ViewCloud& phantom_torso_front() {
   return c;
 }
 
-Eigen::Matrix4d known_torso_motion() {
-  const Eigen::Vector3d c = phantom_torso_front().centroid().cast<double>();
+Eigen::Matrix4d motion_about(const Eigen::Vector3d& centre, double degrees,
+                             const Eigen::Vector3d& axis, const Eigen::Vector3d& shift) {
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
   const Eigen::Matrix3d R =
-      Eigen::AngleAxisd(4.0 * M_PI / 180.0, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())
-          .toRotationMatrix();
+      Eigen::AngleAxisd(degrees * M_PI / 180.0, axis.normalized()).toRotationMatrix();
   T.topLeftCorner<3, 3>() = R;
-  T.topRightCorner<3, 1>() = c + Eigen::Vector3d(6.0, -3.0, 2.0) - R * c;
+  T.topRightCorner<3, 1>() = centre + shift - R * centre;
   return T;
+}
+
+Eigen::Matrix4d known_torso_motion() {
+  return motion_about(phantom_torso_front().centroid().cast<double>(), 4.0,
+                      Eigen::Vector3d(0.2, 1.0, 0.1), Eigen::Vector3d(6.0, -3.0, 2.0));
 }
 
 cloud::ViewCloud moved_cloud(const cloud::ViewCloud& c, const Eigen::Matrix4d& T) {
