@@ -193,18 +193,36 @@ int run_bench(const BenchArgs& a) {
   };
   std::vector<Entry> methods;
   for (const auto& name : a.methods) {
-    reg::MethodConfig c = config;
+    reg::MethodConfig c;
+    c.profile = config.profile;
     const auto& specs = reg::method_info(name).params;
-    // An override a method does not take is left out for it (one --param for several methods).
-    for (auto it = c.overrides.begin(); it != c.overrides.end();) {
-      const bool takes = std::any_of(specs.begin(), specs.end(),
-                                     [&](const reg::ParamSpec& s) { return s.name == it->first; });
-      it = takes ? std::next(it) : c.overrides.erase(it);
+    // NAME=V goes to each method that takes NAME; METHOD:NAME=V to that method only.
+    for (const auto& [key, value] : config.overrides) {
+      const auto colon = key.find(':');
+      if (colon != std::string::npos) {
+        if (key.substr(0, colon) == name) c.overrides[key.substr(colon + 1)] = value;
+        continue;
+      }
+      if (std::any_of(specs.begin(), specs.end(),
+                      [&](const reg::ParamSpec& s) { return s.name == key; }))
+        c.overrides[key] = value;
     }
     const reg::Params resolved(specs, c);
     const auto& v = resolved.values();
     const int stride = v.count("source_stride") ? static_cast<int>(v.at("source_stride")) : 1;
     methods.push_back({name, reg::make_method(name, c), stride});
+  }
+  // A NAME that no method takes is a typo, not a parameter to drop silently.
+  for (const auto& [key, value] : config.overrides) {
+    if (key.find(':') != std::string::npos) continue;
+    const bool taken = std::any_of(a.methods.begin(), a.methods.end(), [&](const std::string& m) {
+      const auto& specs = reg::method_info(m).params;
+      return std::any_of(specs.begin(), specs.end(),
+                         [&](const reg::ParamSpec& s) { return s.name == key; });
+    });
+    if (!taken)
+      throw std::invalid_argument("--param " + key + ": none of the methods takes it (see " +
+                                  "`torsobench methods`)");
   }
   const std::vector<Pair> pairs = read_pairs(a.pairs);
   omp_set_num_threads(a.threads);
@@ -307,7 +325,8 @@ Runner add_bench_pairs_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"default", "thesis"}));
   cmd->add_option("--param", a->params,
-                  "override a parameter, NAME=NUMBER, for each method that takes it (repeatable)");
+                  "override a parameter, NAME=NUMBER for each method that takes it, "
+                  "METHOD:NAME=NUMBER for one method (repeatable)");
   cmd->add_option("--repeats", a->repeats, "repeats")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));

@@ -18,6 +18,7 @@
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/transform_io.hpp"
 #include "tests/support/fixture_dataset.hpp"
+#include "tests/support/run_cli.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace tb::io {
@@ -451,14 +452,7 @@ std::vector<Damage> damages() {
 
 class DamagedDataset : public ::testing::TestWithParam<Damage> {};
 
-int run_cli(const std::string& args, std::string& output) {
-  const std::string cmd = std::string(TORSOBENCH_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return -1;
-  char buf[4096];
-  while (fgets(buf, sizeof(buf), pipe)) output += buf;
-  return pclose(pipe);
-}
+using tb::testing::run_cli;
 
 TEST_P(DamagedDataset, IsReportedInOneLineNamingTheFile) {
   TempDir tmp;
