@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "commands.hpp"
 #include "eval/nearest.hpp"
@@ -69,9 +70,24 @@ int run_export(const ExportArgs& a) {
     scs.push_back(scenarios::load_scenario(scenarios::scenario_file(s, scenario_dir)));
   int pairs = 0, failed = 0;
   for (const auto& id : dataset_patients(a.dataset, a.patients)) {
-    const io::Patient patient = io::Patient::open(a.dataset, id);
+    // A broken patient is reported and skipped; the others are exported.
+    std::optional<io::Patient> opened;
+    try {
+      opened.emplace(io::Patient::open(a.dataset, id));
+    } catch (const std::exception& e) {
+      fmt::print("{}: failed: {}\n", id, e.what());
+      ++failed;
+      continue;
+    }
+    const io::Patient& patient = *opened;
     for (const auto& sc : scs) {
-      const model::Reconstruction r = model::prepare_views(patient, sc, options);
+      model::Reconstruction r;
+      try {
+        r = model::prepare_views(patient, sc, options);
+      } catch (const std::exception& e) {
+        r.status = "failed";
+        r.message = e.what();
+      }
       if (r.status != "ok") {
         fmt::print("{} {}: {}: {}\n", id, sc.name, r.status, r.message);
         ++failed;

@@ -57,6 +57,20 @@ TEST(PairsCommands, ExportedPairsAreRegisteredWithTheirErrorsAndBound) {
     io::read_transform_txt(d / "T_true.txt");  // rigid, or it throws
   }
 
+  // A patient the dataset lists but that cannot be opened is reported and skipped; the others are
+  // exported, and the command exits 1.
+  {
+    std::ofstream list(tmp / "ds" / "dataset.yaml", std::ios::app);
+    list << "  - \"GHOST\"\n";
+  }
+  out.clear();
+  status = run_cli(
+      "export-pairs --dataset " + ds + " --scenario S1 --out " + (tmp / "pairs2").string(), out);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+  EXPECT_NE(out.find("GHOST: failed"), std::string::npos) << out;
+  EXPECT_NE(out.find("wrote 2 pairs"), std::string::npos) << out;
+
   const std::string csv = (tmp / "bench.csv").string();
   status = run_cli("bench-pairs --pairs " + pairs +
                        " --method P2L_TUKEY --method SYM_PROJ --method M4 --repeats 2 "
