@@ -26,6 +26,7 @@
 #include "eval/nearest.hpp"
 #include "pipeline/registration/method.hpp"
 #include "pipeline/registration/nanoflann_search.hpp"
+#include "pipeline/registration/stop_rule.hpp"
 
 namespace tb::reg::detail {
 
@@ -132,21 +133,15 @@ Eigen::Matrix4d motion_between(const Cloud& from, const Cloud& moved) {
   return Eigen::umeyama(a, b, false);
 }
 
-// The stalled-cost rule of the core (core::align's `cost`), on the mean squared distance of each
-// iteration's pairs after its step: the run ends when the best of the last `window` iterations is
-// not lower than the best before them by the fraction `relative`. A run whose pair set flickers
-// (mutual pairs, a subsampled source) stops there instead of at the iteration cap.
+// The stalled-cost stop (reg::cost_stalled) on the mean squared distance of each iteration's
+// pairs after its step.
 class CostStall {
  public:
   CostStall(int window, double relative) : window_(window), relative_(relative) {}
   bool on() const { return window_ > 0 && relative_ > 0.0; }
   bool stalled(double cost) {
     costs_.push_back(cost);
-    const auto n = costs_.size(), w = static_cast<std::size_t>(window_);
-    if (n <= w) return false;
-    const double before = *std::min_element(costs_.begin(), costs_.end() - window_);
-    const double recent = *std::min_element(costs_.end() - window_, costs_.end());
-    return recent >= before * (1.0 - relative_);
+    return cost_stalled(costs_, window_, relative_);
   }
 
  private:

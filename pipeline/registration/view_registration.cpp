@@ -182,11 +182,8 @@ CoarseStart coarse_register(const cloud::ViewCloud& lateral, const cloud::ViewCl
   MethodConfig coarse_config;
   coarse_config.overrides["max_correspondence_mm"] = p.max_correspondence_mm;
   // Plain one-way pairs on the sparse keypoints (mutual pairs would leave too few of them).
-  // And its own stop rule: its result is every method's start, and the stalled-cost rule was
-  // chosen on the fine stage.
   for (const auto& spec : method_info(p.method).params) {
     if (spec.name == "reciprocal") coarse_config.overrides["reciprocal"] = 0.0;
-    if (spec.name == "cost_relative_change") coarse_config.overrides["cost_relative_change"] = 0.0;
   }
   const auto coarse = make_method(p.method, coarse_config);
   if (p.keypoints) {

@@ -13,6 +13,7 @@
 
 #include "eval/nearest.hpp"
 #include "eval/summary.hpp"
+#include "pipeline/registration/stop_rule.hpp"
 
 namespace tb::reg::core {
 namespace {
@@ -691,19 +692,10 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       ++it;
       break;
     }
-    // Patience: the cost's best of the last cost_window iterations is no better, by
-    // cost_relative_change, than the best before them (a run that flickers between pair sets
-    // stops here instead of at the cap).
-    const auto w = static_cast<std::size_t>(std::max(1, p.cost_window));
-    if (p.cost_relative_change > 0.0 && costs.size() > w) {
-      const auto split = costs.end() - static_cast<long>(w);
-      const double before = *std::min_element(costs.begin(), split);
-      const double recent = *std::min_element(split, costs.end());
-      if (recent > before * (1.0 - p.cost_relative_change)) {
-        r.reason = "cost";
-        ++it;
-        break;
-      }
+    if (cost_stalled(costs, p.cost_window, p.cost_relative_change)) {
+      r.reason = "cost";
+      ++it;
+      break;
     }
   }
   r.iterations = it;

@@ -22,7 +22,7 @@ ParamSpec reciprocal_param() {
 
 // The stalled-cost stop, on in the default profile for the point-to-plane methods (M3, M5): their
 // pair sets flicker once converged, and 13 and 7 of thesis7's 42 lateral runs went to the
-// 200-iteration cap. Chosen on thesis7 S1-S3 (window 10; 1e-5 to 1e-3 gave the same errors).
+// 200-iteration cap. Chosen on thesis7 S1-S3 (window 10; 1e-5 to 1e-3 gave the same views).
 // Point-to-point ICP (M1, M2) is still moving at the cap, along a shallow valley where the mean
 // squared distance of the mutual pairs hardly falls: the rule stopped it 2-5° short there.
 void stop_on_stalled_cost(std::vector<ParamSpec>& params) {
