@@ -51,17 +51,14 @@ namespace {
 // the model was built on another frontal frame than the reference's (and frames.csv says how the
 // body moved between them); else as they are.
 std::vector<Eigen::Vector3f> in_reference_frame(const ReferenceScan& reference,
-                                                const std::vector<Eigen::Vector3f>& points,
+                                                std::vector<Eigen::Vector3f> points,
                                                 std::int64_t model_frontal_frame) {
   const Eigen::Matrix4d* T_model = body_pose(reference.truth, model_frontal_frame);
   const Eigen::Matrix4d* T_ref = body_pose(reference.truth, reference.frame_id);
   if (model_frontal_frame == reference.frame_id || !T_model || !T_ref) return points;
   const Eigen::Matrix4d T = *T_ref * T_model->inverse();
-  std::vector<Eigen::Vector3f> moved;
-  moved.reserve(points.size());
-  for (const auto& p : points)
-    moved.push_back((T * p.cast<double>().homogeneous()).head<3>().cast<float>());
-  return moved;
+  for (auto& p : points) p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
+  return points;
 }
 
 // Each point's distance to the reference, and with a footprint whether its closest point lies

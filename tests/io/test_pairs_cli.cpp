@@ -6,12 +6,12 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/transform_io.hpp"
+#include "reports/csv.hpp"
 #include "tests/support/run_cli.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -20,19 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using tb::testing::run_cli;
-
-std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
-  std::ifstream in(file);
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    rows.push_back(cells);
-  }
-  return rows;
-}
 
 TEST(PairsCommands, ExportedPairsAreRegisteredWithTheirErrorsAndBound) {
   tb::testing::TempDir tmp{"torsobench_pairs"};
@@ -78,9 +65,9 @@ TEST(PairsCommands, ExportedPairsAreRegisteredWithTheirErrorsAndBound) {
                        csv,
                    out);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
-  const auto rows = read_csv(csv);
-  ASSERT_EQ(rows.size(), 1u + 2 * 3 * 2) << out;  // header + pairs x methods x repeats
-  const auto& h = rows[0];
+  const reports::CsvTable table = reports::read_csv(csv);  // every row as wide as the header
+  ASSERT_EQ(table.rows.size(), 2u * 3 * 2) << out;         // pairs x methods x repeats
+  const auto& h = table.header;
   auto col = [&](const std::string& name) {
     const auto it = std::find(h.begin(), h.end(), name);
     EXPECT_NE(it, h.end()) << name;
@@ -89,9 +76,7 @@ TEST(PairsCommands, ExportedPairsAreRegisteredWithTheirErrorsAndBound) {
   const std::size_t rot = col("rotation_error_deg"), trans = col("translation_error_mm"),
                     bound = col("knn_bound_ms"), status_col = col("status"),
                     iters = col("iterations"), method = col("method");
-  for (std::size_t i = 1; i < rows.size(); ++i) {
-    const auto& r = rows[i];
-    ASSERT_EQ(r.size(), h.size()) << i;
+  for (const auto& r : table.rows) {
     EXPECT_EQ(r[status_col], "ok");
     EXPECT_GT(std::stod(r[bound]), 0.0);
     // METHOD:NAME goes to that method only: M4 stops after 2 iterations, the others do not.
