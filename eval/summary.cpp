@@ -24,8 +24,12 @@ double mean(const std::vector<double>& values) {
 
 double median(std::vector<double> values) {
   if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return percentile_sorted(values, 50.0);
+  // percentile_sorted's 50 % without the sort: the two middle values by selection.
+  const std::size_t lo = (values.size() - 1) / 2;
+  std::nth_element(values.begin(), values.begin() + static_cast<long>(lo), values.end());
+  if (values.size() % 2 == 1) return values[lo];
+  const double hi = *std::min_element(values.begin() + static_cast<long>(lo) + 1, values.end());
+  return values[lo] + 0.5 * (hi - values[lo]);
 }
 
 double sample_std(const std::vector<double>& values) {

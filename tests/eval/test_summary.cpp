@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "eval/summary.hpp"
@@ -19,6 +20,19 @@ TEST(Summary, SampleStandardDeviationOfAKnownList) {
   EXPECT_DOUBLE_EQ(s.rms, std::sqrt(232.0 / 8.0));
   EXPECT_DOUBLE_EQ(s.min, 2.0);
   EXPECT_DOUBLE_EQ(s.max, 9.0);
+}
+
+// median() selects the middle values instead of sorting: the same value as the sorted list's
+// 50th percentile, for odd and even counts, unsorted input, ties and one value.
+TEST(Summary, TheMedianIsTheSortedListsFiftiethPercentile) {
+  for (std::vector<double> v : std::vector<std::vector<double>>{
+           {7}, {3, 1}, {5, 1, 4}, {9, 2, 7, 4}, {2, 2, 1, 2, 3, 3}, {0.5, -1, 8, 8, 3, 2, 11}}) {
+    const double m = median(v);
+    std::sort(v.begin(), v.end());
+    EXPECT_EQ(m, percentile_sorted(v, 50.0));
+  }
+  EXPECT_DOUBLE_EQ(median({9, 2, 7, 4}), 5.5);
+  EXPECT_EQ(median({}), 0.0);
 }
 
 TEST(Summary, PercentilesInterpolateLinearlyBetweenRanks) {

@@ -493,6 +493,11 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
   std::vector<Pair> pairs;
   std::vector<long> match(src.size());
   std::vector<float> match_d2(src.size());
+  // Each pair's residual norm, residual, Jacobian and weight matrix: reused by every iteration.
+  std::vector<double> norms;
+  std::vector<Eigen::Vector3d> res_all;
+  std::vector<Eigen::Matrix<double, 3, 6>> J_all;
+  std::vector<Eigen::Matrix3d> M_all;
   double lambda = -1.0;  // Levenberg-Marquardt damping, set at the first step
   r.reason = "iterations";
   int it = 0;
@@ -507,6 +512,7 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
     // Projective runs may start on the k-d tree: its pairs reach beyond the window while the
     // source is still far off.
     const bool by_tree = !matcher || it < p.kd_tree_iterations;
+    const bool warm = by_tree && it > 0;  // the previous iteration's pairs came from the tree
 #pragma omp parallel for schedule(static, 512)
     for (long i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
@@ -515,8 +521,18 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       if (!n_src.empty()) moved_n[k] = R * n_src[k];
       float d2 = 0.0f;
       if (by_tree) {
-        // Bounded by the correspondence limit: a point beyond it is no pair either way.
-        const std::size_t j = tree->nearest_within(moved_f[k], search_d2, d2);
+        // Bounded by the correspondence limit: a point beyond it is no pair either way. After the
+        // first iteration, also by the distance to the previous pair's target point (a hair
+        // above it, for the rounding): the nearest point is no farther, and the bound only prunes
+        // branches that hold no point within it, so the same point is found, faster.
+        float bound = search_d2;
+        if (warm && match_d2[k] <= max_d2) {
+          const Eigen::Vector3f& q = target.points[static_cast<std::size_t>(match[k])];
+          const float dx = moved_f[k].x() - q.x(), dy = moved_f[k].y() - q.y(),
+                      dz = moved_f[k].z() - q.z();
+          bound = std::min(bound, (dx * dx + dy * dy + dz * dz) * (1.0f + 1e-5f) + 1e-12f);
+        }
+        const std::size_t j = tree->nearest_within(moved_f[k], bound, d2);
         match[k] = j == eval::NearestNeighbors::npos ? 0 : static_cast<long>(j);
         if (j == eval::NearestNeighbors::npos) d2 = std::numeric_limits<float>::infinity();
       } else {
@@ -612,10 +628,10 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
     double scale = p.kernel_scale_mm;
     // Each pair's residual, Jacobian and weight matrix, once: the kernel's scale needs all the
     // norms before any pair can be weighed.
-    std::vector<double> norms(pairs.size());
-    std::vector<Eigen::Vector3d> res_all(pairs.size());
-    std::vector<Eigen::Matrix<double, 3, 6>> J_all(pairs.size());
-    std::vector<Eigen::Matrix3d> M_all(pairs.size());
+    norms.resize(pairs.size());
+    res_all.resize(pairs.size());
+    J_all.resize(pairs.size());
+    M_all.resize(pairs.size());
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       norms[i] = residual_of(pairs[i], R, moved[pairs[i].source], res_all[i], &J_all[i], M_all[i]);
     }
