@@ -75,8 +75,13 @@ torsobench_test(test_ground_truth
   ground_truth/test_variation.cpp)
 target_link_libraries(test_ground_truth PRIVATE torsobench::ground_truth torsobench::eval opencv_imgproc)
 
-torsobench_test(test_registration registration/test_methods.cpp registration/test_core.cpp)
+torsobench_test(test_registration registration/test_methods.cpp registration/test_core.cpp
+                registration/test_nanoflann_search.cpp)
 target_link_libraries(test_registration PRIVATE torsobench::registration torsobench::eval torsobench::io)
+# The search adapter's test includes a PCL header (pcl/search), as the methods' files do.
+find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree)
+target_include_directories(test_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(test_registration PRIVATE ${PCL_LIBRARIES})
 
 torsobench_test(test_reports reports/test_results_and_check.cpp reports/test_compare.cpp)
 target_link_libraries(test_reports PRIVATE torsobench::reports)

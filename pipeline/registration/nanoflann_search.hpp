@@ -6,6 +6,11 @@
 // thread-team start-up and futex calls, and it slowed several-fold on a loaded host (issue 17).
 // Both trees are exact, so the neighbours are the same up to ties. Include only from a method's
 // .cpp (PCL headers compile slowly).
+//
+// With a correspondence limit, a single-neighbour query (ICP's pair search, both ways, and
+// GICP's) searches only within it, as the core does: PCL drops a pair farther than the limit,
+// and a query with no point within it, which the unbounded search answered after visiting much
+// of the tree, gets a point at an infinite distance, which PCL drops the same way.
 
 #include <pcl/search/kdtree.h>
 
@@ -23,6 +28,13 @@ class NanoflannSearch : public pcl::search::KdTree<P> {
   using Base = pcl::search::KdTree<P>;
   using PointCloudConstPtr = typename Base::PointCloudConstPtr;
   using Ptr = std::shared_ptr<NanoflannSearch<P>>;
+
+  // `pair_limit_mm`: the registration's correspondence limit (none: every query unbounded).
+  explicit NanoflannSearch(double pair_limit_mm = INFINITY)
+      : pair_bound_(
+            std::isfinite(pair_limit_mm)
+                ? std::nextafter(static_cast<float>(pair_limit_mm * pair_limit_mm), INFINITY)
+                : INFINITY) {}
 
   void setInputCloud(const PointCloudConstPtr& cloud,
                      const pcl::IndicesConstPtr& indices = pcl::IndicesConstPtr()) override {
@@ -49,6 +61,14 @@ class NanoflannSearch : public pcl::search::KdTree<P> {
     k_indices.clear();
     k_sqr_distances.clear();
     if (!tree_ || k <= 0) return 0;
+    if (k == 1 && std::isfinite(pair_bound_)) {
+      float d2 = 0.0f;
+      const std::size_t j =
+          tree_->nearest_within(Eigen::Vector3f(point.x, point.y, point.z), pair_bound_, d2);
+      k_indices.push_back(ids_[j == eval::NearestNeighbors::npos ? 0 : j]);
+      k_sqr_distances.push_back(j == eval::NearestNeighbors::npos ? INFINITY : d2);
+      return 1;
+    }
     thread_local std::vector<std::size_t> found;
     const std::size_t want = std::min<std::size_t>(static_cast<std::size_t>(k), ids_.size());
     found.resize(want);
@@ -77,6 +97,7 @@ class NanoflannSearch : public pcl::search::KdTree<P> {
   }
 
  private:
+  float pair_bound_;  // squared, a hair above the limit (a pair at the limit is kept)
   std::shared_ptr<eval::NearestNeighbors> tree_;
   pcl::Indices ids_;  // tree point -> cloud index
 };

@@ -258,8 +258,9 @@ RegistrationResult run_chunked(Make make, bool has_criteria, const Params& p,
 template <class P, class Reg>
 void set_search(Reg& reg, const Params& p) {
   if (p.get("nanoflann_search") < 0.5) return;
-  reg.setSearchMethodTarget(std::make_shared<NanoflannSearch<P>>());
-  reg.setSearchMethodSource(std::make_shared<NanoflannSearch<P>>());
+  const double limit = p.get("max_correspondence_mm");
+  reg.setSearchMethodTarget(std::make_shared<NanoflannSearch<P>>(limit));
+  reg.setSearchMethodSource(std::make_shared<NanoflannSearch<P>>(limit));
 }
 
 // Applies the shared stop criteria to an ICP-family object.
