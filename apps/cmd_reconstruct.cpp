@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include "commands.hpp"
@@ -186,6 +187,15 @@ int run_reconstruct(const ReconstructArgs& a) {
   // cores for OpenMP); their outputs are written afterwards, in the order given.
   std::vector<model::Reconstruction> results(methods.size());
   std::vector<std::string> errors(methods.size());
+  // The coarse start is the methods' common part: once, when more than one method runs.
+  std::optional<model::RegistrationStart> start;
+  if (methods.size() > 1 && views.status == "ok") {
+    try {
+      start = model::start_registration(views, options);
+    } catch (const std::exception&) {
+      start.reset();  // each method then starts on its own, and reports its own error
+    }
+  }
   const int procs = omp_get_num_procs();
   const int workers = std::max(1, std::min<int>(procs, static_cast<int>(methods.size())));
   std::atomic<std::size_t> next{0};
@@ -195,7 +205,8 @@ int run_reconstruct(const ReconstructArgs& a) {
       omp_set_num_threads(std::max(1, procs / workers));
       for (std::size_t i = next++; i < methods.size(); i = next++) {
         try {
-          results[i] = model::register_and_merge(patient, views, *methods[i], options);
+          results[i] = model::register_and_merge(patient, views, *methods[i], options,
+                                                 start ? &*start : nullptr);
         } catch (const std::exception& e) {
           errors[i] = e.what();
         }

@@ -550,6 +550,15 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
     }
     share_ms = ms_since(t_share);
   }
+  // The pre-alignments and the coarse stage do not depend on the fine method: once per group.
+  std::optional<model::RegistrationStart> start;
+  if (views.status == "ok") {
+    try {
+      start = model::start_registration(views, o_.config.stages);
+    } catch (const std::exception&) {
+      start.reset();  // each cell then starts on its own, and fails on its own
+    }
+  }
   for (const std::size_t m : methods) {
     if (g_stop_signal) return;  // interrupted: this cell is not started, --resume computes it
     const auto t_cell = Clock::now();
@@ -565,7 +574,7 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
       if (views.status != "ok") throw std::runtime_error(views.message);
       const auto method = reg::make_method(c_.methods[m], method_configs_[m]);
       const model::Reconstruction r =
-          model::register_and_merge(p, views, *method, o_.config.stages);
+          model::register_and_merge(p, views, *method, o_.config.stages, start ? &*start : nullptr);
       row.set("frame_left", std::to_string(r.views[0].depth_frame_id));
       row.set("frame_frontal", std::to_string(r.views[1].depth_frame_id));
       row.set("frame_right", std::to_string(r.views[2].depth_frame_id));

@@ -261,18 +261,28 @@ std::array<std::optional<Eigen::Matrix4d>, 2> true_lateral_motions(const io::Pat
   return out;
 }
 
-Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r,
-                                  const reg::Method& fine, const ReconstructOptions& o) {
-  if (r.status != "ok") return r;
-  // 4. Registration of each lateral view to the frontal one.
-  auto t = Clock::now();
+RegistrationStart start_registration(const Reconstruction& r, const ReconstructOptions& o) {
+  const auto t = Clock::now();
+  RegistrationStart s;
   const auto pre = reg::choose_pre_alignments(r.views[0].rpc, r.views[2].rpc, r.views[1].rpc,
                                               o.coarse.pre_rotation_deg, o.coarse.sides);
-  r.left.registration =
-      reg::register_lateral(r.views[0].rpc, r.views[1].rpc, fine, o.coarse, pre[0]);
-  r.right.registration =
-      reg::register_lateral(r.views[2].rpc, r.views[1].rpc, fine, o.coarse, pre[1]);
-  r.time_registration_ms = ms_since(t);
+  s.sides[0] = reg::coarse_register(r.views[0].rpc, r.views[1].rpc, o.coarse, pre[0]);
+  s.sides[1] = reg::coarse_register(r.views[2].rpc, r.views[1].rpc, o.coarse, pre[1]);
+  s.time_ms = ms_since(t);
+  return s;
+}
+
+Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r,
+                                  const reg::Method& fine, const ReconstructOptions& o,
+                                  const RegistrationStart* start) {
+  if (r.status != "ok") return r;
+  // 4. Registration of each lateral view to the frontal one.
+  std::optional<RegistrationStart> own;
+  if (!start) start = &own.emplace(start_registration(r, o));
+  auto t = Clock::now();
+  r.left.registration = reg::register_lateral_from(start->sides[0], r.views[0].rpc, fine);
+  r.right.registration = reg::register_lateral_from(start->sides[1], r.views[2].rpc, fine);
+  r.time_registration_ms = start->time_ms + ms_since(t);
   const auto truth = true_lateral_motions(patient, r);
   for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
     // The translation error is measured at the lateral registration cloud's centroid.

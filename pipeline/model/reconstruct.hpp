@@ -97,8 +97,19 @@ Reconstruction reconstruct(const io::Patient& patient, const Scenario& scenario,
 Reconstruction prepare_views(const io::Patient& patient, const Scenario& scenario,
                              const ReconstructOptions& options,
                              const pose::PatientPoses* poses = nullptr, ViewCache* cache = nullptr);
+// Step 4's part that does not depend on the fine method: the pre-alignments and the coarse
+// stage of both lateral views, {left, right}, and its time (pre-alignment included).
+struct RegistrationStart {
+  std::array<reg::CoarseStart, 2> sides;
+  double time_ms = 0.0;
+};
+RegistrationStart start_registration(const Reconstruction& views,
+                                     const ReconstructOptions& options);
+// `start`: start_registration(views, options), shared by the callers that register the same
+// views with several methods; none: computed here. Each cell's time_registration_ms counts it.
 Reconstruction register_and_merge(const io::Patient& patient, Reconstruction views,
-                                  const reg::Method& fine, const ReconstructOptions& options);
+                                  const reg::Method& fine, const ReconstructOptions& options,
+                                  const RegistrationStart* start = nullptr);
 
 // The true T_frontal_lateral of the left and right views of `r` (their depth frames' poses in
 // the patient's frames.csv); empty without frames.csv or for a frame not in it.

@@ -166,6 +166,7 @@ std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left,
 CoarseStart coarse_register(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
                             const CoarseParams& p, const PreAlignment& pre) {
   p.validate();
+  const auto t0 = std::chrono::steady_clock::now();
   CoarseStart c;
   ViewRegistration& v = c.registration;
   if (lateral.size() < 3 || frontal.size() < 3) {
@@ -211,21 +212,28 @@ CoarseStart coarse_register(const cloud::ViewCloud& lateral, const cloud::ViewCl
     if (v.coarse_accepted) c.T_coarse = v.coarse.T_target_source;
   }
   c.ok = true;
+  c.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return c;
 }
 
 ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
                                   const Method& fine, const CoarseParams& p,
                                   const PreAlignment& pre) {
+  return register_lateral_from(coarse_register(lateral, frontal, p, pre), lateral, fine);
+}
+
+ViewRegistration register_lateral_from(const CoarseStart& c, const cloud::ViewCloud& lateral,
+                                       const Method& fine) {
   const auto t0 = std::chrono::steady_clock::now();
-  CoarseStart c = coarse_register(lateral, frontal, p, pre);
-  ViewRegistration& v = c.registration;
+  ViewRegistration v = c.registration;
   if (!c.ok) return v;
   v.fine = fine.align(lateral, c.half, c.T_coarse);
   // Scored here, the same for every method (and outside the method's time).
   if (v.fine.ok()) score_result(lateral, c.half, kScoreDistanceMm, v.fine);
   v.T_frontal_lateral = v.fine.ok() ? v.fine.T_target_source : c.T_coarse;
   v.time_ms =
+      c.time_ms +
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return v;
 }

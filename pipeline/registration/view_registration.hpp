@@ -90,6 +90,7 @@ struct CoarseStart {
   cloud::ViewCloud half;
   Eigen::Matrix4d T_coarse = Eigen::Matrix4d::Identity();
   bool ok = false;
+  double time_ms = 0.0;  // this stage's
 };
 CoarseStart coarse_register(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
                             const CoarseParams& params, const PreAlignment& pre);
@@ -99,6 +100,11 @@ CoarseStart coarse_register(const cloud::ViewCloud& lateral, const cloud::ViewCl
 ViewRegistration register_lateral(const cloud::ViewCloud& lateral, const cloud::ViewCloud& frontal,
                                   const Method& fine, const CoarseParams& params,
                                   const PreAlignment& pre);
+// register_lateral's fine stage from a coarse start, which does not depend on the fine method:
+// a caller that registers the views with several methods computes the start once. The result's
+// time_ms counts the start's time too.
+ViewRegistration register_lateral_from(const CoarseStart& start, const cloud::ViewCloud& lateral,
+                                       const Method& fine);
 
 // The frontal points on one side of its mean x.
 cloud::ViewCloud frontal_half(const cloud::ViewCloud& frontal, bool positive_x);

@@ -205,6 +205,38 @@ TEST(Stages, TheSharedFrontalEvaluationEqualsTheWholeModelsOne) {
       whole.model_to_reference.stats.mean);
 }
 
+TEST(Stages, ASharedCoarseStartGivesEachMethodTheRegistrationOfItsOwnStart) {
+  // The sweep and `reconstruct` compute the pre-alignments and the coarse stage once for all the
+  // methods of a patient x scenario: a method's registration from that start is the one it makes
+  // from its own (the same deterministic stage on the same clouds), to the bit.
+  const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
+  const scenarios::Scenario s1 =
+      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
+  const model::ReconstructOptions o;
+  const model::Reconstruction views = model::prepare_views(p, s1, o);
+  ASSERT_EQ(views.status, "ok") << views.message;
+  const model::RegistrationStart start = model::start_registration(views, o);
+  EXPECT_GT(start.time_ms, 0.0);
+  for (const char* name : {"M3", "P2L_TUKEY"}) {
+    const auto method = reg::make_method(name, reg::MethodConfig{});
+    const model::Reconstruction own = model::register_and_merge(p, views, *method, o);
+    const model::Reconstruction shared = model::register_and_merge(p, views, *method, o, &start);
+    ASSERT_EQ(shared.status, "ok") << shared.message;
+    for (const auto side : {&model::Reconstruction::left, &model::Reconstruction::right}) {
+      const reg::ViewRegistration& a = (own.*side).registration;
+      const reg::ViewRegistration& b = (shared.*side).registration;
+      EXPECT_EQ(a.T_pre, b.T_pre) << name;
+      EXPECT_EQ(a.coarse.T_target_source, b.coarse.T_target_source) << name;
+      EXPECT_EQ(a.T_frontal_lateral, b.T_frontal_lateral) << name;
+      EXPECT_EQ(a.fine.iterations, b.fine.iterations) << name;
+      // The start's time is in each cell's: it is part of registering the view.
+      EXPECT_GE(b.time_ms, b.fine.time_ms) << name;
+    }
+    EXPECT_EQ(own.model.points, shared.model.points) << name;
+    EXPECT_GE(shared.time_registration_ms, start.time_ms) << name;
+  }
+}
+
 TEST(Stages, AutomaticReconstructionRunsEveryStageAndReportsItsErrors) {
   // S2 end to end. Its accuracy is not asserted here: on these data the automatic lateral picks
   // lie 45-65° from frontal and the thesis's fixed 25° pre-rotation can leave the fine stage too
