@@ -88,7 +88,7 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
               "centroid_x_px",  "selected",
               "width_px_at_1m", "depth_slope_mm_per_px",
               "curve_smoothed", "curve_level",
-              "smoothed_slope"};
+              "smoothed_slope", "frontal_curve_smoothed"};
   for (std::size_t i = 0; i < r.pairing.pairs.size(); ++i) {
     const auto& p = r.pairing.pairs[i];
     std::string selected;
@@ -104,7 +104,8 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
                       reports::fixed(area_mean, 2), reports::fixed(r.measures[i].centroid_x, 2),
                       selected, reports::fixed(r.measures[i].width_px_at_1m, 2),
                       reports::fixed(r.measures[i].depth_slope_mm_per_px, 4),
-                      at(sel.smoothed, i, 2), reports::fixed(level, 2), at(sel.slope, i, 4)});
+                      at(sel.smoothed, i, 2), reports::fixed(level, 2), at(sel.slope, i, 4),
+                      at(sel.frontal_smoothed, i, 2)});
   }
   reports::write_csv(dir / (row.id + ".csv"), t);
   if (sel.area.empty()) return;
@@ -115,6 +116,12 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
   plot.series.push_back({"area", sel.area, {200, 120, 30}, 1});
   plot.series.push_back(
       {fmt::format("smoothed (sigma {:g})", sel.sigma_frames), sel.smoothed, {40, 40, 220}, 2});
+  if (!sel.frontal_smoothed.empty() && sel.frontal_sigma_frames != sel.sigma_frames) {
+    plot.series.push_back({fmt::format("frontal rule's (sigma {:g})", sel.frontal_sigma_frames),
+                           sel.frontal_smoothed,
+                           {150, 60, 200},
+                           1});
+  }
   plot.series.push_back(
       {"lateral level", std::vector<double>(sel.area.size(), sel.level), {0, 140, 255}, 1});
   if (sel.ok()) {
@@ -151,6 +158,7 @@ int run_poses(const PosesArgs& a) {
   if (given("--max-gap-ms")) args.pairing.max_gap_ms = a.pairing.max_gap_ms;
   if (given("--lateral-level")) args.pose.lateral_level = a.pose.lateral_level;
   if (given("--frontal-level")) args.pose.frontal_level = a.pose.frontal_level;
+  if (given("--frontal-sigma")) args.pose.frontal_sigma_frames = a.pose.frontal_sigma_frames;
   if (given("--out-of-frame-tolerance-pct"))
     args.pose.out_of_frame_tolerance_pct = a.pose.out_of_frame_tolerance_pct;
   if (given("--left-view-side"))
@@ -325,6 +333,10 @@ Runner add_poses_command(CLI::App& app) {
                   "frontal rule level: its level, a fraction of the curve's range")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 0.99));
+  cmd->add_option("--frontal-sigma", args->pose.frontal_sigma_frames,
+                  "frontal rule level: the Gaussian sigma (frames) of its curve, at most --sigma")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1000.0));
   cmd->add_option("--out-of-frame-tolerance-pct", args->pose.out_of_frame_tolerance_pct,
                   "share of the patient's rows that may reach a side border in the frontal frame")
       ->capture_default_str()
@@ -333,9 +345,9 @@ Runner add_poses_command(CLI::App& app) {
                   "YAML file whose `stages:` map sets the pose and pairing parameters (the keys "
                   "of `torsobench stages`); the options above, when given, win");
   return [args, cmd] {
-    for (const char* o :
-         {"--kmeans-classes", "--sigma", "--max-gap-ms", "--left-view-side", "--criterion",
-          "--lateral-level", "--frontal-rule", "--frontal-level", "--out-of-frame-tolerance-pct"}) {
+    for (const char* o : {"--kmeans-classes", "--sigma", "--max-gap-ms", "--left-view-side",
+                          "--criterion", "--lateral-level", "--frontal-rule", "--frontal-level",
+                          "--frontal-sigma", "--out-of-frame-tolerance-pct"}) {
       if (cmd->count(o) > 0) args->given.emplace_back(o);
     }
     return run_poses(*args);

@@ -31,6 +31,8 @@ void PoseParams::validate() const {
     throw std::invalid_argument("pose.lateral_level must be in (0, 1)");
   if (!(frontal_level > 0.0 && frontal_level < 1.0))
     throw std::invalid_argument("pose.frontal_level must be in (0, 1)");
+  if (!(frontal_sigma_frames > 0.0) || frontal_sigma_frames > 1000.0)
+    throw std::invalid_argument("pose.frontal_sigma_frames must be in (0, 1000]");
   if (!(out_of_frame_tolerance_pct >= 0.0 && out_of_frame_tolerance_pct <= 100.0))
     throw std::invalid_argument("pose.out_of_frame_tolerance_pct must be in [0, 100]");
 }
@@ -299,8 +301,14 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
   s.slope = gaussian_smooth(slope, s.sigma_frames);
   std::size_t frontal = (s.crossings[0] + s.crossings[1] + 1) / 2;
   if (p.frontal_rule == FrontalRule::Level && width) {
+    s.frontal_sigma_frames = std::min(p.frontal_sigma_frames, s.sigma_frames);
+    s.frontal_smoothed = s.frontal_sigma_frames == s.sigma_frames
+                             ? s.smoothed
+                             : gaussian_smooth(s.area, s.frontal_sigma_frames);
+    const auto [flo, fhi] =
+        std::minmax_element(s.frontal_smoothed.begin(), s.frontal_smoothed.end());
     const std::vector<std::size_t> inner =
-        level_crossings(s.smoothed, *lo + p.frontal_level * (*hi - *lo));
+        level_crossings(s.frontal_smoothed, *flo + p.frontal_level * (*fhi - *flo));
     if (inner.size() >= 2) frontal = (inner.front() + inner.back() + 1) / 2;
   } else if (p.frontal_rule == FrontalRule::Symmetry) {
     const std::size_t mid = frontal;

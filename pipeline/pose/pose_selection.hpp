@@ -69,6 +69,10 @@ struct PoseParams {
   // "What tuning may look at").
   double lateral_level = 0.72;
   double frontal_level = 0.9;
+  // Level: the width curve whose crossings of frontal_level give the frontal pose is smoothed
+  // with this sigma (at most the curve's own): the lateral poses' sigma, 10, widens and shifts
+  // the frontal plateau of a short or uneven turn (chosen on thesis7 and dev draws, README).
+  double frontal_sigma_frames = 5.0;
   FrontalRule frontal_rule = FrontalRule::Level;
   LeftViewSide left_view_side = LeftViewSide::DepthSlope;
   // The out-of-frame check fails a frontal frame where the patient's region reaches the left or
@@ -125,6 +129,9 @@ struct PoseSelection {
   double mean = 0.0;                       // mean of the smoothed curve
   double level = 0.0;                      // the level whose crossings are the lateral poses
   double sigma_frames = 0.0;               // the smoothing used (adapted on short recordings)
+  // The frontal Level rule's curve and its sigma (empty and 0 with another rule).
+  std::vector<double> frontal_smoothed;
+  double frontal_sigma_frames = 0.0;
   PoseCriterion criterion = PoseCriterion::SilhouetteWidth;  // what `area` holds
   std::vector<double> slope;  // smoothed depth slope per frame (mm/px)
 

@@ -264,6 +264,33 @@ TEST(SelectPoses, TheSilhouetteWidthFindsThePosesWhateverTheArmsDo) {
   EXPECT_LT(yaw[ms.size() - 1 - r.index[0]], 0.0);
 }
 
+// A short uneven turn (70 frames, 2.6 deg a frame): the frontal level's crossings lie ~17 frames
+// apart, inside a sigma-10 kernel's +-30 frames, so that smoothing pulls their midpoint towards
+// the slow side. At the frontal rule's own sigma, 5, the pick is at 7.8 deg (frame 27); at the
+// lateral poses' sigma, 10, at 9.8 deg (frame 28); unsmoothed crossings give 5.4 deg.
+TEST(SelectPoses, TheFrontalLevelHasItsOwnNarrowerSmoothing) {
+  std::vector<double> yaw;
+  const auto ms = width_turn(70, yaw);
+  const PoseSelection s = select_poses(ms, PoseParams{});
+  ASSERT_TRUE(s.ok()) << s.message;
+  EXPECT_DOUBLE_EQ(s.sigma_frames, 10.0);
+  EXPECT_DOUBLE_EQ(s.frontal_sigma_frames, 5.0);
+  ASSERT_EQ(s.frontal_smoothed.size(), ms.size());
+  EXPECT_NEAR(yaw[s.index[1]], 7.8, 1.3);  // within half a frame
+  PoseParams wide;
+  wide.frontal_sigma_frames = 50.0;  // at most the curve's own sigma
+  const PoseSelection w = select_poses(ms, wide);
+  EXPECT_DOUBLE_EQ(w.frontal_sigma_frames, 10.0);
+  EXPECT_NEAR(yaw[w.index[1]], 9.8, 1.3);
+  EXPECT_GT(w.index[1], s.index[1]);
+  // The lateral poses do not depend on it.
+  EXPECT_EQ(w.index[0], s.index[0]);
+  EXPECT_EQ(w.index[2], s.index[2]);
+  PoseParams bad;
+  bad.frontal_sigma_frames = 0.0;
+  EXPECT_THROW(select_poses(ms, bad), std::invalid_argument);
+}
+
 // The patient's region: her widest rows scaled by her depth, the slope of her depth across the
 // image, and the rows where she meets a border; a cabinet at the border, nearer than the wall,
 // is a region of its own and counts for none of it.
