@@ -1,8 +1,6 @@
 #include "pipeline/cloud/outlier_removal.hpp"
 
-#include <pcl/filters/statistical_outlier_removal.h>
-#include <pcl/point_types.h>
-
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -26,20 +24,20 @@ std::vector<bool> statistical_outliers_keep(const ViewCloud& cloud, const Outlie
   if (n <= static_cast<std::size_t>(p.k)) return keep;
   OutlierStats st;
   double alpha = p.stddev_multiplier;
+  const eval::NearestNeighbors tree(cloud.points);
   if (p.mode == OutlierParams::Mode::Thesis) {
     // mu and sigma of the mean distances to the k nearest neighbours (the point itself excluded,
     // as PCL does), and the cloud's spread.
     // mu and sigma are estimated on every `stride`-th point (at most ~12,000 of them), each
     // against the whole cloud: the mapped threshold is then within about 1 % of mu + sigma of
     // 0.05 s, at a fraction of the cost of a second full pass beside PCL's own.
-    const eval::NearestNeighbors nn(cloud.points);
     const std::size_t stride = std::max<std::size_t>(1, n / 12000);
     std::vector<double> d((n + stride - 1) / stride);
 #pragma omp parallel for schedule(dynamic, 64)
     for (long j = 0; j < static_cast<long>(d.size()); ++j) {
       const auto i = static_cast<std::size_t>(j) * stride;
       const Eigen::Vector3f& q = cloud.points[i];
-      const auto idx = nn.knn(q, static_cast<std::size_t>(p.k) + 1);
+      const auto idx = tree.knn(q, static_cast<std::size_t>(p.k) + 1);
       double s = 0.0;
       for (std::size_t m = 1; m < idx.size(); ++m) s += (cloud.points[idx[m]] - q).norm();
       d[static_cast<std::size_t>(j)] = s / static_cast<double>(idx.size() - 1);
@@ -61,18 +59,47 @@ std::vector<bool> statistical_outliers_keep(const ViewCloud& cloud, const Outlie
                 : 1e9;
   }
   st.alpha = alpha;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr in(new pcl::PointCloud<pcl::PointXYZ>);
-  in->resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    (*in)[i] = pcl::PointXYZ(cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z());
-  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor(true);
-  sor.setInputCloud(in);
-  sor.setMeanK(p.k);
-  sor.setStddevMulThresh(alpha);
-  pcl::PointCloud<pcl::PointXYZ> kept;
-  sor.filter(kept);
-  for (const int i : *sor.getRemovedIndices()) keep[static_cast<std::size_t>(i)] = false;
-  st.removed = sor.getRemovedIndices()->size();
+  // PCL's StatisticalOutlierRemoval (1.13, applyFilterIndices), step for step and with its
+  // float/double mix, on the nanoflann tree: Debian's FLANN, behind PCL's tree, opens an OpenMP
+  // region on every query (issue 17). Each point's mean distance to its k nearest others (the
+  // first of the k + 1 found is the point itself); a point farther on average than mean + alpha
+  // * stddev of those means is an outlier.
+  const std::size_t k1 = static_cast<std::size_t>(p.k) + 1;
+  std::vector<float> mean_d(n, 0.0f);
+  std::vector<char> valid(n, 0);
+#pragma omp parallel
+  {
+    std::vector<std::size_t> idx(k1);
+    std::vector<float> d2(k1);
+#pragma omp for schedule(dynamic, 256)
+    for (long j = 0; j < static_cast<long>(n); ++j) {
+      const auto i = static_cast<std::size_t>(j);
+      const Eigen::Vector3f& q = cloud.points[i];
+      if (!q.allFinite()) continue;
+      const std::size_t got = tree.knn(q, k1, idx.data(), d2.data());
+      if (got == 0) continue;
+      double sum = 0.0;
+      for (std::size_t m = 1; m < k1; ++m) sum += std::sqrt(d2[m]);
+      mean_d[i] = static_cast<float>(sum / p.k);
+      valid[i] = 1;
+    }
+  }
+  double sum = 0.0, sq_sum = 0.0;
+  for (const float d : mean_d) {
+    sum += d;
+    sq_sum += d * d;
+  }
+  const auto n_valid = static_cast<double>(std::count(valid.begin(), valid.end(), 1));
+  const double mean = sum / n_valid;
+  const double variance = (sq_sum - sum * sum / n_valid) / (n_valid - 1.0);
+  const double threshold = mean + alpha * std::sqrt(variance);
+  st.removed = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (mean_d[i] > threshold) {
+      keep[i] = false;
+      ++st.removed;
+    }
+  }
   if (stats) *stats = st;
   return keep;
 }
