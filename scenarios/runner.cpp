@@ -261,6 +261,7 @@ class Runner {
   void plan();
   void open_results();
   void worker();
+  void interleave_patients();
   void run_group(const std::string& patient, std::size_t scenario,
                  const std::vector<std::size_t>& methods);
   std::shared_ptr<PatientContext> context(const std::string& patient);
@@ -623,6 +624,34 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
   }
 }
 
+void Runner::interleave_patients() {
+  // A patient's shared work (poses, segmentation scores, the reference) is prepared by the first
+  // worker that needs it, while any other worker needing it waits. In patient order every worker
+  // starts on the same patient; round-robin over `jobs` patients at a time they each prepare
+  // their own at once. The results file is rewritten in sweep order at the end.
+  const auto jobs = static_cast<std::size_t>(std::max(1, o_.jobs));
+  if (jobs < 2) return;
+  std::vector<std::deque<Group>> by_patient;
+  for (auto& g : queue_) {
+    if (by_patient.empty() || by_patient.back().front().patient != g.patient)
+      by_patient.emplace_back();
+    by_patient.back().push_back(std::move(g));
+  }
+  queue_.clear();
+  for (std::size_t first = 0; first < by_patient.size(); first += jobs) {
+    const std::size_t last = std::min(by_patient.size(), first + jobs);
+    for (bool any = true; any;) {
+      any = false;
+      for (std::size_t k = first; k < last; ++k) {
+        if (by_patient[k].empty()) continue;
+        queue_.push_back(std::move(by_patient[k].front()));
+        by_patient[k].pop_front();
+        any = true;
+      }
+    }
+  }
+}
+
 void Runner::worker() {
   if (o_.jobs > 1) {
     // Workers share the cores: each one's OpenMP regions get its share of them.
@@ -669,6 +698,7 @@ SweepOutcome Runner::run() {
       ++ctx->groups_left;
     }
   }
+  interleave_patients();
   // The run's manifest, for the report.
   io::write_text_file(
       o_.out / "run.yaml",
