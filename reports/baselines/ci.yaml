@@ -5,8 +5,8 @@
 # a lateral view beyond 2 deg / 10 mm: kept on purpose, gated all the same.
 format: torsobench-baseline/1
 sweep: "ci"
-config_hash: "d6627eea4270c179"
-git_revision: "518901d"
+config_hash: "187139aa46cc4bee"
+git_revision: "ef84465"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -63,11 +63,11 @@ cells:
     translation_error_right_mm: 1.5969702450542302
   CI_001/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 2.8858246435445905
-    mean_model_to_ref_mm: 31.87961952420654
+    mean_ref_to_model_mm: 2.8857056175057614
+    mean_model_to_ref_mm: 31.8795830332459
     hausdorff_ref_to_model_mm: 48.409430416220815
-    mean_model_to_ref_footprint_mm: 1.3641799133552002
-    fscore_5mm_pct: 76.06010889998427
+    mean_model_to_ref_footprint_mm: 1.363451057910801
+    fscore_5mm_pct: 76.06002804509075
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -75,8 +75,8 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.4966902060692204
-    translation_error_left_mm: 1.1133470379618344
+    rotation_error_left_deg: 0.49773028175686934
+    translation_error_left_mm: 1.1125042083092656
     rotation_error_right_deg: 0.7402029539169614
     translation_error_right_mm: 1.6897491772768112
   CI_001/S1/M4:
@@ -99,11 +99,11 @@ cells:
     translation_error_right_mm: 1.7878445639879779
   CI_001/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 2.8856708431122735
-    mean_model_to_ref_mm: 31.87973803912878
+    mean_ref_to_model_mm: 2.8856594942342584
+    mean_model_to_ref_mm: 31.87932594474546
     hausdorff_ref_to_model_mm: 48.409430416220815
-    mean_model_to_ref_footprint_mm: 1.3644737579292816
-    fscore_5mm_pct: 76.05978151013045
+    mean_model_to_ref_footprint_mm: 1.3634778678075186
+    fscore_5mm_pct: 76.05898668780405
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -111,18 +111,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.487580597998491
-    translation_error_left_mm: 1.1106346743255924
-    rotation_error_right_deg: 0.740183298064625
-    translation_error_right_mm: 1.689753103293605
+    rotation_error_left_deg: 0.49463233251970534
+    translation_error_left_mm: 1.1123355554074956
+    rotation_error_right_deg: 0.7401740054521995
+    translation_error_right_mm: 1.6899761084953984
   CI_001/S2/M1:
     status: "ok"
-    hard: "left view 2.94 deg / 4.1 mm"
-    mean_ref_to_model_mm: 3.9714036416266145
-    mean_model_to_ref_mm: 30.02821786999937
-    hausdorff_ref_to_model_mm: 53.05568242821022
-    mean_model_to_ref_footprint_mm: 2.1425870953066326
-    fscore_5mm_pct: 68.48315061982537
+    hard: "left view 3.31 deg / 4.3 mm; right view 4.92 deg / 8.8 mm"
+    mean_ref_to_model_mm: 4.249349298127171
+    mean_model_to_ref_mm: 30.31076722088269
+    hausdorff_ref_to_model_mm: 49.77329945599448
+    mean_model_to_ref_footprint_mm: 2.525172343455634
+    fscore_5mm_pct: 65.85700122298144
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -130,18 +130,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.944129095229252
-    translation_error_left_mm: 4.133042938398043
-    rotation_error_right_deg: 1.9553071885707323
-    translation_error_right_mm: 3.4860650843957153
+    rotation_error_left_deg: 3.3099940013392364
+    translation_error_left_mm: 4.302279379150731
+    rotation_error_right_deg: 4.920071976347012
+    translation_error_right_mm: 8.775920052208015
   CI_001/S2/M2:
     status: "ok"
-    hard: "left view 2.98 deg / 4.1 mm"
-    mean_ref_to_model_mm: 3.988212356494749
-    mean_model_to_ref_mm: 30.030752656517052
-    hausdorff_ref_to_model_mm: 53.04702059519694
-    mean_model_to_ref_footprint_mm: 2.143866152067028
-    fscore_5mm_pct: 68.41844845202154
+    hard: "left view 3.33 deg / 4.3 mm; right view 4.89 deg / 8.8 mm"
+    mean_ref_to_model_mm: 4.247812303919235
+    mean_model_to_ref_mm: 30.309145690333494
+    hausdorff_ref_to_model_mm: 49.759017724104616
+    mean_model_to_ref_footprint_mm: 2.5244188263268073
+    fscore_5mm_pct: 65.84813128252654
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -149,17 +149,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.976810252988506
-    translation_error_left_mm: 4.107280974629002
-    rotation_error_right_deg: 1.966609892889921
-    translation_error_right_mm: 3.502808430504142
+    rotation_error_left_deg: 3.3263972908421975
+    translation_error_left_mm: 4.315369438798988
+    rotation_error_right_deg: 4.887948688438808
+    translation_error_right_mm: 8.822105517432929
   CI_001/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.915887169720508
-    mean_model_to_ref_mm: 29.95901597494037
-    hausdorff_ref_to_model_mm: 54.54562792795242
-    mean_model_to_ref_footprint_mm: 1.9999015058639085
-    fscore_5mm_pct: 69.61148101046564
+    mean_ref_to_model_mm: 3.832345963153875
+    mean_model_to_ref_mm: 29.971744911025628
+    hausdorff_ref_to_model_mm: 54.26304755422221
+    mean_model_to_ref_footprint_mm: 2.0841139651578726
+    fscore_5mm_pct: 69.31325915766453
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -167,17 +167,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.6642656017333726
-    translation_error_left_mm: 3.691363789165226
-    rotation_error_right_deg: 1.5401151741062291
-    translation_error_right_mm: 3.343700514084859
+    rotation_error_left_deg: 1.3830298212352106
+    translation_error_left_mm: 3.594179875187146
+    rotation_error_right_deg: 1.4432365169268888
+    translation_error_right_mm: 3.2566881932327436
   CI_001/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.866044133031594
-    mean_model_to_ref_mm: 30.048998629432795
-    hausdorff_ref_to_model_mm: 54.12529057114923
-    mean_model_to_ref_footprint_mm: 2.1309606198765105
-    fscore_5mm_pct: 68.65927750998198
+    mean_ref_to_model_mm: 3.8490350914351517
+    mean_model_to_ref_mm: 30.137496435720678
+    hausdorff_ref_to_model_mm: 54.47704266605155
+    mean_model_to_ref_footprint_mm: 2.348695241963697
+    fscore_5mm_pct: 67.36033724644479
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -185,17 +185,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.7036333449681251
-    translation_error_left_mm: 3.7246755923389707
-    rotation_error_right_deg: 1.835788007493838
-    translation_error_right_mm: 3.3946442051131354
+    rotation_error_left_deg: 1.5735240328169695
+    translation_error_left_mm: 3.6678197637608614
+    rotation_error_right_deg: 1.368540796798045
+    translation_error_right_mm: 3.302598261110802
   CI_001/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.9162305229850918
-    mean_model_to_ref_mm: 29.95936782313565
-    hausdorff_ref_to_model_mm: 54.55399535317771
-    mean_model_to_ref_footprint_mm: 1.9984169591911216
-    fscore_5mm_pct: 69.62348960850107
+    mean_ref_to_model_mm: 3.8340616396807587
+    mean_model_to_ref_mm: 29.97044911188173
+    hausdorff_ref_to_model_mm: 54.25542602343384
+    mean_model_to_ref_footprint_mm: 2.0806319652284477
+    fscore_5mm_pct: 69.33382161560559
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -203,17 +203,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.6671516449902888
-    translation_error_left_mm: 3.6953612827855635
-    rotation_error_right_deg: 1.5343084134950038
-    translation_error_right_mm: 3.344246005574036
+    rotation_error_left_deg: 1.3714923495009952
+    translation_error_left_mm: 3.598608761043097
+    rotation_error_right_deg: 1.4420318697292727
+    translation_error_right_mm: 3.250509606180191
   CI_001/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.8958756552201206
-    mean_model_to_ref_mm: 29.95654903810293
-    hausdorff_ref_to_model_mm: 54.68202752907486
-    mean_model_to_ref_footprint_mm: 2.0181005739763274
-    fscore_5mm_pct: 69.55249210424624
+    hard: "left view 2.52 deg / 3.8 mm"
+    mean_ref_to_model_mm: 3.972821504868869
+    mean_model_to_ref_mm: 29.884864927854213
+    hausdorff_ref_to_model_mm: 54.29747315740316
+    mean_model_to_ref_footprint_mm: 1.9545822212850787
+    fscore_5mm_pct: 69.72257667169825
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -221,17 +222,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.870238931925809
-    translation_error_left_mm: 3.581106338929869
-    rotation_error_right_deg: 1.23299597898144
-    translation_error_right_mm: 3.0832284962132963
+    rotation_error_left_deg: 2.5187673883122925
+    translation_error_left_mm: 3.802860320010207
+    rotation_error_right_deg: 1.361977733065676
+    translation_error_right_mm: 3.1460711548618425
   CI_001/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.896413821213467
-    mean_model_to_ref_mm: 29.9575043653473
-    hausdorff_ref_to_model_mm: 54.68486537837905
-    mean_model_to_ref_footprint_mm: 2.0188114531061596
-    fscore_5mm_pct: 69.54411721360658
+    hard: "left view 2.53 deg / 3.8 mm"
+    mean_ref_to_model_mm: 3.976296525864433
+    mean_model_to_ref_mm: 29.88533741770163
+    hausdorff_ref_to_model_mm: 54.30316712590184
+    mean_model_to_ref_footprint_mm: 1.953856740686737
+    fscore_5mm_pct: 69.72271405458702
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -239,17 +241,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.871730048219535
-    translation_error_left_mm: 3.5812288897171
-    rotation_error_right_deg: 1.2333435709871128
-    translation_error_right_mm: 3.082874201926985
+    rotation_error_left_deg: 2.529999001344743
+    translation_error_left_mm: 3.8080564503849543
+    rotation_error_right_deg: 1.3605569068479866
+    translation_error_right_mm: 3.1472989411611274
   CI_001/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.8604918263296075
-    mean_model_to_ref_mm: 29.948507543749376
-    hausdorff_ref_to_model_mm: 54.71930571495643
-    mean_model_to_ref_footprint_mm: 2.012629751521571
-    fscore_5mm_pct: 69.84047642055779
+    mean_ref_to_model_mm: 3.8390630049837595
+    mean_model_to_ref_mm: 29.909227274981088
+    hausdorff_ref_to_model_mm: 54.507521444138796
+    mean_model_to_ref_footprint_mm: 1.9871912802456815
+    fscore_5mm_pct: 70.22707337741035
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -257,17 +259,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.258245453521751
-    translation_error_left_mm: 3.560681285689861
-    rotation_error_right_deg: 1.355148156940183
-    translation_error_right_mm: 3.1812249528329795
+    rotation_error_left_deg: 1.1532823685515834
+    translation_error_left_mm: 3.5956288934025635
+    rotation_error_right_deg: 1.283130866671786
+    translation_error_right_mm: 3.200529329041474
   CI_001/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.890614757582223
-    mean_model_to_ref_mm: 30.04121419355574
-    hausdorff_ref_to_model_mm: 54.9670189609876
-    mean_model_to_ref_footprint_mm: 2.114719202866932
-    fscore_5mm_pct: 68.9568261739048
+    mean_ref_to_model_mm: 3.8814864446144073
+    mean_model_to_ref_mm: 30.014219798634254
+    hausdorff_ref_to_model_mm: 54.63999394049702
+    mean_model_to_ref_footprint_mm: 2.095104445056421
+    fscore_5mm_pct: 69.07347308413551
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -275,17 +277,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.4247924015281048
-    translation_error_left_mm: 3.6705600727848866
-    rotation_error_right_deg: 1.5010846900397536
-    translation_error_right_mm: 3.3306938074752805
+    rotation_error_left_deg: 1.3073327362459621
+    translation_error_left_mm: 3.692343260206731
+    rotation_error_right_deg: 1.5044405771749774
+    translation_error_right_mm: 3.3545178666265585
   CI_001/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.860423438143659
-    mean_model_to_ref_mm: 29.949251780185563
-    hausdorff_ref_to_model_mm: 54.721820999930955
-    mean_model_to_ref_footprint_mm: 2.0132818916006117
-    fscore_5mm_pct: 69.83430816715645
+    mean_ref_to_model_mm: 3.83886247456937
+    mean_model_to_ref_mm: 29.907750421682792
+    hausdorff_ref_to_model_mm: 54.49969785475929
+    mean_model_to_ref_footprint_mm: 1.9854627314749524
+    fscore_5mm_pct: 70.24746876774067
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -293,18 +295,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.2581993097744202
-    translation_error_left_mm: 3.5605917926306905
-    rotation_error_right_deg: 1.3550445466486039
-    translation_error_right_mm: 3.181232951943541
+    rotation_error_left_deg: 1.1532396343790727
+    translation_error_left_mm: 3.595628729598494
+    rotation_error_right_deg: 1.2763147716658823
+    translation_error_right_mm: 3.199943023506839
   CI_001/S4/M1:
     status: "ok"
-    hard: "left view 2.17 deg / 3.6 mm"
-    mean_ref_to_model_mm: 3.9774798788388357
-    mean_model_to_ref_mm: 29.901535111742906
-    hausdorff_ref_to_model_mm: 54.39979226837155
-    mean_model_to_ref_footprint_mm: 1.9521248813209222
-    fscore_5mm_pct: 69.66917541623478
+    mean_ref_to_model_mm: 3.8123140664639243
+    mean_model_to_ref_mm: 29.903709843216113
+    hausdorff_ref_to_model_mm: 54.26509646027504
+    mean_model_to_ref_footprint_mm: 1.9796108460811124
+    fscore_5mm_pct: 70.1432454997924
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -312,18 +313,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.1717314977477193
-    translation_error_left_mm: 3.631589370525231
-    rotation_error_right_deg: 1.365681969282794
-    translation_error_right_mm: 3.0772897443374196
+    rotation_error_left_deg: 1.354660057944633
+    translation_error_left_mm: 3.6047000119292343
+    rotation_error_right_deg: 1.428645288610326
+    translation_error_right_mm: 3.1593942588435047
   CI_001/S4/M2:
     status: "ok"
-    hard: "left view 2.17 deg / 3.6 mm"
-    mean_ref_to_model_mm: 3.978033068553699
-    mean_model_to_ref_mm: 29.901517649831398
-    hausdorff_ref_to_model_mm: 54.41073149105
-    mean_model_to_ref_footprint_mm: 1.9517914462936992
-    fscore_5mm_pct: 69.67154143993616
+    mean_ref_to_model_mm: 3.8123179802607536
+    mean_model_to_ref_mm: 29.90369990001356
+    hausdorff_ref_to_model_mm: 54.26510675761307
+    mean_model_to_ref_footprint_mm: 1.9795916796075133
+    fscore_5mm_pct: 70.1432454997924
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -331,17 +331,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.171800086917463
-    translation_error_left_mm: 3.6315086003986807
-    rotation_error_right_deg: 1.358187942074955
-    translation_error_right_mm: 3.0794335076131905
+    rotation_error_left_deg: 1.354649607360863
+    translation_error_left_mm: 3.604732628532301
+    rotation_error_right_deg: 1.4286332019018178
+    translation_error_right_mm: 3.1594053260829615
   CI_001/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.853262595557309
-    mean_model_to_ref_mm: 29.953063853929677
-    hausdorff_ref_to_model_mm: 54.69784016144894
-    mean_model_to_ref_footprint_mm: 2.030686557791829
-    fscore_5mm_pct: 69.75460938376108
+    mean_ref_to_model_mm: 3.836062380898707
+    mean_model_to_ref_mm: 29.900533827388244
+    hausdorff_ref_to_model_mm: 54.52510441193446
+    mean_model_to_ref_footprint_mm: 1.9843674626582302
+    fscore_5mm_pct: 70.30179776602597
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -349,17 +349,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.314600335860342
-    translation_error_left_mm: 3.5919866828966787
-    rotation_error_right_deg: 1.348627327459064
-    translation_error_right_mm: 3.167881575845669
+    rotation_error_left_deg: 1.1284278632601417
+    translation_error_left_mm: 3.611774154506786
+    rotation_error_right_deg: 1.3082298059489383
+    translation_error_right_mm: 3.2128999587701235
   CI_001/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8609116254429443
-    mean_model_to_ref_mm: 30.003235182196175
-    hausdorff_ref_to_model_mm: 54.912868546686184
-    mean_model_to_ref_footprint_mm: 2.077476382777598
-    fscore_5mm_pct: 69.31050470489961
+    mean_ref_to_model_mm: 3.8859620300233755
+    mean_model_to_ref_mm: 30.048240227806055
+    hausdorff_ref_to_model_mm: 54.761621457964914
+    mean_model_to_ref_footprint_mm: 2.1238124718013607
+    fscore_5mm_pct: 68.79631999659624
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -367,17 +367,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.395550557668249
-    translation_error_left_mm: 3.6448737201982446
-    rotation_error_right_deg: 1.503342002859089
-    translation_error_right_mm: 3.3284767675114826
+    rotation_error_left_deg: 1.3602503084841868
+    translation_error_left_mm: 3.761628201711741
+    rotation_error_right_deg: 1.5373089464633527
+    translation_error_right_mm: 3.3819259416636744
   CI_001/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8537272573542167
-    mean_model_to_ref_mm: 29.956390440707267
-    hausdorff_ref_to_model_mm: 54.69738609261675
-    mean_model_to_ref_footprint_mm: 2.0355605781163675
-    fscore_5mm_pct: 69.70833931779738
+    mean_ref_to_model_mm: 3.836025695688084
+    mean_model_to_ref_mm: 29.89994962535257
+    hausdorff_ref_to_model_mm: 54.525044464387214
+    mean_model_to_ref_footprint_mm: 1.9832393840138083
+    fscore_5mm_pct: 70.3097330754988
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -385,10 +385,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.3030971767562731
-    translation_error_left_mm: 3.591158227953249
-    rotation_error_right_deg: 1.349178139517495
-    translation_error_right_mm: 3.167602403376917
+    rotation_error_left_deg: 1.13173234224527
+    translation_error_left_mm: 3.6102030161020395
+    rotation_error_right_deg: 1.3082331557432083
+    translation_error_right_mm: 3.212900188444253
   CI_002/S1/M1:
     status: "ok"
     mean_ref_to_model_mm: 3.026364572802325
@@ -427,11 +427,11 @@ cells:
     translation_error_right_mm: 0.8081235489066501
   CI_002/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.0562467926800476
-    mean_model_to_ref_mm: 36.932662213999066
-    hausdorff_ref_to_model_mm: 48.65491813640789
-    mean_model_to_ref_footprint_mm: 1.0669149883623168
-    fscore_5mm_pct: 74.25720485671444
+    mean_ref_to_model_mm: 3.0560919831502886
+    mean_model_to_ref_mm: 36.931654892819815
+    hausdorff_ref_to_model_mm: 48.65895778828179
+    mean_model_to_ref_footprint_mm: 1.0661686324315507
+    fscore_5mm_pct: 74.25679610887401
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -439,10 +439,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.29331618236209955
-    translation_error_left_mm: 0.3961231394557276
-    rotation_error_right_deg: 0.1040564969117808
-    translation_error_right_mm: 0.21360678221250046
+    rotation_error_left_deg: 0.29302940587535253
+    translation_error_left_mm: 0.39694836305478187
+    rotation_error_right_deg: 0.10216127007441748
+    translation_error_right_mm: 0.21600984097043613
   CI_002/S1/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.058104519648458
@@ -463,11 +463,11 @@ cells:
     translation_error_right_mm: 0.8527987532032495
   CI_002/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.055980896360315
-    mean_model_to_ref_mm: 36.93247950367008
-    hausdorff_ref_to_model_mm: 48.65825835760986
-    mean_model_to_ref_footprint_mm: 1.0672676320557344
-    fscore_5mm_pct: 74.25776472157362
+    mean_ref_to_model_mm: 3.0558744231795556
+    mean_model_to_ref_mm: 36.93225463479625
+    hausdorff_ref_to_model_mm: 48.65301740659843
+    mean_model_to_ref_footprint_mm: 1.0672437187738892
+    fscore_5mm_pct: 74.25756673828333
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -475,17 +475,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.2942839629334074
-    translation_error_left_mm: 0.390596805749489
-    rotation_error_right_deg: 0.10530463916053705
-    translation_error_right_mm: 0.21182329014252294
+    rotation_error_left_deg: 0.2867841863707142
+    translation_error_left_mm: 0.38450370991911503
+    rotation_error_right_deg: 0.1033856420743194
+    translation_error_right_mm: 0.2132902703183127
   CI_002/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.932719662002791
-    mean_model_to_ref_mm: 34.702151829078616
-    hausdorff_ref_to_model_mm: 55.691129319478215
-    mean_model_to_ref_footprint_mm: 0.9499645543582917
-    fscore_5mm_pct: 73.50722422530909
+    mean_ref_to_model_mm: 4.022968620100161
+    mean_model_to_ref_mm: 34.71969495668125
+    hausdorff_ref_to_model_mm: 55.4850784562724
+    mean_model_to_ref_footprint_mm: 0.9164848111405617
+    fscore_5mm_pct: 72.70706937345635
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -493,17 +493,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.23488824105497993
-    translation_error_left_mm: 0.5255037871716326
-    rotation_error_right_deg: 1.050289304270028
-    translation_error_right_mm: 1.5786257286225847
+    rotation_error_left_deg: 0.2401484190430469
+    translation_error_left_mm: 0.4381665372963365
+    rotation_error_right_deg: 1.247989644833318
+    translation_error_right_mm: 1.3531298760211345
   CI_002/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.9329451907084607
-    mean_model_to_ref_mm: 34.70088649094342
-    hausdorff_ref_to_model_mm: 55.69104029005
-    mean_model_to_ref_footprint_mm: 0.9476280839017359
-    fscore_5mm_pct: 73.50967056896239
+    mean_ref_to_model_mm: 4.042697391255364
+    mean_model_to_ref_mm: 34.726591740816524
+    hausdorff_ref_to_model_mm: 55.56982952371868
+    mean_model_to_ref_footprint_mm: 0.9325576212829443
+    fscore_5mm_pct: 72.44401545740612
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -511,17 +511,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.23523786172023928
-    translation_error_left_mm: 0.5258192351201944
-    rotation_error_right_deg: 1.0472085481322966
-    translation_error_right_mm: 1.5724593000615774
+    rotation_error_left_deg: 0.23573432526905977
+    translation_error_left_mm: 0.4780453272219601
+    rotation_error_right_deg: 1.3507285804499112
+    translation_error_right_mm: 1.317442231102243
   CI_002/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.829249611812795
-    mean_model_to_ref_mm: 34.687528670177684
-    hausdorff_ref_to_model_mm: 56.00102368170431
-    mean_model_to_ref_footprint_mm: 0.8991791123904337
-    fscore_5mm_pct: 73.80088015004134
+    mean_ref_to_model_mm: 3.8993089886444317
+    mean_model_to_ref_mm: 34.667355570086094
+    hausdorff_ref_to_model_mm: 56.064306485006924
+    mean_model_to_ref_footprint_mm: 0.7792003222294352
+    fscore_5mm_pct: 73.67644251782792
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -529,17 +529,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.23309216176620273
-    translation_error_left_mm: 0.5081306156627226
-    rotation_error_right_deg: 0.3718751815132007
-    translation_error_right_mm: 1.4380338721404964
+    rotation_error_left_deg: 0.2152887512746427
+    translation_error_left_mm: 0.41274944557947496
+    rotation_error_right_deg: 0.5129675804039727
+    translation_error_right_mm: 1.1843458491802306
   CI_002/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.803228914781839
-    mean_model_to_ref_mm: 34.68344533530596
-    hausdorff_ref_to_model_mm: 56.09508138735859
-    mean_model_to_ref_footprint_mm: 0.9692191435642546
-    fscore_5mm_pct: 73.8591152423915
+    mean_ref_to_model_mm: 3.887909407044091
+    mean_model_to_ref_mm: 34.67329377259595
+    hausdorff_ref_to_model_mm: 55.85251935494394
+    mean_model_to_ref_footprint_mm: 0.8545967819234366
+    fscore_5mm_pct: 73.81555489720749
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -547,17 +547,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.33282645814923556
-    translation_error_left_mm: 0.5364908623350465
-    rotation_error_right_deg: 0.4546553079435327
-    translation_error_right_mm: 1.4350620050545937
+    rotation_error_left_deg: 0.3832433783062032
+    translation_error_left_mm: 0.31016140099675255
+    rotation_error_right_deg: 0.4318128929370151
+    translation_error_right_mm: 1.2182048197962632
   CI_002/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8286887847463396
-    mean_model_to_ref_mm: 34.66973258446062
-    hausdorff_ref_to_model_mm: 55.925852227730175
-    mean_model_to_ref_footprint_mm: 0.8753729923094741
-    fscore_5mm_pct: 73.79841734430855
+    mean_ref_to_model_mm: 3.9008331832576606
+    mean_model_to_ref_mm: 34.672429458809674
+    hausdorff_ref_to_model_mm: 56.0713762648694
+    mean_model_to_ref_footprint_mm: 0.7849880624008049
+    fscore_5mm_pct: 73.67896398354263
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -565,17 +565,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.23533733674394125
-    translation_error_left_mm: 0.5092163677326826
-    rotation_error_right_deg: 0.35452825509043084
-    translation_error_right_mm: 1.422369749249798
+    rotation_error_left_deg: 0.23180983945447586
+    translation_error_left_mm: 0.40648650422061666
+    rotation_error_right_deg: 0.5073193898767042
+    translation_error_right_mm: 1.1810566916733658
   CI_002/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.095775925490056
-    mean_model_to_ref_mm: 34.98434190400315
-    hausdorff_ref_to_model_mm: 56.067547800335525
-    mean_model_to_ref_footprint_mm: 1.2284548824765207
-    fscore_5mm_pct: 72.53475011861778
+    mean_ref_to_model_mm: 3.871186411205842
+    mean_model_to_ref_mm: 34.667280759356686
+    hausdorff_ref_to_model_mm: 55.91718888054562
+    mean_model_to_ref_footprint_mm: 0.7146936793009896
+    fscore_5mm_pct: 73.66165895095091
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -583,17 +583,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.0684082942643158
-    translation_error_left_mm: 0.9469609114080122
-    rotation_error_right_deg: 0.5440731841995887
-    translation_error_right_mm: 1.499614212572253
+    rotation_error_left_deg: 0.41844093641949626
+    translation_error_left_mm: 0.41508725467526836
+    rotation_error_right_deg: 0.19067805622214812
+    translation_error_right_mm: 1.243961910807609
   CI_002/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.095906516959188
-    mean_model_to_ref_mm: 34.984530465409364
-    hausdorff_ref_to_model_mm: 56.067265716213136
-    mean_model_to_ref_footprint_mm: 1.228426698248319
-    fscore_5mm_pct: 72.53322396453211
+    mean_ref_to_model_mm: 3.870246174610242
+    mean_model_to_ref_mm: 34.66570411380833
+    hausdorff_ref_to_model_mm: 55.918253480830245
+    mean_model_to_ref_footprint_mm: 0.7134446650387565
+    fscore_5mm_pct: 73.66235755522112
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -601,17 +601,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 1.0689025454821348
-    translation_error_left_mm: 0.9457207676318011
-    rotation_error_right_deg: 0.5439150915819074
-    translation_error_right_mm: 1.499707877707515
+    rotation_error_left_deg: 0.4183953708505737
+    translation_error_left_mm: 0.41507376694248876
+    rotation_error_right_deg: 0.18306237020394212
+    translation_error_right_mm: 1.2436969678976495
   CI_002/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.9354758461527557
-    mean_model_to_ref_mm: 34.80341573541049
-    hausdorff_ref_to_model_mm: 56.05627158606253
-    mean_model_to_ref_footprint_mm: 0.9710636357310813
-    fscore_5mm_pct: 73.72975550739427
+    mean_ref_to_model_mm: 3.9152272282651803
+    mean_model_to_ref_mm: 34.72573043507802
+    hausdorff_ref_to_model_mm: 56.141564457666355
+    mean_model_to_ref_footprint_mm: 0.7757005145235916
+    fscore_5mm_pct: 73.66155280501732
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -619,17 +619,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.6208711510143023
-    translation_error_left_mm: 0.5745636456288434
-    rotation_error_right_deg: 0.3100818454392992
-    translation_error_right_mm: 1.4521333324943466
+    rotation_error_left_deg: 0.5987814846690519
+    translation_error_left_mm: 0.40438996310418895
+    rotation_error_right_deg: 0.21534148854693366
+    translation_error_right_mm: 1.200628442700658
   CI_002/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8878904190247594
-    mean_model_to_ref_mm: 34.775518723002286
-    hausdorff_ref_to_model_mm: 56.18648727939119
-    mean_model_to_ref_footprint_mm: 0.9716977927017807
-    fscore_5mm_pct: 73.77574499726676
+    mean_ref_to_model_mm: 3.864156101042532
+    mean_model_to_ref_mm: 34.66493681023857
+    hausdorff_ref_to_model_mm: 56.06279932976132
+    mean_model_to_ref_footprint_mm: 0.763540547758236
+    fscore_5mm_pct: 73.73110381461034
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -637,17 +637,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.4598834273252729
-    translation_error_left_mm: 0.5453263134239725
-    rotation_error_right_deg: 0.29923721828982774
-    translation_error_right_mm: 1.4510139919085525
+    rotation_error_left_deg: 0.3536155091260978
+    translation_error_left_mm: 0.28931625037693537
+    rotation_error_right_deg: 0.25406103415825615
+    translation_error_right_mm: 1.186681069513356
   CI_002/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.9355319922109633
-    mean_model_to_ref_mm: 34.803466262242225
-    hausdorff_ref_to_model_mm: 56.056522212556864
-    mean_model_to_ref_footprint_mm: 0.971185988200701
-    fscore_5mm_pct: 73.72975550739427
+    mean_ref_to_model_mm: 3.915348294409405
+    mean_model_to_ref_mm: 34.72585971235425
+    hausdorff_ref_to_model_mm: 56.14174464853854
+    mean_model_to_ref_footprint_mm: 0.7758362982303408
+    fscore_5mm_pct: 73.66112722059633
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -655,17 +655,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.6209893101160106
-    translation_error_left_mm: 0.5744641333990386
-    rotation_error_right_deg: 0.3101622022403011
-    translation_error_right_mm: 1.4520924972685814
+    rotation_error_left_deg: 0.5992044386162233
+    translation_error_left_mm: 0.4044403417310357
+    rotation_error_right_deg: 0.21533932996969213
+    translation_error_right_mm: 1.2003262703732605
   CI_002/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.9405494027239167
-    mean_model_to_ref_mm: 34.827190130421755
-    hausdorff_ref_to_model_mm: 56.18070444997331
-    mean_model_to_ref_footprint_mm: 1.0161809197520721
-    fscore_5mm_pct: 73.74222638400795
+    mean_ref_to_model_mm: 3.9701088704517438
+    mean_model_to_ref_mm: 34.76830138890172
+    hausdorff_ref_to_model_mm: 55.91786120611302
+    mean_model_to_ref_footprint_mm: 0.8596806943634168
+    fscore_5mm_pct: 73.66209082600206
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -673,17 +673,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.4965180545439412
-    translation_error_left_mm: 0.5096986940577048
-    rotation_error_right_deg: 0.420381987220768
-    translation_error_right_mm: 1.4664277186893688
+    rotation_error_left_deg: 0.919135568639837
+    translation_error_left_mm: 0.5113526413657346
+    rotation_error_right_deg: 0.11715281375203473
+    translation_error_right_mm: 1.231535071927984
   CI_002/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.940450189284357
-    mean_model_to_ref_mm: 34.82738409613211
-    hausdorff_ref_to_model_mm: 56.180635404123294
-    mean_model_to_ref_footprint_mm: 1.0161574966893268
-    fscore_5mm_pct: 73.74231465476035
+    mean_ref_to_model_mm: 3.969870790610484
+    mean_model_to_ref_mm: 34.76799023364253
+    hausdorff_ref_to_model_mm: 55.915475838759626
+    mean_model_to_ref_footprint_mm: 0.8594249669021914
+    fscore_5mm_pct: 73.66276303336977
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -691,17 +691,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.4959532720396449
-    translation_error_left_mm: 0.5101614522022215
-    rotation_error_right_deg: 0.4205184955326299
-    translation_error_right_mm: 1.4662775022227552
+    rotation_error_left_deg: 0.9191330974710438
+    translation_error_left_mm: 0.5113740701196093
+    rotation_error_right_deg: 0.11584603409199357
+    translation_error_right_mm: 1.2315194781292784
   CI_002/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.954345838970946
-    mean_model_to_ref_mm: 34.80847552092003
-    hausdorff_ref_to_model_mm: 56.12665048852736
-    mean_model_to_ref_footprint_mm: 0.9851966573076876
-    fscore_5mm_pct: 73.72557612926644
+    mean_ref_to_model_mm: 3.9201438314561834
+    mean_model_to_ref_mm: 34.712817772646915
+    hausdorff_ref_to_model_mm: 56.1532839383658
+    mean_model_to_ref_footprint_mm: 0.7722250051726636
+    fscore_5mm_pct: 73.66972166303329
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -709,17 +709,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.6652636441600412
-    translation_error_left_mm: 0.5073044793420161
-    rotation_error_right_deg: 0.33602486857029445
-    translation_error_right_mm: 1.4245781100401078
+    rotation_error_left_deg: 0.6073399038066186
+    translation_error_left_mm: 0.32541597947247863
+    rotation_error_right_deg: 0.22175557324382053
+    translation_error_right_mm: 1.1602903410545085
   CI_002/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8969985191514893
-    mean_model_to_ref_mm: 34.77534135823464
-    hausdorff_ref_to_model_mm: 56.156465946841735
-    mean_model_to_ref_footprint_mm: 0.9751104479221415
-    fscore_5mm_pct: 73.77975561812706
+    mean_ref_to_model_mm: 3.8707911939142257
+    mean_model_to_ref_mm: 34.65718232726817
+    hausdorff_ref_to_model_mm: 56.050223869262
+    mean_model_to_ref_footprint_mm: 0.7535384048495379
+    fscore_5mm_pct: 73.72659239086617
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -727,17 +727,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.5058076693643966
-    translation_error_left_mm: 0.5236813563884744
-    rotation_error_right_deg: 0.3003266681747158
-    translation_error_right_mm: 1.48033495865986
+    rotation_error_left_deg: 0.3663109658302361
+    translation_error_left_mm: 0.25478331224645523
+    rotation_error_right_deg: 0.1991502021066279
+    translation_error_right_mm: 1.1628150077841228
   CI_002/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.9565792544722367
-    mean_model_to_ref_mm: 34.80956641479001
-    hausdorff_ref_to_model_mm: 56.121854871708315
-    mean_model_to_ref_footprint_mm: 0.9876065555451431
-    fscore_5mm_pct: 73.72378307452028
+    mean_ref_to_model_mm: 3.920374920997053
+    mean_model_to_ref_mm: 34.71339535191964
+    hausdorff_ref_to_model_mm: 56.15471300127835
+    mean_model_to_ref_footprint_mm: 0.7724682044290728
+    fscore_5mm_pct: 73.66963394529812
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -745,10 +745,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.6766560974399339
-    translation_error_left_mm: 0.5057549727299715
-    rotation_error_right_deg: 0.3339693483637309
-    translation_error_right_mm: 1.4242997491896103
+    rotation_error_left_deg: 0.607342280991397
+    translation_error_left_mm: 0.3254175189033781
+    rotation_error_right_deg: 0.22365745364074016
+    translation_error_right_mm: 1.1606165840660136
   CI_003/S1/M1:
     status: "ok"
     hard: "left view 2.75 deg / 7.7 mm"
@@ -789,11 +789,11 @@ cells:
     translation_error_right_mm: 4.063198060287971
   CI_003/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.2348831681839645
-    mean_model_to_ref_mm: 33.60546331270596
-    hausdorff_ref_to_model_mm: 51.07531104785218
-    mean_model_to_ref_footprint_mm: 1.5163258514367743
-    fscore_5mm_pct: 73.55507241156833
+    mean_ref_to_model_mm: 3.181445875929708
+    mean_model_to_ref_mm: 33.58087376391484
+    hausdorff_ref_to_model_mm: 50.50626566518727
+    mean_model_to_ref_footprint_mm: 1.4767208318844856
+    fscore_5mm_pct: 73.5682317469897
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -801,10 +801,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.7648614820022329
-    translation_error_left_mm: 2.938814358886792
-    rotation_error_right_deg: 1.0620759177504697
-    translation_error_right_mm: 4.240117700861331
+    rotation_error_left_deg: 0.4495220424079105
+    translation_error_left_mm: 2.2530239889473465
+    rotation_error_right_deg: 1.0665098744233468
+    translation_error_right_mm: 4.242526362565629
   CI_003/S1/M4:
     status: "ok"
     mean_ref_to_model_mm: 3.24865874900649
@@ -825,11 +825,11 @@ cells:
     translation_error_right_mm: 4.20579376211602
   CI_003/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.233644704822915
-    mean_model_to_ref_mm: 33.60203067709376
-    hausdorff_ref_to_model_mm: 51.09102548231971
-    mean_model_to_ref_footprint_mm: 1.511947410514037
-    fscore_5mm_pct: 73.57099185337637
+    mean_ref_to_model_mm: 3.1828409186845503
+    mean_model_to_ref_mm: 33.58112050447398
+    hausdorff_ref_to_model_mm: 50.54881169781813
+    mean_model_to_ref_footprint_mm: 1.4764690654172696
+    fscore_5mm_pct: 73.57291798545653
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -837,18 +837,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.7714188628238671
-    translation_error_left_mm: 2.9601128938900407
-    rotation_error_right_deg: 1.0610939705046551
-    translation_error_right_mm: 4.240799843112751
+    rotation_error_left_deg: 0.4618138506255928
+    translation_error_left_mm: 2.2957189101854305
+    rotation_error_right_deg: 1.0581910029177597
+    translation_error_right_mm: 4.24492399990271
   CI_003/S2/M1:
     status: "ok"
-    hard: "left view 16.35 deg / 53.5 mm"
-    mean_ref_to_model_mm: 5.786550488802729
-    mean_model_to_ref_mm: 36.24874237257616
-    hausdorff_ref_to_model_mm: 63.401009886256844
-    mean_model_to_ref_footprint_mm: 2.695046292760598
-    fscore_5mm_pct: 60.41382542253308
+    hard: "left view 17.45 deg / 58.0 mm"
+    mean_ref_to_model_mm: 6.1921081833158915
+    mean_model_to_ref_mm: 37.6508309839158
+    hausdorff_ref_to_model_mm: 78.10744190660857
+    mean_model_to_ref_footprint_mm: 2.7381692809348097
+    fscore_5mm_pct: 59.94269627360495
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -856,18 +856,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 16.346607602409506
-    translation_error_left_mm: 53.54440679640947
-    rotation_error_right_deg: 0.7051353276176957
-    translation_error_right_mm: 4.672928428886158
+    rotation_error_left_deg: 17.45484449964309
+    translation_error_left_mm: 58.02898404589802
+    rotation_error_right_deg: 0.3247426635796369
+    translation_error_right_mm: 5.543996003627275
   CI_003/S2/M2:
     status: "ok"
-    hard: "left view 17.49 deg / 55.7 mm"
-    mean_ref_to_model_mm: 5.917615408793651
-    mean_model_to_ref_mm: 36.82977978468319
-    hausdorff_ref_to_model_mm: 69.19131163826755
-    mean_model_to_ref_footprint_mm: 2.652035825719328
-    fscore_5mm_pct: 60.30913833401331
+    hard: "left view 17.34 deg / 57.6 mm"
+    mean_ref_to_model_mm: 6.191589376042723
+    mean_model_to_ref_mm: 37.61688871623476
+    hausdorff_ref_to_model_mm: 78.18664268573424
+    mean_model_to_ref_footprint_mm: 2.7328657172301836
+    fscore_5mm_pct: 59.9893516342832
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -875,17 +875,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 17.48975386815605
-    translation_error_left_mm: 55.684686478025455
-    rotation_error_right_deg: 0.7055807383856071
-    translation_error_right_mm: 4.6724940643256545
+    rotation_error_left_deg: 17.344150953669327
+    translation_error_left_mm: 57.62500554717469
+    rotation_error_right_deg: 0.3270191170734428
+    translation_error_right_mm: 5.538854404986627
   CI_003/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 4.1015593820135
-    mean_model_to_ref_mm: 31.193975742998433
-    hausdorff_ref_to_model_mm: 52.258378315346576
-    mean_model_to_ref_footprint_mm: 1.4359685046688686
-    fscore_5mm_pct: 71.58837147466613
+    mean_ref_to_model_mm: 4.077107645704424
+    mean_model_to_ref_mm: 31.028321096015116
+    hausdorff_ref_to_model_mm: 52.85068922017644
+    mean_model_to_ref_footprint_mm: 1.3443506780684822
+    fscore_5mm_pct: 71.75999983732258
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -893,18 +893,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.783894345083176
-    translation_error_left_mm: 4.782058409063274
-    rotation_error_right_deg: 1.6219766119794503
-    translation_error_right_mm: 4.662114513339887
+    rotation_error_left_deg: 1.5978863748519794
+    translation_error_left_mm: 6.461895114715956
+    rotation_error_right_deg: 1.7565811356498346
+    translation_error_right_mm: 5.426292133919148
   CI_003/S2/M4:
     status: "ok"
-    hard: "left view 4.96 deg / 9.0 mm"
-    mean_ref_to_model_mm: 4.34597672843374
-    mean_model_to_ref_mm: 32.017689874826814
-    hausdorff_ref_to_model_mm: 55.55604430768111
-    mean_model_to_ref_footprint_mm: 2.341443725454477
-    fscore_5mm_pct: 67.19688624876123
+    mean_ref_to_model_mm: 4.026564192875191
+    mean_model_to_ref_mm: 31.61982173356814
+    hausdorff_ref_to_model_mm: 55.23705627258024
+    mean_model_to_ref_footprint_mm: 1.9881553365510878
+    fscore_5mm_pct: 69.93455624123995
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -912,17 +911,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 4.9568749253529125
-    translation_error_left_mm: 9.030434607358638
-    rotation_error_right_deg: 1.1761519288054794
-    translation_error_right_mm: 4.752162465651311
+    rotation_error_left_deg: 1.3107978688995943
+    translation_error_left_mm: 5.962844808572309
+    rotation_error_right_deg: 1.21411273177873
+    translation_error_right_mm: 5.462778711285118
   CI_003/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 4.103301961068403
-    mean_model_to_ref_mm: 31.193892406492992
-    hausdorff_ref_to_model_mm: 52.250413509433024
-    mean_model_to_ref_footprint_mm: 1.4363631176161917
-    fscore_5mm_pct: 71.59255828742235
+    mean_ref_to_model_mm: 4.091648637230015
+    mean_model_to_ref_mm: 31.04239649105881
+    hausdorff_ref_to_model_mm: 52.9585959924385
+    mean_model_to_ref_footprint_mm: 1.362627688863523
+    fscore_5mm_pct: 71.73361483874315
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -930,18 +929,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.7965722911613822
-    translation_error_left_mm: 4.786676602213429
-    rotation_error_right_deg: 1.6262276859814846
-    translation_error_right_mm: 4.6661145102450075
+    rotation_error_left_deg: 1.6161208756236332
+    translation_error_left_mm: 6.526018183970224
+    rotation_error_right_deg: 1.7662138807953611
+    translation_error_right_mm: 5.4295006600489275
   CI_003/S3/M1:
     status: "ok"
-    hard: "left view 13.30 deg / 41.6 mm"
-    mean_ref_to_model_mm: 5.354696781271913
-    mean_model_to_ref_mm: 34.651506964459095
-    hausdorff_ref_to_model_mm: 52.40891743160961
-    mean_model_to_ref_footprint_mm: 3.101279681295521
-    fscore_5mm_pct: 58.90422802288198
+    hard: "left view 14.38 deg / 45.4 mm"
+    mean_ref_to_model_mm: 5.191451512656423
+    mean_model_to_ref_mm: 35.22594685046619
+    hausdorff_ref_to_model_mm: 49.33804609192448
+    mean_model_to_ref_footprint_mm: 2.8724241695768273
+    fscore_5mm_pct: 59.676270048449204
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -949,18 +948,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 13.29717004529693
-    translation_error_left_mm: 41.59580618133467
-    rotation_error_right_deg: 1.744008561182002
-    translation_error_right_mm: 4.645013731400764
+    rotation_error_left_deg: 14.38253150593393
+    translation_error_left_mm: 45.43087946618621
+    rotation_error_right_deg: 0.8483322157662069
+    translation_error_right_mm: 5.741189149022118
   CI_003/S3/M2:
     status: "ok"
-    hard: "left view 13.30 deg / 41.6 mm"
-    mean_ref_to_model_mm: 5.35125382380416
-    mean_model_to_ref_mm: 34.64825941377749
-    hausdorff_ref_to_model_mm: 52.409126974281605
-    mean_model_to_ref_footprint_mm: 3.1008671251491156
-    fscore_5mm_pct: 58.90532174494083
+    hard: "left view 14.38 deg / 45.4 mm"
+    mean_ref_to_model_mm: 5.189630028734173
+    mean_model_to_ref_mm: 35.22295306999307
+    hausdorff_ref_to_model_mm: 49.338140445625925
+    mean_model_to_ref_footprint_mm: 2.872199115350369
+    fscore_5mm_pct: 59.67781527227303
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -968,18 +967,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 13.301176587148634
-    translation_error_left_mm: 41.55628668725667
-    rotation_error_right_deg: 1.7441095280940249
-    translation_error_right_mm: 4.644971645822062
+    rotation_error_left_deg: 14.377300413334664
+    translation_error_left_mm: 45.39669727605941
+    rotation_error_right_deg: 0.8482913664438684
+    translation_error_right_mm: 5.7412110472434685
   CI_003/S3/M3:
     status: "ok"
-    hard: "left view 3.07 deg / 8.0 mm"
-    mean_ref_to_model_mm: 4.277843537719551
-    mean_model_to_ref_mm: 31.19463567157363
-    hausdorff_ref_to_model_mm: 53.07769862065678
-    mean_model_to_ref_footprint_mm: 1.4273831019690641
-    fscore_5mm_pct: 71.27283620770201
+    hard: "left view 2.57 deg / 7.9 mm"
+    mean_ref_to_model_mm: 4.17940228314441
+    mean_model_to_ref_mm: 31.1359466525436
+    hausdorff_ref_to_model_mm: 52.88167801314036
+    mean_model_to_ref_footprint_mm: 1.3728572058779698
+    fscore_5mm_pct: 71.48759137843383
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -987,18 +986,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.0656703776079213
-    translation_error_left_mm: 7.99758487156099
-    rotation_error_right_deg: 0.8645521960452498
-    translation_error_right_mm: 4.904485185239354
+    rotation_error_left_deg: 2.5740008566815646
+    translation_error_left_mm: 7.893561584090118
+    rotation_error_right_deg: 0.9317361006541192
+    translation_error_right_mm: 5.513665225818073
   CI_003/S3/M4:
     status: "ok"
-    hard: "left view 3.85 deg / 11.6 mm"
-    mean_ref_to_model_mm: 4.2095526347214856
-    mean_model_to_ref_mm: 31.846672843517148
-    hausdorff_ref_to_model_mm: 52.22502689284968
-    mean_model_to_ref_footprint_mm: 1.9752180684598228
-    fscore_5mm_pct: 68.40257787892249
+    mean_ref_to_model_mm: 3.9420639926661662
+    mean_model_to_ref_mm: 31.21919381787907
+    hausdorff_ref_to_model_mm: 52.03308552080865
+    mean_model_to_ref_footprint_mm: 1.3613349051097292
+    fscore_5mm_pct: 72.92975779334563
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -1006,18 +1004,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.8487680468054193
-    translation_error_left_mm: 11.58279400932297
-    rotation_error_right_deg: 0.7964501118398603
-    translation_error_right_mm: 4.537526684906082
+    rotation_error_left_deg: 0.456289289485841
+    translation_error_left_mm: 5.341073708664288
+    rotation_error_right_deg: 0.9222445015143972
+    translation_error_right_mm: 5.082960950355097
   CI_003/S3/M5:
     status: "ok"
-    hard: "left view 3.08 deg / 8.0 mm"
-    mean_ref_to_model_mm: 4.280384315192474
-    mean_model_to_ref_mm: 31.194316925230524
-    hausdorff_ref_to_model_mm: 53.113448281836305
-    mean_model_to_ref_footprint_mm: 1.426129128359865
-    fscore_5mm_pct: 71.2699655283294
+    hard: "left view 2.57 deg / 7.9 mm"
+    mean_ref_to_model_mm: 4.176727542555899
+    mean_model_to_ref_mm: 31.13398309518582
+    hausdorff_ref_to_model_mm: 52.87433634726649
+    mean_model_to_ref_footprint_mm: 1.3707554680653407
+    fscore_5mm_pct: 71.5237543701812
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -1025,18 +1023,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.0762163373038804
-    translation_error_left_mm: 8.030055888752575
-    rotation_error_right_deg: 0.863268052200041
-    translation_error_right_mm: 4.904294892939783
+    rotation_error_left_deg: 2.5670031189033895
+    translation_error_left_mm: 7.887124583658317
+    rotation_error_right_deg: 0.928677956595556
+    translation_error_right_mm: 5.514079450001876
   CI_003/S4/M1:
     status: "ok"
-    hard: "left view 14.54 deg / 47.0 mm"
-    mean_ref_to_model_mm: 5.100428719667073
-    mean_model_to_ref_mm: 34.985426360547045
-    hausdorff_ref_to_model_mm: 49.97738591761282
-    mean_model_to_ref_footprint_mm: 2.9226410195498698
-    fscore_5mm_pct: 60.00743557438741
+    hard: "left view 14.69 deg / 48.2 mm"
+    mean_ref_to_model_mm: 5.273812222007263
+    mean_model_to_ref_mm: 35.18864617096661
+    hausdorff_ref_to_model_mm: 51.346828886410215
+    mean_model_to_ref_footprint_mm: 2.9236576008467954
+    fscore_5mm_pct: 59.798376906557
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -1044,18 +1042,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 14.536354727723896
-    translation_error_left_mm: 47.01310482263873
-    rotation_error_right_deg: 0.7380600432607761
-    translation_error_right_mm: 4.9833722403184755
+    rotation_error_left_deg: 14.693251463975715
+    translation_error_left_mm: 48.20470065915661
+    rotation_error_right_deg: 0.9462889292259111
+    translation_error_right_mm: 5.287814390057361
   CI_003/S4/M2:
     status: "ok"
-    hard: "left view 14.54 deg / 47.0 mm"
-    mean_ref_to_model_mm: 5.100534614354531
-    mean_model_to_ref_mm: 34.98642877122043
-    hausdorff_ref_to_model_mm: 49.963201016879594
-    mean_model_to_ref_footprint_mm: 2.92461541619326
-    fscore_5mm_pct: 60.00192172172226
+    hard: "left view 14.69 deg / 48.2 mm"
+    mean_ref_to_model_mm: 5.272422017237983
+    mean_model_to_ref_mm: 35.187297475351656
+    hausdorff_ref_to_model_mm: 51.31656799755032
+    mean_model_to_ref_footprint_mm: 2.9232715967390446
+    fscore_5mm_pct: 59.796389795865224
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -1063,18 +1061,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 14.537456149747088
-    translation_error_left_mm: 47.01555812254633
-    rotation_error_right_deg: 0.7431818222412409
-    translation_error_right_mm: 4.9869422440797315
+    rotation_error_left_deg: 14.69339075207174
+    translation_error_left_mm: 48.205255994877845
+    rotation_error_right_deg: 0.9474305879745463
+    translation_error_right_mm: 5.294695151563312
   CI_003/S4/M3:
     status: "ok"
-    hard: "left view 3.11 deg / 8.2 mm"
-    mean_ref_to_model_mm: 4.320509866663487
-    mean_model_to_ref_mm: 31.240001724365783
-    hausdorff_ref_to_model_mm: 53.11204996507037
-    mean_model_to_ref_footprint_mm: 1.5125929643652438
-    fscore_5mm_pct: 70.59738489808021
+    hard: "left view 2.46 deg / 7.7 mm"
+    mean_ref_to_model_mm: 4.185247750707109
+    mean_model_to_ref_mm: 31.198121017198343
+    hausdorff_ref_to_model_mm: 52.80310351721774
+    mean_model_to_ref_footprint_mm: 1.5034430358656539
+    fscore_5mm_pct: 71.07431683721471
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -1082,17 +1080,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.108906614025992
-    translation_error_left_mm: 8.158378554727184
-    rotation_error_right_deg: 1.1406525870462376
-    translation_error_right_mm: 4.93916168103585
+    rotation_error_left_deg: 2.4590450052434814
+    translation_error_left_mm: 7.731472533796547
+    rotation_error_right_deg: 1.2284340530541153
+    translation_error_right_mm: 5.625237926542006
   CI_003/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.9837019553836366
-    mean_model_to_ref_mm: 31.142465618183902
-    hausdorff_ref_to_model_mm: 51.94525478486895
-    mean_model_to_ref_footprint_mm: 1.3214433907145762
-    fscore_5mm_pct: 73.01571476830844
+    mean_ref_to_model_mm: 4.067947385139053
+    mean_model_to_ref_mm: 31.201887308710997
+    hausdorff_ref_to_model_mm: 53.20429943285376
+    mean_model_to_ref_footprint_mm: 1.378435538085938
+    fscore_5mm_pct: 71.98020822861831
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -1100,18 +1098,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.504972648973733
-    translation_error_left_mm: 4.69443842405838
-    rotation_error_right_deg: 1.045644921984813
-    translation_error_right_mm: 4.6189794966218525
+    rotation_error_left_deg: 0.8770983805829797
+    translation_error_left_mm: 5.531680856612778
+    rotation_error_right_deg: 1.4011907324056028
+    translation_error_right_mm: 4.875932935172237
   CI_003/S4/M5:
     status: "ok"
-    hard: "left view 3.14 deg / 8.2 mm"
-    mean_ref_to_model_mm: 4.325066798057838
-    mean_model_to_ref_mm: 31.243295752725647
-    hausdorff_ref_to_model_mm: 53.10880651436992
-    mean_model_to_ref_footprint_mm: 1.5166730133970079
-    fscore_5mm_pct: 70.56957719206915
+    hard: "left view 2.46 deg / 7.7 mm"
+    mean_ref_to_model_mm: 4.1844135946208665
+    mean_model_to_ref_mm: 31.197974203435813
+    hausdorff_ref_to_model_mm: 52.798492845464814
+    mean_model_to_ref_footprint_mm: 1.5028310648571666
+    fscore_5mm_pct: 71.08470263231328
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -1119,7 +1117,7 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.1420578458215993
-    translation_error_left_mm: 8.204787604903771
-    rotation_error_right_deg: 1.1406525565630117
-    translation_error_right_mm: 4.939159896645316
+    rotation_error_left_deg: 2.4572357490114203
+    translation_error_left_mm: 7.728556194561615
+    rotation_error_right_deg: 1.2282230737791744
+    translation_error_right_mm: 5.624368477254149
