@@ -1,5 +1,5 @@
 # Point-to-plane with Tukey's biweight: residuals beyond 4.685 x 1.4826 MAD weigh nothing.
-# Every 12th lateral point takes part (the core's default is every 6th), and the normals come
+# Every 16th lateral point takes part (the core's default is every 6th), and the normals come
 # from a PCA over each point's 5 x 5 pixel window instead of its 20 nearest neighbours: chosen on
 # thesis7 S1-S3 (README, "What tuning may look at").
 name: P2L_TUKEY
@@ -7,4 +7,4 @@ description: point-to-plane ICP with Tukey's biweight (scale from the MAD) on th
 residual: point_to_plane
 kernel: tukey
 solver: gauss_newton
-params: {kernel_scale_mm: 0, source_stride: 12, grid_normal_radius_px: 2}
+params: {kernel_scale_mm: 0, source_stride: 16, grid_normal_radius_px: 2}
