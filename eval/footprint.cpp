@@ -45,9 +45,15 @@ MeshFootprint& MeshFootprint::operator=(MeshFootprint&&) noexcept = default;
 
 bool MeshFootprint::on_boundary(const Eigen::Vector3d& surface_point) const {
   if (!samples_) return false;
+  // Whether any sample lies within the margin: a search bounded by it prunes at once where none
+  // does (most of the surface), where an unbounded nearest-sample query would not. The bound is
+  // the largest float not above margin^2, one ulp up because the search keeps only nearer points:
+  // the same test as `nearest sample's float squared distance <= margin^2`.
+  float limit = static_cast<float>(margin_ * margin_);
+  if (static_cast<double>(limit) > margin_ * margin_) limit = std::nextafter(limit, 0.0f);
   float sq = 0.0f;
-  samples_->nearest(surface_point.cast<float>(), sq);
-  return sq <= margin_ * margin_;
+  return samples_->nearest_within(surface_point.cast<float>(), std::nextafter(limit, INFINITY),
+                                  sq) != NearestNeighbors::npos;
 }
 
 }  // namespace tb::eval

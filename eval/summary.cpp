@@ -52,18 +52,33 @@ Summary summarize(std::vector<double> values) {
   Summary s;
   s.count = values.size();
   if (values.empty()) return s;
-  std::sort(values.begin(), values.end());
   s.mean = mean(values);
   s.std = sample_std(values);
   double sq = 0.0;
   for (const double v : values) sq += v * v;
   s.rms = std::sqrt(sq / static_cast<double>(values.size()));
-  s.min = values.front();
-  s.max = values.back();
-  s.median = percentile_sorted(values, 50.0);
-  s.p90 = percentile_sorted(values, 90.0);
-  s.p95 = percentile_sorted(values, 95.0);
-  s.p99 = percentile_sorted(values, 99.0);
+  const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+  s.min = *lo;
+  s.max = *hi;
+  // percentile_sorted's values without the sort (a model has ~1e5 distances): each percentile's
+  // two order statistics by selection, in increasing order, each selection over the part of the
+  // list at or above the previous one.
+  std::size_t from = 0;
+  const auto percentile = [&](double q) {
+    const double pos = q / 100.0 * static_cast<double>(values.size() - 1);
+    const auto k = static_cast<std::size_t>(std::floor(pos));
+    const auto first = values.begin() + static_cast<long>(from);
+    std::nth_element(first, values.begin() + static_cast<long>(k), values.end());
+    from = k;
+    const double at = values[k];
+    if (k + 1 >= values.size()) return at;
+    const double next = *std::min_element(values.begin() + static_cast<long>(k) + 1, values.end());
+    return at + (pos - static_cast<double>(k)) * (next - at);
+  };
+  s.median = percentile(50.0);
+  s.p90 = percentile(90.0);
+  s.p95 = percentile(95.0);
+  s.p99 = percentile(99.0);
   return s;
 }
 

@@ -20,7 +20,8 @@ struct Summary {
   double p99 = 0.0;
 };
 
-// Summary of `values` (copied and sorted). Empty input gives a zero Summary with count 0.
+// Summary of `values` (copied; the percentiles as percentile_sorted gives them, found by
+// selection). Empty input gives a zero Summary with count 0.
 Summary summarize(std::vector<double> values);
 
 // The q-th percentile (0..100) of ascending `sorted` values by linear interpolation between

@@ -1,3 +1,4 @@
+#include <CGAL/Simple_cartesian.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -128,6 +129,54 @@ TEST(Distances, BadInputIsAnError) {
   EXPECT_THROW(one_sided_distances(m.vertices, cloud(m), bad_limit, "x"), std::invalid_argument);
 }
 
+TEST(MeshDistance, ClosestPointsEqualABruteForceOverEveryTriangle) {
+  // A soup of random triangles (slivers and large ones among them) and queries on, near and far
+  // from it: the tree's nearest-box-first search must find the closest point that CGAL's own
+  // point-triangle distance finds over every triangle (an independent formula); the two agree
+  // to rounding (1e-9 mm on distances of up to ~1 m).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> coord(-100.0f, 100.0f), jitter(-8.0f, 8.0f);
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> faces;
+  for (int t = 0; t < 400; ++t) {
+    const Eigen::Vector3f a(coord(rng), coord(rng), coord(rng) + 900.0f);
+    const float scale = t % 4 == 0 ? 6.0f : 1.0f;  // some large triangles
+    const int i = static_cast<int>(vertices.size());
+    vertices.push_back(a);
+    vertices.push_back(a + scale * Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng)));
+    const Eigen::Vector3f b = vertices.back();
+    const Eigen::Vector3f c =
+        t % 7 == 0
+            ? Eigen::Vector3f(a + 0.5f * (b - a) + Eigen::Vector3f(0.0f, 0.0f, 1e-3f))  // a sliver
+            : Eigen::Vector3f(a + scale * Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng)));
+    vertices.push_back(c);
+    faces.emplace_back(i, i + 1, i + 2);
+  }
+  const MeshDistance mesh(vertices, faces);
+  using K = CGAL::Simple_cartesian<double>;
+  std::vector<K::Triangle_3> triangles;
+  const auto point = [](const Eigen::Vector3f& v) { return K::Point_3(v.x(), v.y(), v.z()); };
+  for (const auto& f : faces)
+    triangles.emplace_back(point(vertices[f[0]]), point(vertices[f[1]]), point(vertices[f[2]]));
+  std::uniform_real_distribution<double> far(-600.0, 600.0);
+  for (int k = 0; k < 600; ++k) {
+    Eigen::Vector3d q;
+    if (k % 3 == 0) {
+      q = Eigen::Vector3d(far(rng), far(rng), 900.0 + far(rng));  // mostly far outside
+    } else {                                                      // near a vertex of the soup
+      q = vertices[static_cast<std::size_t>(k) % vertices.size()].cast<double>() +
+          Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng));
+    }
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& t : triangles)
+      best = std::min(best, CGAL::squared_distance(K::Point_3(q.x(), q.y(), q.z()), t));
+    const double d = mesh.distance(q);
+    EXPECT_NEAR(d, std::sqrt(best), 1e-9) << k;
+    const Eigen::Vector3d c = mesh.closest_point(q);
+    EXPECT_NEAR((c - q).norm(), d, 1e-9) << k;
+  }
+}
+
 TEST(Footprint, PointsBeyondTheReferencesEdgeAreOutside) {
   // A 200 mm square: a point above its middle is inside; one beyond its edge has its closest
   // point on the edge; one within the 1 mm margin of the edge counts as on it.
@@ -140,6 +189,11 @@ TEST(Footprint, PointsBeyondTheReferencesEdgeAreOutside) {
   std::vector<char> inside;
   const OneSided d = one_sided_distances_to_mesh(q, mesh, footprint, inside, {}, "q");
   EXPECT_EQ(inside, (std::vector<char>{1, 0, 0, 1}));
+  // The margin is closed: a closest point exactly 1 mm from the edge is on it, 1.25 mm is not.
+  std::vector<char> at_margin;
+  one_sided_distances_to_mesh({{99.0f, 0.0f, 3.0f}, {98.75f, 0.0f, 3.0f}}, mesh, footprint,
+                              at_margin, {}, "q");
+  EXPECT_EQ(at_margin, (std::vector<char>{0, 1}));
   EXPECT_NEAR(d.distances[1], std::hypot(50.0, 5.0), 1e-9);  // distances are unchanged
   const Summary in = summarize_where(d.distances, inside);
   EXPECT_EQ(in.count, 2u);

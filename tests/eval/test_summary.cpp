@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "eval/summary.hpp"
 
@@ -45,6 +46,25 @@ TEST(Summary, PercentilesInterpolateLinearlyBetweenRanks) {
   EXPECT_DOUBLE_EQ(percentile_sorted({1, 2, 3, 4, 5}, 0), 1.0);
   EXPECT_DOUBLE_EQ(percentile_sorted({1, 2, 3, 4, 5}, 100), 5.0);
   EXPECT_THROW(percentile_sorted({}, 50), std::invalid_argument);
+}
+
+TEST(Summary, SelectedPercentilesEqualTheSortedListsWithTiesAndAnyLength) {
+  // summarize finds its order statistics by selection: on lists with repeated values and of
+  // every parity, each percentile, min and max must be exactly what the sorted list gives.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> value(0, 40);  // few distinct values: many ties
+  for (const std::size_t n : {1u, 2u, 3u, 10u, 11u, 100u, 1001u}) {
+    std::vector<double> v(n);
+    for (double& x : v) x = 0.25 * value(rng);
+    const Summary s = summarize(v);
+    std::sort(v.begin(), v.end());
+    EXPECT_EQ(s.min, v.front());
+    EXPECT_EQ(s.max, v.back());
+    EXPECT_EQ(s.median, percentile_sorted(v, 50.0)) << n;
+    EXPECT_EQ(s.p90, percentile_sorted(v, 90.0)) << n;
+    EXPECT_EQ(s.p95, percentile_sorted(v, 95.0)) << n;
+    EXPECT_EQ(s.p99, percentile_sorted(v, 99.0)) << n;
+  }
 }
 
 TEST(Summary, EmptyAndSingleValues) {
