@@ -25,40 +25,19 @@ std::vector<bool> statistical_outliers_keep(const ViewCloud& cloud, const Outlie
   OutlierStats st;
   double alpha = p.stddev_multiplier;
   const eval::NearestNeighbors tree(cloud.points);
-  if (p.mode == OutlierParams::Mode::Thesis) {
-    // mu and sigma of the mean distances to the k nearest neighbours (the point itself excluded,
-    // as PCL does), and the cloud's spread.
-    // mu and sigma are estimated on every `stride`-th point (at most ~12,000 of them), each
-    // against the whole cloud: the mapped threshold is then within about 1 % of mu + sigma of
-    // 0.05 s, at a fraction of the cost of a second full pass beside PCL's own.
-    const std::size_t stride = std::max<std::size_t>(1, n / 12000);
-    std::vector<double> d((n + stride - 1) / stride);
-#pragma omp parallel for schedule(dynamic, 64)
-    for (long j = 0; j < static_cast<long>(d.size()); ++j) {
-      const auto i = static_cast<std::size_t>(j) * stride;
-      const Eigen::Vector3f& q = cloud.points[i];
-      const auto idx = tree.knn(q, static_cast<std::size_t>(p.k) + 1);
-      double s = 0.0;
-      for (std::size_t m = 1; m < idx.size(); ++m) s += (cloud.points[idx[m]] - q).norm();
-      d[static_cast<std::size_t>(j)] = s / static_cast<double>(idx.size() - 1);
-    }
-    double sum = 0.0, sum2 = 0.0;
-    for (const double v : d) {
-      sum += v;
-      sum2 += v * v;
-    }
-    const auto m = static_cast<double>(d.size());
-    st.mean_knn_mm = sum / m;
-    st.std_knn_mm = m > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * st.mean_knn_mm) / (m - 1))) : 0.0;
-    const Eigen::Vector3f c = cloud.centroid();
-    double spread = 0.0;
-    for (const auto& q : cloud.points) spread += (q - c).squaredNorm();
-    st.spread_mm = std::sqrt(spread / static_cast<double>(n));
-    alpha = st.std_knn_mm > 0.0
-                ? (p.normalized_threshold * st.spread_mm - st.mean_knn_mm) / st.std_knn_mm
-                : 1e9;
-  }
-  st.alpha = alpha;
+  const bool thesis = p.mode == OutlierParams::Mode::Thesis;
+  // Thesis mode: mu and sigma of the mean distances to the k nearest neighbours (the point itself
+  // excluded, as PCL does) are estimated on every `stride`-th point (at most ~12,000 of them),
+  // each against the whole cloud: the mapped threshold is then within about 1 % of mu + sigma of
+  // 0.05 s. Those points' neighbours are the ones the filter's own pass below finds, so their
+  // distances are summed there, in double, from the same query.
+  const std::size_t stride = std::max<std::size_t>(1, n / 12000);
+  std::vector<double> sampled(thesis ? (n + stride - 1) / stride : 0);
+  const auto sample_mean = [&](const Eigen::Vector3f& q, const std::size_t* idx, std::size_t got) {
+    double s = 0.0;
+    for (std::size_t m = 1; m < got; ++m) s += (cloud.points[idx[m]] - q).norm();
+    return s / static_cast<double>(got - 1);
+  };
   // PCL's StatisticalOutlierRemoval (1.13, applyFilterIndices), step for step and with its
   // float/double mix, on the nanoflann tree: Debian's FLANN, behind PCL's tree, opens an OpenMP
   // region on every query (issue 17). Each point's mean distance to its k nearest others (the
@@ -75,8 +54,16 @@ std::vector<bool> statistical_outliers_keep(const ViewCloud& cloud, const Outlie
     for (long j = 0; j < static_cast<long>(n); ++j) {
       const auto i = static_cast<std::size_t>(j);
       const Eigen::Vector3f& q = cloud.points[i];
-      if (!q.allFinite()) continue;
+      const bool sample = thesis && i % stride == 0;
+      if (!q.allFinite()) {
+        if (sample) {
+          const std::size_t got = tree.knn(q, k1, idx.data(), d2.data());
+          sampled[i / stride] = sample_mean(q, idx.data(), got);
+        }
+        continue;
+      }
       const std::size_t got = tree.knn(q, k1, idx.data(), d2.data());
+      if (sample) sampled[i / stride] = sample_mean(q, idx.data(), got);
       if (got == 0) continue;
       double sum = 0.0;
       for (std::size_t m = 1; m < k1; ++m) sum += std::sqrt(d2[m]);
@@ -84,6 +71,24 @@ std::vector<bool> statistical_outliers_keep(const ViewCloud& cloud, const Outlie
       valid[i] = 1;
     }
   }
+  if (thesis) {
+    double sum = 0.0, sum2 = 0.0;
+    for (const double v : sampled) {
+      sum += v;
+      sum2 += v * v;
+    }
+    const auto m = static_cast<double>(sampled.size());
+    st.mean_knn_mm = sum / m;
+    st.std_knn_mm = m > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * st.mean_knn_mm) / (m - 1))) : 0.0;
+    const Eigen::Vector3f c = cloud.centroid();
+    double spread = 0.0;
+    for (const auto& q : cloud.points) spread += (q - c).squaredNorm();
+    st.spread_mm = std::sqrt(spread / static_cast<double>(n));
+    alpha = st.std_knn_mm > 0.0
+                ? (p.normalized_threshold * st.spread_mm - st.mean_knn_mm) / st.std_knn_mm
+                : 1e9;
+  }
+  st.alpha = alpha;
   double sum = 0.0, sq_sum = 0.0;
   for (const float d : mean_d) {
     sum += d;
