@@ -46,7 +46,8 @@ constexpr pose::LeftViewSide kLeftViewSides[] = {
 constexpr pose::PoseCriterion kCriteria[] = {pose::PoseCriterion::ClosestClass,
                                              pose::PoseCriterion::SilhouetteWidth};
 constexpr pose::FrontalRule kFrontalRules[] = {
-    pose::FrontalRule::Midpoint, pose::FrontalRule::Level, pose::FrontalRule::Symmetry};
+    pose::FrontalRule::Midpoint, pose::FrontalRule::Level, pose::FrontalRule::Symmetry,
+    pose::FrontalRule::LevelSlope};
 
 // The option values are the enums' to_string names.
 template <class E, std::size_t N>
@@ -82,13 +83,21 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
   auto at = [](const std::vector<double>& v, std::size_t i, int digits) {
     return i < v.size() ? reports::fixed(v[i], digits) : std::string();
   };
-  t.header = {"pair",           "depth_frame_id",
-              "color_frame_id", "area_px",
-              "smoothed_px",    "mean_px",
-              "centroid_x_px",  "selected",
-              "width_px_at_1m", "depth_slope_mm_per_px",
-              "curve_smoothed", "curve_level",
-              "smoothed_slope", "frontal_curve_smoothed"};
+  t.header = {"pair",
+              "depth_frame_id",
+              "color_frame_id",
+              "area_px",
+              "smoothed_px",
+              "mean_px",
+              "centroid_x_px",
+              "selected",
+              "width_px_at_1m",
+              "depth_slope_mm_per_px",
+              "curve_smoothed",
+              "curve_level",
+              "smoothed_slope",
+              "frontal_curve_smoothed",
+              "frontal_slope_smoothed"};
   for (std::size_t i = 0; i < r.pairing.pairs.size(); ++i) {
     const auto& p = r.pairing.pairs[i];
     std::string selected;
@@ -105,7 +114,7 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
                       selected, reports::fixed(r.measures[i].width_px_at_1m, 2),
                       reports::fixed(r.measures[i].depth_slope_mm_per_px, 4),
                       at(sel.smoothed, i, 2), reports::fixed(level, 2), at(sel.slope, i, 4),
-                      at(sel.frontal_smoothed, i, 2)});
+                      at(sel.frontal_smoothed, i, 2), at(sel.frontal_slope, i, 4)});
   }
   reports::write_csv(dir / (row.id + ".csv"), t);
   if (sel.area.empty()) return;
@@ -325,8 +334,9 @@ Runner add_poses_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0.01, 0.99));
   cmd->add_option("--frontal-rule", args->frontal_rule,
-                  "midpoint (the thesis), level (the midpoint of a higher level's crossings) or "
-                  "symmetry (the depth slope's sign change)")
+                  "midpoint (the thesis), level (the midpoint of a higher level's crossings), "
+                  "level_slope (between those crossings, where the depth slope is midway between "
+                  "its values at them) or symmetry (the depth slope's sign change)")
       ->capture_default_str()
       ->check(CLI::IsMember(option_names(kFrontalRules)));
   cmd->add_option("--frontal-level", args->pose.frontal_level,

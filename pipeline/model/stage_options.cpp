@@ -151,7 +151,7 @@ std::vector<Entry> make_table() {
   t.push_back(real("pose.lateral_level", TB_FIELD(pose.lateral_level)));
   t.push_back(choice("pose.frontal_rule", TB_FIELD(pose.frontal_rule),
                      std::vector{pose::FrontalRule::Midpoint, pose::FrontalRule::Level,
-                                 pose::FrontalRule::Symmetry},
+                                 pose::FrontalRule::Symmetry, pose::FrontalRule::LevelSlope},
                      [](pose::FrontalRule r) { return pose::to_string(r); }));
   t.push_back(real("pose.frontal_level", TB_FIELD(pose.frontal_level)));
   t.push_back(real("pose.frontal_sigma_frames", TB_FIELD(pose.frontal_sigma_frames)));

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -87,6 +88,8 @@ const char* to_string(FrontalRule rule) {
       return "level";
     case FrontalRule::Symmetry:
       return "symmetry";
+    case FrontalRule::LevelSlope:
+      return "level_slope";
   }
   return "unknown";
 }
@@ -240,6 +243,27 @@ std::vector<std::size_t> level_crossings(const std::vector<double>& v, double le
   return out;
 }
 
+// LevelSlope: the frame in [a, b] where `slope` is midway between slope[a] and slope[b], when it
+// is monotonic over [a, b] (nullopt otherwise); of two frames around the crossing the nearer,
+// and of several crossings (a flat stretch at the midway value) the one nearest `mid`.
+std::optional<std::size_t> slope_midway(const std::vector<double>& slope, std::size_t a,
+                                        std::size_t b, std::size_t mid) {
+  if (b <= a || slope[b] == slope[a]) return std::nullopt;
+  const double sign = slope[b] > slope[a] ? 1.0 : -1.0;
+  for (std::size_t i = a; i < b; ++i) {
+    if (sign * (slope[i + 1] - slope[i]) < 0.0) return std::nullopt;
+  }
+  const double level = 0.5 * (slope[a] + slope[b]);
+  std::optional<std::size_t> best;
+  const auto dist = [&](std::size_t k) { return k > mid ? k - mid : mid - k; };
+  for (std::size_t i = a; i < b; ++i) {
+    if ((slope[i] < level) == (slope[i + 1] < level)) continue;
+    const std::size_t at = std::abs(slope[i] - level) <= std::abs(slope[i + 1] - level) ? i : i + 1;
+    if (!best || dist(at) < dist(*best)) best = at;
+  }
+  return best;
+}
+
 std::string fmt_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.3g", v);
@@ -300,7 +324,8 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
   for (const auto& m : measures) slope.push_back(m.depth_slope_mm_per_px);
   s.slope = gaussian_smooth(slope, s.sigma_frames);
   std::size_t frontal = (s.crossings[0] + s.crossings[1] + 1) / 2;
-  if (p.frontal_rule == FrontalRule::Level && width) {
+  if ((p.frontal_rule == FrontalRule::Level || p.frontal_rule == FrontalRule::LevelSlope) &&
+      width) {
     s.frontal_sigma_frames = std::min(p.frontal_sigma_frames, s.sigma_frames);
     s.frontal_smoothed = s.frontal_sigma_frames == s.sigma_frames
                              ? s.smoothed
@@ -310,6 +335,11 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
     const std::vector<std::size_t> inner =
         level_crossings(s.frontal_smoothed, *flo + p.frontal_level * (*fhi - *flo));
     if (inner.size() >= 2) frontal = (inner.front() + inner.back() + 1) / 2;
+    if (inner.size() >= 2 && p.frontal_rule == FrontalRule::LevelSlope) {
+      s.frontal_slope = gaussian_smooth(slope, s.frontal_sigma_frames);
+      if (const auto at = slope_midway(s.frontal_slope, inner.front(), inner.back(), frontal))
+        frontal = *at;
+    }
   } else if (p.frontal_rule == FrontalRule::Symmetry) {
     const std::size_t mid = frontal;
     std::size_t best = n;

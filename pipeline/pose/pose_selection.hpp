@@ -37,11 +37,17 @@ const char* to_string(PoseCriterion criterion);
 // The frontal pose: midway (in frames) between the two lateral ones, as the thesis; Level:
 // midway between the first and last crossings of a higher level of the SilhouetteWidth curve
 // (`frontal_level`), which lie nearer the frontal pose, so that an uneven turn moves their
-// midpoint less (with the closest-class curve, Level is the midpoint); or Symmetry: the frame
-// between the lateral ones, nearest their midpoint, where the patient's smoothed depth slope across
-// the image changes sign (facing the camera, her depth is symmetric). Level and Symmetry fall back
-// to the midpoint when their curve has no such crossing.
-enum class FrontalRule { Midpoint, Level, Symmetry };
+// midpoint less (with the closest-class curve, Level is the midpoint); LevelSlope: Level's two
+// crossings lie at about the same yaw either side (the width is symmetric in yaw), and her depth
+// slope across the image grows with the yaw's sine, so the frame between them where the slope
+// (smoothed with the frontal sigma) is midway between its values at the two crossings is where
+// she faces the camera, however unevenly she turned in between; the slope's offset from her arms
+// cancels. It applies when that slope is monotonic between the crossings (elbows pulled back
+// make it turn), else Level's midpoint stands. Symmetry: the frame between the lateral ones,
+// nearest their midpoint, where the patient's smoothed depth slope across the image changes sign
+// (facing the camera, her depth is symmetric). Level, LevelSlope and Symmetry fall back to the
+// midpoint when their curve has no such crossing.
+enum class FrontalRule { Midpoint, Level, Symmetry, LevelSlope };
 const char* to_string(FrontalRule rule);
 
 struct PoseParams {
@@ -73,7 +79,8 @@ struct PoseParams {
   // with this sigma (at most the curve's own): the lateral poses' sigma, 10, widens and shifts
   // the frontal plateau of a short or uneven turn (chosen on thesis7 and dev draws, README).
   double frontal_sigma_frames = 5.0;
-  FrontalRule frontal_rule = FrontalRule::Level;
+  // LevelSlope: chosen on thesis7 and dev seeds 1-8 (README, "What tuning may look at").
+  FrontalRule frontal_rule = FrontalRule::LevelSlope;
   LeftViewSide left_view_side = LeftViewSide::DepthSlope;
   // The out-of-frame check fails a frontal frame where the patient's region reaches the left or
   // right image border on more than this share of her rows (a hand or an elbow at the border
@@ -129,8 +136,10 @@ struct PoseSelection {
   double mean = 0.0;                       // mean of the smoothed curve
   double level = 0.0;                      // the level whose crossings are the lateral poses
   double sigma_frames = 0.0;               // the smoothing used (adapted on short recordings)
-  // The frontal Level rule's curve and its sigma (empty and 0 with another rule).
+  // The frontal Level rule's curve and its sigma (empty and 0 with another rule), and with
+  // LevelSlope the depth slope smoothed with that sigma.
   std::vector<double> frontal_smoothed;
+  std::vector<double> frontal_slope;
   double frontal_sigma_frames = 0.0;
   PoseCriterion criterion = PoseCriterion::SilhouetteWidth;  // what `area` holds
   std::vector<double> slope;  // smoothed depth slope per frame (mm/px)

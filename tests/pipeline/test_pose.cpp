@@ -238,7 +238,9 @@ std::vector<FrameMeasure> width_turn(std::size_t n, std::vector<double>& yaw) {
 TEST(SelectPoses, TheSilhouetteWidthFindsThePosesWhateverTheArmsDo) {
   std::vector<double> yaw;
   const auto ms = width_turn(400, yaw);
-  const PoseSelection s = select_poses(ms, PoseParams{});
+  PoseParams level;
+  level.frontal_rule = FrontalRule::Level;
+  const PoseSelection s = select_poses(ms, level);
   ASSERT_TRUE(s.ok()) << s.message;
   // Level 0.72 of the range of sqrt(cos^2 + 0.36 sin^2): 0.6 + 0.72 * 0.4 = 0.888, at
   // sin^2 = (1 - 0.888^2) / 0.64, |yaw| = 36.1 deg; the smoothing moves it by a little.
@@ -264,6 +266,35 @@ TEST(SelectPoses, TheSilhouetteWidthFindsThePosesWhateverTheArmsDo) {
   EXPECT_LT(yaw[ms.size() - 1 - r.index[0]], 0.0);
 }
 
+// The same uneven turn with an offset on the depth slope (an arm held nearer on one side): Level's
+// crossings lie at |yaw| 21.6 deg, at frames 101 and 197, and their midpoint is at 5.4 deg;
+// the slope, 0.8 sin(yaw) + 0.3, is midway between its values there (0.3: the offset cancels) at
+// yaw 0, frame 133. Smoothed with sigma 5 across the change of speed at that frame, the pick
+// stays within a frame (0.68 deg) of it. A slope that is not monotonic between the crossings
+// leaves Level's pick.
+TEST(SelectPoses, LevelSlopeFindsTheFrontalPoseOfAnUnevenTurn) {
+  std::vector<double> yaw;
+  auto ms = width_turn(400, yaw);
+  for (auto& m : ms) m.depth_slope_mm_per_px += 0.3;
+  PoseParams p;
+  p.frontal_rule = FrontalRule::LevelSlope;
+  const PoseSelection s = select_poses(ms, p);
+  ASSERT_TRUE(s.ok()) << s.message;
+  EXPECT_NEAR(yaw[s.index[1]], 0.0, 0.7);
+  ASSERT_EQ(s.frontal_slope.size(), ms.size());
+  PoseParams level;
+  level.frontal_rule = FrontalRule::Level;
+  const std::size_t at_level = select_poses(ms, level).index[1];
+  EXPECT_NEAR(yaw[at_level], 5.4, 1.0);
+  // A bump that turns the slope back between the crossings (elbows pulled back do that).
+  for (std::size_t i = 0; i < ms.size(); ++i)
+    ms[i].depth_slope_mm_per_px += 0.4 * std::exp(-0.5 * std::pow((yaw[i] - 10.0) / 3.0, 2));
+  EXPECT_EQ(select_poses(ms, p).index[1], at_level);
+  // The lateral poses are Level's.
+  EXPECT_EQ(s.index[0], select_poses(ms, level).index[0]);
+  EXPECT_EQ(s.index[2], select_poses(ms, level).index[2]);
+}
+
 // A short uneven turn (70 frames, 2.6 deg a frame): the frontal level's crossings lie ~17 frames
 // apart, inside a sigma-10 kernel's +-30 frames, so that smoothing pulls their midpoint towards
 // the slow side. At the frontal rule's own sigma, 5, the pick is at 7.8 deg (frame 27); at the
@@ -271,13 +302,15 @@ TEST(SelectPoses, TheSilhouetteWidthFindsThePosesWhateverTheArmsDo) {
 TEST(SelectPoses, TheFrontalLevelHasItsOwnNarrowerSmoothing) {
   std::vector<double> yaw;
   const auto ms = width_turn(70, yaw);
-  const PoseSelection s = select_poses(ms, PoseParams{});
+  PoseParams level;
+  level.frontal_rule = FrontalRule::Level;
+  const PoseSelection s = select_poses(ms, level);
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_DOUBLE_EQ(s.sigma_frames, 10.0);
   EXPECT_DOUBLE_EQ(s.frontal_sigma_frames, 5.0);
   ASSERT_EQ(s.frontal_smoothed.size(), ms.size());
   EXPECT_NEAR(yaw[s.index[1]], 7.8, 1.3);  // within half a frame
-  PoseParams wide;
+  PoseParams wide = level;
   wide.frontal_sigma_frames = 50.0;  // at most the curve's own sigma
   const PoseSelection w = select_poses(ms, wide);
   EXPECT_DOUBLE_EQ(w.frontal_sigma_frames, 10.0);
