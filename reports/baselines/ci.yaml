@@ -5,8 +5,8 @@
 # a lateral view beyond 2 deg / 10 mm: kept on purpose, gated all the same.
 format: torsobench-baseline/1
 sweep: "ci"
-config_hash: "187139aa46cc4bee"
-git_revision: "ef84465"
+config_hash: "4e57a6af5dab132e"
+git_revision: "06e8abe"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -27,10 +27,10 @@ tolerances:
 cells:
   CI_001/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 2.8430351624143286
-    mean_model_to_ref_mm: 31.918397221493215
+    mean_ref_to_model_mm: 2.8430351624143264
+    mean_model_to_ref_mm: 31.918397221493827
     hausdorff_ref_to_model_mm: 48.0426023394031
-    mean_model_to_ref_footprint_mm: 1.4117345166524997
+    mean_model_to_ref_footprint_mm: 1.4117345166524933
     fscore_5mm_pct: 76.08646875318668
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -45,10 +45,10 @@ cells:
     translation_error_right_mm: 1.5890702906465073
   CI_001/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 2.841637986421779
-    mean_model_to_ref_mm: 31.92157416638334
+    mean_ref_to_model_mm: 2.8416379864217722
+    mean_model_to_ref_mm: 31.921574166383028
     hausdorff_ref_to_model_mm: 48.0426023394031
-    mean_model_to_ref_footprint_mm: 1.4146785151385286
+    mean_model_to_ref_footprint_mm: 1.4146785151385224
     fscore_5mm_pct: 76.08019429476263
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -63,10 +63,10 @@ cells:
     translation_error_right_mm: 1.5969702450542302
   CI_001/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 2.8857056175057614
-    mean_model_to_ref_mm: 31.8795830332459
+    mean_ref_to_model_mm: 2.8857056175057494
+    mean_model_to_ref_mm: 31.879583033245712
     hausdorff_ref_to_model_mm: 48.409430416220815
-    mean_model_to_ref_footprint_mm: 1.363451057910801
+    mean_model_to_ref_footprint_mm: 1.3634510579108094
     fscore_5mm_pct: 76.06002804509075
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -81,10 +81,10 @@ cells:
     translation_error_right_mm: 1.6897491772768112
   CI_001/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 2.896234197131212
-    mean_model_to_ref_mm: 31.964569557697654
+    mean_ref_to_model_mm: 2.8962341971312138
+    mean_model_to_ref_mm: 31.96456955769774
     hausdorff_ref_to_model_mm: 48.282510252664814
-    mean_model_to_ref_footprint_mm: 1.482498998586117
+    mean_model_to_ref_footprint_mm: 1.482498998586121
     fscore_5mm_pct: 75.7781557294685
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -99,10 +99,10 @@ cells:
     translation_error_right_mm: 1.7878445639879779
   CI_001/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 2.8856594942342584
-    mean_model_to_ref_mm: 31.87932594474546
+    mean_ref_to_model_mm: 2.885659494234353
+    mean_model_to_ref_mm: 31.879325944746284
     hausdorff_ref_to_model_mm: 48.409430416220815
-    mean_model_to_ref_footprint_mm: 1.3634778678075186
+    mean_model_to_ref_footprint_mm: 1.3634778678075097
     fscore_5mm_pct: 76.05898668780405
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -118,10 +118,10 @@ cells:
   CI_001/S2/M1:
     status: "ok"
     hard: "left view 3.31 deg / 4.3 mm; right view 4.92 deg / 8.8 mm"
-    mean_ref_to_model_mm: 4.249349298127171
-    mean_model_to_ref_mm: 30.31076722088269
+    mean_ref_to_model_mm: 4.249349298127218
+    mean_model_to_ref_mm: 30.31076722088249
     hausdorff_ref_to_model_mm: 49.77329945599448
-    mean_model_to_ref_footprint_mm: 2.525172343455634
+    mean_model_to_ref_footprint_mm: 2.5251723434556124
     fscore_5mm_pct: 65.85700122298144
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -137,8 +137,8 @@ cells:
   CI_001/S2/M2:
     status: "ok"
     hard: "left view 3.33 deg / 4.3 mm; right view 4.89 deg / 8.8 mm"
-    mean_ref_to_model_mm: 4.247812303919235
-    mean_model_to_ref_mm: 30.309145690333494
+    mean_ref_to_model_mm: 4.247812303919269
+    mean_model_to_ref_mm: 30.309145690334052
     hausdorff_ref_to_model_mm: 49.759017724104616
     mean_model_to_ref_footprint_mm: 2.5244188263268073
     fscore_5mm_pct: 65.84813128252654
@@ -155,10 +155,10 @@ cells:
     translation_error_right_mm: 8.822105517432929
   CI_001/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.832345963153875
-    mean_model_to_ref_mm: 29.971744911025628
+    mean_ref_to_model_mm: 3.832345963153874
+    mean_model_to_ref_mm: 29.971744911025308
     hausdorff_ref_to_model_mm: 54.26304755422221
-    mean_model_to_ref_footprint_mm: 2.0841139651578726
+    mean_model_to_ref_footprint_mm: 2.0841139651578486
     fscore_5mm_pct: 69.31325915766453
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -173,10 +173,10 @@ cells:
     translation_error_right_mm: 3.2566881932327436
   CI_001/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8490350914351517
-    mean_model_to_ref_mm: 30.137496435720678
+    mean_ref_to_model_mm: 3.8490350914351352
+    mean_model_to_ref_mm: 30.137496435720355
     hausdorff_ref_to_model_mm: 54.47704266605155
-    mean_model_to_ref_footprint_mm: 2.348695241963697
+    mean_model_to_ref_footprint_mm: 2.3486952419637155
     fscore_5mm_pct: 67.36033724644479
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -191,10 +191,10 @@ cells:
     translation_error_right_mm: 3.302598261110802
   CI_001/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8340616396807587
-    mean_model_to_ref_mm: 29.97044911188173
+    mean_ref_to_model_mm: 3.8340616396807863
+    mean_model_to_ref_mm: 29.97044911188203
     hausdorff_ref_to_model_mm: 54.25542602343384
-    mean_model_to_ref_footprint_mm: 2.0806319652284477
+    mean_model_to_ref_footprint_mm: 2.0806319652284713
     fscore_5mm_pct: 69.33382161560559
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -210,10 +210,10 @@ cells:
   CI_001/S3/M1:
     status: "ok"
     hard: "left view 2.52 deg / 3.8 mm"
-    mean_ref_to_model_mm: 3.972821504868869
-    mean_model_to_ref_mm: 29.884864927854213
+    mean_ref_to_model_mm: 3.9728215048688504
+    mean_model_to_ref_mm: 29.88486492785443
     hausdorff_ref_to_model_mm: 54.29747315740316
-    mean_model_to_ref_footprint_mm: 1.9545822212850787
+    mean_model_to_ref_footprint_mm: 1.9545822212850918
     fscore_5mm_pct: 69.72257667169825
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -229,10 +229,10 @@ cells:
   CI_001/S3/M2:
     status: "ok"
     hard: "left view 2.53 deg / 3.8 mm"
-    mean_ref_to_model_mm: 3.976296525864433
-    mean_model_to_ref_mm: 29.88533741770163
+    mean_ref_to_model_mm: 3.9762965258644503
+    mean_model_to_ref_mm: 29.885337417701756
     hausdorff_ref_to_model_mm: 54.30316712590184
-    mean_model_to_ref_footprint_mm: 1.953856740686737
+    mean_model_to_ref_footprint_mm: 1.9538567406867515
     fscore_5mm_pct: 69.72271405458702
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -247,10 +247,10 @@ cells:
     translation_error_right_mm: 3.1472989411611274
   CI_001/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.8390630049837595
-    mean_model_to_ref_mm: 29.909227274981088
+    mean_ref_to_model_mm: 3.839063004983763
+    mean_model_to_ref_mm: 29.909227274980516
     hausdorff_ref_to_model_mm: 54.507521444138796
-    mean_model_to_ref_footprint_mm: 1.9871912802456815
+    mean_model_to_ref_footprint_mm: 1.987191280245707
     fscore_5mm_pct: 70.22707337741035
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -265,10 +265,10 @@ cells:
     translation_error_right_mm: 3.200529329041474
   CI_001/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8814864446144073
-    mean_model_to_ref_mm: 30.014219798634254
+    mean_ref_to_model_mm: 3.8814864446143984
+    mean_model_to_ref_mm: 30.014219798634162
     hausdorff_ref_to_model_mm: 54.63999394049702
-    mean_model_to_ref_footprint_mm: 2.095104445056421
+    mean_model_to_ref_footprint_mm: 2.0951044450564256
     fscore_5mm_pct: 69.07347308413551
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -283,10 +283,10 @@ cells:
     translation_error_right_mm: 3.3545178666265585
   CI_001/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.83886247456937
-    mean_model_to_ref_mm: 29.907750421682792
+    mean_ref_to_model_mm: 3.8388624745693565
+    mean_model_to_ref_mm: 29.90775042168267
     hausdorff_ref_to_model_mm: 54.49969785475929
-    mean_model_to_ref_footprint_mm: 1.9854627314749524
+    mean_model_to_ref_footprint_mm: 1.9854627314749547
     fscore_5mm_pct: 70.24746876774067
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -301,10 +301,10 @@ cells:
     translation_error_right_mm: 3.199943023506839
   CI_001/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.8123140664639243
-    mean_model_to_ref_mm: 29.903709843216113
+    mean_ref_to_model_mm: 3.8123140664639363
+    mean_model_to_ref_mm: 29.903709843216213
     hausdorff_ref_to_model_mm: 54.26509646027504
-    mean_model_to_ref_footprint_mm: 1.9796108460811124
+    mean_model_to_ref_footprint_mm: 1.9796108460811364
     fscore_5mm_pct: 70.1432454997924
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -319,10 +319,10 @@ cells:
     translation_error_right_mm: 3.1593942588435047
   CI_001/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.8123179802607536
-    mean_model_to_ref_mm: 29.90369990001356
+    mean_ref_to_model_mm: 3.8123179802607687
+    mean_model_to_ref_mm: 29.90369990001367
     hausdorff_ref_to_model_mm: 54.26510675761307
-    mean_model_to_ref_footprint_mm: 1.9795916796075133
+    mean_model_to_ref_footprint_mm: 1.9795916796074982
     fscore_5mm_pct: 70.1432454997924
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -337,10 +337,10 @@ cells:
     translation_error_right_mm: 3.1594053260829615
   CI_001/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.836062380898707
-    mean_model_to_ref_mm: 29.900533827388244
+    mean_ref_to_model_mm: 3.8360623808986904
+    mean_model_to_ref_mm: 29.900533827387985
     hausdorff_ref_to_model_mm: 54.52510441193446
-    mean_model_to_ref_footprint_mm: 1.9843674626582302
+    mean_model_to_ref_footprint_mm: 1.9843674626582428
     fscore_5mm_pct: 70.30179776602597
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -355,10 +355,10 @@ cells:
     translation_error_right_mm: 3.2128999587701235
   CI_001/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8859620300233755
-    mean_model_to_ref_mm: 30.048240227806055
+    mean_ref_to_model_mm: 3.8859620300233977
+    mean_model_to_ref_mm: 30.048240227805998
     hausdorff_ref_to_model_mm: 54.761621457964914
-    mean_model_to_ref_footprint_mm: 2.1238124718013607
+    mean_model_to_ref_footprint_mm: 2.123812471801357
     fscore_5mm_pct: 68.79631999659624
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -373,10 +373,10 @@ cells:
     translation_error_right_mm: 3.3819259416636744
   CI_001/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.836025695688084
-    mean_model_to_ref_mm: 29.89994962535257
+    mean_ref_to_model_mm: 3.8360256956880243
+    mean_model_to_ref_mm: 29.89994962535199
     hausdorff_ref_to_model_mm: 54.525044464387214
-    mean_model_to_ref_footprint_mm: 1.9832393840138083
+    mean_model_to_ref_footprint_mm: 1.9832393840137814
     fscore_5mm_pct: 70.3097330754988
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
@@ -391,10 +391,10 @@ cells:
     translation_error_right_mm: 3.212900188444253
   CI_002/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.026364572802325
-    mean_model_to_ref_mm: 36.92511692713667
+    mean_ref_to_model_mm: 3.0263645728023643
+    mean_model_to_ref_mm: 36.92511692713635
     hausdorff_ref_to_model_mm: 48.56901340437989
-    mean_model_to_ref_footprint_mm: 1.1042724650085987
+    mean_model_to_ref_footprint_mm: 1.1042724650086218
     fscore_5mm_pct: 74.3296530996818
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -409,10 +409,10 @@ cells:
     translation_error_right_mm: 0.8081435813606676
   CI_002/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.026372839470346
-    mean_model_to_ref_mm: 36.925116700092914
+    mean_ref_to_model_mm: 3.026372839470355
+    mean_model_to_ref_mm: 36.92511670009305
     hausdorff_ref_to_model_mm: 48.56914552811639
-    mean_model_to_ref_footprint_mm: 1.104285891329966
+    mean_model_to_ref_footprint_mm: 1.104285891329975
     fscore_5mm_pct: 74.3296530996818
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -427,10 +427,10 @@ cells:
     translation_error_right_mm: 0.8081235489066501
   CI_002/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.0560919831502886
-    mean_model_to_ref_mm: 36.931654892819815
+    mean_ref_to_model_mm: 3.056091983150271
+    mean_model_to_ref_mm: 36.93165489281981
     hausdorff_ref_to_model_mm: 48.65895778828179
-    mean_model_to_ref_footprint_mm: 1.0661686324315507
+    mean_model_to_ref_footprint_mm: 1.066168632431561
     fscore_5mm_pct: 74.25679610887401
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -445,10 +445,10 @@ cells:
     translation_error_right_mm: 0.21600984097043613
   CI_002/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.058104519648458
-    mean_model_to_ref_mm: 36.92222944146413
+    mean_ref_to_model_mm: 3.058104519648535
+    mean_model_to_ref_mm: 36.922229441464204
     hausdorff_ref_to_model_mm: 48.626678582018926
-    mean_model_to_ref_footprint_mm: 1.0838234327733192
+    mean_model_to_ref_footprint_mm: 1.0838234327733198
     fscore_5mm_pct: 74.27140650801478
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -463,10 +463,10 @@ cells:
     translation_error_right_mm: 0.8527987532032495
   CI_002/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.0558744231795556
-    mean_model_to_ref_mm: 36.93225463479625
+    mean_ref_to_model_mm: 3.0558744231795054
+    mean_model_to_ref_mm: 36.93225463479689
     hausdorff_ref_to_model_mm: 48.65301740659843
-    mean_model_to_ref_footprint_mm: 1.0672437187738892
+    mean_model_to_ref_footprint_mm: 1.067243718773893
     fscore_5mm_pct: 74.25756673828333
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -481,10 +481,10 @@ cells:
     translation_error_right_mm: 0.2132902703183127
   CI_002/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.022968620100161
-    mean_model_to_ref_mm: 34.71969495668125
+    mean_ref_to_model_mm: 4.022968620100076
+    mean_model_to_ref_mm: 34.7196949566812
     hausdorff_ref_to_model_mm: 55.4850784562724
-    mean_model_to_ref_footprint_mm: 0.9164848111405617
+    mean_model_to_ref_footprint_mm: 0.9164848111405504
     fscore_5mm_pct: 72.70706937345635
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -499,10 +499,10 @@ cells:
     translation_error_right_mm: 1.3531298760211345
   CI_002/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.042697391255364
-    mean_model_to_ref_mm: 34.726591740816524
+    mean_ref_to_model_mm: 4.042697391255384
+    mean_model_to_ref_mm: 34.72659174081657
     hausdorff_ref_to_model_mm: 55.56982952371868
-    mean_model_to_ref_footprint_mm: 0.9325576212829443
+    mean_model_to_ref_footprint_mm: 0.9325576212829804
     fscore_5mm_pct: 72.44401545740612
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -517,10 +517,10 @@ cells:
     translation_error_right_mm: 1.317442231102243
   CI_002/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.8993089886444317
-    mean_model_to_ref_mm: 34.667355570086094
+    mean_ref_to_model_mm: 3.8993089886443784
+    mean_model_to_ref_mm: 34.66735557008613
     hausdorff_ref_to_model_mm: 56.064306485006924
-    mean_model_to_ref_footprint_mm: 0.7792003222294352
+    mean_model_to_ref_footprint_mm: 0.7792003222294345
     fscore_5mm_pct: 73.67644251782792
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -535,10 +535,10 @@ cells:
     translation_error_right_mm: 1.1843458491802306
   CI_002/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.887909407044091
-    mean_model_to_ref_mm: 34.67329377259595
+    mean_ref_to_model_mm: 3.8879094070440563
+    mean_model_to_ref_mm: 34.67329377259582
     hausdorff_ref_to_model_mm: 55.85251935494394
-    mean_model_to_ref_footprint_mm: 0.8545967819234366
+    mean_model_to_ref_footprint_mm: 0.8545967819234372
     fscore_5mm_pct: 73.81555489720749
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -553,10 +553,10 @@ cells:
     translation_error_right_mm: 1.2182048197962632
   CI_002/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.9008331832576606
-    mean_model_to_ref_mm: 34.672429458809674
+    mean_ref_to_model_mm: 3.90083318325759
+    mean_model_to_ref_mm: 34.67242945881045
     hausdorff_ref_to_model_mm: 56.0713762648694
-    mean_model_to_ref_footprint_mm: 0.7849880624008049
+    mean_model_to_ref_footprint_mm: 0.7849880624008075
     fscore_5mm_pct: 73.67896398354263
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -571,10 +571,10 @@ cells:
     translation_error_right_mm: 1.1810566916733658
   CI_002/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.871186411205842
-    mean_model_to_ref_mm: 34.667280759356686
+    mean_ref_to_model_mm: 3.871186411205767
+    mean_model_to_ref_mm: 34.66728075935743
     hausdorff_ref_to_model_mm: 55.91718888054562
-    mean_model_to_ref_footprint_mm: 0.7146936793009896
+    mean_model_to_ref_footprint_mm: 0.7146936793009877
     fscore_5mm_pct: 73.66165895095091
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -589,10 +589,10 @@ cells:
     translation_error_right_mm: 1.243961910807609
   CI_002/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.870246174610242
-    mean_model_to_ref_mm: 34.66570411380833
+    mean_ref_to_model_mm: 3.870246174610165
+    mean_model_to_ref_mm: 34.665704113807855
     hausdorff_ref_to_model_mm: 55.918253480830245
-    mean_model_to_ref_footprint_mm: 0.7134446650387565
+    mean_model_to_ref_footprint_mm: 0.7134446650387591
     fscore_5mm_pct: 73.66235755522112
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -607,10 +607,10 @@ cells:
     translation_error_right_mm: 1.2436969678976495
   CI_002/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.9152272282651803
-    mean_model_to_ref_mm: 34.72573043507802
+    mean_ref_to_model_mm: 3.915227228265086
+    mean_model_to_ref_mm: 34.72573043507909
     hausdorff_ref_to_model_mm: 56.141564457666355
-    mean_model_to_ref_footprint_mm: 0.7757005145235916
+    mean_model_to_ref_footprint_mm: 0.7757005145235797
     fscore_5mm_pct: 73.66155280501732
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -625,10 +625,10 @@ cells:
     translation_error_right_mm: 1.200628442700658
   CI_002/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.864156101042532
-    mean_model_to_ref_mm: 34.66493681023857
+    mean_ref_to_model_mm: 3.8641561010425005
+    mean_model_to_ref_mm: 34.664936810238196
     hausdorff_ref_to_model_mm: 56.06279932976132
-    mean_model_to_ref_footprint_mm: 0.763540547758236
+    mean_model_to_ref_footprint_mm: 0.7635405477582451
     fscore_5mm_pct: 73.73110381461034
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -643,10 +643,10 @@ cells:
     translation_error_right_mm: 1.186681069513356
   CI_002/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.915348294409405
-    mean_model_to_ref_mm: 34.72585971235425
+    mean_ref_to_model_mm: 3.9153482944094042
+    mean_model_to_ref_mm: 34.72585971235457
     hausdorff_ref_to_model_mm: 56.14174464853854
-    mean_model_to_ref_footprint_mm: 0.7758362982303408
+    mean_model_to_ref_footprint_mm: 0.7758362982303398
     fscore_5mm_pct: 73.66112722059633
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -661,10 +661,10 @@ cells:
     translation_error_right_mm: 1.2003262703732605
   CI_002/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.9701088704517438
-    mean_model_to_ref_mm: 34.76830138890172
+    mean_ref_to_model_mm: 3.970108870451688
+    mean_model_to_ref_mm: 34.76830138890204
     hausdorff_ref_to_model_mm: 55.91786120611302
-    mean_model_to_ref_footprint_mm: 0.8596806943634168
+    mean_model_to_ref_footprint_mm: 0.85968069436342
     fscore_5mm_pct: 73.66209082600206
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -679,10 +679,10 @@ cells:
     translation_error_right_mm: 1.231535071927984
   CI_002/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.969870790610484
-    mean_model_to_ref_mm: 34.76799023364253
+    mean_ref_to_model_mm: 3.9698707906104356
+    mean_model_to_ref_mm: 34.76799023364209
     hausdorff_ref_to_model_mm: 55.915475838759626
-    mean_model_to_ref_footprint_mm: 0.8594249669021914
+    mean_model_to_ref_footprint_mm: 0.8594249669021891
     fscore_5mm_pct: 73.66276303336977
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -697,10 +697,10 @@ cells:
     translation_error_right_mm: 1.2315194781292784
   CI_002/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.9201438314561834
-    mean_model_to_ref_mm: 34.712817772646915
+    mean_ref_to_model_mm: 3.9201438314561394
+    mean_model_to_ref_mm: 34.71281777264696
     hausdorff_ref_to_model_mm: 56.1532839383658
-    mean_model_to_ref_footprint_mm: 0.7722250051726636
+    mean_model_to_ref_footprint_mm: 0.7722250051726596
     fscore_5mm_pct: 73.66972166303329
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -715,10 +715,10 @@ cells:
     translation_error_right_mm: 1.1602903410545085
   CI_002/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8707911939142257
-    mean_model_to_ref_mm: 34.65718232726817
+    mean_ref_to_model_mm: 3.8707911939141186
+    mean_model_to_ref_mm: 34.657182327267826
     hausdorff_ref_to_model_mm: 56.050223869262
-    mean_model_to_ref_footprint_mm: 0.7535384048495379
+    mean_model_to_ref_footprint_mm: 0.7535384048495255
     fscore_5mm_pct: 73.72659239086617
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -733,10 +733,10 @@ cells:
     translation_error_right_mm: 1.1628150077841228
   CI_002/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.920374920997053
-    mean_model_to_ref_mm: 34.71339535191964
+    mean_ref_to_model_mm: 3.9203749209970082
+    mean_model_to_ref_mm: 34.71339535191975
     hausdorff_ref_to_model_mm: 56.15471300127835
-    mean_model_to_ref_footprint_mm: 0.7724682044290728
+    mean_model_to_ref_footprint_mm: 0.7724682044290748
     fscore_5mm_pct: 73.66963394529812
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
@@ -752,10 +752,10 @@ cells:
   CI_003/S1/M1:
     status: "ok"
     hard: "left view 2.75 deg / 7.7 mm"
-    mean_ref_to_model_mm: 3.3610885963689325
-    mean_model_to_ref_mm: 34.316010213563786
+    mean_ref_to_model_mm: 3.361088596368914
+    mean_model_to_ref_mm: 34.31601021356419
     hausdorff_ref_to_model_mm: 48.40632909400272
-    mean_model_to_ref_footprint_mm: 2.1604019823574987
+    mean_model_to_ref_footprint_mm: 2.160401982357505
     fscore_5mm_pct: 69.35988848910436
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -771,10 +771,10 @@ cells:
   CI_003/S1/M2:
     status: "ok"
     hard: "left view 2.76 deg / 7.7 mm"
-    mean_ref_to_model_mm: 3.373119105868568
-    mean_model_to_ref_mm: 34.33478815065092
+    mean_ref_to_model_mm: 3.3731191058685575
+    mean_model_to_ref_mm: 34.33478815065073
     hausdorff_ref_to_model_mm: 48.42012271428655
-    mean_model_to_ref_footprint_mm: 2.1840124372505594
+    mean_model_to_ref_footprint_mm: 2.184012437250544
     fscore_5mm_pct: 69.04555951651824
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -789,10 +789,10 @@ cells:
     translation_error_right_mm: 4.063198060287971
   CI_003/S1/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.181445875929708
-    mean_model_to_ref_mm: 33.58087376391484
+    mean_ref_to_model_mm: 3.181445875929754
+    mean_model_to_ref_mm: 33.5808737639153
     hausdorff_ref_to_model_mm: 50.50626566518727
-    mean_model_to_ref_footprint_mm: 1.4767208318844856
+    mean_model_to_ref_footprint_mm: 1.4767208318844676
     fscore_5mm_pct: 73.5682317469897
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -807,10 +807,10 @@ cells:
     translation_error_right_mm: 4.242526362565629
   CI_003/S1/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.24865874900649
-    mean_model_to_ref_mm: 33.73080314403839
+    mean_ref_to_model_mm: 3.2486587490064918
+    mean_model_to_ref_mm: 33.730803144037885
     hausdorff_ref_to_model_mm: 51.40102227365663
-    mean_model_to_ref_footprint_mm: 1.6857347771886073
+    mean_model_to_ref_footprint_mm: 1.6857347771886098
     fscore_5mm_pct: 72.62243280362115
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -825,10 +825,10 @@ cells:
     translation_error_right_mm: 4.20579376211602
   CI_003/S1/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.1828409186845503
-    mean_model_to_ref_mm: 33.58112050447398
+    mean_ref_to_model_mm: 3.182840918684594
+    mean_model_to_ref_mm: 33.58112050447428
     hausdorff_ref_to_model_mm: 50.54881169781813
-    mean_model_to_ref_footprint_mm: 1.4764690654172696
+    mean_model_to_ref_footprint_mm: 1.476469065417273
     fscore_5mm_pct: 73.57291798545653
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -844,10 +844,10 @@ cells:
   CI_003/S2/M1:
     status: "ok"
     hard: "left view 17.45 deg / 58.0 mm"
-    mean_ref_to_model_mm: 6.1921081833158915
-    mean_model_to_ref_mm: 37.6508309839158
+    mean_ref_to_model_mm: 6.1921081833159395
+    mean_model_to_ref_mm: 37.650830983915704
     hausdorff_ref_to_model_mm: 78.10744190660857
-    mean_model_to_ref_footprint_mm: 2.7381692809348097
+    mean_model_to_ref_footprint_mm: 2.738169280934841
     fscore_5mm_pct: 59.94269627360495
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -863,10 +863,10 @@ cells:
   CI_003/S2/M2:
     status: "ok"
     hard: "left view 17.34 deg / 57.6 mm"
-    mean_ref_to_model_mm: 6.191589376042723
-    mean_model_to_ref_mm: 37.61688871623476
+    mean_ref_to_model_mm: 6.191589376042668
+    mean_model_to_ref_mm: 37.61688871623504
     hausdorff_ref_to_model_mm: 78.18664268573424
-    mean_model_to_ref_footprint_mm: 2.7328657172301836
+    mean_model_to_ref_footprint_mm: 2.7328657172301676
     fscore_5mm_pct: 59.9893516342832
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -881,10 +881,10 @@ cells:
     translation_error_right_mm: 5.538854404986627
   CI_003/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 4.077107645704424
-    mean_model_to_ref_mm: 31.028321096015116
+    mean_ref_to_model_mm: 4.077107645704368
+    mean_model_to_ref_mm: 31.028321096015866
     hausdorff_ref_to_model_mm: 52.85068922017644
-    mean_model_to_ref_footprint_mm: 1.3443506780684822
+    mean_model_to_ref_footprint_mm: 1.3443506780684715
     fscore_5mm_pct: 71.75999983732258
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -899,10 +899,10 @@ cells:
     translation_error_right_mm: 5.426292133919148
   CI_003/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 4.026564192875191
-    mean_model_to_ref_mm: 31.61982173356814
+    mean_ref_to_model_mm: 4.026564192875164
+    mean_model_to_ref_mm: 31.61982173356823
     hausdorff_ref_to_model_mm: 55.23705627258024
-    mean_model_to_ref_footprint_mm: 1.9881553365510878
+    mean_model_to_ref_footprint_mm: 1.9881553365510856
     fscore_5mm_pct: 69.93455624123995
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -917,10 +917,10 @@ cells:
     translation_error_right_mm: 5.462778711285118
   CI_003/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 4.091648637230015
-    mean_model_to_ref_mm: 31.04239649105881
+    mean_ref_to_model_mm: 4.091648637229999
+    mean_model_to_ref_mm: 31.04239649105863
     hausdorff_ref_to_model_mm: 52.9585959924385
-    mean_model_to_ref_footprint_mm: 1.362627688863523
+    mean_model_to_ref_footprint_mm: 1.3626276888635334
     fscore_5mm_pct: 71.73361483874315
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -936,10 +936,10 @@ cells:
   CI_003/S3/M1:
     status: "ok"
     hard: "left view 14.38 deg / 45.4 mm"
-    mean_ref_to_model_mm: 5.191451512656423
-    mean_model_to_ref_mm: 35.22594685046619
+    mean_ref_to_model_mm: 5.191451512656361
+    mean_model_to_ref_mm: 35.22594685046612
     hausdorff_ref_to_model_mm: 49.33804609192448
-    mean_model_to_ref_footprint_mm: 2.8724241695768273
+    mean_model_to_ref_footprint_mm: 2.872424169576826
     fscore_5mm_pct: 59.676270048449204
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -955,10 +955,10 @@ cells:
   CI_003/S3/M2:
     status: "ok"
     hard: "left view 14.38 deg / 45.4 mm"
-    mean_ref_to_model_mm: 5.189630028734173
-    mean_model_to_ref_mm: 35.22295306999307
+    mean_ref_to_model_mm: 5.189630028734129
+    mean_model_to_ref_mm: 35.22295306999379
     hausdorff_ref_to_model_mm: 49.338140445625925
-    mean_model_to_ref_footprint_mm: 2.872199115350369
+    mean_model_to_ref_footprint_mm: 2.872199115350385
     fscore_5mm_pct: 59.67781527227303
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -974,10 +974,10 @@ cells:
   CI_003/S3/M3:
     status: "ok"
     hard: "left view 2.57 deg / 7.9 mm"
-    mean_ref_to_model_mm: 4.17940228314441
-    mean_model_to_ref_mm: 31.1359466525436
+    mean_ref_to_model_mm: 4.1794022831444035
+    mean_model_to_ref_mm: 31.135946652543907
     hausdorff_ref_to_model_mm: 52.88167801314036
-    mean_model_to_ref_footprint_mm: 1.3728572058779698
+    mean_model_to_ref_footprint_mm: 1.372857205877954
     fscore_5mm_pct: 71.48759137843383
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -992,10 +992,10 @@ cells:
     translation_error_right_mm: 5.513665225818073
   CI_003/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.9420639926661662
-    mean_model_to_ref_mm: 31.21919381787907
+    mean_ref_to_model_mm: 3.9420639926661414
+    mean_model_to_ref_mm: 31.219193817878985
     hausdorff_ref_to_model_mm: 52.03308552080865
-    mean_model_to_ref_footprint_mm: 1.3613349051097292
+    mean_model_to_ref_footprint_mm: 1.361334905109728
     fscore_5mm_pct: 72.92975779334563
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -1011,10 +1011,10 @@ cells:
   CI_003/S3/M5:
     status: "ok"
     hard: "left view 2.57 deg / 7.9 mm"
-    mean_ref_to_model_mm: 4.176727542555899
-    mean_model_to_ref_mm: 31.13398309518582
+    mean_ref_to_model_mm: 4.176727542555926
+    mean_model_to_ref_mm: 31.13398309518607
     hausdorff_ref_to_model_mm: 52.87433634726649
-    mean_model_to_ref_footprint_mm: 1.3707554680653407
+    mean_model_to_ref_footprint_mm: 1.3707554680653606
     fscore_5mm_pct: 71.5237543701812
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -1030,10 +1030,10 @@ cells:
   CI_003/S4/M1:
     status: "ok"
     hard: "left view 14.69 deg / 48.2 mm"
-    mean_ref_to_model_mm: 5.273812222007263
-    mean_model_to_ref_mm: 35.18864617096661
+    mean_ref_to_model_mm: 5.2738122220071215
+    mean_model_to_ref_mm: 35.18864617096637
     hausdorff_ref_to_model_mm: 51.346828886410215
-    mean_model_to_ref_footprint_mm: 2.9236576008467954
+    mean_model_to_ref_footprint_mm: 2.9236576008468433
     fscore_5mm_pct: 59.798376906557
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -1049,10 +1049,10 @@ cells:
   CI_003/S4/M2:
     status: "ok"
     hard: "left view 14.69 deg / 48.2 mm"
-    mean_ref_to_model_mm: 5.272422017237983
-    mean_model_to_ref_mm: 35.187297475351656
+    mean_ref_to_model_mm: 5.272422017237885
+    mean_model_to_ref_mm: 35.18729747535175
     hausdorff_ref_to_model_mm: 51.31656799755032
-    mean_model_to_ref_footprint_mm: 2.9232715967390446
+    mean_model_to_ref_footprint_mm: 2.923271596739006
     fscore_5mm_pct: 59.796389795865224
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -1068,10 +1068,10 @@ cells:
   CI_003/S4/M3:
     status: "ok"
     hard: "left view 2.46 deg / 7.7 mm"
-    mean_ref_to_model_mm: 4.185247750707109
-    mean_model_to_ref_mm: 31.198121017198343
+    mean_ref_to_model_mm: 4.185247750707147
+    mean_model_to_ref_mm: 31.198121017197877
     hausdorff_ref_to_model_mm: 52.80310351721774
-    mean_model_to_ref_footprint_mm: 1.5034430358656539
+    mean_model_to_ref_footprint_mm: 1.5034430358656536
     fscore_5mm_pct: 71.07431683721471
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -1086,10 +1086,10 @@ cells:
     translation_error_right_mm: 5.625237926542006
   CI_003/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 4.067947385139053
-    mean_model_to_ref_mm: 31.201887308710997
+    mean_ref_to_model_mm: 4.067947385139033
+    mean_model_to_ref_mm: 31.201887308711584
     hausdorff_ref_to_model_mm: 53.20429943285376
-    mean_model_to_ref_footprint_mm: 1.378435538085938
+    mean_model_to_ref_footprint_mm: 1.3784355380859588
     fscore_5mm_pct: 71.98020822861831
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
@@ -1105,10 +1105,10 @@ cells:
   CI_003/S4/M5:
     status: "ok"
     hard: "left view 2.46 deg / 7.7 mm"
-    mean_ref_to_model_mm: 4.1844135946208665
-    mean_model_to_ref_mm: 31.197974203435813
+    mean_ref_to_model_mm: 4.1844135946208505
+    mean_model_to_ref_mm: 31.197974203435464
     hausdorff_ref_to_model_mm: 52.798492845464814
-    mean_model_to_ref_footprint_mm: 1.5028310648571666
+    mean_model_to_ref_footprint_mm: 1.5028310648571652
     fscore_5mm_pct: 71.08470263231328
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
