@@ -22,14 +22,31 @@ double mean(const std::vector<double>& values) {
   return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
 }
 
+namespace {
+
+// percentile_sorted's q-th percentile of `values` without sorting them: its two order statistics
+// by selection. Selections in increasing q reuse the previous ones: every value before `from`
+// (the last selected position) is at most the ones after it, so each selection runs over the
+// rest of the list only.
+double select_percentile(std::vector<double>& values, double q, std::size_t& from) {
+  const double pos = q / 100.0 * static_cast<double>(values.size() - 1);
+  const auto k = static_cast<std::size_t>(std::floor(pos));
+  std::nth_element(values.begin() + static_cast<long>(from), values.begin() + static_cast<long>(k),
+                   values.end());
+  from = k;
+  const double at = values[k];
+  const double frac = pos - static_cast<double>(k);
+  if (frac == 0.0 || k + 1 >= values.size()) return at;
+  const double next = *std::min_element(values.begin() + static_cast<long>(k) + 1, values.end());
+  return at + frac * (next - at);
+}
+
+}  // namespace
+
 double median(std::vector<double> values) {
   if (values.empty()) return 0.0;
-  // percentile_sorted's 50 % without the sort: the two middle values by selection.
-  const std::size_t lo = (values.size() - 1) / 2;
-  std::nth_element(values.begin(), values.begin() + static_cast<long>(lo), values.end());
-  if (values.size() % 2 == 1) return values[lo];
-  const double hi = *std::min_element(values.begin() + static_cast<long>(lo) + 1, values.end());
-  return values[lo] + 0.5 * (hi - values[lo]);
+  std::size_t from = 0;
+  return select_percentile(values, 50.0, from);
 }
 
 double sample_std(const std::vector<double>& values) {
@@ -60,25 +77,12 @@ Summary summarize(std::vector<double> values) {
   const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
   s.min = *lo;
   s.max = *hi;
-  // percentile_sorted's values without the sort (a model has ~1e5 distances): each percentile's
-  // two order statistics by selection, in increasing order, each selection over the part of the
-  // list at or above the previous one.
+  // The percentiles by selection, not a sort: a model has ~1e5 distances per direction.
   std::size_t from = 0;
-  const auto percentile = [&](double q) {
-    const double pos = q / 100.0 * static_cast<double>(values.size() - 1);
-    const auto k = static_cast<std::size_t>(std::floor(pos));
-    const auto first = values.begin() + static_cast<long>(from);
-    std::nth_element(first, values.begin() + static_cast<long>(k), values.end());
-    from = k;
-    const double at = values[k];
-    if (k + 1 >= values.size()) return at;
-    const double next = *std::min_element(values.begin() + static_cast<long>(k) + 1, values.end());
-    return at + (pos - static_cast<double>(k)) * (next - at);
-  };
-  s.median = percentile(50.0);
-  s.p90 = percentile(90.0);
-  s.p95 = percentile(95.0);
-  s.p99 = percentile(99.0);
+  s.median = select_percentile(values, 50.0, from);
+  s.p90 = select_percentile(values, 90.0, from);
+  s.p95 = select_percentile(values, 95.0, from);
+  s.p99 = select_percentile(values, 99.0, from);
   return s;
 }
 

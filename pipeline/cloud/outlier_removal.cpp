@@ -55,16 +55,11 @@ std::vector<bool> statistical_outliers_keep(const ViewCloud& cloud, const Outlie
       const auto i = static_cast<std::size_t>(j);
       const Eigen::Vector3f& q = cloud.points[i];
       const bool sample = thesis && i % stride == 0;
-      if (!q.allFinite()) {
-        if (sample) {
-          const std::size_t got = tree.knn(q, k1, idx.data(), d2.data());
-          sampled[i / stride] = sample_mean(q, idx.data(), got);
-        }
-        continue;
-      }
+      const bool finite = q.allFinite();
+      if (!finite && !sample) continue;  // PCL skips it; the thesis sample keeps every stride-th
       const std::size_t got = tree.knn(q, k1, idx.data(), d2.data());
       if (sample) sampled[i / stride] = sample_mean(q, idx.data(), got);
-      if (got == 0) continue;
+      if (!finite || got == 0) continue;
       double sum = 0.0;
       for (std::size_t m = 1; m < k1; ++m) sum += std::sqrt(d2[m]);
       mean_d[i] = static_cast<float>(sum / p.k);
