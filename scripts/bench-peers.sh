@@ -17,7 +17,7 @@ build_dir="${BUILD_DIR:-$root/build}"
 out="${OUT_DIR:-$root/runs/bench-peers}"
 repeats="${REPEATS:-3}"
 threads="${THREADS:-1}"
-methods="${METHODS:-M1 M2 M3 M4 M5 P2P P2L P2L_TUKEY SYM_CORE GICP P2L_PROJ SYM_PROJ}"
+methods="${METHODS:-M1 M2 M3 M4 M5 P2P P2L P2L_TUKEY SYM_CORE GICP P2L_PROJ SYM_PROJ P2L_PROJ_TUKEY}"
 tb="$build_dir/apps/torsobench"
 py=/usr/bin/python3 # Debian's, which has python3-open3d (not a pyenv or venv one)
 
@@ -50,7 +50,7 @@ done
 ratios=()
 have() { [[ " $methods " == *" $1 "* ]]; }
 for pair in M3/P2L_TUKEY M3/P2L O3D_P2L/P2L O3D_P2L_S8/P2L_TUKEY O3D_GICP/GICP M4/GICP \
-  'O3D_*/SYM_PROJ' 'O3D_*/P2L_PROJ'; do
+  'O3D_*/SYM_PROJ' 'O3D_*/P2L_PROJ' 'O3D_*/P2L_PROJ_TUKEY'; do
   a=${pair%/*} b=${pair#*/}
   { [[ $a == O3D_* ]] || have "$a"; } && have "$b" && ratios+=(--ratio "$pair")
 done

@@ -274,7 +274,7 @@ TEST(ProjectiveAssociation, RecoversAKnownMotionWithEveryPlaneResidual) {
     }
   }
   // The shipped YAML methods do the same.
-  for (const char* name : {"P2L_PROJ", "SYM_PROJ"}) {
+  for (const char* name : {"P2L_PROJ", "SYM_PROJ", "P2L_PROJ_TUKEY"}) {
     const RegistrationResult y =
         make_method(name, MethodConfig{})->align(source, t, Eigen::Matrix4d::Identity());
     ASSERT_TRUE(y.ok()) << name << ": " << y.message;
@@ -310,6 +310,74 @@ TEST(ProjectiveAssociation, AKdTreeStartReachesAMotionBeyondTheWindow) {
   const eval::TransformError e = error_of(r, T.inverse());
   EXPECT_LT(e.rotation_deg, 0.05) << r.reason << " after " << r.iterations;
   EXPECT_LT(e.translation_mm, 0.3);
+}
+
+// `c` with depth noise of sd `sigma_mm` along each point's ray (a fixed seed; Box-Muller on
+// mt19937's 32-bit draws, which the standard fixes).
+cloud::ViewCloud with_depth_noise(cloud::ViewCloud c, double sigma_mm, unsigned seed) {
+  std::mt19937 rng(seed);
+  const auto uniform = [&] { return (static_cast<double>(rng()) + 0.5) / 4294967296.0; };
+  for (auto& p : c.points) {
+    const double g = std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * M_PI * uniform());
+    p *= static_cast<float>(1.0 + sigma_mm * g / p.z());
+  }
+  return c;
+}
+
+TEST(PlaneAtCentroid, AveragesOutBothViewsDepthNoise) {
+  // The grid surface, moved by 2° and 4 mm, every 16th point, 5 x 5 pixel PCA normals.
+  const cloud::ViewCloud exact = grid_surface();
+  const Eigen::Matrix4d T =
+      tb::testing::motion_about(exact.centroid().cast<double>(), 2.0,
+                                Eigen::Vector3d(0.3, 1.0, 0.2), Eigen::Vector3d(3.0, -2.0, 2.0));
+  for (const auto assoc : {core::Association::KdTree, core::Association::Projective}) {
+    const char* what = core::to_string(assoc);
+    ChainSpec spec;
+    spec.association = assoc;
+    ChainParams p;
+    p.grid_normal_radius_px = 2;
+    p.source_stride = 16;
+    ChainParams fit = p;
+    fit.plane_at_centroid = true;
+    // Without noise a fitted plane lies off a curved surface by a hair, the same in both views:
+    // within 0.002° and 0.01 mm of the motion, as without.
+    const RegistrationResult clean = core::align(spec, fit, tb::testing::moved_cloud(exact, T),
+                                                 exact, Eigen::Matrix4d::Identity());
+    ASSERT_TRUE(clean.ok()) << clean.message;
+    EXPECT_LT(error_of(clean, T.inverse()).rotation_deg, 0.002) << what;
+    EXPECT_LT(error_of(clean, T.inverse()).translation_mm, 0.01) << what;
+    // Both views with 1.5 mm of independent depth noise (the Kinect's at 0.9 m), 8 draws. Against
+    // the planes through the points each residual carries both points' noise; against the planes
+    // fitted through their 25-pixel windows, about a fifth of it. The sampled points' own
+    // scatter remains, so the mean rotation error falls to about half the plain one's (hence the
+    // bound 0.6), not to a fifth.
+    double plain_deg = 0.0, fitted_deg = 0.0;
+    for (unsigned draw = 0; draw < 8; ++draw) {
+      const cloud::ViewCloud t = with_depth_noise(exact, 1.5, 2 * draw);
+      const cloud::ViewCloud source =
+          tb::testing::moved_cloud(with_depth_noise(exact, 1.5, 2 * draw + 1), T);
+      const RegistrationResult a = core::align(spec, p, source, t, Eigen::Matrix4d::Identity());
+      const RegistrationResult b = core::align(spec, fit, source, t, Eigen::Matrix4d::Identity());
+      ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+      plain_deg += error_of(a, T.inverse()).rotation_deg / 8.0;
+      fitted_deg += error_of(b, T.inverse()).rotation_deg / 8.0;
+    }
+    EXPECT_LT(fitted_deg, 0.6 * plain_deg) << what << ": " << fitted_deg << " vs " << plain_deg;
+  }
+  // It is a point-to-plane part: with another residual, or with the projective stencil's
+  // normals (no neighbourhood to fit), a failed run that says so.
+  ChainParams p;
+  p.plane_at_centroid = true;
+  ChainSpec sym;
+  sym.residual = Residual::Symmetric;
+  const RegistrationResult r = core::align(sym, p, exact, exact, Eigen::Matrix4d::Identity());
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.message.find("plane_at_centroid needs the point_to_plane residual"),
+            std::string::npos)
+      << r.message;
+  ChainSpec stencil;
+  stencil.association = core::Association::Projective;
+  EXPECT_FALSE(core::align(stencil, p, exact, exact, Eigen::Matrix4d::Identity()).ok());
 }
 
 TEST(YamlMethods, TheShippedOnesAreRegisteredAndRecoverTheMotion) {
@@ -370,6 +438,10 @@ TEST(YamlMethods, ADeclaredChainLoadsAndBadFilesNameFileAndKey) {
   EXPECT_NE(e.find("params.trim_fraction"), std::string::npos) << e;
   e = load_error("F.yaml", "name: F\nresidual: symmetric\nparams: {iterations: 3}\n");
   EXPECT_NE(e.find("params.iterations: not a parameter"), std::string::npos) << e;
+  e = load_error("G.yaml", "name: G\nresidual: symmetric\nparams: {plane_at_centroid: 1}\n");
+  EXPECT_NE(e.find("G.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("params.plane_at_centroid: needs residual point_to_plane"), std::string::npos)
+      << e;
 }
 
 }  // namespace

@@ -163,16 +163,16 @@ double kernel_constant(Kernel k) {
 
 namespace {
 
-// The PCA normal at points[i] (towards the camera at the origin) from its k nearest neighbours
-// in `tree` (built over `points`), and Segal's plane covariance there: variance epsilon along the
-// normal, 1 in the plane. False (zero normal) with fewer than 3 neighbours.
 // The PCA normal at `at` (towards the camera at the origin) of the `got` points points[idx[..]],
-// and Segal's plane covariance there. False (zero normal) with fewer than 3 points.
+// Segal's plane covariance there (variance epsilon along the normal, 1 in the plane), and the
+// fitted plane's offset from `at` along the normal (where the plane through the points' centroid
+// lies). False (zero normal) with fewer than 3 points.
 template <typename Index>
 bool pca_of(const std::vector<Eigen::Vector3f>& points, const Index* idx, std::size_t got,
             const Eigen::Vector3f& at, double epsilon, Eigen::Vector3d& normal,
-            Eigen::Matrix3d* covariance) {
+            Eigen::Matrix3d* covariance, double* offset = nullptr) {
   normal.setZero();
+  if (offset) *offset = 0.0;
   if (got < 3) return false;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (std::size_t j = 0; j < got; ++j)
@@ -187,6 +187,7 @@ bool pca_of(const std::vector<Eigen::Vector3f>& points, const Index* idx, std::s
   es.computeDirect(C);  // closed form for 3 x 3: several times faster than the iterative solver
   normal = es.eigenvectors().col(0);
   if (normal.dot(at.cast<double>()) > 0.0) normal = -normal;
+  if (offset) *offset = normal.dot(mean - at.cast<double>());
   if (covariance) {
     const Eigen::Matrix3d E = es.eigenvectors();
     *covariance = E * Eigen::Vector3d(epsilon, 1.0, 1.0).asDiagonal() * E.transpose();
@@ -196,14 +197,15 @@ bool pca_of(const std::vector<Eigen::Vector3f>& points, const Index* idx, std::s
 
 bool pca_at(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vector3f>& points,
             std::size_t i, std::size_t k, double epsilon, std::size_t* idx, float* d2,
-            Eigen::Vector3d& normal, Eigen::Matrix3d* covariance) {
+            Eigen::Vector3d& normal, Eigen::Matrix3d* covariance, double* offset) {
   const std::size_t got = tree.knn(points[i], k, idx, d2);
-  return pca_of(points, idx, got, points[i], epsilon, normal, covariance);
+  return pca_of(points, idx, got, points[i], epsilon, normal, covariance, offset);
 }
 
 void normals_of(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vector3f>& points,
                 const std::vector<std::size_t>& which, int k, double epsilon,
-                std::vector<Eigen::Vector3d>& normals, std::vector<Eigen::Matrix3d>* covariances) {
+                std::vector<Eigen::Vector3d>& normals, std::vector<Eigen::Matrix3d>* covariances,
+                std::vector<double>* offsets = nullptr) {
   const auto kk = static_cast<std::size_t>(std::max(3, k));
   const auto n = static_cast<long>(which.size());
 #pragma omp parallel
@@ -214,7 +216,7 @@ void normals_of(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vec
     for (long w = 0; w < n; ++w) {
       const std::size_t i = which[static_cast<std::size_t>(w)];
       pca_at(tree, points, i, kk, epsilon, idx.data(), d2.data(), normals[i],
-             covariances ? &(*covariances)[i] : nullptr);
+             covariances ? &(*covariances)[i] : nullptr, offsets ? &(*offsets)[i] : nullptr);
     }
   }
 }
@@ -325,8 +327,8 @@ constexpr float kGridPcaReachMm = 15.0f;
 // `covariances`), which are sized to the cloud; the other entries are left as they are.
 void grid_pca_into(const cloud::ViewCloud& c, const std::vector<std::int32_t>& map, int radius,
                    double covariance_epsilon, const std::vector<std::size_t>* which,
-                   std::vector<Eigen::Vector3d>& normals,
-                   std::vector<Eigen::Matrix3d>* covariances) {
+                   std::vector<Eigen::Vector3d>& normals, std::vector<Eigen::Matrix3d>* covariances,
+                   std::vector<double>* offsets = nullptr) {
   if (!c.has_grid()) return;
   const int W = c.grid.width, H = c.grid.height;
   const auto n = static_cast<long>(which ? which->size() : c.size());
@@ -348,7 +350,7 @@ void grid_pca_into(const cloud::ViewCloud& c, const std::vector<std::int32_t>& m
         }
       }
       pca_of(c.points, idx.data(), idx.size(), c.points[k], covariance_epsilon, normals[k],
-             covariances ? &(*covariances)[k] : nullptr);
+             covariances ? &(*covariances)[k] : nullptr, offsets ? &(*offsets)[k] : nullptr);
     }
   }
 }
@@ -421,6 +423,15 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
         "depth frame and not moved since)";
     return r;
   }
+  if (p.plane_at_centroid &&
+      (spec.residual != Residual::PointToPlane || (projective && p.grid_normal_radius_px <= 0))) {
+    r.status = "failed";
+    r.reason = "failed";
+    r.message =
+        "plane_at_centroid needs the point_to_plane residual and PCA normals (a k-d tree "
+        "association, or grid_normal_radius_px > 0)";
+    return r;
+  }
   // The sampled source, and what each part needs of both clouds: the source's normals at its
   // sampled points (from all its points), the target's where a pair needs them, each once.
   std::vector<std::size_t> sampled;
@@ -453,6 +464,24 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       if (gicp) cov_src.push_back(all_c[i]);
     }
   }
+  // plane_at_centroid, the source's side: each sampled point moves along its normal onto the plane
+  // fitted through its neighbourhood (the grid window's, or its normal_k nearest neighbours').
+  if (p.plane_at_centroid) {
+    std::vector<Eigen::Vector3d> nn(source.points.size(), Eigen::Vector3d::Zero());
+    std::vector<double> off(source.points.size(), 0.0);
+    if (p.grid_normal_radius_px > 0 && source.has_grid()) {
+      grid_pca_into(source, pixel_map(source), p.grid_normal_radius_px, p.covariance_epsilon,
+                    &sampled, nn, nullptr, &off);
+    } else {
+      const eval::NearestNeighbors source_tree(source.points);
+      normals_of(source_tree, source.points, sampled, p.normal_k, p.covariance_epsilon, nn, nullptr,
+                 &off);
+    }
+    for (std::size_t k = 0; k < sampled.size(); ++k) {
+      const std::size_t i = sampled[k];
+      src[k] = (source.points[i].cast<double>() + off[i] * nn[i]).cast<float>();
+    }
+  }
   // The target's search: a k-d tree built once, or its grid; with the grid every normal comes
   // from its pixel neighbours at once, cheaper than a kNN query for the few pairs that need one.
   std::optional<eval::NearestNeighbors> tree;
@@ -479,6 +508,10 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
     if (gicp) cov_tgt.assign(target.points.size(), Eigen::Matrix3d::Identity());
     tgt_done.assign(target.points.size(), 0);
   }
+  // plane_at_centroid, the target's side: each target point's offset to the plane fitted through
+  // its neighbourhood, which the point-to-plane residual is measured to.
+  const bool anchor = p.plane_at_centroid;
+  std::vector<double> off_tgt(anchor ? target.points.size() : 0, 0.0);
   const std::vector<std::int32_t>& grid_map = matcher ? matcher->map() : target_map;
   std::vector<std::size_t> wanted;
   const double max_d2 = p.max_correspondence_mm * p.max_correspondence_mm;
@@ -551,10 +584,10 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       }
       if (grid_pca)
         grid_pca_into(target, grid_map, p.grid_normal_radius_px, p.covariance_epsilon, &wanted,
-                      n_tgt, gicp ? &cov_tgt : nullptr);
+                      n_tgt, gicp ? &cov_tgt : nullptr, anchor ? &off_tgt : nullptr);
       else
         normals_of(*tree, target.points, wanted, p.normal_k, p.covariance_epsilon, n_tgt,
-                   gicp ? &cov_tgt : nullptr);
+                   gicp ? &cov_tgt : nullptr, anchor ? &off_tgt : nullptr);
     }
     // Rejectors: distance, normals, mutual, trimming.
     pairs.clear();
@@ -601,7 +634,7 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
           const Eigen::Vector3d sum = Rc * n_src[q.source] + nrm;
           if (sum.squaredNorm() > 1e-12) nrm = sum.normalized();
         }
-        res = Eigen::Vector3d(nrm.dot(a - b), 0, 0);
+        res = Eigen::Vector3d(nrm.dot(a - b) - (anchor ? off_tgt[q.target] : 0.0), 0, 0);
         if (J) {
           J->setZero();
           J->block<1, 3>(0, 0) = a.cross(nrm).transpose();

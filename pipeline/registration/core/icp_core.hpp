@@ -62,6 +62,11 @@ struct ChainParams {
   int projective_window_px = 2;      // projective association: search (2r + 1)^2 pixels
   int kd_tree_iterations = 0;        // projective association: the first ones pair on a k-d tree
   int grid_normal_radius_px = 0;     // > 0: normals by PCA over this pixel radius of a grid cloud
+  // point_to_plane: each sampled source point moves onto the plane fitted through its PCA
+  // neighbourhood, and each residual is measured to the plane fitted through the target point's
+  // (through their centroids, not the points), so that both views' depth noise and quantisation
+  // average out. Needs PCA normals: the k-d tree's or the grid window's.
+  bool plane_at_centroid = false;
 };
 
 // The robust kernel's weight w(u) = psi(u) / u and cost rho(u) at u = residual / scale.

@@ -33,6 +33,7 @@ core::ChainParams chain_params(const Params& p) {
   c.projective_window_px = static_cast<int>(p.get("projective_window_px"));
   c.kd_tree_iterations = static_cast<int>(p.get("kd_tree_iterations"));
   c.grid_normal_radius_px = static_cast<int>(p.get("grid_normal_radius_px"));
+  c.plane_at_centroid = p.get("plane_at_centroid") > 0.5;
   return c;
 }
 
@@ -111,6 +112,12 @@ std::vector<ParamSpec> core_params() {
        "instead of from normal_k nearest neighbours or pixel differences (0: off)",
        static_cast<double>(d.grid_normal_radius_px), static_cast<double>(d.grid_normal_radius_px),
        0, 10},
+      {"plane_at_centroid", "0/1",
+       "point_to_plane: 1 moves each sampled source point onto the plane fitted through its PCA "
+       "neighbourhood and measures its residual to the plane fitted through the target point's, "
+       "averaging out both views' noise (needs PCA normals: a k-d tree association or "
+       "grid_normal_radius_px > 0)",
+       d.plane_at_centroid ? 1.0 : 0.0, d.plane_at_centroid ? 1.0 : 0.0, 0, 1},
   };
 }
 
@@ -182,6 +189,15 @@ std::vector<MethodInfo> load_yaml_methods(const fs::path& dir) {
         }
         it->default_value = it->thesis_value = v;
       }
+    }
+    const auto param = [&](const char* name) {
+      return std::find_if(info.params.begin(), info.params.end(),
+                          [&](const ParamSpec& s) { return s.name == name; })
+          ->default_value;
+    };
+    if (param("plane_at_centroid") > 0.5 && spec.residual != core::Residual::PointToPlane) {
+      throw io::DatasetError(file, "params.plane_at_centroid: needs residual point_to_plane, not " +
+                                       std::string(core::to_string(spec.residual)));
     }
     const std::string chain =
         std::string(core::to_string(spec.residual)) + " + " + core::to_string(spec.kernel) +
