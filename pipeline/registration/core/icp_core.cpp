@@ -163,36 +163,51 @@ double kernel_constant(Kernel k) {
 
 namespace {
 
-// The PCA normal at `at` (towards the camera at the origin) of the `got` points points[idx[..]],
-// Segal's plane covariance there (variance epsilon along the normal, 1 in the plane), and the
-// fitted plane's offset from `at` along the normal (where the plane through the points' centroid
-// lies). False (zero normal) with fewer than 3 points.
-template <typename Index>
-bool pca_of(const std::vector<Eigen::Vector3f>& points, const Index* idx, std::size_t got,
-            const Eigen::Vector3f& at, double epsilon, Eigen::Vector3d& normal,
-            Eigen::Matrix3d* covariance, double* offset = nullptr) {
+// The first and second moments of points about a point `at` of theirs (small offsets: one pass
+// without losing precision to the cloud's distance from the origin).
+struct Moments {
+  std::size_t n = 0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  void add(const Eigen::Vector3f& offset) {
+    const Eigen::Vector3d d = offset.cast<double>();
+    ++n;
+    sum += d;
+    outer.noalias() += d * d.transpose();
+  }
+};
+
+// The PCA normal at `at` (towards the camera at the origin) of the points with moments `m`
+// about it, Segal's plane covariance there (variance epsilon along the normal, 1 in the plane),
+// and the fitted plane's offset from `at` along the normal (where the plane through the points'
+// centroid lies). False (zero normal) with fewer than 3 points.
+bool plane_of(const Moments& m, const Eigen::Vector3f& at, double epsilon, Eigen::Vector3d& normal,
+              Eigen::Matrix3d* covariance, double* offset) {
   normal.setZero();
   if (offset) *offset = 0.0;
-  if (got < 3) return false;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (std::size_t j = 0; j < got; ++j)
-    mean += points[static_cast<std::size_t>(idx[j])].cast<double>();
-  mean /= static_cast<double>(got);
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (std::size_t j = 0; j < got; ++j) {
-    const Eigen::Vector3d d = points[static_cast<std::size_t>(idx[j])].cast<double>() - mean;
-    C += d * d.transpose();
-  }
+  if (m.n < 3) return false;
+  const Eigen::Vector3d mean = m.sum / static_cast<double>(m.n);
+  const Eigen::Matrix3d C = m.outer - static_cast<double>(m.n) * mean * mean.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(C);  // closed form for 3 x 3: several times faster than the iterative solver
   normal = es.eigenvectors().col(0);
   if (normal.dot(at.cast<double>()) > 0.0) normal = -normal;
-  if (offset) *offset = normal.dot(mean - at.cast<double>());
+  if (offset) *offset = normal.dot(mean);
   if (covariance) {
     const Eigen::Matrix3d E = es.eigenvectors();
     *covariance = E * Eigen::Vector3d(epsilon, 1.0, 1.0).asDiagonal() * E.transpose();
   }
   return true;
+}
+
+// plane_of the `got` points points[idx[..]] about `at`.
+template <typename Index>
+bool pca_of(const std::vector<Eigen::Vector3f>& points, const Index* idx, std::size_t got,
+            const Eigen::Vector3f& at, double epsilon, Eigen::Vector3d& normal,
+            Eigen::Matrix3d* covariance, double* offset = nullptr) {
+  Moments m;
+  for (std::size_t j = 0; j < got; ++j) m.add(points[static_cast<std::size_t>(idx[j])] - at);
+  return plane_of(m, at, epsilon, normal, covariance, offset);
 }
 
 bool pca_at(const eval::NearestNeighbors& tree, const std::vector<Eigen::Vector3f>& points,
@@ -332,26 +347,21 @@ void grid_pca_into(const cloud::ViewCloud& c, const std::vector<std::int32_t>& m
   if (!c.has_grid()) return;
   const int W = c.grid.width, H = c.grid.height;
   const auto n = static_cast<long>(which ? which->size() : c.size());
-#pragma omp parallel
-  {
-    std::vector<std::int32_t> idx;
-    idx.reserve(static_cast<std::size_t>((2 * radius + 1) * (2 * radius + 1)));
-#pragma omp for schedule(static, 256)
-    for (long i = 0; i < n; ++i) {
-      const auto k = which ? (*which)[static_cast<std::size_t>(i)] : static_cast<std::size_t>(i);
-      const int x = c.pixels[k] % W, y = c.pixels[k] / W;
-      idx.clear();
-      for (int yy = std::max(0, y - radius); yy <= std::min(H - 1, y + radius); ++yy) {
-        for (int xx = std::max(0, x - radius); xx <= std::min(W - 1, x + radius); ++xx) {
-          const std::int32_t j = map[static_cast<std::size_t>(yy * W + xx)];
-          if (j >= 0 && (c.points[static_cast<std::size_t>(j)] - c.points[k]).squaredNorm() <=
-                            kGridPcaReachMm * kGridPcaReachMm)
-            idx.push_back(j);
-        }
+#pragma omp parallel for schedule(static, 256)
+  for (long i = 0; i < n; ++i) {
+    const auto k = which ? (*which)[static_cast<std::size_t>(i)] : static_cast<std::size_t>(i);
+    const int x = c.pixels[k] % W, y = c.pixels[k] / W;
+    Moments m;
+    for (int yy = std::max(0, y - radius); yy <= std::min(H - 1, y + radius); ++yy) {
+      for (int xx = std::max(0, x - radius); xx <= std::min(W - 1, x + radius); ++xx) {
+        const std::int32_t j = map[static_cast<std::size_t>(yy * W + xx)];
+        if (j < 0) continue;
+        const Eigen::Vector3f d = c.points[static_cast<std::size_t>(j)] - c.points[k];
+        if (d.squaredNorm() <= kGridPcaReachMm * kGridPcaReachMm) m.add(d);
       }
-      pca_of(c.points, idx.data(), idx.size(), c.points[k], covariance_epsilon, normals[k],
-             covariances ? &(*covariances)[k] : nullptr, offsets ? &(*offsets)[k] : nullptr);
     }
+    plane_of(m, c.points[k], covariance_epsilon, normals[k],
+             covariances ? &(*covariances)[k] : nullptr, offsets ? &(*offsets)[k] : nullptr);
   }
 }
 
