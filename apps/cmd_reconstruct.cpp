@@ -147,10 +147,20 @@ int write_outputs(const ReconstructArgs& a, const std::string& method,
                    : "",
                f.identity_flag ? " [identity result]" : "");
   }
-  // Against the reference scan, when the dataset has one with its transform.
+  // Against the reference scan, when the dataset has one (aligned to the frontal view when it has
+  // no transform).
   if (ref && r.model.size() > 0) {
+    // The model starts with wPC_F: its share also aligns a reference that has no transform.
+    const model::FrontalShare share =
+        model::share_frontal(*ref, r.views[1].wpc, r.views[1].depth_frame_id);
     const eval::Comparison c =
-        model::compare_with_reference(*ref, r.model, r.views[1].depth_frame_id);
+        model::compare_with_reference(*ref, r.model, r.views[1].depth_frame_id, &share);
+    if (ref->aligned()) {
+      fmt::print(
+          "  reference aligned to the frontal view (no T_frontal_reference.txt): median "
+          "distance after ICP {:.2f} mm\n",
+          share.alignment_median_mm);
+    }
     reports::CsvTable m;
     m.header = {"mean_ref_to_model_mm", "mean_model_to_ref_mm", "hausdorff_ref_to_model_mm",
                 "hausdorff_model_to_ref_mm", "hausdorff_mm"};

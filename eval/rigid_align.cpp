@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "eval/nearest.hpp"
 #include "eval/summary.hpp"
@@ -47,18 +48,36 @@ std::vector<Eigen::Vector3f> transformed(const std::vector<Eigen::Vector3f>& poi
   return out;
 }
 
+RigidTarget::RigidTarget(std::vector<Eigen::Vector3f> points, std::size_t normal_neighbors)
+    : points_(std::move(points)),
+      tree_(std::make_unique<NearestNeighbors>(points_)),
+      normals_(pca_normals(points_, *tree_, normal_neighbors)) {}
+
+RigidTarget::~RigidTarget() = default;
+
 AlignResult align_rigid(const std::vector<Eigen::Vector3f>& source,
                         const std::vector<Eigen::Vector3f>& target, const Eigen::Matrix4d& T_init,
                         const AlignOptions& options) {
+  if (source.size() < 6 || target.size() < 6) {
+    AlignResult r;
+    r.T_target_source = T_init;
+    return r;
+  }
+  return align_rigid(source, RigidTarget(target, options.normal_neighbors), T_init, options);
+}
+
+AlignResult align_rigid(const std::vector<Eigen::Vector3f>& source, const RigidTarget& prepared,
+                        const Eigen::Matrix4d& T_init, const AlignOptions& options) {
   AlignResult r;
   r.T_target_source = T_init;
+  const std::vector<Eigen::Vector3f>& target = prepared.points();
   if (source.size() < 6 || target.size() < 6) return r;
   const std::size_t stride =
       std::max<std::size_t>(1, source.size() / std::max<std::size_t>(1, options.max_source_points));
   std::vector<Eigen::Vector3d> src;
   for (std::size_t i = 0; i < source.size(); i += stride) src.push_back(source[i].cast<double>());
-  const NearestNeighbors nn(target);
-  const std::vector<Eigen::Vector3d> normals = pca_normals(target, nn, options.normal_neighbors);
+  const NearestNeighbors& nn = prepared.tree();
+  const std::vector<Eigen::Vector3d>& normals = prepared.normals();
   const auto n = static_cast<long>(src.size());
   std::vector<double> dist(src.size());
   std::vector<std::size_t> match(src.size());
@@ -76,7 +95,8 @@ AlignResult align_rigid(const std::vector<Eigen::Vector3f>& source,
       match[k] = nn.nearest(moved[k].cast<float>(), sq);
       dist[k] = (moved[k] - target[match[k]].cast<double>()).norm();
     }
-    const double cutoff = options.trim_factor * median(dist);
+    r.median_mm = median(dist);
+    const double cutoff = options.trim_factor * r.median_mm;
     Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
     double sq_sum = 0.0;
@@ -118,6 +138,81 @@ AlignResult align_rigid(const std::vector<Eigen::Vector3f>& source,
     }
   }
   return r;
+}
+
+namespace {
+
+// The centroid and the principal axes (columns, by decreasing variance, right-handed) of points.
+std::pair<Eigen::Vector3d, Eigen::Matrix3d> principal_axes(const std::vector<Eigen::Vector3f>& p) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& q : p) mean += q.cast<double>();
+  mean /= static_cast<double>(std::max<std::size_t>(1, p.size()));
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& q : p) {
+    const Eigen::Vector3d d = q.cast<double>() - mean;
+    C += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
+  Eigen::Matrix3d axes;
+  axes.col(0) = eig.eigenvectors().col(2);
+  axes.col(1) = eig.eigenvectors().col(1);
+  axes.col(2) = axes.col(0).cross(axes.col(1));
+  return {mean, axes};
+}
+
+}  // namespace
+
+AlignResult align_by_principal_axes(const std::vector<Eigen::Vector3f>& source,
+                                    const RigidTarget& target, const AlignOptions& fine,
+                                    const CoarseOptions& coarse) {
+  if (source.size() < 6 || target.points().size() < 6) return AlignResult{};
+  const auto [c_src, A_src] = principal_axes(source);
+  const auto [c_tgt, A_tgt] = principal_axes(target.points());
+  // Every candidate start, screened by the median distance of a few source points there.
+  std::vector<Eigen::Vector3f> probe;
+  const std::size_t probe_stride = std::max<std::size_t>(1, source.size() / 500);
+  for (std::size_t i = 0; i < source.size(); i += probe_stride) probe.push_back(source[i]);
+  std::vector<std::pair<double, Eigen::Matrix4d>> starts;
+  const int steps = std::max(1, coarse.yaw_steps);
+  for (const double flip : {0.0, M_PI}) {
+    for (int k = 0; k < steps; ++k) {
+      // Source axes onto target axes, then a turn about the target's longest axis (and, for the
+      // other way up, a half turn about its second).
+      const Eigen::Matrix3d turn =
+          Eigen::AngleAxisd(2.0 * M_PI * k / steps, A_tgt.col(0)).toRotationMatrix() *
+          Eigen::AngleAxisd(flip, A_tgt.col(1)).toRotationMatrix();
+      Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+      T.topLeftCorner<3, 3>() = turn * A_tgt * A_src.transpose();
+      T.topRightCorner<3, 1>() = c_tgt - T.topLeftCorner<3, 3>() * c_src;
+      std::vector<double> d(probe.size());
+      for (std::size_t i = 0; i < probe.size(); ++i) {
+        float sq = 0.0f;
+        const Eigen::Vector3f q =
+            (T * probe[i].cast<double>().homogeneous()).head<3>().cast<float>();
+        target.tree().nearest(q, sq);
+        d[i] = std::sqrt(static_cast<double>(sq));
+      }
+      starts.emplace_back(median(d), T);
+    }
+  }
+  std::sort(starts.begin(), starts.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  // The most promising ones refined by a short ICP each; the best of those by the full one.
+  AlignOptions trial = fine;
+  trial.max_iterations = coarse.trial_iterations;
+  trial.max_source_points = coarse.trial_points;
+  AlignResult best;
+  bool have = false;
+  const std::size_t n = std::min<std::size_t>(starts.size(), std::max(1, coarse.refined_starts));
+  for (std::size_t k = 0; k < n; ++k) {
+    const AlignResult r = align_rigid(source, target, starts[k].second, trial);
+    if (r.inliers >= 6 && (!have || r.median_mm < best.median_mm)) {
+      best = r;
+      have = true;
+    }
+  }
+  if (!have) return AlignResult{};
+  return align_rigid(source, target, best.T_target_source, fine);
 }
 
 }  // namespace tb::eval

@@ -7,6 +7,7 @@
 // each step, so parts present in only one surface do not drag the fit.
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <vector>
 
 namespace tb::eval {
@@ -27,6 +28,25 @@ struct AlignResult {
   bool converged = false;      // step below min_step_mm before max_iterations
   double inlier_rms_mm = 0.0;  // RMS point-to-point distance of the kept pairs at the end
   std::size_t inliers = 0;
+  double median_mm = 0.0;  // median distance of the (sampled) source points at the end
+};
+
+class NearestNeighbors;
+
+// A target cloud prepared for align_rigid: its k-d tree and PCA normals, built once for any
+// number of alignments.
+class RigidTarget {
+ public:
+  explicit RigidTarget(std::vector<Eigen::Vector3f> points, std::size_t normal_neighbors = 12);
+  ~RigidTarget();
+  const std::vector<Eigen::Vector3f>& points() const { return points_; }
+  const NearestNeighbors& tree() const { return *tree_; }
+  const std::vector<Eigen::Vector3d>& normals() const { return normals_; }
+
+ private:
+  std::vector<Eigen::Vector3f> points_;
+  std::unique_ptr<NearestNeighbors> tree_;
+  std::vector<Eigen::Vector3d> normals_;
 };
 
 // Aligns `source` onto `target` (both used as clouds), starting from `T_init`.
@@ -34,6 +54,25 @@ AlignResult align_rigid(const std::vector<Eigen::Vector3f>& source,
                         const std::vector<Eigen::Vector3f>& target,
                         const Eigen::Matrix4d& T_init = Eigen::Matrix4d::Identity(),
                         const AlignOptions& options = {});
+AlignResult align_rigid(const std::vector<Eigen::Vector3f>& source, const RigidTarget& target,
+                        const Eigen::Matrix4d& T_init = Eigen::Matrix4d::Identity(),
+                        const AlignOptions& options = {});
+
+// A coarse start for surfaces in unrelated frames (a reference scan in its scanner's frame, a
+// view in its camera's): the source's principal axes are turned onto the target's, the centroids
+// made to meet, and the turn about the longest axis searched in `yaw_steps` steps, with that axis
+// either way up. The `refined_starts` candidates where ~500 source points lie nearest the target
+// (median) are refined by a short trimmed ICP on `trial_points` of the source; the one with the
+// lowest median distance then by align_rigid with `fine`.
+struct CoarseOptions {
+  int yaw_steps = 24;
+  int refined_starts = 6;
+  int trial_iterations = 15;
+  std::size_t trial_points = 2000;
+};
+AlignResult align_by_principal_axes(const std::vector<Eigen::Vector3f>& source,
+                                    const RigidTarget& target, const AlignOptions& fine = {},
+                                    const CoarseOptions& coarse = {});
 
 // Applies a rigid transform to points.
 std::vector<Eigen::Vector3f> transformed(const std::vector<Eigen::Vector3f>& points,

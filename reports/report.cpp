@@ -234,6 +234,7 @@ struct Writer {
   void poses();
   void segmentation();
   void registration_tables();
+  void reference_notice();
   void extra_tables();
   void failed_cells();
   void paired_headline();
@@ -465,6 +466,60 @@ int thesis_scenario(const std::string& s) {
   return -1;
 }
 
+// What the distance tables stand on: which patients had no reference scan (their distance cells
+// are empty, and an all-empty table says why), and which references were aligned by ICP
+// because the dataset gave no T_frontal_reference.txt.
+void Writer::reference_notice() {
+  std::vector<std::string> without, aligned;
+  std::vector<double> medians;
+  bool any_ok = false;
+  for (const auto& p : run.patients) {
+    bool ok = false, measured = false, icp = false;
+    for (const auto& sc : run.scenarios) {
+      for (const auto& m : run.methods) {
+        const ResultRow* c = run.cell(p, sc, m);
+        if (!c || c->text("status") != "ok") continue;
+        ok = true;
+        measured = measured || c->number("mean_ref_to_model_mm").has_value();
+        if (c->text("reference_alignment") == "icp") {
+          icp = true;
+          if (const Opt v = c->number("reference_alignment_median_mm")) medians.push_back(*v);
+        }
+      }
+    }
+    any_ok = any_ok || ok;
+    if (ok && !measured) without.push_back(p);
+    if (icp) aligned.push_back(p);
+  }
+  const auto list = [](const std::vector<std::string>& v) {
+    std::string o;
+    for (const auto& x : v) o += (o.empty() ? "" : ", ") + x;
+    return o;
+  };
+  if (!any_ok) {
+    text("No cell finished, so the tables below are empty (see \"Failed cells\").");
+    return;
+  }
+  if (!without.empty() && without.size() == run.patients.size()) {
+    text(
+        "No distances: no patient's dataset has `ground_truth/reference.ply`, so the distance "
+        "tables below are empty; the transform errors need `ground_truth/frames.csv`.");
+  } else if (!without.empty()) {
+    text("No reference scan (`ground_truth/reference.ply`), so no distances, for: " +
+         list(without) + ".");
+  }
+  if (!aligned.empty()) {
+    std::sort(medians.begin(), medians.end());
+    text(fmt::format(
+        "The references of {} had no `ground_truth/T_frontal_reference.txt`: each was aligned to "
+        "every scenario's frontal view by principal axes, a turn search and ICP "
+        "(`reference_alignment` icp), the frontal view's median distance to it after the "
+        "alignment {:.2f}–{:.2f} mm. The other patients' were placed with their transform.",
+        list(aligned), medians.empty() ? 0.0 : medians.front(),
+        medians.empty() ? 0.0 : medians.back()));
+  }
+}
+
 void Writer::registration_tables() {
   heading(
       "Registration and the model against the reference (thesis tables B.9–B.24, figures "
@@ -475,6 +530,7 @@ void Writer::registration_tables() {
       "named in the `failed` column). Below: the Average and Median rows beside the thesis's. "
       "Times are the registration of both lateral views (pre-alignment, coarse and fine ICP), in "
       "seconds.");
+  reference_notice();
   for (const RegMetric& rm : kRegMetrics) {
     CsvTable cmp;
     cmp.header = {"scenario", "method", "average", "thesis", "Δ", "median", "thesis", "Δ", "cells"};

@@ -62,6 +62,11 @@ std::vector<std::string> make_columns() {
   // pre-alignment and the coarse stage).
   c.push_back("time_fine_left_ms");
   c.push_back("time_fine_right_ms");
+  // Schema 4: how the reference was placed in the model's frame (given: the dataset's
+  // T_frontal_reference.txt; icp: aligned to the frontal view) and the frontal view's median
+  // distance to it after an icp alignment.
+  c.push_back("reference_alignment");
+  c.push_back("reference_alignment_median_mm");
   return c;
 }
 

@@ -589,6 +589,11 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
         set_comparison(
             row, model::compare_with_reference(*ctx->reference, r.model, r.views[1].depth_frame_id,
                                                frontal_share ? &*frontal_share : nullptr));
+        if (frontal_share) {
+          row.set("reference_alignment", frontal_share->alignment);
+          if (ctx->reference->aligned())
+            row.set("reference_alignment_median_mm", frontal_share->alignment_median_mm);
+        }
       }
       row.set("time_evaluation_ms", ms_since(t_eval) + std::exchange(share_ms, 0.0));
       if (o_.save_models && r.model.size() > 0) {

@@ -12,6 +12,8 @@
 namespace tb::model {
 namespace {
 
+constexpr std::size_t kAlignStride = 4;
+
 const Eigen::Matrix4d* body_pose(const std::vector<io::FrameTruth>& truth, std::int64_t id) {
   for (const auto& row : truth) {
     if (row.frame_id == id) return &row.T_camera_body;
@@ -23,15 +25,20 @@ const Eigen::Matrix4d* body_pose(const std::vector<io::FrameTruth>& truth, std::
 
 std::optional<ReferenceScan> load_reference(const io::Patient& patient) {
   const auto& paths = patient.paths();
-  if (!std::filesystem::exists(paths.reference_ply) ||
-      !std::filesystem::exists(paths.T_frontal_reference_txt)) {
-    return std::nullopt;
-  }
+  if (!std::filesystem::exists(paths.reference_ply)) return std::nullopt;
   ReferenceScan ref;
   ref.mesh = io::read_ply(paths.reference_ply);
-  const Eigen::Matrix4d T = io::read_transform_txt(paths.T_frontal_reference_txt);
-  for (auto& p : ref.mesh.vertices)
-    p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
+  if (std::filesystem::exists(paths.T_frontal_reference_txt)) {
+    const Eigen::Matrix4d T = io::read_transform_txt(paths.T_frontal_reference_txt);
+    for (auto& p : ref.mesh.vertices)
+      p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
+  } else {
+    // Every kAlignStride-th vertex: a dense scan's shape at a fraction of its normals' cost.
+    std::vector<Eigen::Vector3f> sample;
+    for (std::size_t i = 0; i < ref.mesh.vertices.size(); i += kAlignStride)
+      sample.push_back(ref.mesh.vertices[i]);
+    ref.align_target = std::make_shared<const eval::RigidTarget>(std::move(sample));
+  }
   ref.mesh.normals.clear();
   if (!ref.mesh.faces.empty()) {  // a mesh: distances to its triangles; a cloud: to its points
     ref.index = std::make_shared<const eval::MeshDistance>(ref.mesh.vertices, ref.mesh.faces);
@@ -98,8 +105,21 @@ FrontalShare share_frontal(const ReferenceScan& reference, const cloud::ViewClou
   FrontalShare s;
   s.frame = frontal_frame;
   s.points = frontal_wpc.points;
-  const std::vector<Eigen::Vector3f> moved =
-      in_reference_frame(reference, frontal_wpc.points, frontal_frame);
+  std::vector<Eigen::Vector3f> moved;
+  if (reference.aligned()) {
+    if (frontal_wpc.points.empty())
+      throw std::invalid_argument(
+          "the reference has no T_frontal_reference.txt and the frontal view is empty: nothing "
+          "to align it to");
+    const eval::AlignResult a =
+        eval::align_by_principal_axes(frontal_wpc.points, *reference.align_target);
+    s.alignment = kAlignmentIcp;
+    s.T_reference_model = a.T_target_source;
+    s.alignment_median_mm = a.median_mm;
+    moved = eval::transformed(frontal_wpc.points, a.T_target_source);
+  } else {
+    moved = in_reference_frame(reference, frontal_wpc.points, frontal_frame);
+  }
   s.model_to_reference = to_reference(reference, moved, s.inside).distances;
   s.reference_to_frontal = reference_to(reference, moved);
   return s;
@@ -115,12 +135,17 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
   const bool shared = share && share->frame == model_frontal_frame &&
                       share->points.size() <= model.points.size() &&
                       std::equal(share->points.begin(), share->points.end(), model.points.begin());
+  if (reference.aligned() && !shared) {
+    throw std::invalid_argument(
+        "the reference has no T_frontal_reference.txt: it is aligned to the model's frontal view, "
+        "which the model does not start with");
+  }
   const std::size_t skip = shared ? share->points.size() : 0;
-  const std::vector<Eigen::Vector3f> moved = in_reference_frame(
-      reference,
-      std::vector<Eigen::Vector3f>(model.points.begin() + static_cast<std::ptrdiff_t>(skip),
-                                   model.points.end()),
-      model_frontal_frame);
+  std::vector<Eigen::Vector3f> unshared(model.points.begin() + static_cast<std::ptrdiff_t>(skip),
+                                        model.points.end());
+  const std::vector<Eigen::Vector3f> moved =
+      reference.aligned() ? eval::transformed(unshared, share->T_reference_model)
+                          : in_reference_frame(reference, std::move(unshared), model_frontal_frame);
   eval::Comparison c;
   std::vector<char> inside;
   eval::OneSided rest = to_reference(reference, moved, inside);

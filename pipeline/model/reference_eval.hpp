@@ -6,7 +6,10 @@
 // manually picked frontal frame; when the model was built on another frontal frame and the
 // dataset has ground_truth/frames.csv, the body's true motion between the two frames is chained
 // in (T_cam_body(model) T_cam_body(manual)^-1), so the distances measure the reconstruction, not
-// the distance between two frontal frames. Without the transform there is no comparison.
+// the distance between two frontal frames. Without the transform (a real scan in its scanner's
+// frame) the reference is aligned to each scenario's frontal view, as the thesis aligned its
+// models to the 3dMD scan (§5.3: a coarse placement, then ICP): principal axes and a search over
+// the turn, then trimmed point-to-plane ICP (eval::align_by_principal_axes); the rows say so.
 
 #include <memory>
 #include <optional>
@@ -14,6 +17,7 @@
 #include "eval/distances.hpp"
 #include "eval/footprint.hpp"
 #include "eval/mesh_distance.hpp"
+#include "eval/rigid_align.hpp"
 #include "pipeline/cloud/point_cloud.hpp"
 #include "pipeline/io/frame_truth.hpp"
 #include "pipeline/io/patient.hpp"
@@ -27,7 +31,15 @@ struct ReferenceScan {
   std::shared_ptr<const eval::MeshFootprint> footprint;  // its boundary (null: a cloud)
   std::int64_t frame_id = -1;         // the manual frontal pick; -1 when the dataset has none
   std::vector<io::FrameTruth> truth;  // frames.csv, when present
+  // Without T_frontal_reference.txt: the mesh stays in its own frame, and each frontal view is
+  // aligned to these of its vertices (prepared once).
+  std::shared_ptr<const eval::RigidTarget> align_target;
+  bool aligned() const { return static_cast<bool>(align_target); }
 };
+
+// results.csv's reference_alignment: how the reference was placed in the model's frame.
+inline constexpr const char* kAlignmentGiven = "given";  // T_frontal_reference.txt
+inline constexpr const char* kAlignmentIcp = "icp";      // aligned to the frontal view
 
 // Model->reference "inside the footprint" (results.csv *_model_to_ref_footprint_mm,
 // docs/metrics.md) keeps the model points whose closest reference point is not on the reference's
@@ -36,8 +48,8 @@ struct ReferenceScan {
 // pair of a registration either.
 inline constexpr double kFootprintCropMm = 20.0;
 
-// nullopt when the patient has no reference.ply or no T_frontal_reference.txt. Throws the
-// loader's error naming the file when one of them is unreadable.
+// nullopt when the patient has no reference.ply. Throws the loader's error naming the file when
+// it or T_frontal_reference.txt is unreadable.
 std::optional<ReferenceScan> load_reference(const io::Patient& patient);
 
 // The frontal view's part of the comparison, the same for every method of a patient and
@@ -50,6 +62,11 @@ struct FrontalShare {
   std::vector<double> model_to_reference;  // per wPC_F point
   std::vector<char> inside;                // per wPC_F point (a mesh with a footprint)
   std::vector<double> reference_to_frontal;  // per reference vertex; infinite without wPC_F
+  // How the model's frame maps into the reference's: kAlignmentGiven, or kAlignmentIcp with the
+  // alignment (T_reference_model) and the frontal view's median distance to the reference after it.
+  std::string alignment = kAlignmentGiven;
+  Eigen::Matrix4d T_reference_model = Eigen::Matrix4d::Identity();
+  double alignment_median_mm = 0.0;
 };
 FrontalShare share_frontal(const ReferenceScan& reference, const cloud::ViewCloud& frontal_wpc,
                            std::int64_t frontal_frame);
@@ -60,6 +77,7 @@ FrontalShare share_frontal(const ReferenceScan& reference, const cloud::ViewClou
 // the model's first ones) only the rest of the model is measured: the model-to-reference
 // distances come out identical, the reference-to-model ones as the smaller of the frontal and the
 // lateral nearest distance (equal to a search over the whole model up to float ties, ~1e-6 mm).
+// A reference without its transform needs the share (its alignment): without one, an error.
 eval::Comparison compare_with_reference(const ReferenceScan& reference,
                                         const cloud::ViewCloud& model,
                                         std::int64_t model_frontal_frame,

@@ -12,6 +12,7 @@
 #include "eval/rigid_align.hpp"
 #include "eval/transform_error.hpp"
 #include "tests/support/surfaces.hpp"
+#include "tests/support/torso_cloud.hpp"
 
 namespace tb::eval {
 namespace {
@@ -278,6 +279,33 @@ TEST(RigidAlign, RecoversAKnownMotionOfACurvedSurface) {
   EXPECT_LT(e.translation_mm, 0.05);
   // The point-to-point RMS left is the sampling offset between the grids, about spacing/√12·√2.
   EXPECT_LT(r.inlier_rms_mm, 1.5);
+}
+
+TEST(RigidAlign, PrincipalAxesAndATurnSearchFindAMotionFromAnyStart) {
+  // The phantom torso's front (28,000 points) as the reference, turned far away: 150° and 170°
+  // about tilted axes and 600 mm off; the "view" is its left two thirds in the original frame.
+  // From the principal axes and the turn search, the ICP lands on the motion (the same points:
+  // within 0.05° and 0.3 mm, as the residual tests of the core).
+  const std::vector<Eigen::Vector3f>& all = tb::testing::phantom_torso_front().points;
+  float x_min = INFINITY, x_max = -INFINITY;
+  for (const auto& p : all) x_min = std::min(x_min, p.x()), x_max = std::max(x_max, p.x());
+  std::vector<Eigen::Vector3f> view;
+  for (const auto& p : all)
+    if (p.x() < x_min + (x_max - x_min) * 2.0f / 3.0f) view.push_back(p);
+  for (const double deg : {150.0, 170.0}) {
+    const Eigen::Matrix4d T_ref_view = tb::testing::motion_about(
+        Eigen::Vector3d::Zero(), deg, Eigen::Vector3d(0.3, 1.0, -0.4).normalized(),
+        Eigen::Vector3d(600.0, -200.0, 150.0));
+    const RigidTarget reference(transformed(all, T_ref_view));
+    const AlignResult r = align_by_principal_axes(view, reference);
+    const TransformError e = transform_error(r.T_target_source, T_ref_view);
+    EXPECT_LT(e.rotation_deg, 0.05) << deg;
+    EXPECT_LT(e.translation_mm, 0.3) << deg;
+    EXPECT_LT(r.median_mm, 0.01) << deg;
+  }
+  // Too few points to align: the identity, no throw.
+  EXPECT_TRUE(
+      align_by_principal_axes({view[0], view[1]}, RigidTarget(view)).T_target_source.isIdentity());
 }
 
 }  // namespace

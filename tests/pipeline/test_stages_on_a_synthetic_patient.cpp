@@ -6,9 +6,11 @@
 #include <opencv2/core.hpp>
 
 #include "eval/masks.hpp"
+#include "eval/transform_error.hpp"
 #include "ground_truth/synth.hpp"
 #include "pipeline/io/images.hpp"
 #include "pipeline/io/patient.hpp"
+#include "pipeline/io/transform_io.hpp"
 #include "pipeline/model/reconstruct.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "pipeline/pose/patient_poses.hpp"
@@ -203,6 +205,49 @@ TEST(Stages, TheSharedFrontalEvaluationEqualsTheWholeModelsOne) {
   EXPECT_EQ(
       model::compare_with_reference(*ref, r.model, frame, &other).model_to_reference.stats.mean,
       whole.model_to_reference.stats.mean);
+}
+
+TEST(Stages, AReferenceWithoutItsTransformIsAlignedToTheFrontalView) {
+  // The same patient with ground_truth/T_frontal_reference.txt removed: the reference stays in
+  // its own frame (the phantom's, turned and moved away from the camera's) and the frontal view
+  // is aligned to it. The alignment lands within 0.2° and 1 mm of the true transform, and the
+  // distances within 0.1 mm of those with the transform (issue #20's bound).
+  tb::testing::TempDir copy("torsobench_no_transform");
+  fs::copy(patient_data().dir.path(), copy.path(), fs::copy_options::recursive);
+  const io::Patient given = io::Patient::open(patient_data().dir.path(), "P_STAGES");
+  const io::Patient bare = io::Patient::open(copy.path(), "P_STAGES");
+  const Eigen::Matrix4d T_frontal_reference =
+      io::read_transform_txt(bare.paths().T_frontal_reference_txt);
+  fs::remove(bare.paths().T_frontal_reference_txt);
+
+  const scenarios::Scenario s1 =
+      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
+  const auto method = reg::make_method("P2L_TUKEY", reg::MethodConfig{});
+  const model::Reconstruction r =
+      model::reconstruct(given, s1, *method, model::ReconstructOptions{});
+  ASSERT_EQ(r.status, "ok") << r.message;
+  const std::int64_t frame = r.views[1].depth_frame_id;
+  const std::optional<model::ReferenceScan> ref_given = model::load_reference(given);
+  const std::optional<model::ReferenceScan> ref_bare = model::load_reference(bare);
+  ASSERT_TRUE(ref_given && ref_bare);
+  EXPECT_FALSE(ref_given->aligned());
+  ASSERT_TRUE(ref_bare->aligned());
+  const model::FrontalShare share_given = model::share_frontal(*ref_given, r.views[1].wpc, frame);
+  const model::FrontalShare share_bare = model::share_frontal(*ref_bare, r.views[1].wpc, frame);
+  EXPECT_EQ(share_given.alignment, model::kAlignmentGiven);
+  EXPECT_EQ(share_bare.alignment, model::kAlignmentIcp);
+  const eval::TransformError e =
+      eval::transform_error(share_bare.T_reference_model, T_frontal_reference.inverse());
+  EXPECT_LT(e.rotation_deg, 0.2);
+  EXPECT_LT(e.translation_mm, 1.0);
+  const eval::Comparison a =
+      model::compare_with_reference(*ref_given, r.model, frame, &share_given);
+  const eval::Comparison b = model::compare_with_reference(*ref_bare, r.model, frame, &share_bare);
+  EXPECT_NEAR(b.model_to_reference.stats.mean, a.model_to_reference.stats.mean, 0.1);
+  EXPECT_NEAR(b.reference_to_model.stats.mean, a.reference_to_model.stats.mean, 0.1);
+  EXPECT_NEAR(b.hausdorff_mm, a.hausdorff_mm, 1.0);
+  // Without the frontal view's share there is nothing to align to: an error that says so.
+  EXPECT_THROW(model::compare_with_reference(*ref_bare, r.model, frame), std::invalid_argument);
 }
 
 TEST(Stages, ASharedCoarseStartGivesEachMethodTheRegistrationOfItsOwnStart) {

@@ -5,6 +5,7 @@
 
 #include "reports/check.hpp"
 #include "reports/csv.hpp"
+#include "reports/report.hpp"
 #include "reports/results.hpp"
 #include "reports/thesis_reference.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -109,7 +110,10 @@ TEST(Results, AVersion1FileReadsWithTheAppendedColumnsEmpty) {
   // Schema 3 appended after version 2's last column.
   EXPECT_EQ(c[kResultsSchemaV2Columns - 1], "notes");
   EXPECT_EQ(c[kResultsSchemaV2Columns], "mean_model_to_ref_footprint_mm");
-  EXPECT_EQ(c.back(), "time_fine_right_ms");
+  // Schema 4 appended after version 3's last column.
+  EXPECT_EQ(c[kResultsSchemaV3Columns - 1], "time_fine_right_ms");
+  EXPECT_EQ(c[kResultsSchemaV3Columns], "reference_alignment");
+  EXPECT_EQ(c.back(), "reference_alignment_median_mm");
   std::string header, row;
   for (std::size_t i = 0; i < kResultsSchemaV1Columns; ++i) {
     header += (i ? "," : "") + c[i];
@@ -216,5 +220,38 @@ TEST_F(Gate, ABadBaselineIsAnErrorNamingTheFileAndKey) {
   }
 }
 
+TEST(Report, SaysWhyDistancesAreMissingAndWhichReferencesWereAligned) {
+  // P1's reference had no transform (aligned by ICP), P2 has no reference scan at all.
+  tb::testing::TempDir run;
+  ResultRow p1 = ResultRow(), p2 = ResultRow();
+  for (ResultRow* r : {&p1, &p2}) {
+    r->set("scenario", "S1");
+    r->set("method", "M3");
+    r->set("status", "ok");
+  }
+  p1.set("patient", "P1");
+  p2.set("patient", "P2");
+  p1.set("mean_ref_to_model_mm", 2.5);
+  p1.set("reference_alignment", "icp");
+  p1.set("reference_alignment_median_mm", 1.875);
+  write_results(run / "results.csv", {p1, p2});
+  write_report(ReportOptions{run.path(), run.path(), {}, "main"});
+  std::ifstream in(run / "report.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("No reference scan (`ground_truth/reference.ply`), so no distances, for: P2."),
+            std::string::npos);
+  EXPECT_NE(md.find("The references of P1 had no `ground_truth/T_frontal_reference.txt`"),
+            std::string::npos);
+  EXPECT_NE(md.find("1.88–1.88 mm"), std::string::npos);
+  // With no reference anywhere, the tables' emptiness is said as such.
+  write_results(run / "results.csv", {p2});
+  write_report(ReportOptions{run.path(), run.path(), {}, "main"});
+  std::ifstream again(run / "report.md");
+  const std::string md2((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md2.find("No distances: no patient's dataset has `ground_truth/reference.ply`"),
+            std::string::npos);
+}
+
 }  // namespace
+
 }  // namespace tb::reports
