@@ -2,6 +2,7 @@ add_executable(torsobench
   main.cpp
   cmd_compare.cpp
   cmd_distance.cpp
+  cmd_import.cpp
   cmd_inspect.cpp
   cmd_methods.cpp
   cmd_pairs.cpp

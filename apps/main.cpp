@@ -34,6 +34,8 @@ int main(int argc, char** argv) {
   add(&tb::app::add_compare_command);
   add(&tb::app::add_export_pairs_command);
   add(&tb::app::add_bench_pairs_command);
+  add(&tb::app::add_import_command);
+  add(&tb::app::add_export_command);
 
   try {
     app.parse(argc, argv);

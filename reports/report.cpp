@@ -514,9 +514,12 @@ void Writer::reference_notice() {
         "The references of {} had no `ground_truth/T_frontal_reference.txt`: each was aligned to "
         "every scenario's frontal view by principal axes, a turn search and ICP "
         "(`reference_alignment` icp), the frontal view's median distance to it after the "
-        "alignment {:.2f}–{:.2f} mm. The other patients' were placed with their transform.",
+        "alignment {:.2f}–{:.2f} mm.{}",
         list(aligned), medians.empty() ? 0.0 : medians.front(),
-        medians.empty() ? 0.0 : medians.back()));
+        medians.empty() ? 0.0 : medians.back(),
+        aligned.size() + without.size() < run.patients.size()
+            ? " The other patients' were placed with their transform."
+            : ""));
   }
 }
 

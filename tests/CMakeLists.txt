@@ -21,7 +21,8 @@ torsobench_test(test_io
   io/test_deflate.cpp
   io/test_roundtrip.cpp
   io/test_errors.cpp
-  io/test_pairs_cli.cpp)
+  io/test_pairs_cli.cpp
+  io/test_layouts.cpp)
 target_link_libraries(test_io PRIVATE torsobench::reports opencv_imgcodecs opencv_imgproc PkgConfig::libdeflate)
 # The CLI that test_io runs: this build's, or (the sanitizer build, scripts/sanitize.sh) a given
 # one, so that instrumenting the loaders does not mean compiling all of PCL's code again.

@@ -1,0 +1,103 @@
+// `torsobench import` and `torsobench export`: a recording in another layout to and from dataset
+// format v1 (pipeline/io/layouts.hpp).
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "commands.hpp"
+#include "pipeline/io/errors.hpp"
+#include "pipeline/io/inspect.hpp"
+#include "pipeline/io/layouts.hpp"
+
+namespace tb::app {
+namespace {
+
+struct ImportArgs {
+  std::string layout = "tum";
+  std::string input, dataset, calibration, name;
+  io::ImportOptions options;
+};
+
+int run_import(const ImportArgs& a) {
+  io::ImportOptions o = a.options;
+  if (!a.calibration.empty()) o.calibration = a.calibration;
+  o.dataset_name = a.name;
+  try {
+    const io::ImportSummary s = io::import_tum(a.input, a.dataset, o);
+    fmt::print("imported {} depth and {} colour frames into {} (calibration: {}{}{})\n",
+               s.depth_frames, s.color_frames, s.patient_dir.string(), s.calibration_from,
+               s.copied_annotations ? "; annotations copied" : "",
+               s.copied_ground_truth ? "; ground truth copied" : "");
+  } catch (const io::DatasetError& e) {
+    fmt::print(stderr, "import: {}\n", e.what());
+    return 1;
+  }
+  // What `inspect` says of the new patient: a recording that imports but does not validate is
+  // a failed import.
+  const io::PatientInspection p = io::inspect_patient(a.dataset, o.patient);
+  for (const auto& problem : p.problems) fmt::print(stderr, "PROBLEM {}\n", problem.to_string());
+  if (!p.problems.empty()) return 1;
+  fmt::print("inspect: {} is a valid dataset v1 patient\n", o.patient);
+  return 0;
+}
+
+struct ExportArgs {
+  std::string layout = "tum";
+  std::string dataset, patient, out;
+};
+
+int run_export(const ExportArgs& a) {
+  try {
+    io::export_tum(a.dataset, a.patient, a.out);
+  } catch (const io::DatasetError& e) {
+    fmt::print(stderr, "export: {}\n", e.what());
+    return 1;
+  }
+  fmt::print("wrote {} in the TUM RGB-D layout to {}\n", a.patient, a.out);
+  return 0;
+}
+
+}  // namespace
+
+Runner add_import_command(CLI::App& app) {
+  auto a = std::make_shared<ImportArgs>();
+  auto* cmd = app.add_subcommand(
+      "import",
+      "Import a recording in another layout (the TUM RGB-D one: rgb.txt, depth.txt, rgb/, "
+      "depth/) as a new patient of a dataset v1, and validate it as `inspect` does");
+  cmd->add_option("--layout", a->layout, "input layout")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"tum"}));
+  cmd->add_option("--input", a->input, "the recording's folder")->required();
+  cmd->add_option("--out", a->dataset, "dataset folder (created, or the patient added)")
+      ->required();
+  cmd->add_option("--patient", a->options.patient, "the new patient's id")->required();
+  cmd->add_option("--calibration", a->calibration,
+                  "dataset v1 calibration.yaml, OpenCV FileStorage YAML/XML or ROS camera_info "
+                  "YAML (default: the input's calibration.yaml, else the Kinect v1 defaults)");
+  cmd->add_option("--depth-unit-mm", a->options.depth_unit_mm,
+                  "millimetres per depth count of the input (TUM: 0.2)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--mirrored", a->options.mirrored, "the images are mirrored left-right");
+  cmd->add_option("--site", a->options.site, "patient.yaml's site")->capture_default_str();
+  cmd->add_option("--name", a->name, "dataset.yaml's name for a new dataset (default: the id)");
+  return [a] { return run_import(*a); };
+}
+
+Runner add_export_command(CLI::App& app) {
+  auto a = std::make_shared<ExportArgs>();
+  auto* cmd = app.add_subcommand(
+      "export",
+      "Write a dataset v1 patient in another layout (TUM RGB-D, with its calibration.yaml, "
+      "annotations/ and ground_truth/ beside it), e.g. to try `import` offline");
+  cmd->add_option("--layout", a->layout, "output layout")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"tum"}));
+  cmd->add_option("--dataset", a->dataset, "dataset folder")->required();
+  cmd->add_option("--patient", a->patient, "patient id")->required();
+  cmd->add_option("--out", a->out, "output folder (created)")->required();
+  return [a] { return run_export(*a); };
+}
+
+}  // namespace tb::app

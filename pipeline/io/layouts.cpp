@@ -1,0 +1,360 @@
+#include "pipeline/io/layouts.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <opencv2/core.hpp>
+#include <opencv2/core/persistence.hpp>
+#include <sstream>
+
+#include "pipeline/io/dataset.hpp"
+#include "pipeline/io/errors.hpp"
+#include "pipeline/io/frames.hpp"
+#include "pipeline/io/images.hpp"
+#include "pipeline/io/yaml_util.hpp"
+
+namespace tb::io {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw DatasetError(file, "cannot be read");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A single camera's intrinsics as both of a registered depth/colour pair.
+Calibration registered(const Intrinsics& k, const fs::path& file) {
+  Calibration c;
+  c.depth = k;
+  c.color = k;
+  c.validate(file);
+  return c;
+}
+
+Calibration read_opencv_calibration(const fs::path& file) {
+  cv::FileStorage fsr;
+  try {
+    fsr.open(file.string(), cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    throw DatasetError(file, std::string("not a readable OpenCV FileStorage file: ") + e.what());
+  }
+  if (!fsr.isOpened()) throw DatasetError(file, "not a readable OpenCV FileStorage file");
+  cv::Mat K, D;
+  fsr["camera_matrix"] >> K;
+  fsr["distortion_coefficients"] >> D;
+  if (K.rows != 3 || K.cols != 3) throw DatasetError(file, "camera_matrix: must be a 3 x 3 matrix");
+  K.convertTo(K, CV_64F);
+  Intrinsics k;
+  k.fx = K.at<double>(0, 0);
+  k.fy = K.at<double>(1, 1);
+  k.cx = K.at<double>(0, 2);
+  k.cy = K.at<double>(1, 2);
+  if (!D.empty()) {
+    D.convertTo(D, CV_64F);
+    if (D.total() < 4 || D.total() > 5)
+      throw DatasetError(file,
+                         "distortion_coefficients: must hold 4 or 5 numbers (k1 k2 p1 p2 [k3])");
+    for (std::size_t i = 0; i < D.total(); ++i) k.distortion[i] = D.at<double>(static_cast<int>(i));
+  }
+  int w = 0, h = 0;
+  fsr["image_width"] >> w;
+  fsr["image_height"] >> h;
+  if (w <= 0 || h <= 0)
+    throw DatasetError(file, "image_width / image_height: missing or not positive");
+  k.width = w;
+  k.height = h;
+  return registered(k, file);
+}
+
+// ROS camera_info as YAML: camera_calibration_parsers' file (image_width, image_height,
+// camera_matrix: {rows, cols, data}, distortion_coefficients: {data}) or a dumped message
+// (width, height, K, D).
+Calibration read_ros_calibration(const YAML::Node& root, const fs::path& file) {
+  const bool parser_file = static_cast<bool>(root["camera_matrix"]);
+  const auto list = [&](const YAML::Node& n, const std::string& key) {
+    if (!n.IsSequence()) throw DatasetError(file, "'" + key + "' must be a list of numbers");
+    std::vector<double> v;
+    for (std::size_t i = 0; i < n.size(); ++i)
+      v.push_back(as_finite_double(n[i], key + "[" + std::to_string(i) + "]", file));
+    return v;
+  };
+  const std::vector<double> K =
+      parser_file ? list(require_key(root["camera_matrix"], "data", file), "camera_matrix.data")
+                  : list(require_key(root, "K", file), "K");
+  if (K.size() != 9) throw DatasetError(file, "the camera matrix must hold 9 numbers");
+  Intrinsics k;
+  k.fx = K[0];
+  k.fy = K[4];
+  k.cx = K[2];
+  k.cy = K[5];
+  const YAML::Node d =
+      parser_file ? (root["distortion_coefficients"] ? root["distortion_coefficients"]["data"]
+                                                     : YAML::Node())
+                  : root["D"];
+  if (d) {
+    const std::vector<double> D = list(d, parser_file ? "distortion_coefficients.data" : "D");
+    if (D.size() > 5) throw DatasetError(file, "more than 5 distortion coefficients");
+    for (std::size_t i = 0; i < D.size(); ++i) k.distortion[i] = D[i];
+  }
+  k.width = as_int(require_key(root, parser_file ? "image_width" : "width", file),
+                   parser_file ? "image_width" : "width", file);
+  k.height = as_int(require_key(root, parser_file ? "image_height" : "height", file),
+                    parser_file ? "image_height" : "height", file);
+  return registered(k, file);
+}
+
+struct ListedFrame {
+  double t_s = 0.0;
+  fs::path file;  // relative to the layout's folder
+  int line = 0;
+};
+
+// `<timestamp> <file>` per line; `#` comments and blank lines skipped.
+std::vector<ListedFrame> read_tum_list(const fs::path& list) {
+  std::ifstream in(list);
+  if (!in) throw DatasetError(list, "missing (the TUM layout lists its frames in it)");
+  std::vector<ListedFrame> out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream s(line);
+    std::string t, f, extra;
+    s >> t >> f;
+    double v = 0.0;
+    if (f.empty() || !parse_number(t, v) || !std::isfinite(v) || v < 0.0 || (s >> extra)) {
+      throw DatasetError(list, "line " + std::to_string(n) +
+                                   ": expected '<timestamp in s> <file>', got '" + line + "'");
+    }
+    out.push_back({v, f, n});
+  }
+  if (out.empty()) throw DatasetError(list, "lists no frames");
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    if (out[i].t_s < out[i - 1].t_s) {
+      throw DatasetError(list,
+                         "line " + std::to_string(out[i].line) + ": the timestamp goes backwards");
+    }
+  }
+  return out;
+}
+
+constexpr double kEpochThresholdS = 1e6;
+
+std::string padded_id(std::size_t i) {
+  std::ostringstream s;
+  s << std::setw(5) << std::setfill('0') << i;
+  return s.str();
+}
+
+void copy_tree(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::copy(from, to, fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+  if (ec) throw DatasetError(to, "cannot be written: " + ec.message());
+}
+
+}  // namespace
+
+Calibration read_any_calibration(const fs::path& file) {
+  if (!fs::exists(file)) throw DatasetError(file, "missing");
+  const std::string text = read_text(file);
+  if (file.extension() == ".xml" || text.rfind("%YAML", 0) == 0 ||
+      text.find("opencv-matrix") != std::string::npos) {
+    return read_opencv_calibration(file);
+  }
+  const YAML::Node root = load_yaml_file(file);
+  if (!root.IsMap()) throw DatasetError(file, "not a calibration (a YAML map was expected)");
+  if (root["depth"] && root["T_color_depth"]) return read_calibration(file);
+  if (root["camera_matrix"] || root["K"]) return read_ros_calibration(root, file);
+  throw DatasetError(file,
+                     "not a calibration torsobench knows: expected dataset v1's (depth, color, "
+                     "T_color_depth), OpenCV's (camera_matrix, distortion_coefficients) or ROS "
+                     "camera_info's (camera_matrix or K)");
+}
+
+ImportSummary import_tum(const fs::path& input, const fs::path& dataset_dir,
+                         const ImportOptions& o) {
+  if (o.patient.empty() || o.patient.find_first_of("/\\") != std::string::npos)
+    throw DatasetError(dataset_dir, "the patient id '" + o.patient + "' is not a folder name");
+  if (!(o.depth_unit_mm > 0.0) || !std::isfinite(o.depth_unit_mm))
+    throw DatasetError(input, "--depth-unit-mm must be a positive number");
+  const std::vector<ListedFrame> depth = read_tum_list(input / "depth.txt");
+  const std::vector<ListedFrame> color = read_tum_list(input / "rgb.txt");
+  ImportSummary out;
+  out.patient_dir = dataset_dir / o.patient;
+  if (fs::exists(out.patient_dir))
+    throw DatasetError(out.patient_dir, "already exists: import into a new patient id");
+  Calibration calibration = kinect_v1_default_calibration();
+  out.calibration_from = "the Kinect v1 defaults";
+  if (o.calibration) {
+    calibration = read_any_calibration(*o.calibration);
+    out.calibration_from = o.calibration->string();
+  } else if (fs::exists(input / "calibration.yaml")) {
+    calibration = read_any_calibration(input / "calibration.yaml");
+    out.calibration_from = (input / "calibration.yaml").string();
+  }
+  calibration.depth_unit_mm = 1.0;  // written in millimetres below
+  // Milliseconds as they are for timestamps of a recording's own clock (below 1e6 s: a layout
+  // that export_tum wrote gives its timestamps back exactly); from the whole second before the
+  // first frame of either stream for epoch ones (TUM's), so that they fit and stay non-negative.
+  const double first = std::min(depth.front().t_s, color.front().t_s);
+  const double origin = first < kEpochThresholdS ? 0.0 : std::floor(first);
+  const auto ms = [&](double t) {
+    return static_cast<std::int64_t>(std::llround((t - origin) * 1e3));
+  };
+
+  // A failed import leaves no half-written patient behind (its folder did not exist before).
+  struct Cleanup {
+    fs::path dir;
+    bool done = false;
+    ~Cleanup() {
+      std::error_code ec;
+      if (!done) fs::remove_all(dir, ec);
+    }
+  } cleanup{out.patient_dir};
+  const PatientPaths paths(out.patient_dir);
+  for (const fs::path& d : {paths.depth_dir, paths.color_dir}) {
+    std::error_code ec;
+    fs::create_directories(d, ec);
+    if (ec) throw DatasetError(d, "cannot be created: " + ec.message());
+  }
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    const fs::path file = input / depth[i].file;
+    cv::Mat counts = read_depth_png(file);
+    cv::Mat mm(counts.size(), CV_16UC1);
+    for (int y = 0; y < counts.rows; ++y) {
+      for (int x = 0; x < counts.cols; ++x) {
+        const double v = std::round(counts.at<std::uint16_t>(y, x) * o.depth_unit_mm);
+        if (v > 65535.0)
+          throw DatasetError(file, "a depth beyond 65535 mm: is --depth-unit-mm right?");
+        mm.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(v);
+      }
+    }
+    if (o.mirrored) cv::flip(mm, mm, 1);
+    if (mm.cols != calibration.depth.width || mm.rows != calibration.depth.height) {
+      throw DatasetError(file, "is " + std::to_string(mm.cols) + " x " + std::to_string(mm.rows) +
+                                   " px; the calibration's depth camera is " +
+                                   std::to_string(calibration.depth.width) + " x " +
+                                   std::to_string(calibration.depth.height));
+    }
+    write_depth_png(paths.depth_dir / frame_file_name(padded_id(i), ms(depth[i].t_s), ".png"), mm);
+  }
+  for (std::size_t i = 0; i < color.size(); ++i) {
+    const fs::path file = input / color[i].file;
+    std::string ext = file.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    if (ext == ".jpeg") ext = ".jpg";
+    if (ext != ".png" && ext != ".jpg") throw DatasetError(file, "is not a PNG or JPEG image");
+    const fs::path to = paths.color_dir / frame_file_name(padded_id(i), ms(color[i].t_s), ext);
+    if (o.mirrored) {
+      cv::Mat bgr = read_color_image(file);
+      cv::flip(bgr, bgr, 1);
+      write_color_image(to, bgr);
+    } else {
+      if (!fs::exists(file)) throw DatasetError(file, "missing (listed in rgb.txt)");
+      std::error_code ec;
+      fs::copy_file(file, to, ec);
+      if (ec) throw DatasetError(to, "cannot be written: " + ec.message());
+    }
+  }
+  write_calibration(paths.calibration_yaml, calibration);
+  PatientInfo info;
+  info.id = o.patient;
+  info.site = o.site;
+  if (depth.size() > 1) {
+    std::vector<double> dt;
+    for (std::size_t i = 1; i < depth.size(); ++i) dt.push_back(depth[i].t_s - depth[i - 1].t_s);
+    std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+    const double median = dt[dt.size() / 2];
+    if (median > 0.0) info.frame_rate_hz = std::round(10.0 / median) / 10.0;
+  }
+  info.notes = "imported from the TUM RGB-D layout in " + input.string() +
+               (o.mirrored ? " (mirrored images flipped)" : "");
+  write_patient_info(paths.patient_yaml, info);
+  if (fs::is_directory(input / "annotations")) {
+    copy_tree(input / "annotations", out.patient_dir / "annotations");
+    out.copied_annotations = true;
+  }
+  if (fs::is_directory(input / "ground_truth")) {
+    copy_tree(input / "ground_truth", out.patient_dir / "ground_truth");
+    out.copied_ground_truth = true;
+  }
+  DatasetInfo ds;
+  if (fs::exists(dataset_dir / "dataset.yaml")) {
+    ds = read_dataset_info(dataset_dir);
+  } else {
+    ds.name = o.dataset_name.empty() ? o.patient : o.dataset_name;
+  }
+  if (std::find(ds.patients.begin(), ds.patients.end(), o.patient) == ds.patients.end())
+    ds.patients.push_back(o.patient);
+  write_dataset_info(dataset_dir, ds);
+  cleanup.done = true;
+  out.depth_frames = static_cast<int>(depth.size());
+  out.color_frames = static_cast<int>(color.size());
+  return out;
+}
+
+void export_tum(const fs::path& dataset_dir, const std::string& patient, const fs::path& out) {
+  const PatientPaths paths(dataset_dir / patient);
+  const std::vector<FrameRef> depth = list_frames(paths.depth_dir, {".png"});
+  const std::vector<FrameRef> color = list_frames(paths.color_dir, {".png", ".jpg", ".jpeg"});
+  for (const fs::path& d : {out / "depth", out / "rgb"}) {
+    std::error_code ec;
+    fs::create_directories(d, ec);
+    if (ec) throw DatasetError(d, "cannot be created: " + ec.message());
+  }
+  const Calibration calibration = read_calibration(paths.calibration_yaml);
+  const auto stamp = [](std::int64_t ms) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(6) << static_cast<double>(ms) / 1e3;
+    return s.str();
+  };
+  std::ostringstream dl, cl;
+  dl << "# depth maps\n# exported by torsobench from " << (dataset_dir / patient).string()
+     << "\n# timestamp filename\n";
+  cl << "# color images\n# exported by torsobench from " << (dataset_dir / patient).string()
+     << "\n# timestamp filename\n";
+  for (const FrameRef& f : depth) {
+    cv::Mat d = read_depth_png(f.path);
+    cv::Mat counts(d.size(), CV_16UC1);
+    for (int y = 0; y < d.rows; ++y) {
+      for (int x = 0; x < d.cols; ++x) {
+        const double v = d.at<std::uint16_t>(y, x) * calibration.depth_unit_mm * 5.0;
+        if (v > 65535.0)
+          throw DatasetError(f.path,
+                             "a depth beyond 13.1 m does not fit TUM's 5000 counts a metre");
+        counts.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(std::lround(v));
+      }
+    }
+    const std::string name = stamp(f.timestamp_ms);
+    write_depth_png(out / "depth" / (name + ".png"), counts);
+    dl << name << " depth/" << name << ".png\n";
+  }
+  for (const FrameRef& f : color) {
+    const std::string name = stamp(f.timestamp_ms);
+    const std::string ext = f.path.extension().string();
+    std::error_code ec;
+    fs::copy_file(f.path, out / "rgb" / (name + ext), fs::copy_options::overwrite_existing, ec);
+    if (ec) throw DatasetError(out / "rgb" / (name + ext), "cannot be written: " + ec.message());
+    cl << name << " rgb/" << name << ext << "\n";
+  }
+  write_text_file(out / "depth.txt", dl.str());
+  write_text_file(out / "rgb.txt", cl.str());
+  Calibration c = calibration;
+  c.depth_unit_mm = 1.0;
+  write_calibration(out / "calibration.yaml", c);
+  const fs::path annotations = paths.poses_yaml.parent_path();
+  if (fs::is_directory(annotations)) copy_tree(annotations, out / "annotations");
+  if (fs::is_directory(paths.root / "ground_truth"))
+    copy_tree(paths.root / "ground_truth", out / "ground_truth");
+}
+
+}  // namespace tb::io

@@ -1,0 +1,150 @@
+// `import` / `export` of the TUM RGB-D layout: a patient written out and read back is the same
+// dataset (frames, depth to the millimetre, calibration, annotations); the calibration kinds
+// researchers have (OpenCV FileStorage, ROS camera_info) read; bad input names file and line.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+#include "pipeline/io/calibration.hpp"
+#include "pipeline/io/dataset.hpp"
+#include "pipeline/io/errors.hpp"
+#include "pipeline/io/frames.hpp"
+#include "pipeline/io/images.hpp"
+#include "pipeline/io/inspect.hpp"
+#include "pipeline/io/layouts.hpp"
+#include "tests/support/fixture_dataset.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace tb::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string bytes_of(const fs::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const DatasetError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(TumLayout, APatientExportedAndImportedIsTheSameDataset) {
+  tb::testing::TempDir tmp;
+  tb::testing::write_fixture_dataset(tmp / "ds", {1, 12, true, 3, 1.0});
+  const std::string id = tb::testing::fixture_patient_id(0);
+  export_tum(tmp / "ds", id, tmp / "tum");
+  ImportOptions o;
+  o.patient = id;
+  const ImportSummary s = import_tum(tmp / "tum", tmp / "back", o);
+  EXPECT_EQ(s.depth_frames, 12);
+  EXPECT_TRUE(s.copied_annotations);
+  const PatientPaths a(tmp / "ds" / id), b(tmp / "back" / id);
+  const auto da = list_frames(a.depth_dir, {".png"}), db = list_frames(b.depth_dir, {".png"});
+  ASSERT_EQ(da.size(), db.size());
+  for (std::size_t i = 0; i < da.size(); ++i) {
+    EXPECT_EQ(da[i].id, db[i].id);
+    EXPECT_EQ(da[i].timestamp_ms, db[i].timestamp_ms);
+    // Millimetres written as 5000 counts a metre and read back at 0.2 mm a count: exact.
+    const cv::Mat x = read_depth_png(da[i].path), y = read_depth_png(db[i].path);
+    EXPECT_EQ(cv::countNonZero(x != y), 0) << da[i].path;
+  }
+  const auto ca = list_frames(a.color_dir, {".jpg", ".png"});
+  const auto cb = list_frames(b.color_dir, {".jpg", ".png"});
+  ASSERT_EQ(ca.size(), cb.size());
+  for (std::size_t i = 0; i < ca.size(); ++i) {
+    EXPECT_EQ(ca[i].timestamp_ms, cb[i].timestamp_ms);
+    EXPECT_EQ(bytes_of(ca[i].path), bytes_of(cb[i].path));  // copied, not re-encoded
+  }
+  const Calibration k1 = read_calibration(a.calibration_yaml),
+                    k2 = read_calibration(b.calibration_yaml);
+  EXPECT_EQ(k1.depth.fx, k2.depth.fx);
+  EXPECT_EQ(k1.color.cx, k2.color.cx);
+  EXPECT_TRUE(k1.T_color_depth.isApprox(k2.T_color_depth, 1e-12));
+  EXPECT_EQ(bytes_of(a.poses_yaml), bytes_of(b.poses_yaml));
+  EXPECT_TRUE(inspect_patient(tmp / "back", id).problems.empty());
+  EXPECT_EQ(read_dataset_info(tmp / "back").patients, std::vector<std::string>{id});
+
+  // Mirrored images are flipped back: the imported depth is the exported one mirrored.
+  o.patient = "MIRRORED";
+  o.mirrored = true;
+  import_tum(tmp / "tum", tmp / "back", o);
+  const cv::Mat m = read_depth_png(
+      list_frames(PatientPaths(tmp / "back" / "MIRRORED").depth_dir, {".png"})[3].path);
+  cv::Mat flipped;
+  cv::flip(read_depth_png(da[3].path), flipped, 1);
+  EXPECT_EQ(cv::countNonZero(m != flipped), 0);
+  EXPECT_EQ(read_dataset_info(tmp / "back").patients.size(), 2u);  // added to the dataset
+  // An existing patient is not overwritten.
+  EXPECT_NE(error_of([&] { import_tum(tmp / "tum", tmp / "back", o); }).find("already exists"),
+            std::string::npos);
+}
+
+TEST(TumLayout, BadListsAndMissingFilesNameTheFileAndLine) {
+  tb::testing::TempDir tmp;
+  tb::testing::write_fixture_dataset(tmp / "ds", {1, 4, true, 3, 1.0});
+  export_tum(tmp / "ds", tb::testing::fixture_patient_id(0), tmp / "tum");
+  ImportOptions o;
+  o.patient = "X";
+  {
+    std::ofstream(tmp / "tum" / "depth.txt", std::ios::app) << "0.9 depth/a.png extra\n";
+    const std::string e = error_of([&] { import_tum(tmp / "tum", tmp / "out", o); });
+    EXPECT_NE(e.find("depth.txt: line 8: expected '<timestamp in s> <file>'"), std::string::npos)
+        << e;
+  }
+  {
+    std::ofstream(tmp / "tum" / "depth.txt") << "# one frame\n0.5 depth/missing.png\n";
+    const std::string e = error_of([&] { import_tum(tmp / "tum", tmp / "out2", o); });
+    EXPECT_NE(e.find("missing.png"), std::string::npos) << e;
+    EXPECT_FALSE(fs::exists(tmp / "out2" / "X"));  // nothing half-written is left
+  }
+  fs::remove(tmp / "tum" / "rgb.txt");
+  EXPECT_NE(error_of([&] { import_tum(tmp / "tum", tmp / "out3", o); }).find("rgb.txt: missing"),
+            std::string::npos);
+}
+
+TEST(Calibrations, OpenCvAndRosFilesReadAsARegisteredPair) {
+  tb::testing::TempDir tmp;
+  {
+    cv::FileStorage f((tmp / "cam.yaml").string(), cv::FileStorage::WRITE);
+    f << "image_width" << 640 << "image_height" << 480;
+    f << "camera_matrix" << (cv::Mat_<double>(3, 3) << 525, 0, 319.5, 0, 526, 239.5, 0, 0, 1);
+    f << "distortion_coefficients" << (cv::Mat_<double>(1, 5) << 0.1, -0.2, 0.001, 0.002, 0.05);
+  }
+  const Calibration c = read_any_calibration(tmp / "cam.yaml");
+  EXPECT_EQ(c.depth.fx, 525.0);
+  EXPECT_EQ(c.color.fy, 526.0);
+  EXPECT_EQ(c.depth.cy, 239.5);
+  EXPECT_EQ(c.color.distortion[4], 0.05);
+  EXPECT_EQ(c.depth.width, 640);
+  EXPECT_TRUE(c.T_color_depth.isIdentity());
+  std::ofstream(tmp / "ros.yaml")
+      << "image_width: 640\nimage_height: 480\ncamera_name: rgb\n"
+         "camera_matrix: {rows: 3, cols: 3, data: [517.3, 0, 318.6, 0, 516.5, 255.3, 0, 0, 1]}\n"
+         "distortion_model: plumb_bob\n"
+         "distortion_coefficients: {rows: 1, cols: 5, data: [0.2624, -0.9531, -0.0054, 0.0026, "
+         "1.1633]}\n";
+  const Calibration r = read_any_calibration(tmp / "ros.yaml");
+  EXPECT_EQ(r.depth.fx, 517.3);
+  EXPECT_EQ(r.color.cx, 318.6);
+  EXPECT_EQ(r.depth.distortion[1], -0.9531);
+  std::ofstream(tmp / "other.yaml") << "focal: 500\n";
+  const std::string e = error_of([&] { read_any_calibration(tmp / "other.yaml"); });
+  EXPECT_NE(e.find("other.yaml: not a calibration torsobench knows"), std::string::npos) << e;
+  std::ofstream(tmp / "bad.yaml")
+      << "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [1, 2]}\n";
+  EXPECT_NE(error_of([&] { read_any_calibration(tmp / "bad.yaml"); }).find("9 numbers"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace tb::io
