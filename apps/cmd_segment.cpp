@@ -9,6 +9,8 @@
 #include "commands.hpp"
 #include "eval/masks.hpp"
 #include "eval/summary.hpp"
+#include "pipeline/io/errors.hpp"
+#include "pipeline/model/annotate.hpp"
 #include "pipeline/model/segmentation_eval.hpp"
 #include "pipeline/model/stage_options.hpp"
 #include "reports/csv.hpp"
@@ -67,6 +69,25 @@ cv::Mat overlay(const cv::Mat& depth, const cv::Mat& automatic, const cv::Mat& m
   return img;
 }
 
+// Each segment's overlay (over its picked frame) as dir/<prefix><segment>.png.
+void write_overlays(const model::SegmentationEvaluation& e, const io::Patient& patient,
+                    const fs::path& dir, const std::string& prefix) {
+  const seg::FrontalSegmentation& f = e.frontal;
+  const std::array<std::vector<const seg::TorsoEdge*>, 4> edges = {{{&f.left_edge, &f.right_edge},
+                                                                    {&f.left_edge, &f.right_edge},
+                                                                    {&e.lateral[0].edge},
+                                                                    {&e.lateral[1].edge}}};
+  const std::array<io::View, 4> views = {io::View::Frontal, io::View::Frontal, io::View::Right,
+                                         io::View::Left};
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const char* name = kSegments[k];
+    const cv::Mat manual = patient.has_mask(name) ? patient.read_mask(name) : cv::Mat();
+    const cv::Mat img = overlay(e.depth[static_cast<std::size_t>(views[k])], e.automatic[k], manual,
+                                f.top, f.bottom, edges[k]);
+    cv::imwrite((dir / (prefix + name + ".png")).string(), img);
+  }
+}
+
 void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& debug_dir) {
   const auto t0 = std::chrono::steady_clock::now();
   const io::Patient patient = io::Patient::open(args.dataset, row.id);
@@ -78,21 +99,7 @@ void segment_patient(const SegmentArgs& args, PatientRow& row, const fs::path& d
   row.scores = e.scores;
   row.status = e.status;
   row.message = e.message;
-  if (!debug_dir.empty()) {
-    const std::array<std::vector<const seg::TorsoEdge*>, 4> edges = {{{&f.left_edge, &f.right_edge},
-                                                                      {&f.left_edge, &f.right_edge},
-                                                                      {&e.lateral[0].edge},
-                                                                      {&e.lateral[1].edge}}};
-    const std::array<io::View, 4> views = {io::View::Frontal, io::View::Frontal, io::View::Right,
-                                           io::View::Left};
-    for (std::size_t k = 0; k < views.size(); ++k) {
-      const char* name = kSegments[k];
-      const cv::Mat manual = patient.has_mask(name) ? patient.read_mask(name) : cv::Mat();
-      const cv::Mat img = overlay(e.depth[static_cast<std::size_t>(views[k])], e.automatic[k],
-                                  manual, f.top, f.bottom, edges[k]);
-      cv::imwrite((debug_dir / (row.id + "_" + name + ".png")).string(), img);
-    }
-  }
+  if (!debug_dir.empty()) write_overlays(e, patient, debug_dir, row.id + "_");
   row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -195,6 +202,73 @@ Runner add_segment_command(CLI::App& app) {
                   "YAML file whose `stages:` map sets the segmentation parameters (the keys of "
                   "`torsobench stages`)");
   return [args] { return run_segment(*args); };
+}
+
+namespace {
+
+struct AnnotateArgs {
+  std::string dataset, patient, stages;
+  std::vector<std::int64_t> frames;  // L F R
+  model::AnnotateOptions options;
+};
+
+int run_annotate(const AnnotateArgs& a) {
+  model::AnnotateOptions o = a.options;
+  if (!a.frames.empty()) {
+    if (a.frames.size() != 3) {
+      fmt::print(stderr, "annotate: --frames takes three depth frame ids (left frontal right)\n");
+      return 2;
+    }
+    o.picks = std::array<std::int64_t, 3>{a.frames[0], a.frames[1], a.frames[2]};
+  }
+  try {
+    const model::ReconstructOptions stages =
+        a.stages.empty() ? model::ReconstructOptions{} : model::load_stages_file(a.stages);
+    const io::Patient patient = io::Patient::open(a.dataset, a.patient);
+    const model::AnnotateResult r = model::annotate_patient(patient, stages, o);
+    const io::PatientPaths& paths = patient.paths();
+    fmt::print("wrote {} with the picks L {} F {} R {} ({})\n", paths.poses_yaml.string(),
+               r.picks[0], r.picks[1], r.picks[2],
+               r.automatic_picks ? "the automatic selection" : "as given");
+    if (r.segmentation.status != "ok") {
+      fmt::print(stderr, "annotate: no masks: {}\n", r.segmentation.message);
+      return 1;
+    }
+    const fs::path review = paths.root / "annotations" / "review";
+    fs::create_directories(review);
+    write_overlays(r.segmentation, io::Patient::open(a.dataset, a.patient), review, "");
+    fmt::print(
+        "wrote the automatic masks to {}/{{wPC_F,rPC_F,rPC_R,rPC_L}}.png and their overlays to "
+        "{}/: review and correct them (8-bit PNG, 0 or 255) before S1 and `segment` use them\n",
+        paths.masks_dir.string(), review.string());
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "annotate: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Runner add_annotate_command(CLI::App& app) {
+  auto a = std::make_shared<AnnotateArgs>();
+  auto* cmd = app.add_subcommand(
+      "annotate",
+      "Start a patient's manual annotations: the three picks (given, or the automatic "
+      "selection's) to annotations/poses.yaml and the automatic masks of those frames to "
+      "annotations/masks/, with overlays in annotations/review/, to review and correct");
+  cmd->add_option("--dataset", a->dataset, "dataset folder")->required();
+  cmd->add_option("--patient", a->patient, "patient id")->required();
+  cmd->add_option("--frames", a->frames, "the left, frontal and right depth frame ids")
+      ->expected(3);
+  cmd->add_option("--interval-half-width", a->options.interval_half_width,
+                  "poses.yaml's intervals: each pick +- this many frame ids")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  cmd->add_flag("--overwrite", a->options.overwrite, "replace existing annotations");
+  cmd->add_option("--stages", a->stages,
+                  "YAML file whose `stages:` map sets the pose and segmentation parameters");
+  return [a] { return run_annotate(*a); };
 }
 
 }  // namespace tb::app

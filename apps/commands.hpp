@@ -27,5 +27,6 @@ Runner add_export_pairs_command(CLI::App& app);
 Runner add_bench_pairs_command(CLI::App& app);
 Runner add_import_command(CLI::App& app);
 Runner add_export_command(CLI::App& app);
+Runner add_annotate_command(CLI::App& app);
 
 }  // namespace tb::app

@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   add(&tb::app::add_bench_pairs_command);
   add(&tb::app::add_import_command);
   add(&tb::app::add_export_command);
+  add(&tb::app::add_annotate_command);
 
   try {
     app.parse(argc, argv);

@@ -11,6 +11,7 @@
 #include "pipeline/io/images.hpp"
 #include "pipeline/io/patient.hpp"
 #include "pipeline/io/transform_io.hpp"
+#include "pipeline/model/annotate.hpp"
 #include "pipeline/model/reconstruct.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "pipeline/pose/patient_poses.hpp"
@@ -248,6 +249,56 @@ TEST(Stages, AReferenceWithoutItsTransformIsAlignedToTheFrontalView) {
   EXPECT_NEAR(b.hausdorff_mm, a.hausdorff_mm, 1.0);
   // Without the frontal view's share there is nothing to align to: an error that says so.
   EXPECT_THROW(model::compare_with_reference(*ref_bare, r.model, frame), std::invalid_argument);
+}
+
+TEST(Stages, AnnotateStartsFromTheAutomaticPicksAndMasks) {
+  // The patient without its annotations: annotate picks the three poses automatically (inside
+  // the true intervals) and writes the automatic masks of those frames; given the annotator's
+  // picks instead, the masks are exactly `segment`'s automatic ones on them.
+  tb::testing::TempDir copy("torsobench_annotate");
+  fs::copy(patient_data().dir.path(), copy.path(), fs::copy_options::recursive);
+  const io::Patient original = io::Patient::open(patient_data().dir.path(), "P_STAGES");
+  const io::PoseAnnotations truth = original.read_pose_annotations();
+  fs::remove_all(copy.path() / "P_STAGES" / "annotations");
+  const io::Patient bare = io::Patient::open(copy.path(), "P_STAGES");
+  const model::AnnotateResult r =
+      model::annotate_patient(bare, model::ReconstructOptions{}, model::AnnotateOptions{});
+  EXPECT_TRUE(r.automatic_picks);
+  for (const io::View v : io::kViews)
+    EXPECT_TRUE(truth.interval(v).contains(r.picks[static_cast<int>(v)])) << io::view_key(v);
+  ASSERT_EQ(r.segmentation.status, "ok") << r.segmentation.message;
+  const io::Patient annotated = io::Patient::open(copy.path(), "P_STAGES");
+  ASSERT_TRUE(annotated.has_pose_annotations());
+  EXPECT_EQ(*annotated.read_pose_annotations().manual, r.picks);
+  for (const char* name : model::kEvaluatedSegments) {
+    ASSERT_TRUE(annotated.has_mask(name)) << name;
+    // Against the annotator's masks (on the annotator's frames, a few frames away): as `segment`
+    // scores the automatic masks, at least 0.6 (README: 0.76-0.93 on the synthetic sets).
+    EXPECT_GT(eval::compare_masks(original.read_mask(name), annotated.read_mask(name)).jaccard, 0.6)
+        << name;
+  }
+  // Existing annotations are not replaced without overwrite.
+  EXPECT_THROW(
+      model::annotate_patient(annotated, model::ReconstructOptions{}, model::AnnotateOptions{}),
+      io::DatasetError);
+  model::AnnotateOptions given;
+  given.picks = *truth.manual;
+  given.overwrite = true;
+  given.interval_half_width = 3;
+  model::annotate_patient(annotated, model::ReconstructOptions{}, given);
+  const model::SegmentationEvaluation s =
+      model::evaluate_segmentation(original, model::ReconstructOptions{}.segmentation);
+  const io::Patient again = io::Patient::open(copy.path(), "P_STAGES");
+  EXPECT_EQ(again.read_pose_annotations().interval(io::View::Frontal).first,
+            (*truth.manual)[1] - 3);
+  for (std::size_t k = 0; k < model::kEvaluatedSegments.size(); ++k) {
+    const cv::Mat m = again.read_mask(model::kEvaluatedSegments[k]);
+    EXPECT_EQ(cv::countNonZero(m != s.automatic[k]), 0) << model::kEvaluatedSegments[k];
+  }
+  // A pick that is no frame of the patient is an error naming the depth folder.
+  given.picks = std::array<std::int64_t, 3>{1, 999999, 3};
+  EXPECT_THROW(model::annotate_patient(again, model::ReconstructOptions{}, given),
+               io::DatasetError);
 }
 
 TEST(Stages, ASharedCoarseStartGivesEachMethodTheRegistrationOfItsOwnStart) {
