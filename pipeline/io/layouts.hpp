@@ -47,7 +47,8 @@ Calibration read_any_calibration(const std::filesystem::path& file);
 // is created, or the patient added to it; an existing patient folder is an error). Frame ids
 // are the lines' order in each list (zero-padded to 5 digits); timestamps below 1e6 s are taken
 // as they are, epoch ones (TUM's) count from the whole second before the first frame of either
-// stream. Depth is written in millimetres (rounded). Throws DatasetError naming the file and line on bad input.
+// stream. Depth is written in millimetres (rounded). Throws DatasetError naming the file and line
+// on bad input.
 ImportSummary import_tum(const std::filesystem::path& input_dir,
                          const std::filesystem::path& dataset_dir, const ImportOptions& options);
 
