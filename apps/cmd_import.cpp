@@ -14,13 +14,14 @@ namespace {
 
 struct ImportArgs {
   std::string layout = "tum";
-  std::string input, dataset, calibration, name;
+  std::string input, dataset, calibration, name, reference;
   io::ImportOptions options;
 };
 
 int run_import(const ImportArgs& a) {
   io::ImportOptions o = a.options;
   if (!a.calibration.empty()) o.calibration = a.calibration;
+  if (!a.reference.empty()) o.reference = a.reference;
   o.dataset_name = a.name;
   try {
     const io::ImportSummary s = io::import_tum(a.input, a.dataset, o);
@@ -80,6 +81,17 @@ Runner add_import_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--mirrored", a->options.mirrored, "the images are mirrored left-right");
+  cmd->add_option("--reference", a->reference,
+                  "a reference scan (OBJ, STL or PLY) to write as ground_truth/reference.ply, in "
+                  "its own frame (the sweep aligns it to the frontal views)");
+  cmd->add_option("--reference-unit-mm", a->options.reference_options.unit_mm,
+                  "millimetres per unit of the reference scan (1000 for metres)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--reference-axes", a->options.reference_options.axes,
+                  "the scan's coordinates that become x, y, z, each optionally negated "
+                  "(e.g. x,-z,y)")
+      ->capture_default_str();
   cmd->add_option("--site", a->options.site, "patient.yaml's site")->capture_default_str();
   cmd->add_option("--name", a->name, "dataset.yaml's name for a new dataset (default: the id)");
   return [a] { return run_import(*a); };

@@ -3,10 +3,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
 #include <sstream>
@@ -161,7 +164,138 @@ void copy_tree(const fs::path& from, const fs::path& to) {
   if (ec) throw DatasetError(to, "cannot be written: " + ec.message());
 }
 
+// The axis map "x,-z,y": for each output axis, the input axis and its sign.
+std::array<std::pair<int, float>, 3> parse_axes(const std::string& text, const fs::path& file) {
+  std::array<std::pair<int, float>, 3> out{};
+  std::istringstream s(text);
+  std::string part;
+  int k = 0;
+  bool used[3] = {false, false, false};
+  while (std::getline(s, part, ',')) {
+    float sign = 1.0f;
+    if (!part.empty() && (part[0] == '-' || part[0] == '+')) {
+      sign = part[0] == '-' ? -1.0f : 1.0f;
+      part.erase(0, 1);
+    }
+    const int axis = part == "x" ? 0 : part == "y" ? 1 : part == "z" ? 2 : -1;
+    if (k >= 3 || axis < 0 || used[axis])
+      throw DatasetError(file, "--reference-axes '" + text +
+                                   "': expected three of x, y, z, each "
+                                   "once, optionally negated (e.g. x,-z,y)");
+    used[axis] = true;
+    out[static_cast<std::size_t>(k++)] = {axis, sign};
+  }
+  if (k != 3)
+    throw DatasetError(file, "--reference-axes '" + text +
+                                 "': expected three of x, y, z, each "
+                                 "once, optionally negated (e.g. x,-z,y)");
+  return out;
+}
+
+Mesh read_obj(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw DatasetError(file, "cannot be read");
+  Mesh m;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    std::istringstream s(line);
+    std::string tag;
+    s >> tag;
+    const auto bad = [&](const std::string& what) {
+      return DatasetError(file, "line " + std::to_string(n) + ": " + what);
+    };
+    if (tag == "v") {
+      double x = 0, y = 0, z = 0;
+      if (!(s >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+        throw bad("a vertex needs three finite coordinates");
+      m.vertices.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+    } else if (tag == "f") {
+      std::vector<int> idx;
+      std::string corner;
+      while (s >> corner) {
+        const std::string head = corner.substr(0, corner.find('/'));
+        double v = 0.0;
+        if (!parse_number(head, v) || v != std::floor(v) || v == 0.0)
+          throw bad("a face index '" + corner + "' is not a vertex number");
+        const long i = v > 0 ? static_cast<long>(v) - 1
+                             : static_cast<long>(m.vertices.size()) + static_cast<long>(v);
+        if (i < 0 || i >= static_cast<long>(m.vertices.size()))
+          throw bad("a face refers to vertex " + head + ", which is not defined before it");
+        idx.push_back(static_cast<int>(i));
+      }
+      if (idx.size() < 3) throw bad("a face needs at least three corners");
+      for (std::size_t k = 1; k + 1 < idx.size(); ++k)
+        m.faces.emplace_back(idx[0], idx[k], idx[k + 1]);
+    }
+  }
+  if (m.vertices.empty()) throw DatasetError(file, "has no vertices");
+  return m;
+}
+
+Mesh read_stl(const fs::path& file) {
+  const std::string bytes = read_text(file);
+  std::vector<Eigen::Vector3f> corners;
+  const bool ascii = bytes.rfind("solid", 0) == 0 && bytes.find("facet") != std::string::npos;
+  if (ascii) {
+    std::istringstream s(bytes);
+    std::string word;
+    while (s >> word) {
+      if (word != "vertex") continue;
+      double x = 0, y = 0, z = 0;
+      if (!(s >> x >> y >> z)) throw DatasetError(file, "a vertex needs three coordinates");
+      corners.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+    }
+  } else {
+    if (bytes.size() < 84) throw DatasetError(file, "too short for a binary STL");
+    std::uint32_t n = 0;
+    std::memcpy(&n, bytes.data() + 80, 4);
+    if (bytes.size() < 84 + static_cast<std::size_t>(n) * 50)
+      throw DatasetError(file, "declares " + std::to_string(n) + " triangles but holds fewer");
+    for (std::uint32_t t = 0; t < n; ++t) {
+      const char* p = bytes.data() + 84 + static_cast<std::size_t>(t) * 50 + 12;
+      for (int c = 0; c < 3; ++c) {
+        float v[3];
+        std::memcpy(v, p + 12 * c, 12);
+        corners.emplace_back(v[0], v[1], v[2]);
+      }
+    }
+  }
+  if (corners.empty() || corners.size() % 3 != 0) throw DatasetError(file, "holds no triangles");
+  // Corners shared by triangles are one vertex (STL repeats them).
+  Mesh m;
+  std::map<std::array<float, 3>, int> index;
+  std::array<int, 3> tri{};
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const std::array<float, 3> key = {corners[i].x(), corners[i].y(), corners[i].z()};
+    auto [it, fresh] = index.emplace(key, static_cast<int>(m.vertices.size()));
+    if (fresh) m.vertices.push_back(corners[i]);
+    tri[i % 3] = it->second;
+    if (i % 3 == 2) m.faces.emplace_back(tri[0], tri[1], tri[2]);
+  }
+  return m;
+}
+
 }  // namespace
+
+Mesh read_reference_scan(const fs::path& file, const ReferenceImport& o) {
+  if (!(o.unit_mm > 0.0) || !std::isfinite(o.unit_mm))
+    throw DatasetError(file, "--reference-unit-mm must be a positive number");
+  const auto axes = parse_axes(o.axes, file);
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  Mesh m = ext == ".obj"   ? read_obj(file)
+           : ext == ".stl" ? read_stl(file)
+           : ext == ".ply" ? read_ply(file)
+                           : throw DatasetError(file, "is not an OBJ, STL or PLY file");
+  for (auto& v : m.vertices) {
+    const Eigen::Vector3f in = v;
+    for (std::size_t k = 0; k < 3; ++k)
+      v[static_cast<long>(k)] = axes[k].second * in[axes[k].first] * static_cast<float>(o.unit_mm);
+  }
+  m.normals.clear();  // recomputed where needed; the axis map may have mirrored them
+  return m;
+}
 
 Calibration read_any_calibration(const fs::path& file) {
   if (!fs::exists(file)) throw DatasetError(file, "missing");
@@ -287,6 +421,17 @@ ImportSummary import_tum(const fs::path& input, const fs::path& dataset_dir,
   if (fs::is_directory(input / "ground_truth")) {
     copy_tree(input / "ground_truth", out.patient_dir / "ground_truth");
     out.copied_ground_truth = true;
+  }
+  if (o.reference) {
+    // A scan in its own frame: without T_frontal_reference.txt the sweep aligns it to the
+    // frontal views.
+    const Mesh scan = read_reference_scan(*o.reference, o.reference_options);
+    std::error_code ec;
+    fs::create_directories(paths.reference_ply.parent_path(), ec);
+    if (ec)
+      throw DatasetError(paths.reference_ply.parent_path(), "cannot be created: " + ec.message());
+    write_ply(paths.reference_ply, scan);
+    fs::remove(paths.T_frontal_reference_txt, ec);
   }
   DatasetInfo ds;
   if (fs::exists(dataset_dir / "dataset.yaml")) {

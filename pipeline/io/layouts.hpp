@@ -15,8 +15,19 @@
 #include <vector>
 
 #include "pipeline/io/calibration.hpp"
+#include "pipeline/io/ply.hpp"
 
 namespace tb::io {
+
+// A reference scan as researchers get it: OBJ (v / f lines; polygons fanned into triangles;
+// texture and normal indices ignored), STL (binary or ASCII; shared corners merged) or PLY, in
+// `unit_mm` millimetres per unit, its axes mapped by `axes` (three of x y z, each optionally
+// negated: the scan's coordinate that becomes torsobench's x, y and z; "x,-z,y" maps a scan's
+// point (x, y, z) to (x, -z, y)). Throws DatasetError naming the file (and line) on bad input.
+struct ReferenceImport {
+  double unit_mm = 1.0;
+  std::string axes = "x,y,z";
+};
 
 struct ImportOptions {
   std::string patient;            // the patient id to create
@@ -30,6 +41,9 @@ struct ImportOptions {
   // the same, T_color_depth the identity). Absent: the input's calibration.yaml, else the Kinect
   // v1 defaults.
   std::optional<std::filesystem::path> calibration;
+  // A reference scan to write as ground_truth/reference.ply (read_reference_scan).
+  std::optional<std::filesystem::path> reference;
+  ReferenceImport reference_options;
 };
 
 struct ImportSummary {
@@ -51,6 +65,8 @@ Calibration read_any_calibration(const std::filesystem::path& file);
 // on bad input.
 ImportSummary import_tum(const std::filesystem::path& input_dir,
                          const std::filesystem::path& dataset_dir, const ImportOptions& options);
+
+Mesh read_reference_scan(const std::filesystem::path& file, const ReferenceImport& options = {});
 
 // Writes patient `patient` of `dataset_dir` in the TUM layout into `out_dir`, with the extras:
 // depth as 5000 counts a metre (exact for millimetres), timestamps the frame's milliseconds in

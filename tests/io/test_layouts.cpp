@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <functional>
+#include <iomanip>
 #include <opencv2/core.hpp>
 #include <sstream>
 
@@ -145,6 +146,79 @@ TEST(Calibrations, OpenCvAndRosFilesReadAsARegisteredPair) {
       << "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [1, 2]}\n";
   EXPECT_NE(error_of([&] { read_any_calibration(tmp / "bad.yaml"); }).find("9 numbers"),
             std::string::npos);
+}
+
+TEST(ReferenceScans, ObjAndStlInOtherUnitsAndAxesReadAsThePlyTheyCameFrom) {
+  // A tetrahedron in millimetres; written in metres with its y and z swapped (y up, as scanners
+  // write), as OBJ (a quad fanned into two triangles, v/vt/vn corners), binary and ASCII STL.
+  tb::testing::TempDir tmp;
+  const std::vector<Eigen::Vector3f> v = {{0, 0, 900}, {100, 0, 900}, {0, 150, 920}, {0, 0, 1000}};
+  const auto metres_y_up = [](const Eigen::Vector3f& p) {  // (x, y, z) mm -> (x, z, -y) m
+    return Eigen::Vector3f(p.x() / 1000, p.z() / 1000, -p.y() / 1000);
+  };
+  {
+    std::ofstream o(tmp / "scan.obj");
+    o << "# a scan\nmtllib skin.mtl\n";
+    for (const auto& p : v) {
+      const Eigen::Vector3f q = metres_y_up(p);
+      o << "v " << std::setprecision(9) << q.x() << " " << q.y() << " " << q.z() << "\n";
+    }
+    o << "vt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1 4/1/1\nf -1 -2 -3\n";
+  }
+  // Back from (x, z, -y) in metres: torsobench's x = x, y = -z, z = y.
+  ReferenceImport o;
+  o.unit_mm = 1000.0;
+  o.axes = "x,-z,y";
+  const Mesh obj = read_reference_scan(tmp / "scan.obj", o);
+  ASSERT_EQ(obj.vertices.size(), 4u);
+  ASSERT_EQ(obj.faces.size(), 3u);  // the quad's two triangles and the last one
+  for (std::size_t i = 0; i < v.size(); ++i)
+    EXPECT_LT((obj.vertices[i] - v[i]).norm(), 1e-3f) << i;  // float metres: ~1e-4 mm
+  EXPECT_EQ(obj.faces[1], Eigen::Vector3i(0, 2, 3));
+  EXPECT_EQ(obj.faces[2], Eigen::Vector3i(3, 2, 1));
+  // STL repeats each triangle's corners: they merge back into the 4 vertices.
+  const std::vector<Eigen::Vector3i> tris = {{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}};
+  {
+    std::ofstream b(tmp / "scan.stl", std::ios::binary);
+    b << std::string(80, ' ');
+    const std::uint32_t n = 4;
+    b.write(reinterpret_cast<const char*>(&n), 4);
+    for (const auto& t : tris) {
+      const float normal[3] = {0, 0, 0};
+      b.write(reinterpret_cast<const char*>(normal), 12);
+      for (int c = 0; c < 3; ++c) {
+        const Eigen::Vector3f q = metres_y_up(v[static_cast<std::size_t>(t[c])]);
+        b.write(reinterpret_cast<const char*>(q.data()), 12);
+      }
+      b.write("\0\0", 2);
+    }
+    std::ofstream a(tmp / "ascii.stl");
+    a << "solid scan\n";
+    for (const auto& t : tris) {
+      a << "facet normal 0 0 0\nouter loop\n";
+      for (int c = 0; c < 3; ++c) {
+        const Eigen::Vector3f q = metres_y_up(v[static_cast<std::size_t>(t[c])]);
+        a << "vertex " << std::setprecision(9) << q.x() << " " << q.y() << " " << q.z() << "\n";
+      }
+      a << "endloop\nendfacet\n";
+    }
+    a << "endsolid scan\n";
+  }
+  for (const char* name : {"scan.stl", "ascii.stl"}) {
+    const Mesh stl = read_reference_scan(tmp / name, o);
+    ASSERT_EQ(stl.vertices.size(), 4u) << name;
+    ASSERT_EQ(stl.faces.size(), 4u) << name;
+    for (std::size_t i = 0; i < v.size(); ++i) EXPECT_LT((stl.vertices[i] - v[i]).norm(), 1e-3f);
+  }
+  // Bad input names the file, and the line for OBJ.
+  std::ofstream(tmp / "bad.obj") << "v 0 0 0\nv 1 0 0\nf 1 2 7\n";
+  std::string e = error_of([&] { read_reference_scan(tmp / "bad.obj"); });
+  EXPECT_NE(e.find("bad.obj: line 3: a face refers to vertex 7"), std::string::npos) << e;
+  o.axes = "x,x,z";
+  e = error_of([&] { read_reference_scan(tmp / "scan.obj", o); });
+  EXPECT_NE(e.find("--reference-axes 'x,x,z'"), std::string::npos) << e;
+  e = error_of([&] { read_reference_scan(tmp / "scan.off"); });
+  EXPECT_NE(e.find("is not an OBJ, STL or PLY file"), std::string::npos) << e;
 }
 
 }  // namespace
