@@ -217,6 +217,8 @@ Mesh read_obj(const fs::path& file) {
         double v = 0.0;
         if (!parse_number(head, v) || v != std::floor(v) || v == 0.0)
           throw bad("a face index '" + corner + "' is not a vertex number");
+        if (std::abs(v) > static_cast<double>(m.vertices.size()))  // (and no overflow below)
+          throw bad("a face refers to vertex " + head + ", which is not defined before it");
         const long i = v > 0 ? static_cast<long>(v) - 1
                              : static_cast<long>(m.vertices.size()) + static_cast<long>(v);
         if (i < 0 || i >= static_cast<long>(m.vertices.size()))
