@@ -42,7 +42,7 @@ Calibration registered(const Intrinsics& k, const fs::path& file) {
   return c;
 }
 
-Calibration read_opencv_calibration(const fs::path& file) {
+Calibration read_opencv_calibration_unguarded(const fs::path& file) {
   cv::FileStorage fsr;
   try {
     fsr.open(file.string(), cv::FileStorage::READ);
@@ -75,6 +75,15 @@ Calibration read_opencv_calibration(const fs::path& file) {
   k.width = w;
   k.height = h;
   return registered(k, file);
+}
+
+// OpenCV's parser reports a malformed file by cv::Exception, anywhere in the reading.
+Calibration read_opencv_calibration(const fs::path& file) {
+  try {
+    return read_opencv_calibration_unguarded(file);
+  } catch (const cv::Exception& e) {
+    throw DatasetError(file, std::string("not a readable OpenCV FileStorage file: ") + e.what());
+  }
 }
 
 // ROS camera_info as YAML: camera_calibration_parsers' file (image_width, image_height,
@@ -309,7 +318,13 @@ Calibration read_any_calibration(const fs::path& file) {
   const YAML::Node root = load_yaml_file(file);
   if (!root.IsMap()) throw DatasetError(file, "not a calibration (a YAML map was expected)");
   if (root["depth"] && root["T_color_depth"]) return read_calibration(file);
-  if (root["camera_matrix"] || root["K"]) return read_ros_calibration(root, file);
+  if (root["camera_matrix"] || root["K"]) {
+    try {
+      return read_ros_calibration(root, file);
+    } catch (const YAML::Exception& e) {  // a map where a scalar is, or the other way round
+      throw DatasetError(file, std::string("not a ROS camera_info file: ") + e.what());
+    }
+  }
   throw DatasetError(file,
                      "not a calibration torsobench knows: expected dataset v1's (depth, color, "
                      "T_color_depth), OpenCV's (camera_matrix, distortion_coefficients) or ROS "

@@ -117,7 +117,22 @@ int main(int argc, char** argv) {
   }
   write_seed(yaml, "baseline.yaml", 5, read_all(repo / "reports" / "baselines" / "ci.yaml"));
 
-  // fuzz_text: 0 transform, 1 frames.csv (its first rows)
+  // fuzz_text: 0 transform, 1 frames.csv (its first rows), 2 OBJ, 3 STL, 4 calibrations
+  write_seed(out / "text", "scan.obj", 2,
+             "# a scan\nv 0 0 0.9\nv 0.1 0 0.9\nv 0 0.15 0.92\nv 0 0 1\nvt 0 0\n"
+             "f 1/1 2/1 3/1 4/1\nf -1 -2 -3\n");
+  write_seed(out / "text", "scan.stl", 3,
+             "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+             "vertex 0 1 0\nendloop\nendfacet\nendsolid s\n");
+  write_seed(out / "text", "ros.yaml", 4,
+             "image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, data: [525, "
+             "0, 319.5, 0, 525, 239.5, 0, 0, 1]}\ndistortion_coefficients: {rows: 1, cols: 5, "
+             "data: [0, 0, 0, 0, 0]}\n");
+  write_seed(out / "text", "opencv.yaml", 4,
+             "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+             "   rows: 3\n   cols: 3\n   dt: d\n   data: [ 525., 0., 319.5, 0., 525., 239.5, 0., "
+             "0., 1. ]\n");
+  write_seed(out / "text", "calibration.yaml", 4, read_all(p.calibration_yaml));
   write_seed(out / "text", "transform.txt", 0, read_all(p.T_frontal_reference_txt));
   {
     std::ifstream in(p.frames_csv);

@@ -1,18 +1,31 @@
-// The plain-text readers: a 4x4 transform (first byte even) and frames.csv, the frame truth.
+// The plain-text readers, by the first byte: 0 a 4x4 transform, 1 frames.csv (the frame truth),
+// 2 a reference scan as OBJ, 3 as STL (ASCII or binary), 4 a calibration of any kind
+// `import --calibration` takes (OpenCV FileStorage, ROS camera_info, dataset v1's).
 #include "pipeline/io/frame_truth.hpp"
+#include "pipeline/io/layouts.hpp"
 #include "pipeline/io/transform_io.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int TB_FUZZ_ENTRY(const std::uint8_t* data, std::size_t size) {
   unsigned which = 0;
-  if (!tb::fuzz::take_selector(data, size, 2, which)) return 0;
-  const bool transform = which == 0;
-  const auto f = tb::fuzz::write_input(transform ? "T.txt" : "frames.csv", data, size);
+  if (!tb::fuzz::take_selector(data, size, 5, which)) return 0;
+  static const char* const kNames[] = {"T.txt", "frames.csv", "scan.obj", "scan.stl",
+                                       "camera.yaml"};
+  const auto f = tb::fuzz::write_input(kNames[which], data, size);
   tb::fuzz::expect_clean_refusal(f, [&] {
-    if (transform) {
-      tb::io::read_transform_txt(f);
-    } else {
-      tb::io::read_frame_truth(f);
+    switch (which) {
+      case 0:
+        tb::io::read_transform_txt(f);
+        break;
+      case 1:
+        tb::io::read_frame_truth(f);
+        break;
+      case 2:
+      case 3:
+        tb::io::read_reference_scan(f);
+        break;
+      default:
+        tb::io::read_any_calibration(f);
     }
   });
   return 0;
