@@ -77,11 +77,13 @@ Calibration read_opencv_calibration_unguarded(const fs::path& file) {
   return registered(k, file);
 }
 
-// OpenCV's parser reports a malformed file by cv::Exception, anywhere in the reading.
+// OpenCV's parser reports a malformed file by an exception of its own, anywhere in the reading.
 Calibration read_opencv_calibration(const fs::path& file) {
   try {
     return read_opencv_calibration_unguarded(file);
-  } catch (const cv::Exception& e) {
+  } catch (const DatasetError&) {
+    throw;
+  } catch (const std::exception& e) {  // cv::Exception, and std::length_error from its parser
     throw DatasetError(file, std::string("not a readable OpenCV FileStorage file: ") + e.what());
   }
 }

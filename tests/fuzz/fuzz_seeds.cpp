@@ -128,10 +128,6 @@ int main(int argc, char** argv) {
              "image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, data: [525, "
              "0, 319.5, 0, 525, 239.5, 0, 0, 1]}\ndistortion_coefficients: {rows: 1, cols: 5, "
              "data: [0, 0, 0, 0, 0]}\n");
-  write_seed(out / "text", "opencv.yaml", 4,
-             "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
-             "   rows: 3\n   cols: 3\n   dt: d\n   data: [ 525., 0., 319.5, 0., 525., 239.5, 0., "
-             "0., 1. ]\n");
   write_seed(out / "text", "calibration.yaml", 4, read_all(p.calibration_yaml));
   write_seed(out / "text", "transform.txt", 0, read_all(p.T_frontal_reference_txt));
   {
