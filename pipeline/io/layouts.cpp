@@ -26,11 +26,8 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw DatasetError(file, "cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  const std::vector<unsigned char> bytes = read_file_bytes(file);
+  return std::string(bytes.begin(), bytes.end());
 }
 
 // A single camera's intrinsics as both of a registered depth/colour pair.
@@ -42,13 +39,10 @@ Calibration registered(const Intrinsics& k, const fs::path& file) {
   return c;
 }
 
-Calibration read_opencv_calibration_unguarded(const fs::path& file) {
-  cv::FileStorage fsr;
-  try {
-    fsr.open(file.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw DatasetError(file, std::string("not a readable OpenCV FileStorage file: ") + e.what());
-  }
+// OpenCV's parser reports a malformed file by an exception of its own (cv::Exception, and
+// std::length_error from its string handling), anywhere in the reading.
+Calibration read_opencv_calibration(const fs::path& file) try {
+  cv::FileStorage fsr(file.string(), cv::FileStorage::READ);
   if (!fsr.isOpened()) throw DatasetError(file, "not a readable OpenCV FileStorage file");
   cv::Mat K, D;
   fsr["camera_matrix"] >> K;
@@ -75,17 +69,10 @@ Calibration read_opencv_calibration_unguarded(const fs::path& file) {
   k.width = w;
   k.height = h;
   return registered(k, file);
-}
-
-// OpenCV's parser reports a malformed file by an exception of its own, anywhere in the reading.
-Calibration read_opencv_calibration(const fs::path& file) {
-  try {
-    return read_opencv_calibration_unguarded(file);
-  } catch (const DatasetError&) {
-    throw;
-  } catch (const std::exception& e) {  // cv::Exception, and std::length_error from its parser
-    throw DatasetError(file, std::string("not a readable OpenCV FileStorage file: ") + e.what());
-  }
+} catch (const DatasetError&) {
+  throw;
+} catch (const std::exception& e) {
+  throw DatasetError(file, std::string("not a readable OpenCV FileStorage file: ") + e.what());
 }
 
 // ROS camera_info as YAML: camera_calibration_parsers' file (image_width, image_height,
@@ -177,6 +164,9 @@ void copy_tree(const fs::path& from, const fs::path& to) {
 
 // The axis map "x,-z,y": for each output axis, the input axis and its sign.
 std::array<std::pair<int, float>, 3> parse_axes(const std::string& text, const fs::path& file) {
+  const DatasetError bad(file, "--reference-axes '" + text +
+                                   "': expected three of x, y, z, each once, optionally negated "
+                                   "(e.g. x,-z,y)");
   std::array<std::pair<int, float>, 3> out{};
   std::istringstream s(text);
   std::string part;
@@ -189,17 +179,11 @@ std::array<std::pair<int, float>, 3> parse_axes(const std::string& text, const f
       part.erase(0, 1);
     }
     const int axis = part == "x" ? 0 : part == "y" ? 1 : part == "z" ? 2 : -1;
-    if (k >= 3 || axis < 0 || used[axis])
-      throw DatasetError(file, "--reference-axes '" + text +
-                                   "': expected three of x, y, z, each "
-                                   "once, optionally negated (e.g. x,-z,y)");
+    if (k >= 3 || axis < 0 || used[axis]) throw bad;
     used[axis] = true;
     out[static_cast<std::size_t>(k++)] = {axis, sign};
   }
-  if (k != 3)
-    throw DatasetError(file, "--reference-axes '" + text +
-                                 "': expected three of x, y, z, each "
-                                 "once, optionally negated (e.g. x,-z,y)");
+  if (k != 3) throw bad;
   return out;
 }
 
@@ -228,12 +212,11 @@ Mesh read_obj(const fs::path& file) {
         double v = 0.0;
         if (!parse_number(head, v) || v != std::floor(v) || v == 0.0)
           throw bad("a face index '" + corner + "' is not a vertex number");
-        if (std::abs(v) > static_cast<double>(m.vertices.size()))  // (and no overflow below)
+        if (std::abs(v) > static_cast<double>(m.vertices.size()))
           throw bad("a face refers to vertex " + head + ", which is not defined before it");
+        // 1-based, or negative: counted back from the last vertex so far.
         const long i = v > 0 ? static_cast<long>(v) - 1
                              : static_cast<long>(m.vertices.size()) + static_cast<long>(v);
-        if (i < 0 || i >= static_cast<long>(m.vertices.size()))
-          throw bad("a face refers to vertex " + head + ", which is not defined before it");
         idx.push_back(static_cast<int>(i));
       }
       if (idx.size() < 3) throw bad("a face needs at least three corners");
@@ -311,7 +294,6 @@ Mesh read_reference_scan(const fs::path& file, const ReferenceImport& o) {
 }
 
 Calibration read_any_calibration(const fs::path& file) {
-  if (!fs::exists(file)) throw DatasetError(file, "missing");
   const std::string text = read_text(file);
   if (file.extension() == ".xml" || text.rfind("%YAML", 0) == 0 ||
       text.find("opencv-matrix") != std::string::npos) {
@@ -381,16 +363,13 @@ ImportSummary import_tum(const fs::path& input, const fs::path& dataset_dir,
   }
   for (std::size_t i = 0; i < depth.size(); ++i) {
     const fs::path file = input / depth[i].file;
-    cv::Mat counts = read_depth_png(file);
-    cv::Mat mm(counts.size(), CV_16UC1);
-    for (int y = 0; y < counts.rows; ++y) {
-      for (int x = 0; x < counts.cols; ++x) {
-        const double v = std::round(counts.at<std::uint16_t>(y, x) * o.depth_unit_mm);
-        if (v > 65535.0)
-          throw DatasetError(file, "a depth beyond 65535 mm: is --depth-unit-mm right?");
-        mm.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(v);
-      }
-    }
+    const cv::Mat counts = read_depth_png(file);
+    double max_count = 0.0;
+    cv::minMaxLoc(counts, nullptr, &max_count);
+    if (std::round(max_count * o.depth_unit_mm) > 65535.0)
+      throw DatasetError(file, "a depth beyond 65535 mm: is --depth-unit-mm right?");
+    cv::Mat mm;
+    counts.convertTo(mm, CV_16U, o.depth_unit_mm);  // rounded to the millimetre
     if (o.mirrored) cv::flip(mm, mm, 1);
     if (mm.cols != calibration.depth.width || mm.rows != calibration.depth.height) {
       throw DatasetError(file, "is " + std::to_string(mm.cols) + " x " + std::to_string(mm.rows) +
@@ -488,17 +467,14 @@ void export_tum(const fs::path& dataset_dir, const std::string& patient, const f
   cl << "# color images\n# exported by torsobench from " << (dataset_dir / patient).string()
      << "\n# timestamp filename\n";
   for (const FrameRef& f : depth) {
-    cv::Mat d = read_depth_png(f.path);
-    cv::Mat counts(d.size(), CV_16UC1);
-    for (int y = 0; y < d.rows; ++y) {
-      for (int x = 0; x < d.cols; ++x) {
-        const double v = d.at<std::uint16_t>(y, x) * calibration.depth_unit_mm * 5.0;
-        if (v > 65535.0)
-          throw DatasetError(f.path,
-                             "a depth beyond 13.1 m does not fit TUM's 5000 counts a metre");
-        counts.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(std::lround(v));
-      }
-    }
+    const cv::Mat d = read_depth_png(f.path);
+    const double scale = calibration.depth_unit_mm * 5.0;  // TUM: 5000 counts a metre
+    double max_depth = 0.0;
+    cv::minMaxLoc(d, nullptr, &max_depth);
+    if (std::round(max_depth * scale) > 65535.0)
+      throw DatasetError(f.path, "a depth beyond 13.1 m does not fit TUM's 5000 counts a metre");
+    cv::Mat counts;
+    d.convertTo(counts, CV_16U, scale);
     const std::string name = stamp(f.timestamp_ms);
     write_depth_png(out / "depth" / (name + ".png"), counts);
     dl << name << " depth/" << name << ".png\n";
