@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "apps/patient_loop.hpp"
 #include "commands.hpp"
@@ -13,6 +14,8 @@
 #include "pipeline/model/annotate.hpp"
 #include "pipeline/model/segmentation_eval.hpp"
 #include "pipeline/model/stage_options.hpp"
+#include "pipeline/pose/patient_poses.hpp"
+#include "reports/annotation_page.hpp"
 #include "reports/csv.hpp"
 
 namespace tb::app {
@@ -210,7 +213,51 @@ struct AnnotateArgs {
   std::string dataset, patient, stages;
   std::vector<std::int64_t> frames;  // L F R
   model::AnnotateOptions options;
+  bool html = false;
 };
+
+bool has_annotations(const io::Patient& patient) {
+  if (patient.has_pose_annotations()) return true;
+  for (const char* name : model::kEvaluatedSegments)
+    if (patient.has_mask(name)) return true;
+  return false;
+}
+
+// The page starts from the annotations on disk: the picks of poses.yaml (else the automatic
+// ones) and whichever masks exist.
+fs::path write_page(const io::Patient& patient, const pose::PatientPoses& poses,
+                    const model::AnnotateOptions& o, const std::string& picks_from) {
+  reports::AnnotationPageState st;
+  st.interval_half_width = o.interval_half_width;
+  st.picks_from = picks_from;
+  if (patient.has_pose_annotations()) {
+    const io::PoseAnnotations a = patient.read_pose_annotations();
+    st.intervals = a.intervals;
+    if (a.manual) {
+      st.picks = *a.manual;
+    } else if (poses.selection.ok()) {
+      st.picks = poses.frame_ids;
+      st.picks_from = "the automatic selection (poses.yaml has no manual picks)";
+    } else {
+      throw io::DatasetError(patient.paths().poses_yaml,
+                             "has no manual picks and the automatic selection failed (" +
+                                 poses.selection.message + "): give --frames and --overwrite");
+    }
+  }
+  for (std::size_t k = 0; k < model::kEvaluatedSegments.size(); ++k) {
+    if (patient.has_mask(model::kEvaluatedSegments[k]))
+      st.masks[k] = patient.read_mask(model::kEvaluatedSegments[k]);
+  }
+  const fs::path review = patient.paths().root / "annotations" / "review";
+  fs::create_directories(review);
+  const fs::path page = review / "annotate.html";
+  const std::uintmax_t bytes = reports::write_annotation_page(page, patient, poses, st);
+  fmt::print(
+      "wrote {} ({:.1f} MB, {} frames): open it in a browser to review and edit the picks "
+      "and masks; Save downloads poses.yaml and the masks\n",
+      page.string(), static_cast<double>(bytes) / 1e6, poses.pairing.pairs.size());
+  return page;
+}
 
 int run_annotate(const AnnotateArgs& a) {
   model::AnnotateOptions o = a.options;
@@ -225,22 +272,39 @@ int run_annotate(const AnnotateArgs& a) {
     const model::ReconstructOptions stages =
         a.stages.empty() ? model::ReconstructOptions{} : model::load_stages_file(a.stages);
     const io::Patient patient = io::Patient::open(a.dataset, a.patient);
+    std::optional<pose::PatientPoses> poses;
+    if (a.html) poses = pose::select_patient_poses(patient, stages.pose, stages.pairing);
+    // With --html and annotations already there (and no --overwrite), the page edits those.
+    if (a.html && !o.overwrite && has_annotations(patient)) {
+      fmt::print("{} has annotations: the page starts from them (--overwrite starts afresh)\n",
+                 (patient.paths().root / "annotations").string());
+      write_page(patient, *poses, o, "poses.yaml");
+      return 0;
+    }
+    bool automatic = !o.picks;
+    if (automatic && poses && poses->selection.ok()) o.picks = poses->frame_ids;
     const model::AnnotateResult r = model::annotate_patient(patient, stages, o);
+    automatic = automatic || r.automatic_picks;
     const io::PatientPaths& paths = patient.paths();
     fmt::print("wrote {} with the picks L {} F {} R {} ({})\n", paths.poses_yaml.string(),
                r.picks[0], r.picks[1], r.picks[2],
-               r.automatic_picks ? "the automatic selection" : "as given");
+               automatic ? "the automatic selection" : "as given");
+    const io::Patient annotated = io::Patient::open(a.dataset, a.patient);
     if (r.segmentation.status != "ok") {
       fmt::print(stderr, "annotate: no masks: {}\n", r.segmentation.message);
+      if (a.html)
+        write_page(annotated, *poses, o, automatic ? "the automatic selection" : "--frames");
       return 1;
     }
     const fs::path review = paths.root / "annotations" / "review";
     fs::create_directories(review);
-    write_overlays(r.segmentation, io::Patient::open(a.dataset, a.patient), review, "");
+    write_overlays(r.segmentation, annotated, review, "");
     fmt::print(
         "wrote the automatic masks to {}/{{wPC_F,rPC_F,rPC_R,rPC_L}}.png and their overlays to "
         "{}/: review and correct them (8-bit PNG, 0 or 255) before S1 and `segment` use them\n",
         paths.masks_dir.string(), review.string());
+    if (a.html)
+      write_page(annotated, *poses, o, automatic ? "the automatic selection" : "--frames");
   } catch (const std::exception& e) {
     fmt::print(stderr, "annotate: {}\n", e.what());
     return 1;
@@ -266,6 +330,11 @@ Runner add_annotate_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
   cmd->add_flag("--overwrite", a->options.overwrite, "replace existing annotations");
+  cmd->add_flag(
+      "--html", a->html,
+      "also write annotations/review/annotate.html: a page (opened from disk) to pick the "
+      "frames and paint the masks, starting from the annotations there; with annotations "
+      "already there and no --overwrite, only the page is written");
   cmd->add_option("--stages", a->stages,
                   "YAML file whose `stages:` map sets the pose and segmentation parameters");
   return [a] { return run_annotate(*a); };

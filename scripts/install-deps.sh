@@ -19,9 +19,11 @@ packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   gnuplot-nox        # the report's figures (PNG, SVG, PDF)
+  chromium           # headless: the annotation page's test and the report's check
 )
 
-# With arguments, those packages instead (scripts/check-report.sh asks for chromium this way).
+# With arguments, those packages instead (scripts/check-report.sh asks for chromium this way
+# when the build's packages were installed by hand).
 if [ $# -gt 0 ]; then packages=("$@"); fi
 
 missing=()

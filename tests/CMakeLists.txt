@@ -89,3 +89,14 @@ target_link_libraries(test_reports PRIVATE torsobench::reports)
 
 torsobench_test(test_sweep scenarios/test_sweep.cpp)
 target_link_libraries(test_sweep PRIVATE torsobench::sweep torsobench::reports torsobench::ground_truth fmt::fmt)
+
+# The annotation page (`annotate --html`) driven in headless Chromium by a script that needs only
+# Python's standard library; it reports skipped (77) where no chromium is installed.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME AnnotatePage.ClickedPicksAndAStrokeSaveFilesThatInspectAccepts
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_annotate_page.py
+                   --cli ${TB_TEST_CLI} --work ${CMAKE_CURRENT_BINARY_DIR}/annotate_page)
+  set_tests_properties(AnnotatePage.ClickedPicksAndAStrokeSaveFilesThatInspectAccepts PROPERTIES
+                       LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
