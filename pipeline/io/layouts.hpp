@@ -8,6 +8,12 @@
 // under `rgb/` and `depth/`; depth is 16-bit PNG in counts of `depth_unit_mm` (TUM: 5000 counts
 // a metre, 0.2 mm). torsobench's extras, written by `export` and read back when present:
 // `calibration.yaml` (dataset v1's), `annotations/` and `ground_truth/` (copied as they are).
+//
+// The OpenNI dump layout of the thesis's era (thesis §4.1: every frame a PNG named by its id and
+// its timestamp in milliseconds): `depth_<id>_<ms>.png` and `rgb_<id>_<ms>.png` (or `color_`,
+// `colour_`, `image_`; PNG or JPEG) in one folder, or the same names without the prefix in
+// `depth/` and `rgb/` (`color/`, ...). Ids are kept as written; `-` may stand for `_`. With the
+// same extras as the TUM layout.
 
 #include <filesystem>
 #include <optional>
@@ -29,12 +35,33 @@ struct ReferenceImport {
   std::string axes = "x,y,z";
 };
 
+// How an input's depth frames hold their depth.
+enum class DepthEncoding {
+  Counts,           // 16-bit PNG, counts of depth_unit_mm (1 mm, 0.1 mm, TUM's 0.2 mm), 0 = none
+  KinectDisparity,  // 16-bit PNG of the Kinect v1's raw 11-bit disparity d: z = 1 / (-0.0030711016
+                    // d + 3.3309495161) m (N. Burrus); 0 and 2047 = none
+  FloatMetres,      // single-channel float TIFF or PFM, metres; 0, negative, NaN, inf = none
+};
+const char* to_string(DepthEncoding encoding);  // "counts", "kinect-disparity", "float-metres"
+std::optional<DepthEncoding> parse_depth_encoding(const std::string& text);
+
+// Burrus's fit of the Kinect v1's raw disparity to depth (docs/importing.md).
+inline constexpr double kBurrusA = -0.0030711016, kBurrusB = 3.3309495161;  // 1/m per count, 1/m
+inline constexpr int kKinectDisparityNone = 2047;
+// Millimetres (unrounded) of a raw disparity; 0 for none and for depths beyond 65,535 mm.
+double kinect_disparity_to_mm(int disparity);
+// The raw disparity nearest a depth in millimetres; kKinectDisparityNone for 0 (none).
+int kinect_mm_to_disparity(double mm);
+
 struct ImportOptions {
   std::string patient;            // the patient id to create
   std::string site = "imported";  // patient.yaml's site
   std::string dataset_name;       // dataset.yaml's name when the dataset is new (default: id)
-  double depth_unit_mm = 0.2;     // the input's depth count (TUM: 1/5000 m)
-  bool mirrored = false;          // the images are mirrored left-right (some OpenNI drivers)
+  // The input's depth count with DepthEncoding::Counts; absent, the layout's own (TUM: 1/5000 m,
+  // OpenNI: 1 mm).
+  std::optional<double> depth_unit_mm;
+  DepthEncoding depth_encoding = DepthEncoding::Counts;
+  bool mirrored = false;  // the images are mirrored left-right (some OpenNI drivers)
   // The calibration: dataset v1's calibration.yaml, an OpenCV FileStorage file (camera_matrix,
   // distortion_coefficients, image_width, image_height) or a ROS camera_info YAML; for the two
   // single-camera kinds the depth is taken as registered to the colour camera (both intrinsics
@@ -66,6 +93,11 @@ Calibration read_any_calibration(const std::filesystem::path& file);
 ImportSummary import_tum(const std::filesystem::path& input_dir,
                          const std::filesystem::path& dataset_dir, const ImportOptions& options);
 
+// Imports one OpenNI dump (ids kept; timestamps in ms as they are, epoch ones from the whole
+// second before the first frame of either stream) as ImportOptions says; as import_tum.
+ImportSummary import_openni(const std::filesystem::path& input_dir,
+                            const std::filesystem::path& dataset_dir, const ImportOptions& options);
+
 Mesh read_reference_scan(const std::filesystem::path& file, const ReferenceImport& options = {});
 
 // Writes patient `patient` of `dataset_dir` in the TUM layout into `out_dir`, with the extras:
@@ -73,5 +105,12 @@ Mesh read_reference_scan(const std::filesystem::path& file, const ReferenceImpor
 // seconds, the colour files as they are.
 void export_tum(const std::filesystem::path& dataset_dir, const std::string& patient,
                 const std::filesystem::path& out_dir);
+
+// Writes patient `patient` of `dataset_dir` as a flat OpenNI dump into `out_dir`, with the
+// extras: depth as millimetres (Counts, exact), the raw disparity nearest each depth
+// (KinectDisparity: within half a disparity step, about 1.5 mm at 1 m) or float metres in TIFF
+// (FloatMetres, exact to the millimetre).
+void export_openni(const std::filesystem::path& dataset_dir, const std::string& patient,
+                   const std::filesystem::path& out_dir, DepthEncoding encoding);
 
 }  // namespace tb::io

@@ -221,5 +221,130 @@ TEST(ReferenceScans, ObjAndStlInOtherUnitsAndAxesReadAsThePlyTheyCameFrom) {
   EXPECT_NE(e.find("is not an OBJ, STL or PLY file"), std::string::npos) << e;
 }
 
+// Burrus's fit, worked by hand: 1 / (-0.0030711016 * 759 + 3.3309495161) = 1 / 0.99998 m.
+TEST(OpenNiLayout, KinectDisparityFollowsBurrussFit) {
+  EXPECT_NEAR(kinect_disparity_to_mm(759), 1000.0 / (3.3309495161 - 0.0030711016 * 759), 1e-9);
+  EXPECT_NEAR(kinect_disparity_to_mm(759), 1000.02, 0.01);
+  EXPECT_NEAR(kinect_disparity_to_mm(500), 556.98, 0.01);  // 1 / 1.79540 m
+  EXPECT_EQ(kinect_disparity_to_mm(2047), 0.0);            // the sensor's "no data"
+  EXPECT_EQ(kinect_disparity_to_mm(0), 0.0);
+  EXPECT_EQ(kinect_disparity_to_mm(1084), 0.0);  // beyond the fit's pole (z < 0 at 1085)
+  EXPECT_EQ(kinect_mm_to_disparity(1000.0), 759);
+  EXPECT_EQ(kinect_mm_to_disparity(0.0), 2047);
+  for (int d = 400; d <= 1070; ++d)  // every disparity a body at 0.5-5 m gives comes back
+    EXPECT_EQ(kinect_mm_to_disparity(kinect_disparity_to_mm(d)), d) << d;
+}
+
+// Export then import in each depth encoding: ids, timestamps and colour exact; depth exact in
+// millimetres and float metres, within half a disparity step (+ the millimetre's rounding) as
+// raw disparity.
+TEST(OpenNiLayout, EachDepthEncodingRoundTripsASyntheticPatient) {
+  tb::testing::TempDir tmp;
+  tb::testing::write_fixture_dataset(tmp / "ds", {1, 6, true, 5, 1.0});
+  const std::string id = tb::testing::fixture_patient_id(0);
+  const PatientPaths a(tmp / "ds" / id);
+  const auto da = list_frames(a.depth_dir, {".png"});
+  const auto ca = list_frames(a.color_dir, {".jpg", ".png"});
+  for (const DepthEncoding e :
+       {DepthEncoding::Counts, DepthEncoding::KinectDisparity, DepthEncoding::FloatMetres}) {
+    SCOPED_TRACE(to_string(e));
+    const fs::path dump = tmp / (std::string("dump_") + to_string(e));
+    export_openni(tmp / "ds", id, dump, e);
+    ImportOptions o;
+    o.patient = id;
+    o.depth_encoding = e;
+    const fs::path back = tmp / (std::string("back_") + to_string(e));
+    const ImportSummary s = import_openni(dump, back, o);
+    EXPECT_EQ(s.depth_frames, 6);
+    EXPECT_TRUE(s.copied_annotations);
+    EXPECT_TRUE(inspect_patient(back, id).problems.empty());
+    const PatientPaths b(back / id);
+    const auto db = list_frames(b.depth_dir, {".png"});
+    ASSERT_EQ(da.size(), db.size());
+    int valid = 0;
+    for (std::size_t i = 0; i < da.size(); ++i) {
+      EXPECT_EQ(da[i].id_text, db[i].id_text);
+      EXPECT_EQ(da[i].timestamp_ms, db[i].timestamp_ms);
+      const cv::Mat x = read_depth_png(da[i].path), y = read_depth_png(db[i].path);
+      if (e != DepthEncoding::KinectDisparity) {
+        EXPECT_EQ(cv::countNonZero(x != y), 0) << da[i].path;
+        continue;
+      }
+      for (int r = 0; r < x.rows; ++r) {
+        for (int c = 0; c < x.cols; ++c) {
+          const double z = x.at<std::uint16_t>(r, c), z2 = y.at<std::uint16_t>(r, c);
+          ASSERT_EQ(z == 0.0, z2 == 0.0) << r << " " << c;
+          if (z == 0.0) continue;
+          ++valid;
+          // A disparity step is dz = 0.0030711016 z^2 (z in m); half of it, and 0.5 mm.
+          const double half_step_mm = 0.5 * 0.0030711016 * (z / 1e3) * (z / 1e3) * 1e3;
+          ASSERT_LE(std::abs(z2 - z), half_step_mm * 1.01 + 0.5) << z << " at " << r << " " << c;
+        }
+      }
+    }
+    if (e == DepthEncoding::KinectDisparity) EXPECT_GT(valid, 1000);
+    const auto cb = list_frames(b.color_dir, {".jpg", ".png"});
+    ASSERT_EQ(ca.size(), cb.size());
+    for (std::size_t i = 0; i < ca.size(); ++i)
+      EXPECT_EQ(bytes_of(ca[i].path), bytes_of(cb[i].path));
+    EXPECT_EQ(bytes_of(a.poses_yaml), bytes_of(b.poses_yaml));
+  }
+}
+
+TEST(OpenNiLayout, SubfoldersEpochTimesAndBadDumpsNameTheFile) {
+  tb::testing::TempDir tmp;
+  tb::testing::write_fixture_dataset(tmp / "ds", {1, 3, true, 5, 1.0});
+  const std::string id = tb::testing::fixture_patient_id(0);
+  const PatientPaths a(tmp / "ds" / id);
+  // depth/ and rgb/ sub-folders, names without the prefix, epoch milliseconds.
+  fs::create_directories(tmp / "sub" / "depth");
+  fs::create_directories(tmp / "sub" / "rgb");
+  const std::int64_t epoch = 1700000000000;
+  for (const auto& f : list_frames(a.depth_dir, {".png"}))
+    fs::copy_file(f.path, tmp / "sub" / "depth" /
+                              (f.id_text + "-" + std::to_string(epoch + f.timestamp_ms) + ".png"));
+  for (const auto& f : list_frames(a.color_dir, {".jpg", ".png"}))
+    fs::copy_file(f.path, tmp / "sub" / "rgb" /
+                              (f.id_text + "_" + std::to_string(epoch + f.timestamp_ms) +
+                               f.path.extension().string()));
+  ImportOptions o;
+  o.patient = "SUB";
+  import_openni(tmp / "sub", tmp / "out", o);
+  const auto back = list_frames(PatientPaths(tmp / "out" / "SUB").depth_dir, {".png"});
+  const auto orig = list_frames(a.depth_dir, {".png"});
+  ASSERT_EQ(back.size(), orig.size());
+  // Epoch times count from the whole second before the first frame.
+  const std::int64_t origin = (epoch + orig.front().timestamp_ms) / 1000 * 1000;
+  for (std::size_t i = 0; i < back.size(); ++i)
+    EXPECT_EQ(back[i].timestamp_ms, epoch + orig[i].timestamp_ms - origin);
+  EXPECT_TRUE(inspect_patient(tmp / "out", "SUB").problems.empty());
+
+  // Raw disparity above 11 bits is not disparity.
+  fs::create_directories(tmp / "bad");
+  for (const auto& f : list_frames(a.color_dir, {".jpg", ".png"}))
+    fs::copy_file(f.path, tmp / "bad" /
+                              ("rgb_" + f.id_text + "_" + std::to_string(f.timestamp_ms) +
+                               f.path.extension().string()));
+  write_depth_png(tmp / "bad" / "depth_1_0.png", cv::Mat(480, 640, CV_16UC1, cv::Scalar(3000)));
+  o.patient = "BAD";
+  o.depth_encoding = DepthEncoding::KinectDisparity;
+  std::string e = error_of([&] { import_openni(tmp / "bad", tmp / "out", o); });
+  EXPECT_NE(e.find("depth_1_0.png: holds 3000 at column 0, row 0: not the Kinect's 11-bit raw "
+                   "disparity"),
+            std::string::npos)
+      << e;
+  EXPECT_FALSE(fs::exists(tmp / "out" / "BAD"));
+  // Two files of one id.
+  write_depth_png(tmp / "bad" / "depth_01_5.png", cv::Mat(480, 640, CV_16UC1, cv::Scalar(700)));
+  e = error_of([&] { import_openni(tmp / "bad", tmp / "out", o); });
+  EXPECT_NE(e.find("has the same depth frame id as"), std::string::npos) << e;
+  // Float metres asked for, but the dump holds PNGs only.
+  o.depth_encoding = DepthEncoding::FloatMetres;
+  e = error_of([&] { import_openni(tmp / "bad", tmp / "out", o); });
+  EXPECT_NE(e.find("no depth frames: the OpenNI dump layout names them depth_<id>_<ms>.tiff"),
+            std::string::npos)
+      << e;
+}
+
 }  // namespace
 }  // namespace tb::io
