@@ -591,7 +591,7 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
                                                frontal_share ? &*frontal_share : nullptr));
         if (frontal_share) {
           row.set("reference_alignment", frontal_share->alignment);
-          if (ctx->reference->aligned())
+          if (frontal_share->alignment != model::kAlignmentGiven)
             row.set("reference_alignment_median_mm", frontal_share->alignment_median_mm);
         }
       }

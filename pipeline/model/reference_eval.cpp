@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "eval/nearest.hpp"
@@ -28,11 +29,14 @@ std::optional<ReferenceScan> load_reference(const io::Patient& patient) {
   if (!std::filesystem::exists(paths.reference_ply)) return std::nullopt;
   ReferenceScan ref;
   ref.mesh = io::read_ply(paths.reference_ply);
-  if (std::filesystem::exists(paths.T_frontal_reference_txt)) {
+  ref.transform_given = std::filesystem::exists(paths.T_frontal_reference_txt);
+  if (ref.transform_given) {
     const Eigen::Matrix4d T = io::read_transform_txt(paths.T_frontal_reference_txt);
     for (auto& p : ref.mesh.vertices)
       p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
-  } else {
+  }
+  if (std::filesystem::exists(paths.frames_csv)) ref.truth = io::read_frame_truth(paths.frames_csv);
+  if (!ref.transform_given || !ref.truth.empty()) {
     // Every kAlignStride-th vertex: a dense scan's shape at a fraction of its normals' cost.
     std::vector<Eigen::Vector3f> sample;
     for (std::size_t i = 0; i < ref.mesh.vertices.size(); i += kAlignStride)
@@ -48,24 +52,28 @@ std::optional<ReferenceScan> load_reference(const io::Patient& patient) {
     const io::PoseAnnotations a = patient.read_pose_annotations();
     if (a.manual) ref.frame_id = (*a.manual)[1];
   }
-  if (std::filesystem::exists(paths.frames_csv)) ref.truth = io::read_frame_truth(paths.frames_csv);
   return ref;
 }
 
 namespace {
 
-// The model's points in the reference's frame: (T_cam_body(model) T_cam_body(ref)^-1)^-1 when
-// the model was built on another frontal frame than the reference's (and frames.csv says how the
-// body moved between them); else as they are.
+// The body's true motion from the model's frontal frame to the reference's,
+// T_cam_body(ref) T_cam_body(model)^-1, when the model was built on another frontal frame than
+// the reference's and frames.csv says how the body moved between them.
+std::optional<Eigen::Matrix4d> chained_truth(const ReferenceScan& reference,
+                                             std::int64_t model_frontal_frame) {
+  const Eigen::Matrix4d* T_model = body_pose(reference.truth, model_frontal_frame);
+  const Eigen::Matrix4d* T_ref = body_pose(reference.truth, reference.frame_id);
+  if (model_frontal_frame == reference.frame_id || !T_model || !T_ref) return std::nullopt;
+  return Eigen::Matrix4d(*T_ref * T_model->inverse());
+}
+
+// The model's points in the reference's frame by the chained truth; as they are without one.
 std::vector<Eigen::Vector3f> in_reference_frame(const ReferenceScan& reference,
                                                 std::vector<Eigen::Vector3f> points,
                                                 std::int64_t model_frontal_frame) {
-  const Eigen::Matrix4d* T_model = body_pose(reference.truth, model_frontal_frame);
-  const Eigen::Matrix4d* T_ref = body_pose(reference.truth, reference.frame_id);
-  if (model_frontal_frame == reference.frame_id || !T_model || !T_ref) return points;
-  const Eigen::Matrix4d T = *T_ref * T_model->inverse();
-  for (auto& p : points) p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
-  return points;
+  const std::optional<Eigen::Matrix4d> T = chained_truth(reference, model_frontal_frame);
+  return T ? eval::transformed(points, *T) : points;
 }
 
 // Each point's distance to the reference, and with a footprint whether its closest point lies
@@ -117,6 +125,14 @@ FrontalShare share_frontal(const ReferenceScan& reference, const cloud::ViewClou
     s.T_reference_model = a.T_target_source;
     s.alignment_median_mm = a.median_mm;
     moved = eval::transformed(frontal_wpc.points, a.T_target_source);
+  } else if (const std::optional<Eigen::Matrix4d> T0 = chained_truth(reference, frontal_frame);
+             T0 && reference.align_target && !frontal_wpc.points.empty()) {
+    const eval::AlignResult a =
+        eval::align_rigid(frontal_wpc.points, *reference.align_target, *T0, eval::AlignOptions{});
+    s.alignment = kAlignmentGivenIcp;
+    s.T_reference_model = a.T_target_source;
+    s.alignment_median_mm = a.median_mm;
+    moved = eval::transformed(frontal_wpc.points, a.T_target_source);
   } else {
     moved = in_reference_frame(reference, frontal_wpc.points, frontal_frame);
   }
@@ -143,9 +159,12 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
   const std::size_t skip = shared ? share->points.size() : 0;
   std::vector<Eigen::Vector3f> unshared(model.points.begin() + static_cast<std::ptrdiff_t>(skip),
                                         model.points.end());
+  // A refined placement holds for the frame it was made on.
+  const bool refined =
+      share && share->alignment != kAlignmentGiven && share->frame == model_frontal_frame;
   const std::vector<Eigen::Vector3f> moved =
-      reference.aligned() ? eval::transformed(unshared, share->T_reference_model)
-                          : in_reference_frame(reference, std::move(unshared), model_frontal_frame);
+      refined ? eval::transformed(unshared, share->T_reference_model)
+              : in_reference_frame(reference, std::move(unshared), model_frontal_frame);
   eval::Comparison c;
   std::vector<char> inside;
   eval::OneSided rest = to_reference(reference, moved, inside);

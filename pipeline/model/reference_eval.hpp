@@ -5,11 +5,13 @@
 // with the dataset's own transform: T_frontal_reference maps it into the camera frame of the
 // manually picked frontal frame; when the model was built on another frontal frame and the
 // dataset has ground_truth/frames.csv, the body's true motion between the two frames is chained
-// in (T_cam_body(model) T_cam_body(manual)^-1), so the distances measure the reconstruction, not
-// the distance between two frontal frames. Without the transform (a real scan in its scanner's
-// frame) the reference is aligned to each scenario's frontal view, as the thesis aligned its
-// models to the 3dMD scan (§5.3: a coarse placement, then ICP): principal axes and a search over
-// the turn, then trimmed point-to-plane ICP (eval::align_by_principal_axes); the rows say so.
+// in (T_cam_body(model) T_cam_body(manual)^-1), and the placement refined by the same trimmed
+// point-to-plane ICP that aligns a reference without a transform (the body breathes and moves its
+// arms between the two frames: the thesis aligned every model to the 3dMD scan by ICP, §5.3, and
+// a rigid fit takes up what of that difference a rigid motion can). Without the transform (a real
+// scan in its scanner's frame) the reference is aligned to each scenario's frontal view, as the
+// thesis did (a coarse placement, then ICP): principal axes and a search over the turn, then that
+// ICP (eval::align_by_principal_axes). The rows say which (docs/metrics.md).
 
 #include <memory>
 #include <optional>
@@ -31,15 +33,19 @@ struct ReferenceScan {
   std::shared_ptr<const eval::MeshFootprint> footprint;  // its boundary (null: a cloud)
   std::int64_t frame_id = -1;         // the manual frontal pick; -1 when the dataset has none
   std::vector<io::FrameTruth> truth;  // frames.csv, when present
-  // Without T_frontal_reference.txt: the mesh stays in its own frame, and each frontal view is
-  // aligned to these of its vertices (prepared once).
+  bool transform_given = false;       // T_frontal_reference.txt was there
+  // Every 4th vertex, prepared once, for the ICP: without T_frontal_reference.txt (the mesh then
+  // stays in its own frame), or with it and frames.csv (a frontal frame other than frame_id).
   std::shared_ptr<const eval::RigidTarget> align_target;
-  bool aligned() const { return static_cast<bool>(align_target); }
+  // No transform: each frontal view is aligned from scratch.
+  bool aligned() const { return !transform_given; }
 };
 
 // results.csv's reference_alignment: how the reference was placed in the model's frame.
-inline constexpr const char* kAlignmentGiven = "given";  // T_frontal_reference.txt
-inline constexpr const char* kAlignmentIcp = "icp";      // aligned to the frontal view
+inline constexpr const char* kAlignmentGiven = "given";  // T_frontal_reference.txt, its frame
+// T_frontal_reference.txt carried to another frontal frame by frames.csv, then refined by ICP
+inline constexpr const char* kAlignmentGivenIcp = "given_icp";
+inline constexpr const char* kAlignmentIcp = "icp";  // aligned to the frontal view from scratch
 
 // Model->reference "inside the footprint" (results.csv *_model_to_ref_footprint_mm,
 // docs/metrics.md) keeps the model points whose closest reference point is not on the reference's
@@ -62,8 +68,9 @@ struct FrontalShare {
   std::vector<double> model_to_reference;  // per wPC_F point
   std::vector<char> inside;                // per wPC_F point (a mesh with a footprint)
   std::vector<double> reference_to_frontal;  // per reference vertex; infinite without wPC_F
-  // How the model's frame maps into the reference's: kAlignmentGiven, or kAlignmentIcp with the
-  // alignment (T_reference_model) and the frontal view's median distance to the reference after it.
+  // How the model's frame maps into the reference's: kAlignmentGiven, or kAlignmentGivenIcp /
+  // kAlignmentIcp with the alignment (T_reference_model) and the frontal view's median distance
+  // to the reference after it.
   std::string alignment = kAlignmentGiven;
   Eigen::Matrix4d T_reference_model = Eigen::Matrix4d::Identity();
   double alignment_median_mm = 0.0;

@@ -251,6 +251,70 @@ TEST(Stages, AReferenceWithoutItsTransformIsAlignedToTheFrontalView) {
   EXPECT_THROW(model::compare_with_reference(*ref_bare, r.model, frame), std::invalid_argument);
 }
 
+TEST(Stages, AnotherFrontalFrameIsPlacedByTheChainedTruthRefinedByIcp) {
+  // The model is built on a frontal frame 4 frames after the reference's (the manual pick, as
+  // S2-S4's automatic one may be): with the transform, the placement starts from the chained true
+  // motion and is refined by ICP (given_icp); without it, aligned from scratch (icp). Both land
+  // on the same placement: distances within 0.1 mm (issue #20), the transforms within 0.1 deg
+  // and 0.5 mm. The refinement stays near the chained truth (what it takes up is breathing and
+  // arm motion: under 1 deg and 5 mm).
+  tb::testing::TempDir shifted("torsobench_other_frontal"), bare_dir("torsobench_other_bare");
+  fs::copy(patient_data().dir.path(), shifted.path(), fs::copy_options::recursive);
+  fs::copy(patient_data().dir.path(), bare_dir.path(), fs::copy_options::recursive);
+  const io::Patient given = io::Patient::open(patient_data().dir.path(), "P_STAGES");
+  io::PoseAnnotations a = given.read_pose_annotations();
+  const std::size_t f = *given.depth_index((*a.manual)[1]);
+  (*a.manual)[1] = given.depth_frames()[f + 4].id;
+  io::write_pose_annotations(shifted.path() / "P_STAGES" / "annotations" / "poses.yaml", a);
+  const io::Patient moved = io::Patient::open(shifted.path(), "P_STAGES");
+  const io::Patient bare = io::Patient::open(bare_dir.path(), "P_STAGES");
+  fs::remove(bare.paths().T_frontal_reference_txt);
+
+  const scenarios::Scenario s1 =
+      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
+  const auto method = reg::make_method("P2L_TUKEY", reg::MethodConfig{});
+  const model::Reconstruction r =
+      model::reconstruct(moved, s1, *method, model::ReconstructOptions{});
+  ASSERT_EQ(r.status, "ok") << r.message;
+  const std::int64_t frame = r.views[1].depth_frame_id;
+  const std::optional<model::ReferenceScan> ref_given = model::load_reference(given);
+  const std::optional<model::ReferenceScan> ref_bare = model::load_reference(bare);
+  ASSERT_TRUE(ref_given && ref_bare);
+  ASSERT_NE(frame, ref_given->frame_id);
+  const model::FrontalShare g = model::share_frontal(*ref_given, r.views[1].wpc, frame);
+  const model::FrontalShare b = model::share_frontal(*ref_bare, r.views[1].wpc, frame);
+  EXPECT_EQ(g.alignment, model::kAlignmentGivenIcp);
+  EXPECT_EQ(b.alignment, model::kAlignmentIcp);
+  // The chained truth T_cam_body(reference) T_cam_body(model)^-1, from frames.csv.
+  const auto body = [&](std::int64_t id) {
+    for (const auto& t : ref_given->truth)
+      if (t.frame_id == id) return t.T_camera_body;
+    ADD_FAILURE() << "no frames.csv row for frame " << id;
+    return Eigen::Matrix4d(Eigen::Matrix4d::Identity());
+  };
+  const Eigen::Matrix4d chained_T = body(ref_given->frame_id) * body(frame).inverse();
+  const eval::TransformError refined = eval::transform_error(g.T_reference_model, chained_T);
+  EXPECT_LT(refined.rotation_deg, 1.0);
+  EXPECT_LT(refined.translation_mm, 5.0);
+  // The bare reference stays in its own frame: its placement is the given one's composed with
+  // the inverse of T_frontal_reference.
+  const Eigen::Matrix4d T_frontal_reference =
+      io::read_transform_txt(given.paths().T_frontal_reference_txt);
+  const eval::TransformError e = eval::transform_error(
+      b.T_reference_model, T_frontal_reference.inverse() * g.T_reference_model);
+  EXPECT_LT(e.rotation_deg, 0.1);
+  EXPECT_LT(e.translation_mm, 0.5);
+  const eval::Comparison cg = model::compare_with_reference(*ref_given, r.model, frame, &g);
+  const eval::Comparison cb = model::compare_with_reference(*ref_bare, r.model, frame, &b);
+  EXPECT_NEAR(cb.model_to_reference.stats.mean, cg.model_to_reference.stats.mean, 0.1);
+  EXPECT_NEAR(cb.reference_to_model.stats.mean, cg.reference_to_model.stats.mean, 0.1);
+  // Without the share, the given reference is placed by the chained truth alone: the refined
+  // placement fits no worse.
+  const eval::Comparison chained = model::compare_with_reference(*ref_given, r.model, frame);
+  EXPECT_LE(cg.model_to_reference.stats.mean, chained.model_to_reference.stats.mean + 0.01);
+  EXPECT_GT(g.alignment_median_mm, 0.0);
+}
+
 TEST(Stages, AnnotateStartsFromTheAutomaticPicksAndMasks) {
   // The patient without its annotations: annotate picks the three poses automatically (inside
   // the true intervals) and writes the automatic masks of those frames; given the annotator's
