@@ -472,7 +472,7 @@ int thesis_scenario(const std::string& s) {
 void Writer::reference_notice() {
   std::vector<std::string> without, aligned;
   std::vector<double> medians;
-  bool any_ok = false;
+  bool any_ok = false, by_landmarks = false;
   for (const auto& p : run.patients) {
     bool ok = false, measured = false, icp = false;
     for (const auto& sc : run.scenarios) {
@@ -481,7 +481,9 @@ void Writer::reference_notice() {
         if (!c || c->text("status") != "ok") continue;
         ok = true;
         measured = measured || c->number("mean_ref_to_model_mm").has_value();
-        if (c->text("reference_alignment") == "icp") {
+        const std::string how = c->text("reference_alignment");
+        if (how == "icp" || how == "landmarks_icp") {
+          by_landmarks = by_landmarks || how == "landmarks_icp";
           icp = true;
           if (const Opt v = c->number("reference_alignment_median_mm")) medians.push_back(*v);
         }
@@ -513,10 +515,13 @@ void Writer::reference_notice() {
     text(fmt::format(
         "The references of {} had no `ground_truth/T_frontal_reference.txt`: each was aligned to "
         "every scenario's frontal view by principal axes, a turn search and ICP "
-        "(`reference_alignment` icp), the frontal view's median distance to it after the "
+        "(`reference_alignment` icp{}), the frontal view's median distance to it after the "
         "alignment {:.2f}–{:.2f} mm.{}",
-        list(aligned), medians.empty() ? 0.0 : medians.front(),
-        medians.empty() ? 0.0 : medians.back(),
+        list(aligned),
+        by_landmarks ? "; or from `ground_truth/landmarks.yaml`'s landmarks, then ICP: "
+                       "landmarks_icp"
+                     : "",
+        medians.empty() ? 0.0 : medians.front(), medians.empty() ? 0.0 : medians.back(),
         aligned.size() + without.size() < run.patients.size()
             ? " The other patients' were placed with their transform."
             : ""));

@@ -9,6 +9,7 @@ add_library(tb_io
   frames.cpp
   images.cpp
   inspect.cpp
+  landmarks.cpp
   layouts.cpp
   patient.cpp
   ply.cpp

@@ -6,6 +6,7 @@
 #include "pipeline/io/frame_truth.hpp"
 #include "pipeline/io/frames.hpp"
 #include "pipeline/io/images.hpp"
+#include "pipeline/io/landmarks.hpp"
 #include "pipeline/io/patient.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/transform_io.hpp"
@@ -181,6 +182,8 @@ PatientInspection inspect_patient(const std::filesystem::path& dataset_dir, cons
     r.has_T_frontal_reference = true;
     collect(problems, [&] { read_transform_txt(paths.T_frontal_reference_txt); });
   }
+  if (file_exists(paths.landmarks_yaml))
+    collect(problems, [&] { read_landmarks(paths.landmarks_yaml); });
   if (file_exists(paths.frames_csv)) {
     r.has_frames_csv = true;
     collect(problems, [&] {

@@ -1,13 +1,18 @@
 #include "pipeline/model/reference_eval.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <stdexcept>
 
 #include "eval/nearest.hpp"
+#include "pipeline/io/camera_model.hpp"
+#include "pipeline/io/errors.hpp"
+#include "pipeline/io/landmarks.hpp"
 #include "pipeline/io/transform_io.hpp"
 
 namespace tb::model {
@@ -20,6 +25,55 @@ const Eigen::Matrix4d* body_pose(const std::vector<io::FrameTruth>& truth, std::
     if (row.frame_id == id) return &row.T_camera_body;
   }
   return nullptr;
+}
+
+// The landmarks' pixels back-projected at the median valid depth within 2 px (a pixel on an edge
+// or in a hole still finds its surface), and the least-squares rigid motion onto their reference
+// points (Umeyama, no scale).
+ReferenceScan::LandmarkStart landmark_start(const io::Patient& patient, const io::Landmarks& l,
+                                            std::int64_t manual_frontal) {
+  const std::filesystem::path& file = patient.paths().landmarks_yaml;
+  ReferenceScan::LandmarkStart out;
+  out.frame = l.frame.value_or(manual_frontal);
+  if (out.frame < 0)
+    throw io::DatasetError(file, "has no frame and annotations/poses.yaml no manual frontal pick");
+  const std::optional<std::size_t> index = patient.depth_index(out.frame);
+  if (!index)
+    throw io::DatasetError(file, "frame " + std::to_string(out.frame) + " is no depth frame");
+  const cv::Mat depth = patient.read_depth(*index);
+  const io::CameraModel camera(patient.calibration().depth);
+  const double unit = patient.calibration().depth_unit_mm;
+  Eigen::Matrix3Xd from(3, static_cast<Eigen::Index>(l.names.size()));
+  Eigen::Matrix3Xd to(3, static_cast<Eigen::Index>(l.names.size()));
+  for (std::size_t i = 0; i < l.names.size(); ++i) {
+    const int u = static_cast<int>(std::lround(l.pixels[i].x()));
+    const int v = static_cast<int>(std::lround(l.pixels[i].y()));
+    if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) {
+      throw io::DatasetError(file, "frontal." + l.names[i] + ": pixel outside the " +
+                                       std::to_string(depth.cols) + " x " +
+                                       std::to_string(depth.rows) + " depth frame");
+    }
+    std::vector<std::uint16_t> near;
+    for (int y = std::max(0, v - 2); y <= std::min(depth.rows - 1, v + 2); ++y)
+      for (int x = std::max(0, u - 2); x <= std::min(depth.cols - 1, u + 2); ++x)
+        if (const std::uint16_t d = depth.at<std::uint16_t>(y, x)) near.push_back(d);
+    if (near.empty()) {
+      throw io::DatasetError(file, "frontal." + l.names[i] + ": no depth within 2 px in frame " +
+                                       std::to_string(out.frame));
+    }
+    std::nth_element(near.begin(), near.begin() + static_cast<long>(near.size() / 2), near.end());
+    const double z = near[near.size() / 2] * unit;
+    from.col(static_cast<Eigen::Index>(i)) =
+        camera.back_project(l.pixels[i].x(), l.pixels[i].y(), z);
+    to.col(static_cast<Eigen::Index>(i)) = l.reference[i];
+  }
+  out.T_reference_camera = Eigen::umeyama(from, to, false);
+  double sq = 0.0;
+  for (Eigen::Index i = 0; i < from.cols(); ++i)
+    sq +=
+        ((out.T_reference_camera * from.col(i).homogeneous()).head<3>() - to.col(i)).squaredNorm();
+  out.rms_mm = std::sqrt(sq / static_cast<double>(from.cols()));
+  return out;
 }
 
 }  // namespace
@@ -52,6 +106,8 @@ std::optional<ReferenceScan> load_reference(const io::Patient& patient) {
     const io::PoseAnnotations a = patient.read_pose_annotations();
     if (a.manual) ref.frame_id = (*a.manual)[1];
   }
+  if (!ref.transform_given && std::filesystem::exists(paths.landmarks_yaml))
+    ref.landmarks = landmark_start(patient, io::read_landmarks(paths.landmarks_yaml), ref.frame_id);
   return ref;
 }
 
@@ -119,9 +175,14 @@ FrontalShare share_frontal(const ReferenceScan& reference, const cloud::ViewClou
       throw std::invalid_argument(
           "the reference has no T_frontal_reference.txt and the frontal view is empty: nothing "
           "to align it to");
+    // The landmarks' frame shares the camera; another frontal frame starts a few degrees of turn
+    // off, well inside the ICP's reach.
     const eval::AlignResult a =
-        eval::align_by_principal_axes(frontal_wpc.points, *reference.align_target);
-    s.alignment = kAlignmentIcp;
+        reference.landmarks
+            ? eval::align_rigid(frontal_wpc.points, *reference.align_target,
+                                reference.landmarks->T_reference_camera, eval::AlignOptions{})
+            : eval::align_by_principal_axes(frontal_wpc.points, *reference.align_target);
+    s.alignment = reference.landmarks ? kAlignmentLandmarksIcp : kAlignmentIcp;
     s.T_reference_model = a.T_target_source;
     s.alignment_median_mm = a.median_mm;
     moved = eval::transformed(frontal_wpc.points, a.T_target_source);

@@ -39,6 +39,15 @@ struct ReferenceScan {
   std::shared_ptr<const eval::RigidTarget> align_target;
   // No transform: each frontal view is aligned from scratch.
   bool aligned() const { return !transform_given; }
+  // With ground_truth/landmarks.yaml (and no transform): the rigid fit of the landmarks'
+  // back-projected pixels onto their reference points starts the ICP instead of the principal
+  // axes. T_reference_camera maps the landmarks' frame's camera into the scan's frame.
+  struct LandmarkStart {
+    std::int64_t frame = -1;
+    Eigen::Matrix4d T_reference_camera = Eigen::Matrix4d::Identity();
+    double rms_mm = 0.0;  // the landmarks' residual after the fit
+  };
+  std::optional<LandmarkStart> landmarks;
 };
 
 // results.csv's reference_alignment: how the reference was placed in the model's frame.
@@ -46,6 +55,8 @@ inline constexpr const char* kAlignmentGiven = "given";  // T_frontal_reference.
 // T_frontal_reference.txt carried to another frontal frame by frames.csv, then refined by ICP
 inline constexpr const char* kAlignmentGivenIcp = "given_icp";
 inline constexpr const char* kAlignmentIcp = "icp";  // aligned to the frontal view from scratch
+// no transform, ground_truth/landmarks.yaml: started from the landmarks, then the ICP
+inline constexpr const char* kAlignmentLandmarksIcp = "landmarks_icp";
 
 // Model->reference "inside the footprint" (results.csv *_model_to_ref_footprint_mm,
 // docs/metrics.md) keeps the model points whose closest reference point is not on the reference's
@@ -55,7 +66,8 @@ inline constexpr const char* kAlignmentIcp = "icp";  // aligned to the frontal v
 inline constexpr double kFootprintCropMm = 20.0;
 
 // nullopt when the patient has no reference.ply. Throws the loader's error naming the file when
-// it or T_frontal_reference.txt is unreadable.
+// it, T_frontal_reference.txt or landmarks.yaml is unreadable, or a landmark's pixel has no depth
+// (within 2 px) in its frame.
 std::optional<ReferenceScan> load_reference(const io::Patient& patient);
 
 // The frontal view's part of the comparison, the same for every method of a patient and

@@ -1,16 +1,21 @@
 // Pose selection and segmentation end to end on one synthetic patient with exact ground truth.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "eval/masks.hpp"
 #include "eval/transform_error.hpp"
 #include "ground_truth/synth.hpp"
+#include "pipeline/io/camera_model.hpp"
+#include "pipeline/io/errors.hpp"
 #include "pipeline/io/images.hpp"
 #include "pipeline/io/patient.hpp"
 #include "pipeline/io/transform_io.hpp"
+#include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/annotate.hpp"
 #include "pipeline/model/reconstruct.hpp"
 #include "pipeline/model/reference_eval.hpp"
@@ -313,6 +318,80 @@ TEST(Stages, AnotherFrontalFrameIsPlacedByTheChainedTruthRefinedByIcp) {
   const eval::Comparison chained = model::compare_with_reference(*ref_given, r.model, frame);
   EXPECT_LE(cg.model_to_reference.stats.mean, chained.model_to_reference.stats.mean + 0.01);
   EXPECT_GT(g.alignment_median_mm, 0.0);
+}
+
+TEST(Stages, LandmarksStartTheAlignmentOfAReferenceWithoutItsTransform) {
+  // Four pixels on the torso of the manual frontal frame, and the points they show in the
+  // reference's own frame (through the true transform): as landmarks.yaml, they start the ICP
+  // (landmarks_icp), which lands within 0.2 deg and 1 mm of the truth, as from principal axes.
+  tb::testing::TempDir copy("torsobench_landmarks");
+  fs::copy(patient_data().dir.path(), copy.path(), fs::copy_options::recursive);
+  const io::Patient bare = io::Patient::open(copy.path(), "P_STAGES");
+  const Eigen::Matrix4d T_frontal_reference =
+      io::read_transform_txt(bare.paths().T_frontal_reference_txt);
+  fs::remove(bare.paths().T_frontal_reference_txt);
+  const std::int64_t frontal = (*bare.read_pose_annotations().manual)[1];
+  const cv::Mat depth = bare.read_depth(*bare.depth_index(frontal));
+  const cv::Mat mask = bare.read_mask("rPC_F");
+  const cv::Rect box = cv::boundingRect(mask);
+  const io::CameraModel camera(bare.calibration().depth);
+  const Eigen::Matrix4d T_reference_frontal = T_frontal_reference.inverse();
+  std::string yaml = "reference:\n", pixels = "frontal:\n";
+  const std::array<std::array<double, 2>, 4> at = {
+      {{0.5, 0.5}, {0.2, 0.45}, {0.8, 0.45}, {0.5, 0.85}}};
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    const int u = box.x + static_cast<int>(at[i][0] * box.width);
+    const int v = box.y + static_cast<int>(at[i][1] * box.height);
+    ASSERT_TRUE(mask.at<std::uint8_t>(v, u) && depth.at<std::uint16_t>(v, u)) << u << " " << v;
+    const Eigen::Vector3d p =
+        (T_reference_frontal *
+         camera.back_project(u, v, depth.at<std::uint16_t>(v, u)).homogeneous())
+            .head<3>();
+    yaml += fmt::format("  p{}: [{:.3f}, {:.3f}, {:.3f}]\n", i, p.x(), p.y(), p.z());
+    pixels += fmt::format("  p{}: [{}, {}]\n", i, u, v);
+  }
+  const fs::path file = bare.paths().landmarks_yaml;
+  io::write_text_file(file, yaml + pixels);
+  const std::optional<model::ReferenceScan> ref = model::load_reference(bare);
+  ASSERT_TRUE(ref && ref->landmarks);
+  EXPECT_EQ(ref->landmarks->frame, frontal);
+  EXPECT_LT(ref->landmarks->rms_mm, 3.0);  // the 5x5 median depth against the pixel's own
+
+  const scenarios::Scenario s1 =
+      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
+  const auto method = reg::make_method("P2L_TUKEY", reg::MethodConfig{});
+  const model::Reconstruction r =
+      model::reconstruct(bare, s1, *method, model::ReconstructOptions{});
+  ASSERT_EQ(r.status, "ok") << r.message;
+  const model::FrontalShare share =
+      model::share_frontal(*ref, r.views[1].wpc, r.views[1].depth_frame_id);
+  EXPECT_EQ(share.alignment, model::kAlignmentLandmarksIcp);
+  const eval::TransformError e =
+      eval::transform_error(share.T_reference_model, T_reference_frontal);
+  EXPECT_LT(e.rotation_deg, 0.2);
+  EXPECT_LT(e.translation_mm, 1.0);
+
+  // Bad landmarks are the file's error: too few, on one line, a pixel off the frame.
+  const auto error_of = [&](const std::string& text) {
+    io::write_text_file(file, text);
+    try {
+      model::load_reference(bare);
+    } catch (const io::DatasetError& x) {
+      return std::string(x.what());
+    }
+    return std::string("no error");
+  };
+  std::string m =
+      error_of("reference: {a: [0, 0, 0], b: [100, 0, 0]}\nfrontal: {a: [1, 1], b: [2, 2]}\n");
+  EXPECT_NE(m.find("landmarks.yaml: names 2 landmark(s) in both"), std::string::npos) << m;
+  m = error_of(
+      "reference: {a: [0, 0, 0], b: [100, 0, 0], c: [200, 1, 0]}\n"
+      "frontal: {a: [1, 1], b: [2, 2], c: [3, 3]}\n");
+  EXPECT_NE(m.find("on one line"), std::string::npos) << m;
+  m = error_of(
+      "reference: {a: [0, 0, 0], b: [100, 0, 0], c: [0, 100, 0]}\n"
+      "frontal: {a: [5000, 1], b: [2, 2], c: [3, 3]}\n");
+  EXPECT_NE(m.find("frontal.a: pixel outside the 640 x 480 depth frame"), std::string::npos) << m;
 }
 
 TEST(Stages, AnnotateStartsFromTheAutomaticPicksAndMasks) {
