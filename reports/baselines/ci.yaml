@@ -6,7 +6,7 @@
 format: torsobench-baseline/1
 sweep: "ci"
 config_hash: "4e57a6af5dab132e"
-git_revision: "06e8abe"
+git_revision: "75a8567"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -118,11 +118,11 @@ cells:
   CI_001/S2/M1:
     status: "ok"
     hard: "left view 3.31 deg / 4.3 mm; right view 4.92 deg / 8.8 mm"
-    mean_ref_to_model_mm: 4.249349298127218
-    mean_model_to_ref_mm: 30.31076722088249
-    hausdorff_ref_to_model_mm: 49.77329945599448
-    mean_model_to_ref_footprint_mm: 2.5251723434556124
-    fscore_5mm_pct: 65.85700122298144
+    mean_ref_to_model_mm: 4.251682929838778
+    mean_model_to_ref_mm: 30.269802587390664
+    hausdorff_ref_to_model_mm: 49.63484105426121
+    mean_model_to_ref_footprint_mm: 2.485922607351048
+    fscore_5mm_pct: 65.99182427304778
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -137,11 +137,11 @@ cells:
   CI_001/S2/M2:
     status: "ok"
     hard: "left view 3.33 deg / 4.3 mm; right view 4.89 deg / 8.8 mm"
-    mean_ref_to_model_mm: 4.247812303919269
-    mean_model_to_ref_mm: 30.309145690334052
-    hausdorff_ref_to_model_mm: 49.759017724104616
-    mean_model_to_ref_footprint_mm: 2.5244188263268073
-    fscore_5mm_pct: 65.84813128252654
+    mean_ref_to_model_mm: 4.250128706865737
+    mean_model_to_ref_mm: 30.268172400476864
+    hausdorff_ref_to_model_mm: 49.62047807187169
+    mean_model_to_ref_footprint_mm: 2.484090558489078
+    fscore_5mm_pct: 65.98755040675191
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -155,11 +155,11 @@ cells:
     translation_error_right_mm: 8.822105517432929
   CI_001/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.832345963153874
-    mean_model_to_ref_mm: 29.971744911025308
-    hausdorff_ref_to_model_mm: 54.26304755422221
-    mean_model_to_ref_footprint_mm: 2.0841139651578486
-    fscore_5mm_pct: 69.31325915766453
+    mean_ref_to_model_mm: 3.828139854909379
+    mean_model_to_ref_mm: 29.920754124726756
+    hausdorff_ref_to_model_mm: 54.38430061631299
+    mean_model_to_ref_footprint_mm: 2.0274896510047964
+    fscore_5mm_pct: 69.72003563789227
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -173,11 +173,11 @@ cells:
     translation_error_right_mm: 3.2566881932327436
   CI_001/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8490350914351352
-    mean_model_to_ref_mm: 30.137496435720355
-    hausdorff_ref_to_model_mm: 54.47704266605155
-    mean_model_to_ref_footprint_mm: 2.3486952419637155
-    fscore_5mm_pct: 67.36033724644479
+    mean_ref_to_model_mm: 3.8421364866979038
+    mean_model_to_ref_mm: 30.084118319141698
+    hausdorff_ref_to_model_mm: 54.60896485923382
+    mean_model_to_ref_footprint_mm: 2.290212011011239
+    fscore_5mm_pct: 67.77967555508386
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -191,11 +191,11 @@ cells:
     translation_error_right_mm: 3.302598261110802
   CI_001/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8340616396807863
-    mean_model_to_ref_mm: 29.97044911188203
-    hausdorff_ref_to_model_mm: 54.25542602343384
-    mean_model_to_ref_footprint_mm: 2.0806319652284713
-    fscore_5mm_pct: 69.33382161560559
+    mean_ref_to_model_mm: 3.8299245840517635
+    mean_model_to_ref_mm: 29.919498353593294
+    hausdorff_ref_to_model_mm: 54.376165291069334
+    mean_model_to_ref_footprint_mm: 2.024339772554343
+    fscore_5mm_pct: 69.74773823730385
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -210,11 +210,11 @@ cells:
   CI_001/S3/M1:
     status: "ok"
     hard: "left view 2.52 deg / 3.8 mm"
-    mean_ref_to_model_mm: 3.9728215048688504
-    mean_model_to_ref_mm: 29.88486492785443
-    hausdorff_ref_to_model_mm: 54.29747315740316
-    mean_model_to_ref_footprint_mm: 1.9545822212850918
-    fscore_5mm_pct: 69.72257667169825
+    mean_ref_to_model_mm: 3.967881746393222
+    mean_model_to_ref_mm: 29.836120516475976
+    hausdorff_ref_to_model_mm: 54.42626029166888
+    mean_model_to_ref_footprint_mm: 1.9008126340780305
+    fscore_5mm_pct: 70.08000528752297
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -229,11 +229,11 @@ cells:
   CI_001/S3/M2:
     status: "ok"
     hard: "left view 2.53 deg / 3.8 mm"
-    mean_ref_to_model_mm: 3.9762965258644503
-    mean_model_to_ref_mm: 29.885337417701756
-    hausdorff_ref_to_model_mm: 54.30316712590184
-    mean_model_to_ref_footprint_mm: 1.9538567406867515
-    fscore_5mm_pct: 69.72271405458702
+    mean_ref_to_model_mm: 3.971394882666739
+    mean_model_to_ref_mm: 29.83665175037575
+    hausdorff_ref_to_model_mm: 54.4319377728597
+    mean_model_to_ref_footprint_mm: 1.9002777366104115
+    fscore_5mm_pct: 70.07992082197073
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -247,11 +247,11 @@ cells:
     translation_error_right_mm: 3.1472989411611274
   CI_001/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.839063004983763
-    mean_model_to_ref_mm: 29.909227274980516
-    hausdorff_ref_to_model_mm: 54.507521444138796
-    mean_model_to_ref_footprint_mm: 1.987191280245707
-    fscore_5mm_pct: 70.22707337741035
+    mean_ref_to_model_mm: 3.8350103039388137
+    mean_model_to_ref_mm: 29.858545921566986
+    hausdorff_ref_to_model_mm: 54.63617895138371
+    mean_model_to_ref_footprint_mm: 1.9302908399199763
+    fscore_5mm_pct: 70.67693798727956
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -265,11 +265,11 @@ cells:
     translation_error_right_mm: 3.200529329041474
   CI_001/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8814864446143984
-    mean_model_to_ref_mm: 30.014219798634162
-    hausdorff_ref_to_model_mm: 54.63999394049702
-    mean_model_to_ref_footprint_mm: 2.0951044450564256
-    fscore_5mm_pct: 69.07347308413551
+    mean_ref_to_model_mm: 3.8779542214817577
+    mean_model_to_ref_mm: 29.963289629836556
+    hausdorff_ref_to_model_mm: 54.75645524041642
+    mean_model_to_ref_footprint_mm: 2.0388780898801535
+    fscore_5mm_pct: 69.48359085765085
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -283,11 +283,11 @@ cells:
     translation_error_right_mm: 3.3545178666265585
   CI_001/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8388624745693565
-    mean_model_to_ref_mm: 29.90775042168267
-    hausdorff_ref_to_model_mm: 54.49969785475929
-    mean_model_to_ref_footprint_mm: 1.9854627314749547
-    fscore_5mm_pct: 70.24746876774067
+    mean_ref_to_model_mm: 3.834774140069978
+    mean_model_to_ref_mm: 29.85706210867852
+    hausdorff_ref_to_model_mm: 54.628334760950416
+    mean_model_to_ref_footprint_mm: 1.9284905540712318
+    fscore_5mm_pct: 70.69765607471487
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -301,11 +301,11 @@ cells:
     translation_error_right_mm: 3.199943023506839
   CI_001/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.8123140664639363
-    mean_model_to_ref_mm: 29.903709843216213
-    hausdorff_ref_to_model_mm: 54.26509646027504
-    mean_model_to_ref_footprint_mm: 1.9796108460811364
-    fscore_5mm_pct: 70.1432454997924
+    mean_ref_to_model_mm: 3.8079359124768977
+    mean_model_to_ref_mm: 29.853342551509375
+    hausdorff_ref_to_model_mm: 54.38861409324806
+    mean_model_to_ref_footprint_mm: 1.9244697118499006
+    fscore_5mm_pct: 70.55369267920722
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -319,11 +319,11 @@ cells:
     translation_error_right_mm: 3.1593942588435047
   CI_001/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.8123179802607687
-    mean_model_to_ref_mm: 29.90369990001367
-    hausdorff_ref_to_model_mm: 54.26510675761307
-    mean_model_to_ref_footprint_mm: 1.9795916796074982
-    fscore_5mm_pct: 70.1432454997924
+    mean_ref_to_model_mm: 3.8079398966686333
+    mean_model_to_ref_mm: 29.85333273746246
+    hausdorff_ref_to_model_mm: 54.3886242971399
+    mean_model_to_ref_footprint_mm: 1.9244506716125376
+    fscore_5mm_pct: 70.55369267920722
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -337,11 +337,11 @@ cells:
     translation_error_right_mm: 3.1594053260829615
   CI_001/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.8360623808986904
-    mean_model_to_ref_mm: 29.900533827387985
-    hausdorff_ref_to_model_mm: 54.52510441193446
-    mean_model_to_ref_footprint_mm: 1.9843674626582428
-    fscore_5mm_pct: 70.30179776602597
+    mean_ref_to_model_mm: 3.831872752701641
+    mean_model_to_ref_mm: 29.849758314872755
+    hausdorff_ref_to_model_mm: 54.65379787313754
+    mean_model_to_ref_footprint_mm: 1.9281081655295202
+    fscore_5mm_pct: 70.7610702063969
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -355,11 +355,11 @@ cells:
     translation_error_right_mm: 3.2128999587701235
   CI_001/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8859620300233977
-    mean_model_to_ref_mm: 30.048240227805998
-    hausdorff_ref_to_model_mm: 54.761621457964914
-    mean_model_to_ref_footprint_mm: 2.123812471801357
-    fscore_5mm_pct: 68.79631999659624
+    mean_ref_to_model_mm: 3.8819414923641498
+    mean_model_to_ref_mm: 29.996955367492088
+    hausdorff_ref_to_model_mm: 54.878028223640136
+    mean_model_to_ref_footprint_mm: 2.068094193418616
+    fscore_5mm_pct: 69.2003383929832
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -373,11 +373,11 @@ cells:
     translation_error_right_mm: 3.3819259416636744
   CI_001/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8360256956880243
-    mean_model_to_ref_mm: 29.89994962535199
-    hausdorff_ref_to_model_mm: 54.525044464387214
-    mean_model_to_ref_footprint_mm: 1.9832393840137814
-    fscore_5mm_pct: 70.3097330754988
+    mean_ref_to_model_mm: 3.831803161890157
+    mean_model_to_ref_mm: 29.849168224127972
+    hausdorff_ref_to_model_mm: 54.65373786488034
+    mean_model_to_ref_footprint_mm: 1.9268609330450865
+    fscore_5mm_pct: 70.7679281867679
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -481,11 +481,11 @@ cells:
     translation_error_right_mm: 0.2132902703183127
   CI_002/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 4.022968620100076
-    mean_model_to_ref_mm: 34.7196949566812
-    hausdorff_ref_to_model_mm: 55.4850784562724
-    mean_model_to_ref_footprint_mm: 0.9164848111405504
-    fscore_5mm_pct: 72.70706937345635
+    mean_ref_to_model_mm: 3.9993103317193897
+    mean_model_to_ref_mm: 34.765313509882915
+    hausdorff_ref_to_model_mm: 55.392553337032865
+    mean_model_to_ref_footprint_mm: 0.9087544037514983
+    fscore_5mm_pct: 72.87995027237343
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -499,11 +499,11 @@ cells:
     translation_error_right_mm: 1.3531298760211345
   CI_002/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.042697391255384
-    mean_model_to_ref_mm: 34.72659174081657
-    hausdorff_ref_to_model_mm: 55.56982952371868
-    mean_model_to_ref_footprint_mm: 0.9325576212829804
-    fscore_5mm_pct: 72.44401545740612
+    mean_ref_to_model_mm: 4.018786898392064
+    mean_model_to_ref_mm: 34.7714038412904
+    hausdorff_ref_to_model_mm: 55.51032896035748
+    mean_model_to_ref_footprint_mm: 0.9241434398460607
+    fscore_5mm_pct: 72.61949194710795
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -517,11 +517,11 @@ cells:
     translation_error_right_mm: 1.317442231102243
   CI_002/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.8993089886443784
-    mean_model_to_ref_mm: 34.66735557008613
-    hausdorff_ref_to_model_mm: 56.064306485006924
-    mean_model_to_ref_footprint_mm: 0.7792003222294345
-    fscore_5mm_pct: 73.67644251782792
+    mean_ref_to_model_mm: 3.878598884397705
+    mean_model_to_ref_mm: 34.719294530631416
+    hausdorff_ref_to_model_mm: 56.00691528494833
+    mean_model_to_ref_footprint_mm: 0.7811184033446653
+    fscore_5mm_pct: 73.69268986964147
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -535,11 +535,11 @@ cells:
     translation_error_right_mm: 1.1843458491802306
   CI_002/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8879094070440563
-    mean_model_to_ref_mm: 34.67329377259582
-    hausdorff_ref_to_model_mm: 55.85251935494394
-    mean_model_to_ref_footprint_mm: 0.8545967819234372
-    fscore_5mm_pct: 73.81555489720749
+    mean_ref_to_model_mm: 3.8668703162826876
+    mean_model_to_ref_mm: 34.727623692959085
+    hausdorff_ref_to_model_mm: 55.79521538940695
+    mean_model_to_ref_footprint_mm: 0.8597048756510796
+    fscore_5mm_pct: 73.82352110705288
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -553,11 +553,11 @@ cells:
     translation_error_right_mm: 1.2182048197962632
   CI_002/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.90083318325759
-    mean_model_to_ref_mm: 34.67242945881045
-    hausdorff_ref_to_model_mm: 56.0713762648694
-    mean_model_to_ref_footprint_mm: 0.7849880624008075
-    fscore_5mm_pct: 73.67896398354263
+    mean_ref_to_model_mm: 3.8796711269680615
+    mean_model_to_ref_mm: 34.72440925734532
+    hausdorff_ref_to_model_mm: 56.01404523063368
+    mean_model_to_ref_footprint_mm: 0.7873148258986117
+    fscore_5mm_pct: 73.69378268252812
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -571,11 +571,11 @@ cells:
     translation_error_right_mm: 1.1810566916733658
   CI_002/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.871186411205767
-    mean_model_to_ref_mm: 34.66728075935743
-    hausdorff_ref_to_model_mm: 55.91718888054562
-    mean_model_to_ref_footprint_mm: 0.7146936793009877
-    fscore_5mm_pct: 73.66165895095091
+    mean_ref_to_model_mm: 3.8636160126981043
+    mean_model_to_ref_mm: 34.725719374289
+    hausdorff_ref_to_model_mm: 55.88624223529723
+    mean_model_to_ref_footprint_mm: 0.7262783140651622
+    fscore_5mm_pct: 73.67339270473362
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -589,11 +589,11 @@ cells:
     translation_error_right_mm: 1.243961910807609
   CI_002/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.870246174610165
-    mean_model_to_ref_mm: 34.665704113807855
-    hausdorff_ref_to_model_mm: 55.918253480830245
-    mean_model_to_ref_footprint_mm: 0.7134446650387591
-    fscore_5mm_pct: 73.66235755522112
+    mean_ref_to_model_mm: 3.862284072244288
+    mean_model_to_ref_mm: 34.72380960237234
+    hausdorff_ref_to_model_mm: 55.86770802800574
+    mean_model_to_ref_footprint_mm: 0.7248723635655412
+    fscore_5mm_pct: 73.67350721052907
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -607,11 +607,11 @@ cells:
     translation_error_right_mm: 1.2436969678976495
   CI_002/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.915227228265086
-    mean_model_to_ref_mm: 34.72573043507909
-    hausdorff_ref_to_model_mm: 56.141564457666355
-    mean_model_to_ref_footprint_mm: 0.7757005145235797
-    fscore_5mm_pct: 73.66155280501732
+    mean_ref_to_model_mm: 3.903000797475778
+    mean_model_to_ref_mm: 34.78459202815333
+    hausdorff_ref_to_model_mm: 56.0859771221155
+    mean_model_to_ref_footprint_mm: 0.7880702105730149
+    fscore_5mm_pct: 73.67510276766582
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -625,11 +625,11 @@ cells:
     translation_error_right_mm: 1.200628442700658
   CI_002/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8641561010425005
-    mean_model_to_ref_mm: 34.664936810238196
-    hausdorff_ref_to_model_mm: 56.06279932976132
-    mean_model_to_ref_footprint_mm: 0.7635405477582451
-    fscore_5mm_pct: 73.73110381461034
+    mean_ref_to_model_mm: 3.850656893656269
+    mean_model_to_ref_mm: 34.7228198027988
+    hausdorff_ref_to_model_mm: 56.04923934805318
+    mean_model_to_ref_footprint_mm: 0.7740080948661111
+    fscore_5mm_pct: 73.74762701079194
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -643,11 +643,11 @@ cells:
     translation_error_right_mm: 1.186681069513356
   CI_002/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.9153482944094042
-    mean_model_to_ref_mm: 34.72585971235457
-    hausdorff_ref_to_model_mm: 56.14174464853854
-    mean_model_to_ref_footprint_mm: 0.7758362982303398
-    fscore_5mm_pct: 73.66112722059633
+    mean_ref_to_model_mm: 3.903126992877912
+    mean_model_to_ref_mm: 34.784727875657836
+    hausdorff_ref_to_model_mm: 56.08610044788654
+    mean_model_to_ref_footprint_mm: 0.7883316549524739
+    fscore_5mm_pct: 73.67510276766582
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -661,11 +661,11 @@ cells:
     translation_error_right_mm: 1.2003262703732605
   CI_002/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.970108870451688
-    mean_model_to_ref_mm: 34.76830138890204
-    hausdorff_ref_to_model_mm: 55.91786120611302
-    mean_model_to_ref_footprint_mm: 0.85968069436342
-    fscore_5mm_pct: 73.66209082600206
+    mean_ref_to_model_mm: 3.9516677807669143
+    mean_model_to_ref_mm: 34.82132620588933
+    hausdorff_ref_to_model_mm: 55.861434556632865
+    mean_model_to_ref_footprint_mm: 0.8637823674276084
+    fscore_5mm_pct: 73.68721887925231
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -679,11 +679,11 @@ cells:
     translation_error_right_mm: 1.231535071927984
   CI_002/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.9698707906104356
-    mean_model_to_ref_mm: 34.76799023364209
-    hausdorff_ref_to_model_mm: 55.915475838759626
-    mean_model_to_ref_footprint_mm: 0.8594249669021891
-    fscore_5mm_pct: 73.66276303336977
+    mean_ref_to_model_mm: 3.9515303281609113
+    mean_model_to_ref_mm: 34.82108373307327
+    hausdorff_ref_to_model_mm: 55.85906285573245
+    mean_model_to_ref_footprint_mm: 0.8636311275761254
+    fscore_5mm_pct: 73.68755666298377
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -697,11 +697,11 @@ cells:
     translation_error_right_mm: 1.2315194781292784
   CI_002/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.9201438314561394
-    mean_model_to_ref_mm: 34.71281777264696
-    hausdorff_ref_to_model_mm: 56.1532839383658
-    mean_model_to_ref_footprint_mm: 0.7722250051726596
-    fscore_5mm_pct: 73.66972166303329
+    mean_ref_to_model_mm: 3.9066363907008603
+    mean_model_to_ref_mm: 34.769500831966866
+    hausdorff_ref_to_model_mm: 56.09745834831017
+    mean_model_to_ref_footprint_mm: 0.7815100645014412
+    fscore_5mm_pct: 73.68344012041413
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -715,11 +715,11 @@ cells:
     translation_error_right_mm: 1.1602903410545085
   CI_002/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8707911939141186
-    mean_model_to_ref_mm: 34.657182327267826
-    hausdorff_ref_to_model_mm: 56.050223869262
-    mean_model_to_ref_footprint_mm: 0.7535384048495255
-    fscore_5mm_pct: 73.72659239086617
+    mean_ref_to_model_mm: 3.856261040285868
+    mean_model_to_ref_mm: 34.71255341331712
+    hausdorff_ref_to_model_mm: 56.03675081398203
+    mean_model_to_ref_footprint_mm: 0.7603249295328501
+    fscore_5mm_pct: 73.74034945507869
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -733,11 +733,11 @@ cells:
     translation_error_right_mm: 1.1628150077841228
   CI_002/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.9203749209970082
-    mean_model_to_ref_mm: 34.71339535191975
-    hausdorff_ref_to_model_mm: 56.15471300127835
-    mean_model_to_ref_footprint_mm: 0.7724682044290748
-    fscore_5mm_pct: 73.66963394529812
+    mean_ref_to_model_mm: 3.9069965828422757
+    mean_model_to_ref_mm: 34.770215460702204
+    hausdorff_ref_to_model_mm: 56.098904897501335
+    mean_model_to_ref_footprint_mm: 0.7820687725327616
+    fscore_5mm_pct: 73.68275796396784
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
