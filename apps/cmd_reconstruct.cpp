@@ -17,6 +17,7 @@
 #include "pipeline/model/reconstruct.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "pipeline/model/stage_options.hpp"
+#include "pipeline/surface/surface.hpp"
 #include "reports/csv.hpp"
 #include "scenarios/scenario.hpp"
 
@@ -30,6 +31,8 @@ struct ReconstructArgs {
   std::vector<std::string> methods = {"M3"};
   std::vector<std::string> params;  // key=value overrides of the method's parameters
   bool save_clouds = false;
+  bool mesh = false;  // also the surface (pipeline/surface), model_mesh.ply
+  surface::SurfaceOptions mesh_options;
   std::string stages;  // a YAML file with `stages:`
 };
 
@@ -173,8 +176,28 @@ int write_outputs(const ReconstructArgs& a, const std::string& method,
         "reference); Hausdorff {:.1f} mm\n",
         c.reference_to_model.stats.mean, c.model_to_reference.stats.mean, c.hausdorff_mm);
   }
-  fmt::print("wrote {}/{{model.ply,registration.csv,T_frontal_left.txt,T_frontal_right.txt}}\n",
-             out.string());
+  if (a.mesh && r.model.size() > 0) {
+    surface::SurfaceStats st;
+    const io::Mesh mesh = surface::reconstruct_surface(r.model.points, a.mesh_options, &st);
+    io::write_ply(out / "model_mesh.ply", mesh);
+    fmt::print(
+        "  mesh: {} triangles on {} of {} points, {:.0f} cm², {} holes ({:.1f} cm²), {:.0f} ms\n",
+        st.triangles, st.thinned_points, st.input_points, st.area_mm2 / 100.0, st.holes,
+        st.hole_area_mm2 / 100.0, st.time_ms);
+    if (ref) {
+      const model::FrontalShare share =
+          model::share_frontal(*ref, r.views[1].wpc, r.views[1].depth_frame_id);
+      const eval::Comparison c =
+          model::compare_mesh_with_reference(*ref, mesh, r.views[1].depth_frame_id, &share);
+      fmt::print(
+          "  mesh vs reference: mean {:.2f} mm (reference to mesh), {:.2f} mm (mesh to reference; "
+          "{:.2f} mm inside the footprint)\n",
+          c.reference_to_model.stats.mean, c.model_to_reference.stats.mean,
+          c.model_to_reference_inside ? c.model_to_reference_inside->mean : 0.0);
+    }
+  }
+  fmt::print("wrote {}/{{model.ply,{}registration.csv,T_frontal_left.txt,T_frontal_right.txt}}\n",
+             out.string(), a.mesh ? "model_mesh.ply," : "");
   return r.status == "ok" ? 0 : 1;
 }
 
@@ -262,6 +285,21 @@ Runner add_reconstruct_command(CLI::App& app) {
       ->check(CLI::IsMember({"default", "thesis"}));
   cmd->add_option("--param", a->params, "override a method parameter, NAME=NUMBER (repeatable)");
   cmd->add_option("--out", a->out, "output folder (created)")->required();
+  cmd->add_flag("--mesh", a->mesh,
+                "also mesh the model (CGAL's advancing front on a 3 mm voxel grid) into "
+                "model_mesh.ply, and measure the mesh against the reference");
+  cmd->add_option("--mesh-voxel-mm", a->mesh_options.voxel_mm,
+                  "--mesh: the model thinned to one point per voxel of this side")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--mesh-smooth-neighbors", a->mesh_options.smooth_neighbors,
+                  "--mesh: jet smoothing over this many nearest neighbours (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--mesh-max-perimeter-mm", a->mesh_options.max_perimeter_mm,
+                  "--mesh: no triangle longer round than this (gaps wider stay open)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--save-clouds", a->save_clouds,
                 "also write the per-view clouds (clouds/rPC_*.ply, clouds/wPC_*.ply)");
   cmd->add_option("--stages", a->stages,

@@ -67,6 +67,13 @@ std::vector<std::string> make_columns() {
   // distance to it after an icp alignment.
   c.push_back("reference_alignment");
   c.push_back("reference_alignment_median_mm");
+  // Schema 5: the surface from the model (a sweep with `mesh: true`; docs/surface.md), its
+  // holes, and its distances to the reference (mesh -> reference over the surface, inside the
+  // footprint too; reference -> mesh to its triangles).
+  for (const char* col : {"mesh_triangles", "mesh_area_mm2", "mesh_holes", "mesh_hole_area_mm2",
+                          "mean_mesh_to_ref_mm", "mean_mesh_to_ref_footprint_mm",
+                          "mean_ref_to_mesh_mm", "hausdorff_mesh_mm", "time_mesh_ms"})
+    c.push_back(col);
   return c;
 }
 

@@ -34,6 +34,7 @@
 #include "pipeline/model/segmentation_eval.hpp"
 #include "pipeline/model/stage_options.hpp"
 #include "pipeline/registration/method.hpp"
+#include "pipeline/surface/surface.hpp"
 #include "reports/results.hpp"
 
 namespace tb::sweep {
@@ -140,6 +141,33 @@ void set_registration(ResultRow& row, const std::string& side, const model::Late
   row.set("keypoints_" + side, std::to_string(v.keypoints_source));
   row.set("time_registration_" + side + "_ms", v.time_ms);
   row.set("time_fine_" + side + "_ms", v.fine.time_ms);
+}
+
+// The model's surface (schema 5): made, measured against the reference when there is one; a
+// model that cannot be meshed leaves the columns empty and says why in the notes.
+std::string set_mesh(ResultRow& row, const model::Reconstruction& r,
+                     const model::ReferenceScan* reference, const model::FrontalShare* share) {
+  surface::SurfaceStats st;
+  io::Mesh mesh;
+  try {
+    mesh = surface::reconstruct_surface(r.model.points, surface::SurfaceOptions{}, &st);
+  } catch (const std::invalid_argument& e) {
+    return std::string("no mesh: ") + e.what();
+  }
+  row.set("mesh_triangles", std::to_string(st.triangles));
+  row.set("mesh_area_mm2", st.area_mm2);
+  row.set("mesh_holes", std::to_string(st.holes));
+  row.set("mesh_hole_area_mm2", st.hole_area_mm2);
+  row.set("time_mesh_ms", st.time_ms);
+  if (!reference || mesh.faces.empty()) return "";
+  const eval::Comparison c =
+      model::compare_mesh_with_reference(*reference, mesh, r.views[1].depth_frame_id, share);
+  row.set("mean_mesh_to_ref_mm", c.model_to_reference.stats.mean);
+  if (c.model_to_reference_inside)
+    row.set("mean_mesh_to_ref_footprint_mm", c.model_to_reference_inside->mean);
+  row.set("mean_ref_to_mesh_mm", c.reference_to_model.stats.mean);
+  row.set("hausdorff_mesh_mm", c.hausdorff_mm);
+  return "";
 }
 
 void set_comparison(ResultRow& row, const eval::Comparison& c) {
@@ -596,6 +624,10 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
         }
       }
       row.set("time_evaluation_ms", ms_since(t_eval) + std::exchange(share_ms, 0.0));
+      std::string mesh_note;
+      if (c_.mesh && r.model.size() > 0)
+        mesh_note = set_mesh(row, r, ctx->reference ? &*ctx->reference : nullptr,
+                             frontal_share ? &*frontal_share : nullptr);
       if (o_.save_models && r.model.size() > 0) {
         const fs::path dir = o_.out / "models" / patient;
         io::Mesh mesh;
@@ -619,6 +651,7 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
       }
       std::string notes = ctx->pose_note;
       if (!views.notes.empty()) notes += (notes.empty() ? "" : "; ") + views.notes;
+      if (!mesh_note.empty()) notes += (notes.empty() ? "" : "; ") + mesh_note;
       if (!notes.empty()) row.set("notes", one_line(notes));
     } catch (const std::exception& e) {
       row.set("status", std::string("failed"));

@@ -84,6 +84,7 @@ std::string SweepConfig::canonical_text() const {
   }
   s += "\nprofile:" + profile + "\ncell_time_cap_s:" + io::shortest(cell_time_cap_s) + "\n";
   s += "stages:" + model::stages_text(stages) + "\n";
+  if (mesh) s += "mesh:1\n";  // only when on: the hashes of sweeps without it stay as they were
   return s;
 }
 
@@ -97,7 +98,7 @@ SweepConfig load_sweep(const fs::path& file) {
   if (!root.IsMap()) throw io::DatasetError(file, "a sweep must be a YAML map");
   io::reject_unknown_keys(root,
                           {"name", "description", "patients", "scenarios", "methods", "profile",
-                           "params", "method_params", "cell_time_cap_s", "stages"},
+                           "params", "method_params", "cell_time_cap_s", "stages", "mesh"},
                           file);
   SweepConfig c;
   c.file = file;
@@ -145,6 +146,12 @@ SweepConfig load_sweep(const fs::path& file) {
     if (c.cell_time_cap_s <= 0.0) throw io::DatasetError(file, "cell_time_cap_s: must be > 0");
   }
   if (root["stages"]) model::apply_stages(root["stages"], file, c.stages);
+  if (root["mesh"]) {
+    const YAML::Node m = root["mesh"];
+    if (!m.IsScalar() || (m.Scalar() != "true" && m.Scalar() != "false"))
+      throw io::DatasetError(file, "mesh: must be true or false");
+    c.mesh = m.Scalar() == "true";
+  }
   return c;
 }
 

@@ -32,6 +32,8 @@ struct SweepConfig {
   double cell_time_cap_s = 120.0;
   // Every stage parameter (`stages:`, pipeline/model/stage_options.hpp), for every scenario.
   model::ReconstructOptions stages;
+  // `mesh: true`: every model is also meshed (pipeline/surface) and the mesh measured.
+  bool mesh = false;
 
   // The parameter overrides one method runs with (`params`, then its `method_params`).
   std::map<std::string, double> overrides_for(const std::string& method) const;

@@ -84,6 +84,9 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree)
 target_include_directories(test_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(test_registration PRIVATE ${PCL_LIBRARIES})
 
+torsobench_test(test_surface surface/test_surface.cpp)
+target_link_libraries(test_surface PRIVATE torsobench::surface)
+
 torsobench_test(test_reports reports/test_results_and_check.cpp reports/test_compare.cpp)
 target_link_libraries(test_reports PRIVATE torsobench::reports)
 

@@ -2,6 +2,6 @@
 add_library(tb_model annotate.cpp reconstruct.cpp reference_eval.cpp segmentation_eval.cpp stage_options.cpp)
 add_library(torsobench::model ALIAS tb_model)
 target_include_directories(tb_model PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tb_model PUBLIC torsobench::registration torsobench::cloud torsobench::segmentation
+target_link_libraries(tb_model PUBLIC torsobench::surface torsobench::registration torsobench::cloud torsobench::segmentation
                       torsobench::pose torsobench::eval PRIVATE OpenMP::OpenMP_CXX)
 torsobench_warnings(tb_model)

@@ -14,6 +14,7 @@
 #include "pipeline/io/errors.hpp"
 #include "pipeline/io/landmarks.hpp"
 #include "pipeline/io/transform_io.hpp"
+#include "pipeline/surface/surface.hpp"
 
 namespace tb::model {
 namespace {
@@ -275,6 +276,42 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
   }
   for (const double tau : eval::kScoreThresholdsMm)
     c.scores.push_back(eval::threshold_score(c.model_to_reference, c.reference_to_model, tau));
+  c.hausdorff_mm = std::max(c.reference_to_model.stats.max, c.model_to_reference.stats.max);
+  c.chamfer_mm = c.reference_to_model.stats.mean + c.model_to_reference.stats.mean;
+  return c;
+}
+
+eval::Comparison compare_mesh_with_reference(const ReferenceScan& reference, const io::Mesh& mesh,
+                                             std::int64_t model_frontal_frame,
+                                             const FrontalShare* share, double sample_spacing_mm) {
+  if (mesh.faces.empty())
+    throw std::invalid_argument("mesh_to_reference: the mesh has no triangles");
+  const bool refined =
+      share && share->alignment != kAlignmentGiven && share->frame == model_frontal_frame;
+  if (reference.aligned() && !refined) {
+    throw std::invalid_argument(
+        "the reference has no T_frontal_reference.txt: the mesh is measured in its frontal view's "
+        "alignment, and none was given for frame " +
+        std::to_string(model_frontal_frame));
+  }
+  const auto place = [&](std::vector<Eigen::Vector3f> points) {
+    return refined ? eval::transformed(points, share->T_reference_model)
+                   : in_reference_frame(reference, std::move(points), model_frontal_frame);
+  };
+  const std::vector<Eigen::Vector3f> samples =
+      place(surface::sample_surface(mesh, sample_spacing_mm));
+  const std::vector<Eigen::Vector3f> vertices = place(mesh.vertices);
+  const eval::DistanceOptions options;
+  eval::Comparison c;
+  std::vector<char> inside;
+  c.model_to_reference = to_reference(reference, samples, inside);
+  c.reference_to_model = eval::one_sided_distances(
+      reference.mesh.vertices, eval::Surface{vertices, mesh.faces}, options, "reference_to_mesh");
+  if (reference.index && reference.footprint) {
+    c.model_to_reference_inside = eval::summarize_where(c.model_to_reference.distances, inside);
+    c.inside_share_pct = 100.0 * static_cast<double>(c.model_to_reference_inside->count) /
+                         static_cast<double>(samples.size());
+  }
   c.hausdorff_mm = std::max(c.reference_to_model.stats.max, c.model_to_reference.stats.max);
   c.chamfer_mm = c.reference_to_model.stats.mean + c.model_to_reference.stats.mean;
   return c;

@@ -102,4 +102,14 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
                                         std::int64_t model_frontal_frame,
                                         const FrontalShare* share = nullptr);
 
+// A surface made from the model (pipeline/surface), in the model's frame, against the reference,
+// placed as compare_with_reference places the model (`share` for its frontal frame's alignment;
+// required without the transform). Mesh -> reference is measured from points spread over its
+// triangles about every `sample_spacing_mm` (an average over the surface, not its vertices; with
+// the footprint as for the cloud), reference -> mesh to its triangles.
+eval::Comparison compare_mesh_with_reference(const ReferenceScan& reference, const io::Mesh& mesh,
+                                             std::int64_t model_frontal_frame,
+                                             const FrontalShare* share,
+                                             double sample_spacing_mm = 1.5);
+
 }  // namespace tb::model

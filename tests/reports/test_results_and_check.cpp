@@ -113,7 +113,10 @@ TEST(Results, AVersion1FileReadsWithTheAppendedColumnsEmpty) {
   // Schema 4 appended after version 3's last column.
   EXPECT_EQ(c[kResultsSchemaV3Columns - 1], "time_fine_right_ms");
   EXPECT_EQ(c[kResultsSchemaV3Columns], "reference_alignment");
-  EXPECT_EQ(c.back(), "reference_alignment_median_mm");
+  // Schema 5 appended after version 4's last column.
+  EXPECT_EQ(c[kResultsSchemaV4Columns - 1], "reference_alignment_median_mm");
+  EXPECT_EQ(c[kResultsSchemaV4Columns], "mesh_triangles");
+  EXPECT_EQ(c.back(), "time_mesh_ms");
   std::string header, row;
   for (std::size_t i = 0; i < kResultsSchemaV1Columns; ++i) {
     header += (i ? "," : "") + c[i];

@@ -382,6 +382,46 @@ TEST_F(SweepFile, FortyFramesRunS2WithAnAdaptedSigmaSaidInTheResults) {
             model::stages_text(o.config.stages));
 }
 
+TEST_F(SweepFile, MeshTrueMeshesEveryModelAndMeasuresTheMesh) {
+  // `mesh: true` fills schema 5's columns; it enters the hash only when on (the hashes of the
+  // repository's sweeps stay as they were); a value other than true/false is the file's error.
+  io::DatasetInfo info;
+  info.name = "mesh";
+  info.patients = {"MESH"};
+  io::write_dataset_info(dir / "mesh", info);
+  gt::synthesize_patient(dir / "mesh", gt::PatientSpec{"MESH", "test", 60, 5, 0},
+                         gt::SynthOptions{});
+  const std::string base = "name: t\npatients: all\nscenarios: [S1]\nmethods: [M4]\n";
+  write_text(file, base + "mesh: false\n");
+  const std::string off = scenarios::load_sweep(file).config_hash();
+  write_text(file, base);
+  EXPECT_EQ(scenarios::load_sweep(file).config_hash(), off);
+  write_text(file, base + "mesh: 1\n");
+  EXPECT_NE(error_of([&] { scenarios::load_sweep(file); }).find("mesh: must be true or false"),
+            std::string::npos);
+  write_text(file, base + "mesh: true\n");
+  sweep::SweepOptions o;
+  o.dataset = dir / "mesh";
+  o.out = dir / "out";
+  o.config = scenarios::load_sweep(file);
+  EXPECT_NE(o.config.config_hash(), off);
+  o.save_models = false;
+  EXPECT_EQ(sweep::run_sweep(o).failed, 0);
+  const auto rows = reports::read_results(dir / "out" / "results.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  const auto& r = rows[0];
+  ASSERT_EQ(r.text("status"), "ok") << r.text("message");
+  ASSERT_TRUE(r.number("mesh_triangles") && r.number("mean_mesh_to_ref_footprint_mm"));
+  EXPECT_GT(*r.number("mesh_triangles"), 10000.0);
+  EXPECT_GT(*r.number("mesh_area_mm2"), 1e5);  // a torso's front and sides: over 10 dm²
+  EXPECT_TRUE(r.number("time_mesh_ms"));
+  // Issue #21's bound: the surface no farther from the reference than the cloud + 0.3 mm (both
+  // inside the footprint), and the reference no farther from it.
+  EXPECT_LE(*r.number("mean_mesh_to_ref_footprint_mm"),
+            *r.number("mean_model_to_ref_footprint_mm") + 0.3);
+  EXPECT_LE(*r.number("mean_ref_to_mesh_mm"), *r.number("mean_ref_to_model_mm") + 0.3);
+}
+
 TEST_F(SweepFile, AnUnknownMethodOrParameterFailsBeforeAnyWork) {
   // A dataset of one patient that is never opened: the configuration fails first.
   io::DatasetInfo info;
