@@ -236,6 +236,10 @@ struct Writer {
   void registration_tables();
   void reference_notice();
   void extra_tables();
+  void surface();
+  // Per scenario x method: the cells measured (those with cols[0]) and each column's mean over
+  // the patients' ok cells; no rows when no cell has cols[0].
+  CsvTable averages(const std::vector<std::string>& cols) const;
   void failed_cells();
   void paired_headline();
   void convergence();
@@ -690,9 +694,23 @@ void Writer::extra_tables() {
                                          "precision_10mm_pct",
                                          "recall_10mm_pct",
                                          "fscore_10mm_pct"};
-  CsvTable cov;
-  cov.header = {"scenario", "method", "cells"};
-  cov.header.insert(cov.header.end(), cols.begin(), cols.end());
+  const CsvTable cov = averages(cols);
+  if (cov.rows.empty()) return;
+  write_table("coverage_scores", cov);
+  table(
+      "Registration apart from coverage (`tables/coverage_scores.csv`, averages over the "
+      "patients; docs/metrics.md): model→reference over the model points inside the reference's "
+      "footprint (closest reference point not on its boundary and within 20 mm) and their share "
+      "of the model; precision (model points within τ of the reference), recall (reference "
+      "points within τ of the model: the reference's coverage) and their F-score at τ = 2, 5 "
+      "and 10 mm, in %, as Tanks and Temples scores reconstructions.",
+      cov);
+}
+
+CsvTable Writer::averages(const std::vector<std::string>& cols) const {
+  CsvTable t;
+  t.header = {"scenario", "method", "cells"};
+  t.header.insert(t.header.end(), cols.begin(), cols.end());
   bool any = false;
   for (const auto& sc : run.scenarios) {
     for (const auto& m : run.methods) {
@@ -707,19 +725,32 @@ void Writer::extra_tables() {
       CsvRow row = {sc, m, std::to_string(v[0].size())};
       for (const auto& x : v) row.push_back(fixed(mean_of(x), 2));
       any = any || !v[0].empty();
-      cov.rows.push_back(std::move(row));
+      t.rows.push_back(std::move(row));
     }
   }
-  if (!any) return;
-  write_table("coverage_scores", cov);
+  if (!any) t.rows.clear();
+  return t;
+}
+
+// The model's surface (schema 5, a sweep with `mesh: true`; docs/surface.md), beside the cloud's
+// own distances.
+void Writer::surface() {
+  const CsvTable t = averages({"mesh_triangles", "mesh_area_mm2", "mesh_holes",
+                               "mesh_hole_area_mm2", "mean_mesh_to_ref_footprint_mm",
+                               "mean_model_to_ref_footprint_mm", "mean_ref_to_mesh_mm",
+                               "mean_ref_to_model_mm", "mean_mesh_to_ref_mm", "time_mesh_ms"});
+  if (t.rows.empty()) return;
+  write_table("surface", t);
+  heading("The model's surface");
   table(
-      "Registration apart from coverage (`tables/coverage_scores.csv`, averages over the "
-      "patients; docs/metrics.md): model→reference over the model points inside the reference's "
-      "footprint (closest reference point not on its boundary and within 20 mm) and their share "
-      "of the model; precision (model points within τ of the reference), recall (reference "
-      "points within τ of the model: the reference's coverage) and their F-score at τ = 2, 5 "
-      "and 10 mm, in %, as Tanks and Temples scores reconstructions.",
-      cov);
+      "The mesh made from each model (`tables/surface.csv`, averages over the patients; "
+      "docs/surface.md): CGAL's advancing front on the model thinned to 3 mm voxels and "
+      "jet-smoothed. Its holes are the boundary loops other than each part's outer edge (the "
+      "openings between arm and torso among them). Mesh→reference is measured over the surface "
+      "(inside the reference's footprint, then everywhere), beside the cloud's "
+      "(`mean_model_to_ref_footprint_mm`); reference→mesh to its triangles, beside "
+      "reference→model.",
+      t);
 }
 
 void Writer::failed_cells() {
@@ -1089,6 +1120,7 @@ ReportOutcome write_report(const ReportOptions& options) {
   w.segmentation();
   w.registration_tables();
   w.extra_tables();
+  w.surface();
   w.convergence();
   w.outcome.headline = render_markdown({Block{Block::Table, 0, "", head}});
   w.outcome.markdown = w.out / "report.md";

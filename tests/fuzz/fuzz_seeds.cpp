@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
   }
   write_seed(out / "ply", "binary_be.ply", 0, big_endian_ply(small), false);
 
-  // fuzz_yaml: 0 dataset, 1 patient, 2 calibration, 3 poses, 4 scenario, 5 baseline
+  // fuzz_yaml: 0 dataset, 1 patient, 2 calibration, 3 poses, 4 scenario, 5 baseline, 6 landmarks
   const fs::path yaml = out / "yaml";
   write_seed(yaml, "dataset.yaml", 0, read_all(p.root.parent_path() / "dataset.yaml"));
   write_seed(yaml, "patient.yaml", 1, read_all(p.patient_yaml));
@@ -116,6 +116,10 @@ int main(int argc, char** argv) {
                read_all(repo / "scenarios" / (std::string(s) + ".yaml")));
   }
   write_seed(yaml, "baseline.yaml", 5, read_all(repo / "reports" / "baselines" / "ci.yaml"));
+  write_seed(yaml, "landmarks.yaml", 6,
+             "frame: 12\nreference:\n  notch: [0, -300, 80]\n  left: [95, -120, 140]\n"
+             "  right: [-95, -120, 140]\nfrontal:\n  notch: [320, 118]\n  left: [360, 221]\n"
+             "  right: [280, 221]\n");
 
   // fuzz_text: 0 transform, 1 frames.csv (its first rows), 2 OBJ, 3 STL, 4 calibrations
   write_seed(out / "text", "scan.obj", 2,

@@ -8,6 +8,7 @@
 #include "pipeline/io/annotations.hpp"
 #include "pipeline/io/calibration.hpp"
 #include "pipeline/io/dataset.hpp"
+#include "pipeline/io/landmarks.hpp"
 #include "reports/check.hpp"
 #include "reports/results.hpp"
 #include "scenarios/scenario.hpp"
@@ -46,6 +47,7 @@ const Loader kLoaders[] = {
     {"poses.yaml", [](const std::filesystem::path& f) { tb::io::read_pose_annotations(f); }},
     {"scenario.yaml", [](const std::filesystem::path& f) { tb::scenarios::load_scenario(f); }},
     {"baseline.yaml", [](const std::filesystem::path& f) { tb::reports::check_run(run_dir(), f); }},
+    {"landmarks.yaml", [](const std::filesystem::path& f) { tb::io::read_landmarks(f); }},
 };
 
 }  // namespace

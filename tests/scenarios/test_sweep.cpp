@@ -420,6 +420,9 @@ TEST_F(SweepFile, MeshTrueMeshesEveryModelAndMeasuresTheMesh) {
   EXPECT_LE(*r.number("mean_mesh_to_ref_footprint_mm"),
             *r.number("mean_model_to_ref_footprint_mm") + 0.3);
   EXPECT_LE(*r.number("mean_ref_to_mesh_mm"), *r.number("mean_ref_to_model_mm") + 0.3);
+  // The report gains the surface's table.
+  reports::write_report({dir / "out", {}, {}, "auto"});
+  EXPECT_TRUE(fs::exists(dir / "out" / "tables" / "surface.csv"));
 }
 
 TEST_F(SweepFile, AnUnknownMethodOrParameterFailsBeforeAnyWork) {
