@@ -51,7 +51,8 @@ torsobench_test(test_eval
   eval/test_masks.cpp
   eval/test_summary.cpp
   eval/test_distances.cpp
-  eval/test_paired_stats.cpp)
+  eval/test_paired_stats.cpp
+  eval/test_breast_volume.cpp)
 target_link_libraries(test_eval PRIVATE torsobench::eval)
 
 torsobench_test(test_pipeline

@@ -1,0 +1,132 @@
+// Breast volume and apex on analytic shapes (issue #21): a hemisphere on a plane, a cone on a
+// tilted plane (its tip is the "nipple"), a hemisphere on a cylinder (a curved chest, which the
+// quadratic wall follows), a hole in the breast, and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "eval/breast_volume.hpp"
+
+namespace tb::eval {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Surface {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> faces;
+};
+
+// z = f(x, y) on a 1 mm grid over [-half, half]², triangulated; `keep` drops vertices (holes).
+Surface height_field(const std::function<double(double, double)>& f, int half = 110,
+                     const std::function<bool(double, double)>& keep = nullptr) {
+  Surface s;
+  const int n = 2 * half + 1;
+  std::vector<int> index(static_cast<std::size_t>(n) * n, -1);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const double x = i - half, y = j - half;
+      if (keep && !keep(x, y)) continue;
+      index[static_cast<std::size_t>(j) * n + i] = static_cast<int>(s.vertices.size());
+      s.vertices.emplace_back(static_cast<float>(x), static_cast<float>(y),
+                              static_cast<float>(f(x, y)));
+    }
+  }
+  for (int j = 0; j + 1 < n; ++j) {
+    for (int i = 0; i + 1 < n; ++i) {
+      const int a = index[static_cast<std::size_t>(j) * n + i];
+      const int b = index[static_cast<std::size_t>(j) * n + i + 1];
+      const int c = index[static_cast<std::size_t>(j + 1) * n + i];
+      const int d = index[static_cast<std::size_t>(j + 1) * n + i + 1];
+      if (a >= 0 && b >= 0 && d >= 0) s.faces.emplace_back(a, b, d);
+      if (a >= 0 && d >= 0 && c >= 0) s.faces.emplace_back(a, d, c);
+    }
+  }
+  return s;
+}
+
+// A circle of radius r about (0, 0) on the surface z = f.
+std::vector<Eigen::Vector3d> circle(double r, const std::function<double(double, double)>& f) {
+  std::vector<Eigen::Vector3d> out;
+  for (int k = 0; k < 72; ++k) {
+    const double t = 2.0 * kPi * k / 72.0, x = r * std::cos(t), y = r * std::sin(t);
+    out.emplace_back(x, y, f(x, y));
+  }
+  return out;
+}
+
+double bump(double x, double y, double R) {
+  const double r2 = x * x + y * y;
+  return r2 < R * R ? std::sqrt(R * R - r2) : 0.0;
+}
+
+TEST(BreastVolume, AHemisphereOnAPlaneIsTwoThirdsPiRCubed) {
+  const double R = 50.0;
+  const auto f = [&](double x, double y) { return bump(x, y, R); };
+  const Surface s = height_field(f);
+  const BreastVolume b =
+      breast_volume(s.vertices, s.faces, circle(60.0, [](double, double) { return 0.0; }));
+  // The 1 mm grid's rim (where the sphere turns vertical) costs well under 1 %.
+  EXPECT_NEAR(b.volume_mm3, 2.0 / 3.0 * kPi * R * R * R, 0.01 * 2.0 / 3.0 * kPi * R * R * R);
+  EXPECT_NEAR((b.apex - Eigen::Vector3d(0, 0, R)).norm(), 0.0, 1.0);
+  EXPECT_NEAR(b.apex_height_mm, R, 0.1);
+  EXPECT_NEAR(b.covered_pct, 100.0, 1e-9);
+  EXPECT_LT(b.wall_rms_mm, 1e-6);
+  EXPECT_GT(b.normal.z(), 0.99);  // turned towards the breast
+}
+
+TEST(BreastVolume, TheNippleOfAConeOnATiltedChestIsItsTip) {
+  // A cone of height 40 mm and base radius 50 mm standing (in z) on the plane z = 0.3 x + 0.1 y:
+  // the volume between them is pi r² h / 3 whichever way it is integrated.
+  const auto plane = [](double x, double y) { return 0.3 * x + 0.1 * y; };
+  const auto f = [&](double x, double y) {
+    const double r = std::hypot(x, y);
+    return plane(x, y) + (r < 50.0 ? 40.0 * (1.0 - r / 50.0) : 0.0);
+  };
+  const Surface s = height_field(f);
+  const BreastVolume b = breast_volume(s.vertices, s.faces, circle(58.0, plane));
+  EXPECT_NEAR(b.volume_mm3, kPi * 50.0 * 50.0 * 40.0 / 3.0, 0.01 * kPi * 50.0 * 50.0 * 40.0 / 3.0);
+  EXPECT_LT((b.apex - Eigen::Vector3d(0.0, 0.0, 40.0)).norm(), 1.0);
+}
+
+TEST(BreastVolume, OnACurvedChestTheQuadraticWallFollowsIt) {
+  // The chest a cylinder of radius 150 mm (its axis along y), a hemisphere of 40 mm on it (added
+  // in z): 2/3 pi R³ within 2 % (a quadratic against the cylinder over a 130 mm wide ring).
+  const double R = 40.0;
+  const auto chest = [](double x, double) { return std::sqrt(150.0 * 150.0 - x * x); };
+  const auto f = [&](double x, double y) { return chest(x, y) + bump(x, y, R); };
+  const Surface s = height_field(f);
+  const BreastVolume b = breast_volume(s.vertices, s.faces, circle(50.0, chest));
+  EXPECT_NEAR(b.volume_mm3, 2.0 / 3.0 * kPi * R * R * R, 0.02 * 2.0 / 3.0 * kPi * R * R * R);
+  EXPECT_LT(b.wall_rms_mm, 0.5);
+}
+
+TEST(BreastVolume, AHoleIsLeftOutAndCounted) {
+  const auto f = [&](double x, double y) { return bump(x, y, 50.0); };
+  // A 20 mm square hole on the breast's side.
+  const Surface s = height_field(
+      f, 110, [](double x, double y) { return !(x > 15.0 && x < 35.0 && y > -10.0 && y < 10.0); });
+  const BreastVolume b =
+      breast_volume(s.vertices, s.faces, circle(60.0, [](double, double) { return 0.0; }));
+  const double base = kPi * 60.0 * 60.0;
+  EXPECT_NEAR(b.covered_pct, 100.0 * (1.0 - 21.0 * 21.0 / base), 0.5);  // the hole's cells
+  EXPECT_LT(b.volume_mm3, 2.0 / 3.0 * kPi * 50.0 * 50.0 * 50.0);
+}
+
+TEST(BreastVolume, BadInputIsAnErrorThatSaysWhat) {
+  const Surface s = height_field([](double, double) { return 0.0; }, 20);
+  EXPECT_THROW(breast_volume(s.vertices, s.faces, {{0, 0, 0}, {1, 0, 0}}), std::invalid_argument);
+  EXPECT_THROW(breast_volume(s.vertices, {}, circle(10.0, [](double, double) { return 0.0; })),
+               std::invalid_argument);
+  // A base larger than the surface: no ring to fit the wall to.
+  try {
+    breast_volume(s.vertices, s.faces, circle(60.0, [](double, double) { return 0.0; }));
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ring"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace tb::eval
