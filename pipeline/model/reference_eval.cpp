@@ -20,6 +20,7 @@ namespace tb::model {
 namespace {
 
 constexpr std::size_t kAlignStride = 4;
+constexpr std::size_t kRefineSourcePoints = 10000;
 
 const Eigen::Matrix4d* body_pose(const std::vector<io::FrameTruth>& truth, std::int64_t id) {
   for (const auto& row : truth) {
@@ -189,8 +190,12 @@ FrontalShare share_frontal(const ReferenceScan& reference, const cloud::ViewClou
     moved = eval::transformed(frontal_wpc.points, a.T_target_source);
   } else if (const std::optional<Eigen::Matrix4d> T0 = chained_truth(reference, frontal_frame);
              T0 && reference.align_target && !frontal_wpc.points.empty()) {
+    // From the true motion the ICP only takes up breathing and arm motion: a fifth of the points
+    // the alignment from scratch ends with suffice (docs/metrics.md).
+    eval::AlignOptions refine;
+    refine.max_source_points = kRefineSourcePoints;
     const eval::AlignResult a =
-        eval::align_rigid(frontal_wpc.points, *reference.align_target, *T0, eval::AlignOptions{});
+        eval::align_rigid(frontal_wpc.points, *reference.align_target, *T0, refine);
     s.alignment = kAlignmentGivenIcp;
     s.T_reference_model = a.T_target_source;
     s.alignment_median_mm = a.median_mm;
