@@ -6,7 +6,7 @@
 format: torsobench-baseline/1
 sweep: "ci"
 config_hash: "4e57a6af5dab132e"
-git_revision: "75a8567"
+git_revision: "28de18c"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -118,11 +118,11 @@ cells:
   CI_001/S2/M1:
     status: "ok"
     hard: "left view 3.31 deg / 4.3 mm; right view 4.92 deg / 8.8 mm"
-    mean_ref_to_model_mm: 4.251682929838778
-    mean_model_to_ref_mm: 30.269802587390664
-    hausdorff_ref_to_model_mm: 49.63484105426121
-    mean_model_to_ref_footprint_mm: 2.485922607351048
-    fscore_5mm_pct: 65.99182427304778
+    mean_ref_to_model_mm: 4.251426619729212
+    mean_model_to_ref_mm: 30.272965481846477
+    hausdorff_ref_to_model_mm: 49.7349391436172
+    mean_model_to_ref_footprint_mm: 2.481213182473646
+    fscore_5mm_pct: 66.00895499797306
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -137,11 +137,11 @@ cells:
   CI_001/S2/M2:
     status: "ok"
     hard: "left view 3.33 deg / 4.3 mm; right view 4.89 deg / 8.8 mm"
-    mean_ref_to_model_mm: 4.250128706865737
-    mean_model_to_ref_mm: 30.268172400476864
-    hausdorff_ref_to_model_mm: 49.62047807187169
-    mean_model_to_ref_footprint_mm: 2.484090558489078
-    fscore_5mm_pct: 65.98755040675191
+    mean_ref_to_model_mm: 4.249826656050371
+    mean_model_to_ref_mm: 30.27129827323372
+    hausdorff_ref_to_model_mm: 49.720421227268616
+    mean_model_to_ref_footprint_mm: 2.479894012427884
+    fscore_5mm_pct: 66.00861067476009
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -155,11 +155,11 @@ cells:
     translation_error_right_mm: 8.822105517432929
   CI_001/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.828139854909379
-    mean_model_to_ref_mm: 29.920754124726756
-    hausdorff_ref_to_model_mm: 54.38430061631299
-    mean_model_to_ref_footprint_mm: 2.0274896510047964
-    fscore_5mm_pct: 69.72003563789227
+    mean_ref_to_model_mm: 3.8330155828836228
+    mean_model_to_ref_mm: 29.926763398821382
+    hausdorff_ref_to_model_mm: 54.31668126183413
+    mean_model_to_ref_footprint_mm: 2.0267477703563963
+    fscore_5mm_pct: 69.72736110523864
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -173,11 +173,11 @@ cells:
     translation_error_right_mm: 3.2566881932327436
   CI_001/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8421364866979038
-    mean_model_to_ref_mm: 30.084118319141698
-    hausdorff_ref_to_model_mm: 54.60896485923382
-    mean_model_to_ref_footprint_mm: 2.290212011011239
-    fscore_5mm_pct: 67.77967555508386
+    mean_ref_to_model_mm: 3.8441933722190185
+    mean_model_to_ref_mm: 30.088730953011748
+    hausdorff_ref_to_model_mm: 54.63290841175231
+    mean_model_to_ref_footprint_mm: 2.2878063203048704
+    fscore_5mm_pct: 67.80015171896365
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -191,11 +191,11 @@ cells:
     translation_error_right_mm: 3.302598261110802
   CI_001/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8299245840517635
-    mean_model_to_ref_mm: 29.919498353593294
-    hausdorff_ref_to_model_mm: 54.376165291069334
-    mean_model_to_ref_footprint_mm: 2.024339772554343
-    fscore_5mm_pct: 69.74773823730385
+    mean_ref_to_model_mm: 3.8348381231122133
+    mean_model_to_ref_mm: 29.925510968168744
+    hausdorff_ref_to_model_mm: 54.308551596961934
+    mean_model_to_ref_footprint_mm: 2.0231440098908844
+    fscore_5mm_pct: 69.7498164396223
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -210,11 +210,11 @@ cells:
   CI_001/S3/M1:
     status: "ok"
     hard: "left view 2.52 deg / 3.8 mm"
-    mean_ref_to_model_mm: 3.967881746393222
-    mean_model_to_ref_mm: 29.836120516475976
-    hausdorff_ref_to_model_mm: 54.42626029166888
-    mean_model_to_ref_footprint_mm: 1.9008126340780305
-    fscore_5mm_pct: 70.08000528752297
+    mean_ref_to_model_mm: 3.9703390620317074
+    mean_model_to_ref_mm: 29.84069062585544
+    hausdorff_ref_to_model_mm: 54.39301969104398
+    mean_model_to_ref_footprint_mm: 1.8972812461326984
+    fscore_5mm_pct: 70.12229945333713
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -229,11 +229,11 @@ cells:
   CI_001/S3/M2:
     status: "ok"
     hard: "left view 2.53 deg / 3.8 mm"
-    mean_ref_to_model_mm: 3.971394882666739
-    mean_model_to_ref_mm: 29.83665175037575
-    hausdorff_ref_to_model_mm: 54.4319377728597
-    mean_model_to_ref_footprint_mm: 1.9002777366104115
-    fscore_5mm_pct: 70.07992082197073
+    mean_ref_to_model_mm: 3.9738456038197665
+    mean_model_to_ref_mm: 29.841201155649326
+    hausdorff_ref_to_model_mm: 54.40043177447714
+    mean_model_to_ref_footprint_mm: 1.8965856839058572
+    fscore_5mm_pct: 70.1218882130626
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -247,11 +247,11 @@ cells:
     translation_error_right_mm: 3.1472989411611274
   CI_001/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.8350103039388137
-    mean_model_to_ref_mm: 29.858545921566986
-    hausdorff_ref_to_model_mm: 54.63617895138371
-    mean_model_to_ref_footprint_mm: 1.9302908399199763
-    fscore_5mm_pct: 70.67693798727956
+    mean_ref_to_model_mm: 3.8401107465475266
+    mean_model_to_ref_mm: 29.864338284760613
+    hausdorff_ref_to_model_mm: 54.632522111623175
+    mean_model_to_ref_footprint_mm: 1.928473313869261
+    fscore_5mm_pct: 70.67345860997098
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -265,11 +265,11 @@ cells:
     translation_error_right_mm: 3.200529329041474
   CI_001/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8779542214817577
-    mean_model_to_ref_mm: 29.963289629836556
-    hausdorff_ref_to_model_mm: 54.75645524041642
-    mean_model_to_ref_footprint_mm: 2.0388780898801535
-    fscore_5mm_pct: 69.48359085765085
+    mean_ref_to_model_mm: 3.883742469203695
+    mean_model_to_ref_mm: 29.969498530480514
+    hausdorff_ref_to_model_mm: 54.690018494518355
+    mean_model_to_ref_footprint_mm: 2.0383596334869645
+    fscore_5mm_pct: 69.48362760162416
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -283,11 +283,11 @@ cells:
     translation_error_right_mm: 3.3545178666265585
   CI_001/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.834774140069978
-    mean_model_to_ref_mm: 29.85706210867852
-    hausdorff_ref_to_model_mm: 54.628334760950416
-    mean_model_to_ref_footprint_mm: 1.9284905540712318
-    fscore_5mm_pct: 70.69765607471487
+    mean_ref_to_model_mm: 3.8398742136377417
+    mean_model_to_ref_mm: 29.86285697059435
+    hausdorff_ref_to_model_mm: 54.62458414097901
+    mean_model_to_ref_footprint_mm: 1.926643663743362
+    fscore_5mm_pct: 70.69181474745311
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -301,11 +301,11 @@ cells:
     translation_error_right_mm: 3.199943023506839
   CI_001/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.8079359124768977
-    mean_model_to_ref_mm: 29.853342551509375
-    hausdorff_ref_to_model_mm: 54.38861409324806
-    mean_model_to_ref_footprint_mm: 1.9244697118499006
-    fscore_5mm_pct: 70.55369267920722
+    mean_ref_to_model_mm: 3.812063073440555
+    mean_model_to_ref_mm: 29.858846086060822
+    hausdorff_ref_to_model_mm: 54.33029489064149
+    mean_model_to_ref_footprint_mm: 1.9228934939845195
+    fscore_5mm_pct: 70.55867132454931
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -319,11 +319,11 @@ cells:
     translation_error_right_mm: 3.1593942588435047
   CI_001/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.8079398966686333
-    mean_model_to_ref_mm: 29.85333273746246
-    hausdorff_ref_to_model_mm: 54.3886242971399
-    mean_model_to_ref_footprint_mm: 1.9244506716125376
-    fscore_5mm_pct: 70.55369267920722
+    mean_ref_to_model_mm: 3.8120669204407975
+    mean_model_to_ref_mm: 29.858836307367625
+    hausdorff_ref_to_model_mm: 54.330315562098136
+    mean_model_to_ref_footprint_mm: 1.9228744994839584
+    fscore_5mm_pct: 70.55877188598696
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -337,11 +337,11 @@ cells:
     translation_error_right_mm: 3.1594053260829615
   CI_001/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.831872752701641
-    mean_model_to_ref_mm: 29.849758314872755
-    hausdorff_ref_to_model_mm: 54.65379787313754
-    mean_model_to_ref_footprint_mm: 1.9281081655295202
-    fscore_5mm_pct: 70.7610702063969
+    mean_ref_to_model_mm: 3.836808887028535
+    mean_model_to_ref_mm: 29.85539721677247
+    hausdorff_ref_to_model_mm: 54.645397752481294
+    mean_model_to_ref_footprint_mm: 1.9261192106888279
+    fscore_5mm_pct: 70.7541029328935
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -355,11 +355,11 @@ cells:
     translation_error_right_mm: 3.2128999587701235
   CI_001/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8819414923641498
-    mean_model_to_ref_mm: 29.996955367492088
-    hausdorff_ref_to_model_mm: 54.878028223640136
-    mean_model_to_ref_footprint_mm: 2.068094193418616
-    fscore_5mm_pct: 69.2003383929832
+    mean_ref_to_model_mm: 3.8872107247368763
+    mean_model_to_ref_mm: 30.0028534879654
+    hausdorff_ref_to_model_mm: 54.81127570317041
+    mean_model_to_ref_footprint_mm: 2.0660638838549934
+    fscore_5mm_pct: 69.20887872100612
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -373,11 +373,11 @@ cells:
     translation_error_right_mm: 3.3819259416636744
   CI_001/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.831803161890157
-    mean_model_to_ref_mm: 29.849168224127972
-    hausdorff_ref_to_model_mm: 54.65373786488034
-    mean_model_to_ref_footprint_mm: 1.9268609330450865
-    fscore_5mm_pct: 70.7679281867679
+    mean_ref_to_model_mm: 3.836685660373353
+    mean_model_to_ref_mm: 29.854784011556237
+    hausdorff_ref_to_model_mm: 54.645397752481294
+    mean_model_to_ref_footprint_mm: 1.9247769626759803
+    fscore_5mm_pct: 70.76393686339694
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -481,11 +481,11 @@ cells:
     translation_error_right_mm: 0.2132902703183127
   CI_002/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.9993103317193897
-    mean_model_to_ref_mm: 34.765313509882915
-    hausdorff_ref_to_model_mm: 55.392553337032865
-    mean_model_to_ref_footprint_mm: 0.9087544037514983
-    fscore_5mm_pct: 72.87995027237343
+    mean_ref_to_model_mm: 3.997214976450595
+    mean_model_to_ref_mm: 34.76606670923857
+    hausdorff_ref_to_model_mm: 55.440904288625354
+    mean_model_to_ref_footprint_mm: 0.9067315339358516
+    fscore_5mm_pct: 72.91228395470014
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -499,11 +499,11 @@ cells:
     translation_error_right_mm: 1.3531298760211345
   CI_002/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.018786898392064
-    mean_model_to_ref_mm: 34.7714038412904
-    hausdorff_ref_to_model_mm: 55.51032896035748
-    mean_model_to_ref_footprint_mm: 0.9241434398460607
-    fscore_5mm_pct: 72.61949194710795
+    mean_ref_to_model_mm: 4.016950112672915
+    mean_model_to_ref_mm: 34.772288883634545
+    hausdorff_ref_to_model_mm: 55.558908530901654
+    mean_model_to_ref_footprint_mm: 0.9218739402510153
+    fscore_5mm_pct: 72.64724785963635
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -517,11 +517,11 @@ cells:
     translation_error_right_mm: 1.317442231102243
   CI_002/S2/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.878598884397705
-    mean_model_to_ref_mm: 34.719294530631416
-    hausdorff_ref_to_model_mm: 56.00691528494833
-    mean_model_to_ref_footprint_mm: 0.7811184033446653
-    fscore_5mm_pct: 73.69268986964147
+    mean_ref_to_model_mm: 3.876844219568536
+    mean_model_to_ref_mm: 34.72080074731997
+    hausdorff_ref_to_model_mm: 56.05677088472066
+    mean_model_to_ref_footprint_mm: 0.7797384803734149
+    fscore_5mm_pct: 73.69143357241158
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -535,11 +535,11 @@ cells:
     translation_error_right_mm: 1.1843458491802306
   CI_002/S2/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.8668703162826876
-    mean_model_to_ref_mm: 34.727623692959085
-    hausdorff_ref_to_model_mm: 55.79521538940695
-    mean_model_to_ref_footprint_mm: 0.8597048756510796
-    fscore_5mm_pct: 73.82352110705288
+    mean_ref_to_model_mm: 3.8643872030516
+    mean_model_to_ref_mm: 34.72883716179634
+    hausdorff_ref_to_model_mm: 55.84501665027474
+    mean_model_to_ref_footprint_mm: 0.857756187905915
+    fscore_5mm_pct: 73.82326971100342
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -553,11 +553,11 @@ cells:
     translation_error_right_mm: 1.2182048197962632
   CI_002/S2/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.8796711269680615
-    mean_model_to_ref_mm: 34.72440925734532
-    hausdorff_ref_to_model_mm: 56.01404523063368
-    mean_model_to_ref_footprint_mm: 0.7873148258986117
-    fscore_5mm_pct: 73.69378268252812
+    mean_ref_to_model_mm: 3.877744504001402
+    mean_model_to_ref_mm: 34.725800685540825
+    hausdorff_ref_to_model_mm: 56.063813177840906
+    mean_model_to_ref_footprint_mm: 0.785409481102714
+    fscore_5mm_pct: 73.69480438050802
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -571,11 +571,11 @@ cells:
     translation_error_right_mm: 1.1810566916733658
   CI_002/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.8636160126981043
-    mean_model_to_ref_mm: 34.725719374289
-    hausdorff_ref_to_model_mm: 55.88624223529723
-    mean_model_to_ref_footprint_mm: 0.7262783140651622
-    fscore_5mm_pct: 73.67339270473362
+    mean_ref_to_model_mm: 3.866364270514488
+    mean_model_to_ref_mm: 34.730313496077365
+    hausdorff_ref_to_model_mm: 55.911723419930155
+    mean_model_to_ref_footprint_mm: 0.7302252148923379
+    fscore_5mm_pct: 73.67247344135052
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -589,11 +589,11 @@ cells:
     translation_error_right_mm: 1.243961910807609
   CI_002/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.862284072244288
-    mean_model_to_ref_mm: 34.72380960237234
-    hausdorff_ref_to_model_mm: 55.86770802800574
-    mean_model_to_ref_footprint_mm: 0.7248723635655412
-    fscore_5mm_pct: 73.67350721052907
+    mean_ref_to_model_mm: 3.8649590607094915
+    mean_model_to_ref_mm: 34.72835511772812
+    hausdorff_ref_to_model_mm: 55.912750702094016
+    mean_model_to_ref_footprint_mm: 0.7285153111102549
+    fscore_5mm_pct: 73.67207668860465
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -607,11 +607,11 @@ cells:
     translation_error_right_mm: 1.2436969678976495
   CI_002/S3/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.903000797475778
-    mean_model_to_ref_mm: 34.78459202815333
-    hausdorff_ref_to_model_mm: 56.0859771221155
-    mean_model_to_ref_footprint_mm: 0.7880702105730149
-    fscore_5mm_pct: 73.67510276766582
+    mean_ref_to_model_mm: 3.9035433834071886
+    mean_model_to_ref_mm: 34.78790437003839
+    hausdorff_ref_to_model_mm: 56.13611668341135
+    mean_model_to_ref_footprint_mm: 0.7892936064410594
+    fscore_5mm_pct: 73.67241379684505
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -625,11 +625,11 @@ cells:
     translation_error_right_mm: 1.200628442700658
   CI_002/S3/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.850656893656269
-    mean_model_to_ref_mm: 34.7228198027988
-    hausdorff_ref_to_model_mm: 56.04923934805318
-    mean_model_to_ref_footprint_mm: 0.7740080948661111
-    fscore_5mm_pct: 73.74762701079194
+    mean_ref_to_model_mm: 3.8508791229851105
+    mean_model_to_ref_mm: 34.72590514496822
+    hausdorff_ref_to_model_mm: 56.068257746100926
+    mean_model_to_ref_footprint_mm: 0.7753638476489999
+    fscore_5mm_pct: 73.74468615156759
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -643,11 +643,11 @@ cells:
     translation_error_right_mm: 1.186681069513356
   CI_002/S3/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.903126992877912
-    mean_model_to_ref_mm: 34.784727875657836
-    hausdorff_ref_to_model_mm: 56.08610044788654
-    mean_model_to_ref_footprint_mm: 0.7883316549524739
-    fscore_5mm_pct: 73.67510276766582
+    mean_ref_to_model_mm: 3.9036692657273275
+    mean_model_to_ref_mm: 34.78803991273059
+    hausdorff_ref_to_model_mm: 56.13629866040805
+    mean_model_to_ref_footprint_mm: 0.7895545808097562
+    fscore_5mm_pct: 73.67241379684505
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -661,11 +661,11 @@ cells:
     translation_error_right_mm: 1.2003262703732605
   CI_002/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.9516677807669143
-    mean_model_to_ref_mm: 34.82132620588933
-    hausdorff_ref_to_model_mm: 55.861434556632865
-    mean_model_to_ref_footprint_mm: 0.8637823674276084
-    fscore_5mm_pct: 73.68721887925231
+    mean_ref_to_model_mm: 3.950515830214337
+    mean_model_to_ref_mm: 34.82327672127175
+    hausdorff_ref_to_model_mm: 55.911712673071065
+    mean_model_to_ref_footprint_mm: 0.8626321037331366
+    fscore_5mm_pct: 73.68756252617405
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -679,11 +679,11 @@ cells:
     translation_error_right_mm: 1.231535071927984
   CI_002/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.9515303281609113
-    mean_model_to_ref_mm: 34.82108373307327
-    hausdorff_ref_to_model_mm: 55.85906285573245
-    mean_model_to_ref_footprint_mm: 0.8636311275761254
-    fscore_5mm_pct: 73.68755666298377
+    mean_ref_to_model_mm: 3.950405534472168
+    mean_model_to_ref_mm: 34.823055251107554
+    hausdorff_ref_to_model_mm: 55.909338551623236
+    mean_model_to_ref_footprint_mm: 0.8625131663344106
+    fscore_5mm_pct: 73.68781439412759
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -697,11 +697,11 @@ cells:
     translation_error_right_mm: 1.2315194781292784
   CI_002/S4/M3:
     status: "ok"
-    mean_ref_to_model_mm: 3.9066363907008603
-    mean_model_to_ref_mm: 34.769500831966866
-    hausdorff_ref_to_model_mm: 56.09745834831017
-    mean_model_to_ref_footprint_mm: 0.7815100645014412
-    fscore_5mm_pct: 73.68344012041413
+    mean_ref_to_model_mm: 3.90687626841003
+    mean_model_to_ref_mm: 34.772538247369056
+    hausdorff_ref_to_model_mm: 56.147718601457065
+    mean_model_to_ref_footprint_mm: 0.7827829994477731
+    fscore_5mm_pct: 73.68049919318949
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -715,11 +715,11 @@ cells:
     translation_error_right_mm: 1.1602903410545085
   CI_002/S4/M4:
     status: "ok"
-    mean_ref_to_model_mm: 3.856261040285868
-    mean_model_to_ref_mm: 34.71255341331712
-    hausdorff_ref_to_model_mm: 56.03675081398203
-    mean_model_to_ref_footprint_mm: 0.7603249295328501
-    fscore_5mm_pct: 73.74034945507869
+    mean_ref_to_model_mm: 3.8562414388261668
+    mean_model_to_ref_mm: 34.71537636298065
+    hausdorff_ref_to_model_mm: 56.05566719151116
+    mean_model_to_ref_footprint_mm: 0.7611630388939189
+    fscore_5mm_pct: 73.73883887371215
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -733,11 +733,11 @@ cells:
     translation_error_right_mm: 1.1628150077841228
   CI_002/S4/M5:
     status: "ok"
-    mean_ref_to_model_mm: 3.9069965828422757
-    mean_model_to_ref_mm: 34.770215460702204
-    hausdorff_ref_to_model_mm: 56.098904897501335
-    mean_model_to_ref_footprint_mm: 0.7820687725327616
-    fscore_5mm_pct: 73.68275796396784
+    mean_ref_to_model_mm: 3.9072612671866223
+    mean_model_to_ref_mm: 34.77327557186665
+    hausdorff_ref_to_model_mm: 56.14915082446136
+    mean_model_to_ref_footprint_mm: 0.7831445555906837
+    fscore_5mm_pct: 73.68032412349982
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
