@@ -10,6 +10,7 @@ add_executable(torsobench
   cmd_reconstruct.cpp
   cmd_report.cpp
   cmd_segment.cpp
+  cmd_clinical.cpp
   cmd_stages.cpp
   cmd_sweep.cpp
   cmd_synth.cpp)

@@ -28,5 +28,6 @@ Runner add_bench_pairs_command(CLI::App& app);
 Runner add_import_command(CLI::App& app);
 Runner add_export_command(CLI::App& app);
 Runner add_annotate_command(CLI::App& app);
+Runner add_clinical_command(CLI::App& app);
 
 }  // namespace tb::app

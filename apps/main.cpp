@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   add(&tb::app::add_import_command);
   add(&tb::app::add_export_command);
   add(&tb::app::add_annotate_command);
+  add(&tb::app::add_clinical_command);
 
   try {
     app.parse(argc, argv);

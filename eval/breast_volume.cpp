@@ -87,24 +87,51 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
   std::vector<Eigen::Vector3d> local(vertices.size());
   for (std::size_t i = 0; i < vertices.size(); ++i)
     local[i] = frame(vertices[i].cast<double>(), n, e2);
-  Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
+  std::vector<std::vector<Eigen::Vector2d>> others;
+  for (const auto& base : o.exclude) {
+    if (base.size() < 3) continue;
+    others.emplace_back();
+    for (const auto& p : base) others.back().push_back(frame(p, n, e2).head<2>());
+  }
   std::vector<std::size_t> ring;
   for (std::size_t i = 0; i < local.size(); ++i) {
     const Eigen::Vector3d& q = local[i];
     if (std::abs(q.z()) >= kSlabMm || inside(poly, q.head<2>())) continue;
     if (distance_to_boundary(poly, q.head<2>()) > o.ring_mm) continue;
-    const auto b = basis(q.x(), q.y());
-    ata += b * b.transpose();
-    atb += b * q.z();
-    ring.push_back(i);
+    bool excluded = false;
+    for (const auto& other : others) excluded = excluded || inside(other, q.head<2>());
+    if (!excluded) ring.push_back(i);
+  }
+  Eigen::Matrix<double, 6, 1> w = Eigen::Matrix<double, 6, 1>::Zero();
+  const auto wall = [&](double u, double v) { return basis(u, v).dot(w); };
+  for (int round = 0;; ++round) {
+    if (ring.size() < 6) {
+      throw std::invalid_argument(
+          "breast_volume: fewer than 6 surface points in the chest wall's ring");
+    }
+    Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
+    for (const std::size_t i : ring) {
+      const auto b = basis(local[i].x(), local[i].y());
+      ata += b * b.transpose();
+      atb += b * local[i].z();
+    }
+    w = ata.ldlt().solve(atb);
+    if (round == o.trim_rounds) break;
+    std::vector<double> res;
+    for (const std::size_t i : ring)
+      res.push_back(std::abs(local[i].z() - wall(local[i].x(), local[i].y())));
+    std::vector<double> sorted = res;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
+                     sorted.end());
+    const double limit = std::max(1.0, 3.0 * 1.4826 * sorted[sorted.size() / 2]);
+    std::vector<std::size_t> kept;
+    for (std::size_t k = 0; k < ring.size(); ++k)
+      if (res[k] <= limit) kept.push_back(ring[k]);
+    if (kept.size() == ring.size()) break;
+    ring.swap(kept);
   }
   out.wall_points = ring.size();
-  if (ring.size() < 6)
-    throw std::invalid_argument(
-        "breast_volume: fewer than 6 surface points in the chest wall's ring");
-  const Eigen::Matrix<double, 6, 1> w = ata.ldlt().solve(atb);
-  const auto wall = [&](double u, double v) { return basis(u, v).dot(w); };
   double sq = 0.0;
   for (const std::size_t i : ring)
     sq += std::pow(local[i].z() - wall(local[i].x(), local[i].y()), 2);

@@ -24,6 +24,12 @@ namespace tb::eval {
 struct BreastVolumeOptions {
   double ring_mm = 25.0;  // the chest wall's ring outside the base
   double grid_mm = 1.0;   // the height field's cell
+  // Other bases (the other breast's) whose surface the ring leaves out: between two breasts
+  // the ring would otherwise climb the neighbour.
+  std::vector<std::vector<Eigen::Vector3d>> exclude;
+  // The wall's fit drops, twice, the ring points farther from it than 3 robust standard
+  // deviations (1.4826 MAD, at least 1 mm): an arm or a fold beside the breast.
+  int trim_rounds = 2;
 };
 
 struct BreastVolume {

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "ground_truth/math_util.hpp"
 
@@ -276,7 +277,7 @@ Phantom::SurfacePoint Phantom::torso_point(double y, double theta) const {
   // Breasts: displaced forward (and downward by ptosis over the lower pole).
   std::uint8_t label = static_cast<std::uint8_t>(BodyPart::TorsoRigid);
   double areola_w = 0.0;
-  if (front > 0.05) {
+  if (breasts_ && front > 0.05) {
     for (int side = 0; side < 2; ++side) {
       double areola = 0.0;
       bool inside = false;
@@ -595,14 +596,95 @@ void Phantom::pose(const BodyState& s, BodyMesh& m) const {
   m.append(leg(1, s));
 }
 
-BodyMesh Phantom::reference_surface(double breathing_phase, double twist_deg, int rows,
-                                    int cols) const {
+namespace {
+
+std::vector<double> reference_thetas(int cols) {
   std::vector<double> thetas(static_cast<std::size_t>(cols));
   const double span = 100.0 * kPi / 180.0;  // ±100° about the anterior direction
   for (int c = 0; c < cols; ++c)
     thetas[static_cast<std::size_t>(c)] = -span + 2 * span * c / (cols - 1);
-  return deform(build_grid(torso_rows(0.50 * H_, 0.85 * H_, rows), thetas, false), breathing_phase,
-                twist_deg);
+  return thetas;
 }
+
+double signed_volume(const std::vector<Eigen::Vector3f>& v, const Eigen::Vector3i& f) {
+  return v[f[0]].cast<double>().dot(v[f[1]].cast<double>().cross(v[f[2]].cast<double>())) / 6.0;
+}
+
+}  // namespace
+
+BodyMesh Phantom::reference_surface(double breathing_phase, double twist_deg, int rows,
+                                    int cols) const {
+  return deform(build_grid(torso_rows(0.50 * H_, 0.85 * H_, rows), reference_thetas(cols), false),
+                breathing_phase, twist_deg);
+}
+
+std::array<Phantom::BreastTruth, 2> Phantom::breast_truth(double breathing_phase, double twist_deg,
+                                                          int rows, int cols) const {
+  // The same grid with and without the breasts: the two surfaces differ only over the breasts,
+  // so the volume between them is the sum of their triangles' signed volumes' difference there
+  // (the rest cancels). The grid's rows and columns do not depend on the breasts.
+  Phantom wall = *this;
+  wall.breasts_ = false;
+  const std::vector<double> ys = torso_rows(0.50 * H_, 0.85 * H_, rows);
+  const std::vector<double> thetas = reference_thetas(cols);
+  const Grid with_grid = build_grid(ys, thetas, false);
+  const Grid wall_grid = wall.build_grid(ys, thetas, false);
+  const BodyMesh with = deform(with_grid, breathing_phase, twist_deg);
+  const BodyMesh without = wall.deform(wall_grid, breathing_phase, twist_deg);
+  std::array<BreastTruth, 2> out;
+  const int C = cols;
+  for (int side = 0; side < 2; ++side) {
+    BreastTruth& t = out[static_cast<std::size_t>(side)];
+    const auto label =
+        static_cast<std::uint8_t>(side == 0 ? BodyPart::BreastLeft : BodyPart::BreastRight);
+    for (const auto& f : with.faces) {
+      if (with.labels[f[0]] != label && with.labels[f[1]] != label && with.labels[f[2]] != label)
+        continue;
+      t.volume_mm3 += signed_volume(with.vertices, f) - signed_volume(without.vertices, f);
+    }
+    // The nipple: the vertex over the chest point (x_n, y_n) the breast is built around.
+    const BreastParams& b = side == 0 ? p_.breast_left : p_.breast_right;
+    const double xn = (side == 0 ? 1.0 : -1.0) * p_.inter_nipple_mm / 2.0;
+    const double yn = y_bust_ - b.nipple_drop_mm;
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<std::size_t> edge;
+    for (std::size_t i = 0; i < with.vertices.size(); ++i) {
+      if (with.labels[i] != label) continue;
+      const Eigen::Vector3f& q = wall_grid.rest.vertices[i];
+      const double d = (q.x() - xn) * (q.x() - xn) + (q.y() - yn) * (q.y() - yn);
+      if (d < best) {
+        best = d;
+        t.nipple = with.vertices[i].cast<double>();
+      }
+      const int r = static_cast<int>(i) / C, c = static_cast<int>(i) % C;
+      const bool on_edge = [&] {
+        for (const auto& [dr, dc] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+          const int rr = r + dr, cc = c + dc;
+          if (rr < 0 || cc < 0 || rr >= rows || cc >= C) return true;
+          if (with.labels[static_cast<std::size_t>(rr) * C + cc] != label) return true;
+        }
+        return false;
+      }();
+      if (on_edge) edge.push_back(i);
+    }
+    // The edge in order around it, by the angle about its centre on the chest (x, y).
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    for (const std::size_t i : edge) centre += without.vertices[i].head<2>().cast<double>();
+    if (!edge.empty()) centre /= static_cast<double>(edge.size());
+    std::sort(edge.begin(), edge.end(), [&](std::size_t a, std::size_t c2) {
+      const Eigen::Vector2d pa = without.vertices[a].head<2>().cast<double>() - centre;
+      const Eigen::Vector2d pc = without.vertices[c2].head<2>().cast<double>() - centre;
+      return std::atan2(pa.y(), pa.x()) < std::atan2(pc.y(), pc.x());
+    });
+    t.fold_y_mm = std::numeric_limits<double>::infinity();
+    for (const std::size_t i : edge) {
+      t.base.push_back(without.vertices[i].cast<double>());
+      t.fold_y_mm = std::min(t.fold_y_mm, t.base.back().y());
+    }
+  }
+  return out;
+}
+
+Eigen::Vector3d Phantom::sternal_notch() const { return torso_point(y_neck_base_, 0.0).p; }
 
 }  // namespace tb::gt

@@ -89,6 +89,19 @@ class Phantom {
   BodyMesh reference_surface(double breathing_phase, double twist_deg, int rows = 560,
                              int cols = 400) const;
 
+  // What a clinician measures on the breasts (issue #21), exactly, on the reference surface of
+  // the same phase and twist (docs/clinical.md). [0] the left breast (x > 0), [1] the right.
+  struct BreastTruth {
+    double volume_mm3 = 0.0;  // between the breast and the chest wall (the torso without it)
+    Eigen::Vector3d nipple = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> base;  // the footprint's edge on the chest, in order around it
+    double fold_y_mm = 0.0;             // the base's lowest point: the infra-mammary fold
+  };
+  std::array<BreastTruth, 2> breast_truth(double breathing_phase, double twist_deg, int rows = 560,
+                                          int cols = 400) const;
+  // The sternal notch: the front of the torso's midline at the base of the neck.
+  Eigen::Vector3d sternal_notch() const;
+
   // Key heights (mm above the floor).
   double y_imf() const { return y_imf_; }  // lowest point of the infra-mammary folds
   double y_armpit() const { return y_armpit_; }
@@ -130,6 +143,7 @@ class Phantom {
   BodyMesh head() const;
 
   BodyParams p_;
+  bool breasts_ = true;  // false: the chest wall alone (breast_truth's comparison)
   BreathingParams breathing_;
   MeshResolution res_;
   double H_;

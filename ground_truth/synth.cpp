@@ -229,6 +229,36 @@ void fit_in_frame(SceneParams& scene, const Phantom& phantom, const Motion& moti
   scene.camera_distance_mm += back;
 }
 
+// ground_truth/breasts.yaml: the reference's exact breast measures (issue #21,
+// docs/clinical.md), in reference.ply's frame; the base thinned to at most 120 points.
+void write_breast_truth(const fs::path& file, const Phantom& phantom, double phase, double twist,
+                        const Eigen::Matrix4d& T_reference_body) {
+  const auto truth = phantom.breast_truth(phase, twist);
+  const Eigen::Matrix3d R = T_reference_body.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = T_reference_body.topRightCorner<3, 1>();
+  const auto point = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = R * p + t;
+    return "[" + io::shortest(q.x()) + ", " + io::shortest(q.y()) + ", " + io::shortest(q.z()) +
+           "]";
+  };
+  const Eigen::Vector3d up = R * Eigen::Vector3d::UnitY();
+  std::string y =
+      "# The reference's exact breast measures, in reference.ply's frame (mm), from the phantom\n"
+      "# (docs/clinical.md). up: the body's vertical; fold_height_mm: the lowest point of the\n"
+      "# base (the infra-mammary fold) above the floor; base: the footprint's edge, in order.\n";
+  y += "up: [" + io::shortest(up.x()) + ", " + io::shortest(up.y()) + ", " + io::shortest(up.z()) +
+       "]\nsternal_notch: " + point(phantom.sternal_notch()) + "\n";
+  for (int side = 0; side < 2; ++side) {
+    const auto& b = truth[static_cast<std::size_t>(side)];
+    y += std::string(side == 0 ? "left" : "right") +
+         ":\n  volume_mm3: " + io::shortest(b.volume_mm3) + "\n  nipple: " + point(b.nipple) +
+         "\n  fold_height_mm: " + io::shortest(b.fold_y_mm) + "\n  base:\n";
+    const std::size_t step = std::max<std::size_t>(1, (b.base.size() + 119) / 120);
+    for (std::size_t i = 0; i < b.base.size(); i += step) y += "    - " + point(b.base[i]) + "\n";
+  }
+  io::write_text_file(file, y);
+}
+
 }  // namespace
 
 const std::vector<Preset>& presets() {
@@ -491,6 +521,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
     out.vertices.push_back((Rrb * p + T_reference_body.topRightCorner<3, 1>()).cast<float>());
   }
   io::write_ply(paths.reference_ply, out);
+  write_breast_truth(paths.root / "ground_truth" / "breasts.yaml", phantom,
+                     motion.breathing_phase(tf), motion.state(tf).twist_deg, T_reference_body);
   io::write_transform_txt(paths.T_frontal_reference_txt,
                           truth[static_cast<std::size_t>((*poses.manual)[1])].T_camera_body *
                               T_reference_body.inverse());

@@ -74,7 +74,8 @@ torsobench_test(test_ground_truth
   ground_truth/test_motion.cpp
   ground_truth/test_sensor_model.cpp
   ground_truth/test_synth.cpp
-  ground_truth/test_variation.cpp)
+  ground_truth/test_variation.cpp
+  ground_truth/test_breast_truth.cpp)
 target_link_libraries(test_ground_truth PRIVATE torsobench::ground_truth torsobench::eval opencv_imgproc)
 
 torsobench_test(test_registration registration/test_methods.cpp registration/test_core.cpp

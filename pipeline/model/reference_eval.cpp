@@ -108,6 +108,13 @@ std::optional<ReferenceScan> load_reference(const io::Patient& patient) {
     const io::PoseAnnotations a = patient.read_pose_annotations();
     if (a.manual) ref.frame_id = (*a.manual)[1];
   }
+  const std::filesystem::path breasts = paths.root / "ground_truth" / "breasts.yaml";
+  if (std::filesystem::exists(breasts)) {
+    ref.breasts = read_breasts_truth(breasts);
+    // Written in reference.ply's frame: with the transform, into the mesh's frame as the mesh.
+    if (ref.transform_given)
+      transform_breasts(*ref.breasts, io::read_transform_txt(paths.T_frontal_reference_txt));
+  }
   if (!ref.transform_given && std::filesystem::exists(paths.landmarks_yaml))
     ref.landmarks = landmark_start(patient, io::read_landmarks(paths.landmarks_yaml), ref.frame_id);
   return ref;
@@ -286,26 +293,31 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
   return c;
 }
 
+std::vector<Eigen::Vector3f> place_in_reference(const ReferenceScan& reference,
+                                                std::vector<Eigen::Vector3f> points,
+                                                std::int64_t model_frontal_frame,
+                                                const FrontalShare* share) {
+  const bool refined =
+      share && share->alignment != kAlignmentGiven && share->frame == model_frontal_frame;
+  if (reference.aligned() && !refined) {
+    throw std::invalid_argument(
+        "the reference has no T_frontal_reference.txt: a model is placed by its frontal view's "
+        "alignment, and none was given for frame " +
+        std::to_string(model_frontal_frame));
+  }
+  return refined ? eval::transformed(points, share->T_reference_model)
+                 : in_reference_frame(reference, std::move(points), model_frontal_frame);
+}
+
 eval::Comparison compare_mesh_with_reference(const ReferenceScan& reference, const io::Mesh& mesh,
                                              std::int64_t model_frontal_frame,
                                              const FrontalShare* share, double sample_spacing_mm) {
   if (mesh.faces.empty())
     throw std::invalid_argument("mesh_to_reference: the mesh has no triangles");
-  const bool refined =
-      share && share->alignment != kAlignmentGiven && share->frame == model_frontal_frame;
-  if (reference.aligned() && !refined) {
-    throw std::invalid_argument(
-        "the reference has no T_frontal_reference.txt: the mesh is measured in its frontal view's "
-        "alignment, and none was given for frame " +
-        std::to_string(model_frontal_frame));
-  }
-  const auto place = [&](std::vector<Eigen::Vector3f> points) {
-    return refined ? eval::transformed(points, share->T_reference_model)
-                   : in_reference_frame(reference, std::move(points), model_frontal_frame);
-  };
-  const std::vector<Eigen::Vector3f> samples =
-      place(surface::sample_surface(mesh, sample_spacing_mm));
-  const std::vector<Eigen::Vector3f> vertices = place(mesh.vertices);
+  const std::vector<Eigen::Vector3f> samples = place_in_reference(
+      reference, surface::sample_surface(mesh, sample_spacing_mm), model_frontal_frame, share);
+  const std::vector<Eigen::Vector3f> vertices =
+      place_in_reference(reference, mesh.vertices, model_frontal_frame, share);
   const eval::DistanceOptions options;
   eval::Comparison c;
   std::vector<char> inside;

@@ -24,6 +24,7 @@
 #include "pipeline/io/frame_truth.hpp"
 #include "pipeline/io/patient.hpp"
 #include "pipeline/io/ply.hpp"
+#include "pipeline/model/clinical.hpp"
 
 namespace tb::model {
 
@@ -48,6 +49,8 @@ struct ReferenceScan {
     double rms_mm = 0.0;  // the landmarks' residual after the fit
   };
   std::optional<LandmarkStart> landmarks;
+  // ground_truth/breasts.yaml, when present: the clinical measures' truth and bases.
+  std::optional<BreastsTruth> breasts;
 };
 
 // results.csv's reference_alignment: how the reference was placed in the model's frame.
@@ -101,6 +104,14 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
                                         const cloud::ViewCloud& model,
                                         std::int64_t model_frontal_frame,
                                         const FrontalShare* share = nullptr);
+
+// Points of a model (in the camera frame of `model_frontal_frame`) in the reference's frame, as
+// compare_with_reference places them. Throws std::invalid_argument without the transform and
+// without the share's alignment for that frame.
+std::vector<Eigen::Vector3f> place_in_reference(const ReferenceScan& reference,
+                                                std::vector<Eigen::Vector3f> points,
+                                                std::int64_t model_frontal_frame,
+                                                const FrontalShare* share);
 
 // A surface made from the model (pipeline/surface), in the model's frame, against the reference,
 // placed as compare_with_reference places the model (`share` for its frontal frame's alignment;

@@ -1,0 +1,54 @@
+#pragma once
+
+// The clinical measures of issue #21 on a surface in the reference's frame, against
+// ground_truth/breasts.yaml (the phantom's exact values; on real data, the same file made from
+// the reference scan by hand). Design: docs/clinical.md.
+
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "eval/breast_volume.hpp"
+
+namespace tb::model {
+
+struct BreastsTruth {
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d sternal_notch = Eigen::Vector3d::Zero();
+  struct Side {
+    double volume_mm3 = 0.0;
+    Eigen::Vector3d nipple = Eigen::Vector3d::Zero();
+    double fold_height_mm = 0.0;
+    std::vector<Eigen::Vector3d> base;  // the footprint's edge, in order
+  };
+  std::array<Side, 2> sides;  // left, right
+};
+
+// Throws io::DatasetError naming the file and the key on bad input.
+BreastsTruth read_breasts_truth(const std::filesystem::path& file);
+// Moves every point (and turns `up`) by a rigid transform.
+void transform_breasts(BreastsTruth& truth, const Eigen::Matrix4d& T);
+
+struct ClinicalMeasures {
+  std::array<double, 2> volume_mm3{};
+  std::array<Eigen::Vector3d, 2> nipple{};  // the apex of each breast over its chest wall
+  std::array<double, 2> covered_pct{};
+  std::array<double, 2> wall_rms_mm{};  // the chest wall's fit to its ring
+  double asymmetry_pct = 0.0;           // 100 (V_left - V_right) / mean(V)
+  double inter_nipple_mm = 0.0;
+  std::array<double, 2> notch_to_nipple_mm{};
+};
+
+// The measures on a surface (vertices in the reference's frame), each breast over the base of
+// `truth` (the same base for the reference and every model, so that a difference is the
+// surface's). Throws std::invalid_argument when a breast cannot be measured (no chest wall).
+ClinicalMeasures measure_breasts(const std::vector<Eigen::Vector3f>& vertices,
+                                 const std::vector<Eigen::Vector3i>& faces,
+                                 const BreastsTruth& truth);
+
+// The truth's own measures (its volumes and nipples).
+ClinicalMeasures truth_measures(const BreastsTruth& truth);
+
+}  // namespace tb::model
