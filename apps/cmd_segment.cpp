@@ -230,19 +230,22 @@ fs::path write_page(const io::Patient& patient, const pose::PatientPoses& poses,
   reports::AnnotationPageState st;
   st.interval_half_width = o.interval_half_width;
   st.picks_from = picks_from;
-  if (patient.has_pose_annotations()) {
-    const io::PoseAnnotations a = patient.read_pose_annotations();
-    st.intervals = a.intervals;
-    if (a.manual) {
-      st.picks = *a.manual;
-    } else if (poses.selection.ok()) {
-      st.picks = poses.frame_ids;
-      st.picks_from = "the automatic selection (poses.yaml has no manual picks)";
-    } else {
-      throw io::DatasetError(patient.paths().poses_yaml,
-                             "has no manual picks and the automatic selection failed (" +
-                                 poses.selection.message + "): give --frames and --overwrite");
-    }
+  std::optional<io::PoseAnnotations> a;
+  if (patient.has_pose_annotations()) a = patient.read_pose_annotations();
+  if (a && a->manual) {
+    st.picks = *a->manual;
+  } else if (poses.selection.ok()) {
+    st.picks = poses.frame_ids;
+    st.picks_from = "the automatic selection (no manual picks on disk)";
+  } else {
+    throw io::DatasetError(a ? patient.paths().poses_yaml : patient.paths().depth_dir,
+                           "no manual picks, and the automatic selection failed (" +
+                               poses.selection.message + "): give --frames and --overwrite");
+  }
+  for (std::size_t v = 0; v < 3; ++v) {
+    st.intervals[v] = a ? a->intervals[v]
+                        : io::FrameInterval{st.picks[v] - o.interval_half_width,
+                                            st.picks[v] + o.interval_half_width};
   }
   for (std::size_t k = 0; k < model::kEvaluatedSegments.size(); ++k) {
     if (patient.has_mask(model::kEvaluatedSegments[k]))

@@ -521,8 +521,8 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
     out.vertices.push_back((Rrb * p + T_reference_body.topRightCorner<3, 1>()).cast<float>());
   }
   io::write_ply(paths.reference_ply, out);
-  write_breast_truth(paths.root / "ground_truth" / "breasts.yaml", phantom,
-                     motion.breathing_phase(tf), motion.state(tf).twist_deg, T_reference_body);
+  write_breast_truth(paths.breasts_yaml, phantom, motion.breathing_phase(tf),
+                     motion.state(tf).twist_deg, T_reference_body);
   io::write_transform_txt(paths.T_frontal_reference_txt,
                           truth[static_cast<std::size_t>((*poses.manual)[1])].T_camera_body *
                               T_reference_body.inverse());

@@ -72,7 +72,10 @@ Baseline read_baseline(const fs::path& file) {
     auto& m = b.cells[key];
     b.order.push_back(key);
     for (const auto& mv : kv.second) {
-      m[mv.first.as<std::string>()] = mv.second.IsNull() ? "" : mv.second.as<std::string>();
+      const std::string metric = mv.first.as<std::string>();
+      if (!mv.second.IsNull() && !mv.second.IsScalar())
+        throw io::DatasetError(file, "cells." + key + "." + metric + ": must be a value");
+      m[metric] = mv.second.IsNull() ? "" : mv.second.as<std::string>();
     }
     if (!m.count("status")) throw io::DatasetError(file, "cells." + key + ": no status");
   }

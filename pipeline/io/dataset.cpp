@@ -35,6 +35,7 @@ PatientPaths::PatientPaths(std::filesystem::path patient_root)
       T_frontal_reference_txt(root / "ground_truth" / "T_frontal_reference.txt"),
       frames_csv(root / "ground_truth" / "frames.csv"),
       landmarks_yaml(root / "ground_truth" / "landmarks.yaml"),
+      breasts_yaml(root / "ground_truth" / "breasts.yaml"),
       labels_dir(root / "ground_truth" / "labels") {}
 
 DatasetInfo read_dataset_info(const std::filesystem::path& dataset_dir) {

@@ -45,6 +45,7 @@ struct PatientPaths {
   std::filesystem::path T_frontal_reference_txt;
   std::filesystem::path frames_csv;
   std::filesystem::path landmarks_yaml;  // optional (landmarks.hpp)
+  std::filesystem::path breasts_yaml;    // optional, synthetic (docs/clinical.md)
   std::filesystem::path labels_dir;
 
   std::filesystem::path mask(const std::string& name) const { return masks_dir / (name + ".png"); }

@@ -163,6 +163,19 @@ void copy_tree(const fs::path& from, const fs::path& to) {
   if (ec) throw DatasetError(to, "cannot be written: " + ec.message());
 }
 
+// What an export writes beside its frames, for import to give the dataset back: the calibration
+// (in millimetres), annotations/ and ground_truth/.
+void write_export_extras(const PatientPaths& paths, const Calibration& calibration,
+                         const fs::path& out) {
+  Calibration c = calibration;
+  c.depth_unit_mm = 1.0;
+  write_calibration(out / "calibration.yaml", c);
+  const fs::path annotations = paths.poses_yaml.parent_path();
+  if (fs::is_directory(annotations)) copy_tree(annotations, out / "annotations");
+  if (fs::is_directory(paths.root / "ground_truth"))
+    copy_tree(paths.root / "ground_truth", out / "ground_truth");
+}
+
 // The axis map "x,-z,y": for each output axis, the input axis and its sign.
 std::array<std::pair<int, float>, 3> parse_axes(const std::string& text, const fs::path& file) {
   const DatasetError bad(file, "--reference-axes '" + text +
@@ -713,13 +726,7 @@ void export_tum(const fs::path& dataset_dir, const std::string& patient, const f
   }
   write_text_file(out / "depth.txt", dl.str());
   write_text_file(out / "rgb.txt", cl.str());
-  Calibration c = calibration;
-  c.depth_unit_mm = 1.0;
-  write_calibration(out / "calibration.yaml", c);
-  const fs::path annotations = paths.poses_yaml.parent_path();
-  if (fs::is_directory(annotations)) copy_tree(annotations, out / "annotations");
-  if (fs::is_directory(paths.root / "ground_truth"))
-    copy_tree(paths.root / "ground_truth", out / "ground_truth");
+  write_export_extras(paths, calibration, out);
 }
 
 void export_openni(const fs::path& dataset_dir, const std::string& patient, const fs::path& out,
@@ -760,13 +767,7 @@ void export_openni(const fs::path& dataset_dir, const std::string& patient, cons
     fs::copy_file(f.path, to, fs::copy_options::overwrite_existing, ec);
     if (ec) throw DatasetError(to, "cannot be written: " + ec.message());
   }
-  Calibration c = calibration;
-  c.depth_unit_mm = 1.0;
-  write_calibration(out / "calibration.yaml", c);
-  const fs::path annotations = paths.poses_yaml.parent_path();
-  if (fs::is_directory(annotations)) copy_tree(annotations, out / "annotations");
-  if (fs::is_directory(paths.root / "ground_truth"))
-    copy_tree(paths.root / "ground_truth", out / "ground_truth");
+  write_export_extras(paths, calibration, out);
 }
 
 }  // namespace tb::io

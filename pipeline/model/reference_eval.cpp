@@ -108,9 +108,8 @@ std::optional<ReferenceScan> load_reference(const io::Patient& patient) {
     const io::PoseAnnotations a = patient.read_pose_annotations();
     if (a.manual) ref.frame_id = (*a.manual)[1];
   }
-  const std::filesystem::path breasts = paths.root / "ground_truth" / "breasts.yaml";
-  if (std::filesystem::exists(breasts)) {
-    ref.breasts = read_breasts_truth(breasts);
+  if (std::filesystem::exists(paths.breasts_yaml)) {
+    ref.breasts = read_breasts_truth(paths.breasts_yaml);
     // Written in reference.ply's frame: with the transform, into the mesh's frame as the mesh.
     if (ref.transform_given)
       transform_breasts(*ref.breasts, io::read_transform_txt(paths.T_frontal_reference_txt));
@@ -233,12 +232,8 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
   const std::size_t skip = shared ? share->points.size() : 0;
   std::vector<Eigen::Vector3f> unshared(model.points.begin() + static_cast<std::ptrdiff_t>(skip),
                                         model.points.end());
-  // A refined placement holds for the frame it was made on.
-  const bool refined =
-      share && share->alignment != kAlignmentGiven && share->frame == model_frontal_frame;
   const std::vector<Eigen::Vector3f> moved =
-      refined ? eval::transformed(unshared, share->T_reference_model)
-              : in_reference_frame(reference, std::move(unshared), model_frontal_frame);
+      place_in_reference(reference, std::move(unshared), model_frontal_frame, share);
   eval::Comparison c;
   std::vector<char> inside;
   eval::OneSided rest = to_reference(reference, moved, inside);
@@ -297,6 +292,7 @@ std::vector<Eigen::Vector3f> place_in_reference(const ReferenceScan& reference,
                                                 std::vector<Eigen::Vector3f> points,
                                                 std::int64_t model_frontal_frame,
                                                 const FrontalShare* share) {
+  // A refined placement holds for the frame it was made on.
   const bool refined =
       share && share->alignment != kAlignmentGiven && share->frame == model_frontal_frame;
   if (reference.aligned() && !refined) {
