@@ -152,17 +152,19 @@ int write_outputs(const ReconstructArgs& a, const std::string& method,
   }
   // Against the reference scan, when the dataset has one (aligned to the frontal view when it has
   // no transform).
-  if (ref && r.model.size() > 0) {
-    // The model starts with wPC_F: its share also aligns a reference that has no transform.
-    const model::FrontalShare share =
-        model::share_frontal(*ref, r.views[1].wpc, r.views[1].depth_frame_id);
+  // The model starts with wPC_F: its share also aligns a reference that has no transform, for
+  // the model and its mesh alike (made once: without the transform it is the alignment).
+  std::optional<model::FrontalShare> share;
+  if (ref && r.model.size() > 0)
+    share = model::share_frontal(*ref, r.views[1].wpc, r.views[1].depth_frame_id);
+  if (share) {
     const eval::Comparison c =
-        model::compare_with_reference(*ref, r.model, r.views[1].depth_frame_id, &share);
+        model::compare_with_reference(*ref, r.model, r.views[1].depth_frame_id, &*share);
     if (ref->aligned()) {
       fmt::print(
           "  reference aligned to the frontal view (no T_frontal_reference.txt): median "
           "distance after ICP {:.2f} mm\n",
-          share.alignment_median_mm);
+          share->alignment_median_mm);
     }
     reports::CsvTable m;
     m.header = {"mean_ref_to_model_mm", "mean_model_to_ref_mm", "hausdorff_ref_to_model_mm",
@@ -184,11 +186,9 @@ int write_outputs(const ReconstructArgs& a, const std::string& method,
         "  mesh: {} triangles on {} of {} points, {:.0f} cm², {} holes ({:.1f} cm²), {:.0f} ms\n",
         st.triangles, st.thinned_points, st.input_points, st.area_mm2 / 100.0, st.holes,
         st.hole_area_mm2 / 100.0, st.time_ms);
-    if (ref) {
-      const model::FrontalShare share =
-          model::share_frontal(*ref, r.views[1].wpc, r.views[1].depth_frame_id);
+    if (share) {
       const eval::Comparison c =
-          model::compare_mesh_with_reference(*ref, mesh, r.views[1].depth_frame_id, &share);
+          model::compare_mesh_with_reference(*ref, mesh, r.views[1].depth_frame_id, &*share);
       fmt::print(
           "  mesh vs reference: mean {:.2f} mm (reference to mesh), {:.2f} mm (mesh to reference; "
           "{:.2f} mm inside the footprint)\n",

@@ -272,7 +272,7 @@ $('save').addEventListener('click', async () => {
 
 // --- start --------------------------------------------------------------------------------
 $('patient').textContent = `${D.patient} (picks: ${D.picks_from})`;
-window.tbPage = {ready: false, state, frameX, indexOf, posesYaml};
+window.tbPage = {ready: false, state, frameX, indexOf, frameId: i => D.frames[i].id, posesYaml};
 Promise.all(MASKS.map(loadMask)).then(() => {
   MASKS.forEach(name => { state.masks[name] = state.loaded[name].slice(); state.edited[name] = false; });
   const f = indexOf(state.picks[1]);

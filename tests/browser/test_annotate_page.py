@@ -9,6 +9,7 @@ Usage: test_annotate_page.py --cli build/apps/torsobench --work DIR
 Exit 0 pass, 1 fail, 77 skip (no chromium here)."""
 
 import argparse
+import base64
 import json
 import os
 import select
@@ -200,9 +201,7 @@ def main():
         automatic = browser.js("window.tbPage.state.picks.slice()")
         index = [browser.js(f"window.tbPage.indexOf({i})") for i in automatic]
         wanted_index = [index[0] + 2, index[1] - 3, index[2] + 1]
-        wanted = [browser.js(f"tbPage.state.picks.length && "
-                             f"JSON.parse(document.getElementById('data').textContent)"
-                             f".frames[{i}].id") for i in wanted_index]
+        wanted = [browser.js(f"tbPage.frameId({i})") for i in wanted_index]
         for v, (name, i) in enumerate(zip(("left", "frontal", "right"), wanted_index)):
             # A click on the curve at the frame's x shows that frame; the button picks it.
             x, y = browser.js(f"(() => {{ const c = document.getElementById('curve');"
@@ -247,7 +246,6 @@ def main():
             done.add(p["guid"])
         shot = browser.send("Page.captureScreenshot", {"format": "png"})
         with open(os.path.join(work, "page.png"), "wb") as f:
-            import base64
             f.write(base64.b64decode(shot["data"]))
     finally:
         browser.close()

@@ -282,7 +282,9 @@ TEST(OpenNiLayout, EachDepthEncodingRoundTripsASyntheticPatient) {
         }
       }
     }
-    if (e == DepthEncoding::KinectDisparity) EXPECT_GT(valid, 1000);
+    if (e == DepthEncoding::KinectDisparity) {
+      EXPECT_GT(valid, 1000);
+    }
     const auto cb = list_frames(b.color_dir, {".jpg", ".png"});
     ASSERT_EQ(ca.size(), cb.size());
     for (std::size_t i = 0; i < ca.size(); ++i)

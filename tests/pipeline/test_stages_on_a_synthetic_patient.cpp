@@ -46,6 +46,14 @@ const OnePatient& patient_data() {
   return p;
 }
 
+// S1 with the core point-to-plane method: the reconstruction the reference tests measure.
+model::Reconstruction reconstruct_s1(const io::Patient& p) {
+  const scenarios::Scenario s1 =
+      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
+  return model::reconstruct(p, s1, *reg::make_method("P2L_TUKEY", reg::MethodConfig{}),
+                            model::ReconstructOptions{});
+}
+
 TEST(Stages, PoseSelectionFindsTheFrontalPose) {
   const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
   const pose::PatientPoses r =
@@ -177,10 +185,7 @@ TEST(Stages, TheSharedFrontalEvaluationEqualsTheWholeModelsOne) {
   // cloud: model-to-reference exactly (the same points, the same queries), reference-to-model to
   // 1e-6 mm (the smaller of two nearest distances, which only a float tie can tell apart).
   const io::Patient p = io::Patient::open(patient_data().dir.path(), "P_STAGES");
-  const scenarios::Scenario s1 =
-      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
-  const auto method = reg::make_method("P2L_TUKEY", reg::MethodConfig{});
-  const model::Reconstruction r = model::reconstruct(p, s1, *method, model::ReconstructOptions{});
+  const model::Reconstruction r = reconstruct_s1(p);
   ASSERT_EQ(r.status, "ok") << r.message;
   const std::optional<model::ReferenceScan> ref = model::load_reference(p);
   ASSERT_TRUE(ref.has_value());
@@ -226,11 +231,7 @@ TEST(Stages, AReferenceWithoutItsTransformIsAlignedToTheFrontalView) {
       io::read_transform_txt(bare.paths().T_frontal_reference_txt);
   fs::remove(bare.paths().T_frontal_reference_txt);
 
-  const scenarios::Scenario s1 =
-      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
-  const auto method = reg::make_method("P2L_TUKEY", reg::MethodConfig{});
-  const model::Reconstruction r =
-      model::reconstruct(given, s1, *method, model::ReconstructOptions{});
+  const model::Reconstruction r = reconstruct_s1(given);
   ASSERT_EQ(r.status, "ok") << r.message;
   const std::int64_t frame = r.views[1].depth_frame_id;
   const std::optional<model::ReferenceScan> ref_given = model::load_reference(given);
@@ -275,11 +276,7 @@ TEST(Stages, AnotherFrontalFrameIsPlacedByTheChainedTruthRefinedByIcp) {
   const io::Patient bare = io::Patient::open(bare_dir.path(), "P_STAGES");
   fs::remove(bare.paths().T_frontal_reference_txt);
 
-  const scenarios::Scenario s1 =
-      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
-  const auto method = reg::make_method("P2L_TUKEY", reg::MethodConfig{});
-  const model::Reconstruction r =
-      model::reconstruct(moved, s1, *method, model::ReconstructOptions{});
+  const model::Reconstruction r = reconstruct_s1(moved);
   ASSERT_EQ(r.status, "ok") << r.message;
   const std::int64_t frame = r.views[1].depth_frame_id;
   const std::optional<model::ReferenceScan> ref_given = model::load_reference(given);
@@ -357,11 +354,7 @@ TEST(Stages, LandmarksStartTheAlignmentOfAReferenceWithoutItsTransform) {
   EXPECT_EQ(ref->landmarks->frame, frontal);
   EXPECT_LT(ref->landmarks->rms_mm, 3.0);  // the 5x5 median depth against the pixel's own
 
-  const scenarios::Scenario s1 =
-      scenarios::load_scenario(scenarios::scenario_file("S1", scenarios::default_scenario_dir()));
-  const auto method = reg::make_method("P2L_TUKEY", reg::MethodConfig{});
-  const model::Reconstruction r =
-      model::reconstruct(bare, s1, *method, model::ReconstructOptions{});
+  const model::Reconstruction r = reconstruct_s1(bare);
   ASSERT_EQ(r.status, "ok") << r.message;
   const model::FrontalShare share =
       model::share_frontal(*ref, r.views[1].wpc, r.views[1].depth_frame_id);

@@ -41,6 +41,15 @@ const char* kSweep =
     "name: t\npatients: all\nscenarios: [S1]\nmethods: [M3, M4]\nprofile: default\n"
     "cell_time_cap_s: 60\n";
 
+// A dataset of one synthetic patient named after it, of `frames` depth frames.
+void one_patient_dataset(const fs::path& d, const std::string& id, int frames, std::uint64_t seed) {
+  io::DatasetInfo info;
+  info.name = id;
+  info.patients = {id};
+  io::write_dataset_info(d, info);
+  gt::synthesize_patient(d, gt::PatientSpec{id, "test", frames, seed, 0}, gt::SynthOptions{});
+}
+
 struct SweepFile : ::testing::Test {
   tb::testing::TempDir dir;
   fs::path file = dir / "t.yaml";
@@ -351,12 +360,7 @@ TEST_F(SweepFile, AnInterruptFinishesTheRunningCellStartsNoOtherAndResumeComplet
 
 TEST_F(SweepFile, FortyFramesRunS2WithAnAdaptedSigmaSaidInTheResults) {
   // A 40-frame recording: sigma 10 needs 61 frames, so the smoothing adapts.
-  io::DatasetInfo info;
-  info.name = "short";
-  info.patients = {"SHORT"};
-  io::write_dataset_info(dir / "short", info);
-  gt::synthesize_patient(dir / "short", gt::PatientSpec{"SHORT", "test", 40, 11, 0},
-                         gt::SynthOptions{});
+  one_patient_dataset(dir / "short", "SHORT", 40, 11);
   write_text(file, "name: t\npatients: all\nscenarios: [S2]\nmethods: [M4]\n");
   sweep::SweepOptions o;
   o.dataset = dir / "short";
@@ -385,12 +389,7 @@ TEST_F(SweepFile, FortyFramesRunS2WithAnAdaptedSigmaSaidInTheResults) {
 TEST_F(SweepFile, MeshTrueMeshesEveryModelAndMeasuresTheMesh) {
   // `mesh: true` fills schema 5's columns; it enters the hash only when on (the hashes of the
   // repository's sweeps stay as they were); a value other than true/false is the file's error.
-  io::DatasetInfo info;
-  info.name = "mesh";
-  info.patients = {"MESH"};
-  io::write_dataset_info(dir / "mesh", info);
-  gt::synthesize_patient(dir / "mesh", gt::PatientSpec{"MESH", "test", 60, 5, 0},
-                         gt::SynthOptions{});
+  one_patient_dataset(dir / "mesh", "MESH", 60, 5);
   const std::string base = "name: t\npatients: all\nscenarios: [S1]\nmethods: [M4]\n";
   write_text(file, base + "mesh: false\n");
   const std::string off = scenarios::load_sweep(file).config_hash();
