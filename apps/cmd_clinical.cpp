@@ -21,15 +21,19 @@ struct ClinicalArgs {
 void print(const char* what, const model::ClinicalMeasures& m, const model::ClinicalMeasures& t) {
   for (std::size_t s = 0; s < 2; ++s) {
     fmt::print(
-        "  {:9} {:5}: volume {:7.1f} mL ({:+.1f} %), nipple {:.1f} mm off, covered {:.0f} %, wall "
+        "  {:9} {:5}: volume {:7.1f} mL ({:+.1f} %), nipple {:.1f} mm off (apex {:.1f}), covered "
+        "{:.0f} %, wall "
         "RMS {:.2f} mm\n",
         what, s == 0 ? "left" : "right", m.volume_mm3[s] / 1e3,
         t.volume_mm3[s] > 0 ? 100.0 * (m.volume_mm3[s] - t.volume_mm3[s]) / t.volume_mm3[s] : 0.0,
-        (m.nipple[s] - t.nipple[s]).norm(), m.covered_pct[s], m.wall_rms_mm[s]);
+        (m.nipple[s] - t.nipple[s]).norm(), (m.apex[s] - t.nipple[s]).norm(), m.covered_pct[s],
+        m.wall_rms_mm[s]);
   }
   fmt::print(
-      "  {:9} asymmetry {:+.1f} % (truth {:+.1f} %), inter-nipple {:.1f} mm (truth {:.1f})\n", what,
-      m.asymmetry_pct, t.asymmetry_pct, m.inter_nipple_mm, t.inter_nipple_mm);
+      "  {:9} asymmetry {:+.1f} % (truth {:+.1f} %), inter-nipple {:.1f} mm (truth {:.1f}), folds "
+      "{:+.1f} mm apart (truth {:+.1f})\n",
+      what, m.asymmetry_pct, t.asymmetry_pct, m.inter_nipple_mm, t.inter_nipple_mm,
+      m.fold_difference_mm, t.fold_difference_mm);
 }
 
 int run_clinical(const ClinicalArgs& a) {

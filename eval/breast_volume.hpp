@@ -1,17 +1,26 @@
 #pragma once
 
-// A breast's volume and apex on a surface (issue #21's clinical measures): the volume between the
-// surface and a chest wall fitted under the breast, the way breast volumetry on 3D scans does it
-// (the wall interpolated from the chest around the breast). Design: docs/clinical.md.
+// A breast's volume and nipple on a surface (issue #21's clinical measures): the volume between
+// the surface and a chest wall fitted under the breast, the way breast volumetry on 3D scans does
+// it (the wall interpolated from the chest around the breast). Design: docs/clinical.md.
 //
 // 1. The breast's base is a closed curve on the surface (`footprint`, e.g. along the
-//    infra-mammary fold and the breast's edge). Its best-fit plane gives a local frame: u, v in
-//    the plane, h along its normal, turned to the side the breast stands out on.
-// 2. The chest wall is the quadratic height field h = a + b u + c v + d u² + e u v + f v² fitted
-//    (least squares) to the surface's vertices in a ring `ring_mm` wide just outside the base.
-// 3. The surface is rasterised over the base as a height field on a `grid_mm` grid (the
-//    outermost triangle over each cell: the front, on a closed scan); the volume sums the
-//    heights above the wall, the apex is the highest cell.
+//    infra-mammary fold and the breast's edge). The surface is taken in cylindrical coordinates
+//    about a vertical axis (along `up`) behind the base: the axis of the circle that best fits,
+//    seen from above, the chest in a ring `ring_mm` wide just outside the base. A torso's
+//    cross-section curves away towards the side; about that axis the chest is nearly a constant
+//    radius, which a low-order polynomial follows where a height field over the base plane
+//    cannot.
+// 2. The chest wall is the radius r(t, y) as a polynomial of degree `wall_degree` in the arc
+//    length t (at the circle's radius) and the height y, fitted (least squares, trimmed) to the
+//    surface's vertices in the ring.
+// 3. The surface is rasterised over the base on a `grid_mm` grid in (t, y), each cell taking the
+//    outermost triangle along its ray from the axis; the volume is the integral of
+//    (r² − r_wall²) / 2 dθ dy where the surface stands out of the wall.
+// 4. The nipple is the areola's small bump: the cell standing out most above the height field
+//    smoothed at `nipple_scale_mm`, among the cells standing out at least half the apex's
+//    height. The apex (the cell standing out most from the wall) is reported too: on a ptotic
+//    breast it is the lower pole, not the nipple.
 //
 // A cell of the base that no triangle covers (a hole) is left out of the volume and counted in
 // `covered_pct`.
@@ -22,8 +31,14 @@
 namespace tb::eval {
 
 struct BreastVolumeOptions {
-  double ring_mm = 25.0;  // the chest wall's ring outside the base
-  double grid_mm = 1.0;   // the height field's cell
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();  // the body's vertical (the axis' direction)
+  double ring_mm = 25.0;                          // the chest wall's ring outside the base
+  double grid_mm = 1.0;                           // the height field's cell
+  int wall_degree = 2;                            // of the wall's polynomial r(t, y)
+  bool slices = true;            // the wall per horizontal slice (else the polynomial alone)
+  double slice_band_mm = 6.0;    // the heights a slice's fit takes in
+  double base_weight = 1.0;      // the base curve's weight in the wall's fit, against the ring's
+  double nipple_scale_mm = 9.0;  // the reach of the nipple's quadric
   // Other bases (the other breast's) whose surface the ring leaves out: between two breasts
   // the ring would otherwise climb the neighbour.
   std::vector<std::vector<Eigen::Vector3d>> exclude;
@@ -34,16 +49,19 @@ struct BreastVolumeOptions {
 
 struct BreastVolume {
   double volume_mm3 = 0.0;
-  Eigen::Vector3d apex = Eigen::Vector3d::Zero();  // the point standing out most from the wall
-  double apex_height_mm = 0.0;                     // its height above the wall (projection)
-  double covered_pct = 0.0;                        // of the base's cells, those the surface covers
-  double wall_rms_mm = 0.0;                        // the wall's fit to its ring
-  std::size_t wall_points = 0;                     // vertices in the ring
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // the base plane's, towards the breast
+  Eigen::Vector3d apex = Eigen::Vector3d::Zero();    // the point standing out most from the wall
+  double apex_height_mm = 0.0;                       // its height above the wall (radially)
+  Eigen::Vector3d nipple = Eigen::Vector3d::Zero();  // the sharpest peak (see above)
+  Eigen::Vector3d lowest = Eigen::Vector3d::Zero();  // the lowest point standing 3 mm out
+  double covered_pct = 0.0;     // of the base's cells, those the surface covers
+  double wall_rms_mm = 0.0;     // the wall's fit to its ring
+  std::size_t wall_points = 0;  // vertices in the ring
+  double axis_radius_mm = 0.0;  // the circle's radius (the fallback's 1,000 mm on a flat chest)
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // horizontal, from the axis to the base
 };
 
 // Throws std::invalid_argument when the footprint has fewer than 3 points, the surface no
-// triangles, or the ring fewer than 6 vertices (no wall can be fitted).
+// triangles, `up` lies along the base's normal, or the ring has too few vertices for the wall.
 BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
                            const std::vector<Eigen::Vector3i>& faces,
                            const std::vector<Eigen::Vector3d>& footprint,

@@ -622,7 +622,10 @@ std::array<Phantom::BreastTruth, 2> Phantom::breast_truth(double breathing_phase
                                                           int rows, int cols) const {
   // The same grid with and without the breasts: the two surfaces differ only over the breasts,
   // so the volume between them is the sum of their triangles' signed volumes' difference there
-  // (the rest cancels). The grid's rows and columns do not depend on the breasts.
+  // (the rest cancels). The grid's rows and columns do not depend on the breasts. "There" is
+  // every triangle with a vertex the breast moved, not only the label's: the breathing moves a
+  // vertex along its normal, which the breast tilts a little beyond its edge, and a patch whose
+  // rim moves makes the sum depend on the origin.
   Phantom wall = *this;
   wall.breasts_ = false;
   const std::vector<double> ys = torso_rows(0.50 * H_, 0.85 * H_, rows);
@@ -635,11 +638,25 @@ std::array<Phantom::BreastTruth, 2> Phantom::breast_truth(double breathing_phase
   const int C = cols;
   for (int side = 0; side < 2; ++side) {
     BreastTruth& t = out[static_cast<std::size_t>(side)];
-    const auto label =
-        static_cast<std::uint8_t>(side == 0 ? BodyPart::BreastLeft : BodyPart::BreastRight);
+    if (p_.treatment != Treatment::None && (p_.treated_both || p_.treated_left == (side == 0)))
+      t.treatment = p_.treatment;
+    // The breast's own region on the chest (where torso_point displaces it), not its label:
+    // the shoulder cap's label takes over a breast's upper-outer edge on a narrow chest.
+    std::vector<char> region(with.vertices.size(), 0);
+    for (std::size_t i = 0; i < region.size(); ++i) {
+      const Eigen::Vector3f& q = wall_grid.rest.vertices[i];
+      double areola = 0.0;
+      bool in = false;
+      breast_height(side, q.x(), q.y(), areola, in);
+      region[i] = in && std::cos(thetas[i % static_cast<std::size_t>(cols)]) > 0.05;
+    }
+    const auto moved = [&](int i) {
+      const auto k = static_cast<std::size_t>(i);
+      return (wall_grid.rest.vertices[k].x() > 0.0f) == (side == 0) &&
+             (with.vertices[k] - without.vertices[k]).norm() > 1e-4f;
+    };
     for (const auto& f : with.faces) {
-      if (with.labels[f[0]] != label && with.labels[f[1]] != label && with.labels[f[2]] != label)
-        continue;
+      if (!moved(f[0]) && !moved(f[1]) && !moved(f[2])) continue;
       t.volume_mm3 += signed_volume(with.vertices, f) - signed_volume(without.vertices, f);
     }
     // The nipple: the vertex over the chest point (x_n, y_n) the breast is built around.
@@ -649,7 +666,7 @@ std::array<Phantom::BreastTruth, 2> Phantom::breast_truth(double breathing_phase
     double best = std::numeric_limits<double>::infinity();
     std::vector<std::size_t> edge;
     for (std::size_t i = 0; i < with.vertices.size(); ++i) {
-      if (with.labels[i] != label) continue;
+      if (!region[i]) continue;
       const Eigen::Vector3f& q = wall_grid.rest.vertices[i];
       const double d = (q.x() - xn) * (q.x() - xn) + (q.y() - yn) * (q.y() - yn);
       if (d < best) {
@@ -661,7 +678,7 @@ std::array<Phantom::BreastTruth, 2> Phantom::breast_truth(double breathing_phase
         for (const auto& [dr, dc] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
           const int rr = r + dr, cc = c + dc;
           if (rr < 0 || cc < 0 || rr >= rows || cc >= C) return true;
-          if (with.labels[static_cast<std::size_t>(rr) * C + cc] != label) return true;
+          if (!region[static_cast<std::size_t>(rr) * C + cc]) return true;
         }
         return false;
       }();

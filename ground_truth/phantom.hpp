@@ -94,8 +94,9 @@ class Phantom {
   struct BreastTruth {
     double volume_mm3 = 0.0;  // between the breast and the chest wall (the torso without it)
     Eigen::Vector3d nipple = Eigen::Vector3d::Zero();
-    std::vector<Eigen::Vector3d> base;  // the footprint's edge on the chest, in order around it
-    double fold_y_mm = 0.0;             // the base's lowest point: the infra-mammary fold
+    std::vector<Eigen::Vector3d> base;      // the footprint's edge on the chest, in order around it
+    double fold_y_mm = 0.0;                 // the base's lowest point: the infra-mammary fold
+    Treatment treatment = Treatment::None;  // of this breast
   };
   std::array<BreastTruth, 2> breast_truth(double breathing_phase, double twist_deg, int rows = 560,
                                           int cols = 400) const;

@@ -245,14 +245,19 @@ void write_breast_truth(const fs::path& file, const Phantom& phantom, double pha
   std::string y =
       "# The reference's exact breast measures, in reference.ply's frame (mm), from the phantom\n"
       "# (docs/clinical.md). up: the body's vertical; fold_height_mm: the lowest point of the\n"
-      "# base (the infra-mammary fold) above the floor; base: the footprint's edge, in order.\n";
+      "# base (the infra-mammary fold) above the floor; treatment: none, lumpectomy or\n"
+      "# mastectomy; base: the footprint's edge, in order.\n";
   y += "up: [" + io::shortest(up.x()) + ", " + io::shortest(up.y()) + ", " + io::shortest(up.z()) +
        "]\nsternal_notch: " + point(phantom.sternal_notch()) + "\n";
   for (int side = 0; side < 2; ++side) {
     const auto& b = truth[static_cast<std::size_t>(side)];
     y += std::string(side == 0 ? "left" : "right") +
          ":\n  volume_mm3: " + io::shortest(b.volume_mm3) + "\n  nipple: " + point(b.nipple) +
-         "\n  fold_height_mm: " + io::shortest(b.fold_y_mm) + "\n  base:\n";
+         "\n  fold_height_mm: " + io::shortest(b.fold_y_mm) + "\n  treatment: " +
+         (b.treatment == Treatment::Lumpectomy   ? "lumpectomy"
+          : b.treatment == Treatment::Mastectomy ? "mastectomy"
+                                                 : "none") +
+         "\n  base:\n";
     const std::size_t step = std::max<std::size_t>(1, (b.base.size() + 119) / 120);
     for (std::size_t i = 0; i < b.base.size(); i += step) y += "    - " + point(b.base[i]) + "\n";
   }

@@ -43,13 +43,20 @@ BreastsTruth read_breasts_truth(const std::filesystem::path& file) {
   for (std::size_t s = 0; s < 2; ++s) {
     const std::string key = s == 0 ? "left" : "right";
     const YAML::Node n = io::require_key(root, key, file);
-    io::reject_unknown_keys(n, {"volume_mm3", "nipple", "fold_height_mm", "base"}, file, key);
+    io::reject_unknown_keys(n, {"volume_mm3", "nipple", "fold_height_mm", "treatment", "base"},
+                            file, key);
     BreastsTruth::Side& side = t.sides[s];
     side.volume_mm3 = io::as_finite_double(io::require_key(n, "volume_mm3", file, key),
                                            key + ".volume_mm3", file);
     side.nipple = point(io::require_key(n, "nipple", file, key), key + ".nipple", file);
     side.fold_height_mm = io::as_finite_double(io::require_key(n, "fold_height_mm", file, key),
                                                key + ".fold_height_mm", file);
+    if (const YAML::Node tr = n["treatment"]) {
+      side.treatment = tr.IsScalar() ? tr.Scalar() : "";
+      if (side.treatment != "none" && side.treatment != "lumpectomy" &&
+          side.treatment != "mastectomy")
+        throw io::DatasetError(file, key + ".treatment: none, lumpectomy or mastectomy");
+    }
     const YAML::Node base = io::require_key(n, "base", file, key);
     if (!base.IsSequence() || base.size() < 3)
       throw io::DatasetError(file, key + ".base: a list of at least 3 points [x, y, z]");
@@ -72,16 +79,21 @@ void transform_breasts(BreastsTruth& t, const Eigen::Matrix4d& T) {
 ClinicalMeasures measure_breasts(const std::vector<Eigen::Vector3f>& vertices,
                                  const std::vector<Eigen::Vector3i>& faces, const BreastsTruth& t) {
   ClinicalMeasures m;
+  std::array<double, 2> lowest{};
   for (std::size_t s = 0; s < 2; ++s) {
     eval::BreastVolumeOptions o;
+    o.up = t.up;
     o.exclude = {t.sides[1 - s].base};
     const eval::BreastVolume b = eval::breast_volume(vertices, faces, t.sides[s].base, o);
     m.volume_mm3[s] = b.volume_mm3;
-    m.nipple[s] = b.apex;
+    m.nipple[s] = b.nipple;
+    m.apex[s] = b.apex;
+    lowest[s] = b.lowest.dot(t.up);
     m.covered_pct[s] = b.covered_pct;
     m.wall_rms_mm[s] = b.wall_rms_mm;
   }
   derived(m, t);
+  m.fold_difference_mm = lowest[0] - lowest[1];
   return m;
 }
 
@@ -90,9 +102,11 @@ ClinicalMeasures truth_measures(const BreastsTruth& t) {
   for (std::size_t s = 0; s < 2; ++s) {
     m.volume_mm3[s] = t.sides[s].volume_mm3;
     m.nipple[s] = t.sides[s].nipple;
+    m.apex[s] = t.sides[s].nipple;
     m.covered_pct[s] = 100.0;
   }
   derived(m, t);
+  m.fold_difference_mm = t.sides[0].fold_height_mm - t.sides[1].fold_height_mm;
   return m;
 }
 

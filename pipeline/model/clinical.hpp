@@ -8,6 +8,7 @@
 #include <array>
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "eval/breast_volume.hpp"
@@ -22,6 +23,7 @@ struct BreastsTruth {
     Eigen::Vector3d nipple = Eigen::Vector3d::Zero();
     double fold_height_mm = 0.0;
     std::vector<Eigen::Vector3d> base;  // the footprint's edge, in order
+    std::string treatment = "none";     // none, lumpectomy or mastectomy (optional key)
   };
   std::array<Side, 2> sides;  // left, right
 };
@@ -33,12 +35,16 @@ void transform_breasts(BreastsTruth& truth, const Eigen::Matrix4d& T);
 
 struct ClinicalMeasures {
   std::array<double, 2> volume_mm3{};
-  std::array<Eigen::Vector3d, 2> nipple{};  // the apex of each breast over its chest wall
+  std::array<Eigen::Vector3d, 2> nipple{};  // the areola's bump on each breast
+  std::array<Eigen::Vector3d, 2> apex{};    // the point standing out most from the chest wall
   std::array<double, 2> covered_pct{};
   std::array<double, 2> wall_rms_mm{};  // the chest wall's fit to its ring
   double asymmetry_pct = 0.0;           // 100 (V_left - V_right) / mean(V)
   double inter_nipple_mm = 0.0;
   std::array<double, 2> notch_to_nipple_mm{};
+  // The folds' height difference, left minus right along `up`: on a surface, of each breast's
+  // lowest point standing 3 mm out of its wall; in the truth, of the bases' lowest points.
+  double fold_difference_mm = 0.0;
 };
 
 // The measures on a surface (vertices in the reference's frame), each breast over the base of

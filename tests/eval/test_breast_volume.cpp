@@ -1,6 +1,7 @@
-// Breast volume and apex on analytic shapes (issue #21): a hemisphere on a plane, a cone on a
-// tilted plane (its tip is the "nipple"), a hemisphere on a cylinder (a curved chest, which the
-// quadratic wall follows), a hole in the breast, and bad input.
+// Breast volume and nipple on analytic shapes (issue #21): a hemisphere on a plane, a cone on a
+// tilted plane (its tip is the nipple), a dome whose nipple is not its highest point, a
+// hemisphere on a cylinder (a curved chest, which the wall follows), a hole in the breast, and
+// bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -72,7 +73,10 @@ TEST(BreastVolume, AHemisphereOnAPlaneIsTwoThirdsPiRCubed) {
   EXPECT_NEAR((b.apex - Eigen::Vector3d(0, 0, R)).norm(), 0.0, 1.0);
   EXPECT_NEAR(b.apex_height_mm, R, 0.1);
   EXPECT_NEAR(b.covered_pct, 100.0, 1e-9);
-  EXPECT_LT(b.wall_rms_mm, 1e-6);
+  // A flat chest has no curvature to fit: the axis stands 1 m behind, where the plane is a
+  // cylinder to within hundredths of a millimetre over the ring.
+  EXPECT_NEAR(b.axis_radius_mm, 1000.0, 1e-9);
+  EXPECT_LT(b.wall_rms_mm, 0.01);
   EXPECT_GT(b.normal.z(), 0.99);  // turned towards the breast
 }
 
@@ -88,18 +92,41 @@ TEST(BreastVolume, TheNippleOfAConeOnATiltedChestIsItsTip) {
   const BreastVolume b = breast_volume(s.vertices, s.faces, circle(58.0, plane));
   EXPECT_NEAR(b.volume_mm3, kPi * 50.0 * 50.0 * 40.0 / 3.0, 0.01 * kPi * 50.0 * 50.0 * 40.0 / 3.0);
   EXPECT_LT((b.apex - Eigen::Vector3d(0.0, 0.0, 40.0)).norm(), 1.0);
+  // Its tip is also its sharpest peak: the nipple, within the 1 mm grid's vertex.
+  EXPECT_LT((b.nipple - Eigen::Vector3d(0.0, 0.0, 40.0)).norm(), 1.5);
 }
 
-TEST(BreastVolume, OnACurvedChestTheQuadraticWallFollowsIt) {
+TEST(BreastVolume, TheNippleIsTheSharpPeakNotTheHighestPoint) {
+  // A sagging breast: a broad dome (radius 60 mm, 30 mm high) whose highest point is its centre,
+  // with a 3 mm Gaussian nipple (sigma 4 mm) 30 mm below it, 4.5 mm lower than the top. The apex is
+  // the dome's top; the nipple is the bump, which curves both ways far more tightly than the dome.
+  const auto dome = [](double x, double y) {
+    const double r2 = (x * x + y * y) / (60.0 * 60.0);
+    return r2 < 1.0 ? 30.0 * (1.0 - r2) : 0.0;
+  };
+  const auto f = [&](double x, double y) {
+    return dome(x, y) + 3.0 * std::exp(-(x * x + (y + 30.0) * (y + 30.0)) / (2.0 * 16.0));
+  };
+  const Surface s = height_field(f);
+  const BreastVolume b =
+      breast_volume(s.vertices, s.faces, circle(70.0, [](double, double) { return 0.0; }));
+  EXPECT_LT((b.nipple - Eigen::Vector3d(0.0, -30.0, f(0.0, -30.0))).norm(), 1.5);
+  EXPECT_LT((b.apex - Eigen::Vector3d(0.0, 0.0, 30.0)).norm(), 1.5);  // the highest point
+}
+
+TEST(BreastVolume, OnACurvedChestTheWallFollowsIt) {
   // The chest a cylinder of radius 150 mm (its axis along y), a hemisphere of 40 mm on it (added
-  // in z): 2/3 pi R³ within 2 % (a quadratic against the cylinder over a 130 mm wide ring).
+  // in z, so not radially: 2/3 pi R³ is the volume between the two in z, and radially it is
+  // within 2 %). The axis fitted through the base is the cylinder's own, and the wall its
+  // radius, so the ring fits to the grid's resolution.
   const double R = 40.0;
   const auto chest = [](double x, double) { return std::sqrt(150.0 * 150.0 - x * x); };
   const auto f = [&](double x, double y) { return chest(x, y) + bump(x, y, R); };
   const Surface s = height_field(f);
   const BreastVolume b = breast_volume(s.vertices, s.faces, circle(50.0, chest));
   EXPECT_NEAR(b.volume_mm3, 2.0 / 3.0 * kPi * R * R * R, 0.02 * 2.0 / 3.0 * kPi * R * R * R);
-  EXPECT_LT(b.wall_rms_mm, 0.5);
+  EXPECT_NEAR(b.axis_radius_mm, 150.0, 1.0);
+  EXPECT_LT(b.wall_rms_mm, 0.05);
 }
 
 TEST(BreastVolume, AHoleIsLeftOutAndCounted) {

@@ -19,6 +19,7 @@ torsobench_fuzz(fuzz_deflate fuzz_deflate.cpp)
 target_link_libraries(fuzz_deflate PRIVATE opencv_core PkgConfig::libdeflate)
 torsobench_fuzz(fuzz_yaml fuzz_yaml.cpp
   ${PROJECT_SOURCE_DIR}/scenarios/scenario.cpp
+  ${PROJECT_SOURCE_DIR}/pipeline/model/clinical.cpp
   ${PROJECT_SOURCE_DIR}/reports/check.cpp
   ${PROJECT_SOURCE_DIR}/reports/results.cpp
   ${PROJECT_SOURCE_DIR}/reports/csv.cpp)

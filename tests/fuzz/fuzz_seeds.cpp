@@ -105,7 +105,8 @@ int main(int argc, char** argv) {
   }
   write_seed(out / "ply", "binary_be.ply", 0, big_endian_ply(small), false);
 
-  // fuzz_yaml: 0 dataset, 1 patient, 2 calibration, 3 poses, 4 scenario, 5 baseline, 6 landmarks
+  // fuzz_yaml: 0 dataset, 1 patient, 2 calibration, 3 poses, 4 scenario, 5 baseline, 6 landmarks,
+  // 7 breasts
   const fs::path yaml = out / "yaml";
   write_seed(yaml, "dataset.yaml", 0, read_all(p.root.parent_path() / "dataset.yaml"));
   write_seed(yaml, "patient.yaml", 1, read_all(p.patient_yaml));
@@ -120,6 +121,7 @@ int main(int argc, char** argv) {
              "frame: 12\nreference:\n  notch: [0, -300, 80]\n  left: [95, -120, 140]\n"
              "  right: [-95, -120, 140]\nfrontal:\n  notch: [320, 118]\n  left: [360, 221]\n"
              "  right: [280, 221]\n");
+  if (fs::exists(p.breasts_yaml)) write_seed(yaml, "breasts.yaml", 7, read_all(p.breasts_yaml));
 
   // fuzz_text: 0 transform, 1 frames.csv (its first rows), 2 OBJ, 3 STL, 4 calibrations
   write_seed(out / "text", "scan.obj", 2,

@@ -9,6 +9,7 @@
 #include "pipeline/io/calibration.hpp"
 #include "pipeline/io/dataset.hpp"
 #include "pipeline/io/landmarks.hpp"
+#include "pipeline/model/clinical.hpp"
 #include "reports/check.hpp"
 #include "reports/results.hpp"
 #include "scenarios/scenario.hpp"
@@ -48,6 +49,7 @@ const Loader kLoaders[] = {
     {"scenario.yaml", [](const std::filesystem::path& f) { tb::scenarios::load_scenario(f); }},
     {"baseline.yaml", [](const std::filesystem::path& f) { tb::reports::check_run(run_dir(), f); }},
     {"landmarks.yaml", [](const std::filesystem::path& f) { tb::io::read_landmarks(f); }},
+    {"breasts.yaml", [](const std::filesystem::path& f) { tb::model::read_breasts_truth(f); }},
 };
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "eval/breast_volume.hpp"
 #include "ground_truth/phantom.hpp"
 
 namespace tb::gt {
@@ -44,6 +45,47 @@ TEST(BreastTruth, VolumeScalesWithProjectionAndTheNippleStandsInFront) {
   p.treated_both = true;
   const auto m = Phantom(p, BreathingParams{}).breast_truth(0.0, 0.0);
   for (int s = 0; s < 2; ++s) EXPECT_LT(m[s].volume_mm3, 1e3) << s;  // under 1 mL: a hollow
+}
+
+TEST(BreastTruth, BreathingChangesTheVolumeSmoothly) {
+  // The breathing moves every vertex along its normal, the breast's rim included: the volume
+  // counts every triangle the breast moved, so that the rim stays put and the sum does not
+  // depend on the origin (a patient's chest lies 1.2 m above it; counting the label's triangles
+  // alone, whose rim breathes, once came out at half the volume). Breathing in by 4 mm
+  // thickens the breast by that over the breast's extra skin: well under 10 %, and as much as
+  // breathing out takes away (first order: within 1 % of the volume).
+  const BodyParams p;
+  BreathingParams breathing;
+  breathing.chest_mm = 8.0;
+  const Phantom phantom(p, breathing);
+  const auto rest = phantom.breast_truth(0.0, 0.0);
+  const auto in = phantom.breast_truth(0.5 * 3.14159265358979, 0.0);
+  const auto out = phantom.breast_truth(-0.5 * 3.14159265358979, 0.0);
+  for (int s = 0; s < 2; ++s) {
+    const double v = rest[s].volume_mm3;
+    EXPECT_GT(in[s].volume_mm3, v) << s;
+    EXPECT_LT(in[s].volume_mm3, 1.1 * v) << s;
+    EXPECT_NEAR(in[s].volume_mm3 - v, v - out[s].volume_mm3, 0.01 * v) << s;
+  }
+}
+
+TEST(BreastTruth, TheMeasureOnTheReferenceSurfaceFindsTheTruth) {
+  // eval::breast_volume on the phantom's own reference surface, over the truth's bases, against
+  // the truth's volumes and nipples: two independent computations (signed volumes of the two
+  // surfaces; a raster over a wall interpolated from the chest beside the breast). The wall's
+  // interpolation is what differs: within 15 % here (docs/clinical.md: thesis7's reference
+  // scans are within -1 % to +21 %), the nipple within 3 mm.
+  const Phantom phantom(BodyParams{}, BreathingParams{});
+  const auto truth = phantom.breast_truth(0.0, 0.0);
+  const BodyMesh surface = phantom.reference_surface(0.0, 0.0);
+  for (int s = 0; s < 2; ++s) {
+    eval::BreastVolumeOptions o;
+    o.exclude = {truth[1 - s].base};
+    const eval::BreastVolume b =
+        eval::breast_volume(surface.vertices, surface.faces, truth[s].base, o);
+    EXPECT_NEAR(b.volume_mm3, truth[s].volume_mm3, 0.15 * truth[s].volume_mm3) << s;
+    EXPECT_LT((b.nipple - truth[s].nipple).norm(), 3.0) << s;
+  }
 }
 
 }  // namespace
