@@ -237,6 +237,7 @@ struct Writer {
   void reference_notice();
   void extra_tables();
   void surface();
+  void clinical();
   // Per scenario x method: the cells measured (those with cols[0]) and each column's mean over
   // the patients' ok cells; no rows when no cell has cols[0].
   CsvTable averages(const std::vector<std::string>& cols) const;
@@ -753,6 +754,91 @@ void Writer::surface() {
       t);
 }
 
+// The clinical measures on the mesh (schema 6; docs/clinical.md), the treated breasts and
+// patients apart: their medians over the breasts (volume, nipple) or the patients (asymmetry).
+void Writer::clinical() {
+  CsvTable t;
+  t.header = {"scenario",
+              "method",
+              "breasts_untreated",
+              "volume_error_untreated_median_abs_pct",
+              "breasts_lumpectomy",
+              "volume_error_lumpectomy_median_abs_pct",
+              "breasts_mastectomy",
+              "volume_error_mastectomy_median_abs_ml",
+              "patients_untreated",
+              "asymmetry_error_untreated_median_abs_pp",
+              "patients_lumpectomy",
+              "asymmetry_error_lumpectomy_median_abs_pp",
+              "nipple_error_median_mm",
+              "nipple_error_max_mm",
+              "inter_nipple_error_median_abs_mm",
+              "reference_volume_error_untreated_median_abs_pct",
+              "time_clinical_ms"};
+  const auto median = [](std::vector<double> v) -> Opt {
+    if (v.empty()) return Opt();
+    return eval::median(std::move(v));
+  };
+  const auto count = [](const std::vector<double>& v) { return std::to_string(v.size()); };
+  for (const auto& sc : run.scenarios) {
+    for (const auto& m : run.methods) {
+      std::map<std::string, std::vector<double>> volume, asymmetry;
+      std::vector<double> nipple, inter, reference, time;
+      for (const auto& p : run.patients) {
+        const ResultRow* c = run.cell(p, sc, m);
+        if (!c || c->text("status") != "ok" || !c->number("breast_volume_left_ml")) continue;
+        std::set<std::string> treatments;
+        for (const std::string side : {"left", "right"}) {
+          const std::string treatment = c->text("treatment_" + side);
+          treatments.insert(treatment);
+          if (treatment == "mastectomy") {
+            if (const Opt e = c->number("breast_volume_error_" + side + "_ml"))
+              volume[treatment].push_back(std::abs(*e));
+            continue;
+          }
+          if (const Opt e = c->number("breast_volume_error_" + side + "_pct"))
+            volume[treatment].push_back(std::abs(*e));
+          if (const Opt e = c->number("nipple_error_" + side + "_mm")) nipple.push_back(*e);
+          if (const Opt e = c->number("reference_breast_volume_error_" + side + "_pct");
+              e && treatment == "none")
+            reference.push_back(std::abs(*e));
+        }
+        const std::string patient = treatments.count("mastectomy")   ? "mastectomy"
+                                    : treatments.count("lumpectomy") ? "lumpectomy"
+                                                                     : "none";
+        if (const Opt e = c->number("volume_asymmetry_error_pp"))
+          asymmetry[patient].push_back(std::abs(*e));
+        if (const Opt e = c->number("inter_nipple_error_mm")) inter.push_back(std::abs(*e));
+        if (const Opt e = c->number("time_clinical_ms")) time.push_back(*e);
+      }
+      if (time.empty()) continue;
+      const auto max_of = [](const std::vector<double>& v) {
+        return v.empty() ? Opt() : Opt(*std::max_element(v.begin(), v.end()));
+      };
+      t.rows.push_back({sc, m, count(volume["none"]), fixed(median(volume["none"]), 1),
+                        count(volume["lumpectomy"]), fixed(median(volume["lumpectomy"]), 1),
+                        count(volume["mastectomy"]), fixed(median(volume["mastectomy"]), 1),
+                        count(asymmetry["none"]), fixed(median(asymmetry["none"]), 1),
+                        count(asymmetry["lumpectomy"]), fixed(median(asymmetry["lumpectomy"]), 1),
+                        fixed(median(nipple), 1), fixed(max_of(nipple), 1), fixed(median(inter), 1),
+                        fixed(median(reference), 1), fixed(mean_of(time), 0)});
+    }
+  }
+  if (t.rows.empty()) return;
+  write_table("clinical", t);
+  heading("Clinical measures");
+  table(
+      "What a clinician measures on the mesh, against the truth in ground_truth/breasts.yaml "
+      "(`tables/clinical.csv`; docs/clinical.md): each breast's volume over a chest wall "
+      "interpolated per horizontal slice from the chest beside it, the nipple as the surface's "
+      "sharpest peak, the volume asymmetry 100 (L − R) / mean. Treated breasts and patients are "
+      "apart: a lumpectomy's volume loss, a mastectomy's hollow (its error in mL, its nipple and "
+      "asymmetry left out). Medians of absolute errors over the breasts (volume, nipple) or the "
+      "patients (asymmetry, inter-nipple); the reference scan's own volume error is what the "
+      "measure costs before any reconstruction.",
+      t);
+}
+
 void Writer::failed_cells() {
   CsvTable f;
   f.header = {"patient", "scenario", "method", "status", "message"};
@@ -1121,6 +1207,7 @@ ReportOutcome write_report(const ReportOptions& options) {
   w.registration_tables();
   w.extra_tables();
   w.surface();
+  w.clinical();
   w.convergence();
   w.outcome.headline = render_markdown({Block{Block::Table, 0, "", head}});
   w.outcome.markdown = w.out / "report.md";

@@ -74,6 +74,30 @@ std::vector<std::string> make_columns() {
                           "mean_mesh_to_ref_mm", "mean_mesh_to_ref_footprint_mm",
                           "mean_ref_to_mesh_mm", "hausdorff_mesh_mm", "time_mesh_ms"})
     c.push_back(col);
+  // Schema 6: the clinical measures on that surface against ground_truth/breasts.yaml
+  // (docs/clinical.md): volumes and their errors, nipples, asymmetry, distances, the folds; the
+  // reference scan's own volume and nipple errors; each breast's treatment.
+  for (const char* col : {"breast_volume_left_ml",
+                          "breast_volume_right_ml",
+                          "breast_volume_error_left_ml",
+                          "breast_volume_error_right_ml",
+                          "breast_volume_error_left_pct",
+                          "breast_volume_error_right_pct",
+                          "nipple_error_left_mm",
+                          "nipple_error_right_mm",
+                          "volume_asymmetry_error_pp",
+                          "inter_nipple_error_mm",
+                          "notch_nipple_error_left_mm",
+                          "notch_nipple_error_right_mm",
+                          "fold_difference_error_mm",
+                          "treatment_left",
+                          "treatment_right",
+                          "reference_breast_volume_error_left_pct",
+                          "reference_breast_volume_error_right_pct",
+                          "reference_nipple_error_left_mm",
+                          "reference_nipple_error_right_mm",
+                          "time_clinical_ms"})
+    c.push_back(col);
   return c;
 }
 

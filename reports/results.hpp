@@ -19,12 +19,14 @@
 namespace tb::reports {
 
 // 2 appended pose_sigma_frames and notes to version 1's columns; 3 the footprint-restricted
-// model->reference distances and the precision / recall / F-scores.
-inline constexpr int kResultsSchemaVersion = 5;
+// model->reference distances and the precision / recall / F-scores; 4 the reference's
+// alignment; 5 the mesh's columns; 6 the clinical measures.
+inline constexpr int kResultsSchemaVersion = 6;
 inline constexpr std::size_t kResultsSchemaV1Columns = 88;
 inline constexpr std::size_t kResultsSchemaV2Columns = 90;
 inline constexpr std::size_t kResultsSchemaV3Columns = 106;
 inline constexpr std::size_t kResultsSchemaV4Columns = 108;
+inline constexpr std::size_t kResultsSchemaV5Columns = 117;
 
 // Every column of results.csv, in file order.
 const std::vector<std::string>& results_columns();

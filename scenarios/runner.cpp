@@ -30,6 +30,7 @@
 #include "pipeline/io/dataset.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/yaml_util.hpp"
+#include "pipeline/model/clinical.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "pipeline/model/segmentation_eval.hpp"
 #include "pipeline/model/stage_options.hpp"
@@ -69,8 +70,41 @@ struct PatientContext {
   int groups_left = 0;    // (patient, scenario) groups still to run; at 0 the context is freed
 };
 
+// The clinical measures (schema 6, docs/clinical.md) of a surface against the truth: each
+// breast's volume and its error (in % but for a mastectomy's, whose truth is a hollow of a few
+// mL), the nipples' errors, the asymmetry's, the inter-nipple and notch-to-nipple distances',
+// the folds' height difference's. `prefix` "reference_": the reference scan's own volume and
+// nipple errors, what the measure costs before any reconstruction.
+void set_clinical(ResultRow& row, const model::ClinicalMeasures& m, const model::BreastsTruth& t,
+                  const std::string& prefix) {
+  const model::ClinicalMeasures truth = model::truth_measures(t);
+  for (std::size_t s = 0; s < 2; ++s) {
+    const std::string side = s == 0 ? "left" : "right";
+    const double error_ml = (m.volume_mm3[s] - truth.volume_mm3[s]) / 1e3;
+    if (prefix.empty()) {
+      row.set("breast_volume_" + side + "_ml", m.volume_mm3[s] / 1e3);
+      row.set("breast_volume_error_" + side + "_ml", error_ml);
+      row.set("treatment_" + side, t.sides[s].treatment);
+    }
+    if (t.sides[s].treatment != "mastectomy" && truth.volume_mm3[s] > 0.0)
+      row.set(prefix + "breast_volume_error_" + side + "_pct",
+              100.0 * error_ml * 1e3 / truth.volume_mm3[s]);
+    if (t.sides[s].treatment != "mastectomy")
+      row.set(prefix + "nipple_error_" + side + "_mm", (m.nipple[s] - truth.nipple[s]).norm());
+    if (prefix.empty() && t.sides[s].treatment != "mastectomy")
+      row.set("notch_nipple_error_" + side + "_mm",
+              m.notch_to_nipple_mm[s] - truth.notch_to_nipple_mm[s]);
+  }
+  if (!prefix.empty()) return;
+  if (t.sides[0].treatment != "mastectomy" && t.sides[1].treatment != "mastectomy") {
+    row.set("volume_asymmetry_error_pp", m.asymmetry_pct - truth.asymmetry_pct);
+    row.set("inter_nipple_error_mm", m.inter_nipple_mm - truth.inter_nipple_mm);
+  }
+  row.set("fold_difference_error_mm", m.fold_difference_mm - truth.fold_difference_mm);
+}
+
 void fill_patient(PatientContext& c, const fs::path& dataset, const std::string& id,
-                  const model::ReconstructOptions& o) {
+                  const model::ReconstructOptions& o, bool clinical) {
   c.patient.emplace(io::Patient::open(dataset, id));
   const io::Patient& p = *c.patient;
   c.base.set("site", p.info().site);
@@ -119,6 +153,17 @@ void fill_patient(PatientContext& c, const fs::path& dataset, const std::string&
     }
   }
   c.reference = model::load_reference(p);
+  if (clinical && c.reference && c.reference->breasts) {
+    try {
+      set_clinical(c.base,
+                   model::measure_breasts(c.reference->mesh.vertices, c.reference->mesh.faces,
+                                          *c.reference->breasts),
+                   *c.reference->breasts, "reference_");
+    } catch (const std::invalid_argument& e) {
+      c.pose_note += (c.pose_note.empty() ? "" : "; ") +
+                     std::string("no clinical measures on the reference: ") + e.what();
+    }
+  }
 }
 
 void set_registration(ResultRow& row, const std::string& side, const model::LateralResult& lr) {
@@ -167,6 +212,17 @@ std::string set_mesh(ResultRow& row, const model::Reconstruction& r,
     row.set("mean_mesh_to_ref_footprint_mm", c.model_to_reference_inside->mean);
   row.set("mean_ref_to_mesh_mm", c.reference_to_model.stats.mean);
   row.set("hausdorff_mesh_mm", c.hausdorff_mm);
+  if (!reference->breasts) return "";
+  const auto t0 = Clock::now();
+  try {
+    const std::vector<Eigen::Vector3f> placed =
+        model::place_in_reference(*reference, mesh.vertices, r.views[1].depth_frame_id, share);
+    set_clinical(row, model::measure_breasts(placed, mesh.faces, *reference->breasts),
+                 *reference->breasts, "");
+  } catch (const std::invalid_argument& e) {
+    return std::string("no clinical measures: ") + e.what();
+  }
+  row.set("time_clinical_ms", ms_since(t0));
   return "";
 }
 
@@ -455,7 +511,7 @@ std::shared_ptr<PatientContext> Runner::context(const std::string& patient) {
   if (!c->ready) {
     const auto t = Clock::now();
     try {
-      fill_patient(*c, o_.dataset, patient, o_.config.stages);
+      fill_patient(*c, o_.dataset, patient, o_.config.stages, c_.mesh);
     } catch (const std::exception& e) {
       c->error = one_line(e.what());
       // Only the site survives: the report reads an empty footage_frames as "the patient's

@@ -419,9 +419,25 @@ TEST_F(SweepFile, MeshTrueMeshesEveryModelAndMeasuresTheMesh) {
   EXPECT_LE(*r.number("mean_mesh_to_ref_footprint_mm"),
             *r.number("mean_model_to_ref_footprint_mm") + 0.3);
   EXPECT_LE(*r.number("mean_ref_to_mesh_mm"), *r.number("mean_ref_to_model_mm") + 0.3);
-  // The report gains the surface's table.
+  // Schema 6: the clinical measures of the mesh against breasts.yaml, and the reference's own.
+  // The bounds are loose (a 60-frame patient; thesis7's numbers are in docs/clinical.md): a
+  // volume within 40 % and a nipple within 15 mm say the measure found the breast at all.
+  for (const std::string side : {"left", "right"}) {
+    ASSERT_TRUE(r.number("breast_volume_" + side + "_ml")) << side;
+    EXPECT_GT(*r.number("breast_volume_" + side + "_ml"), 10.0) << side;
+    EXPECT_EQ(r.text("treatment_" + side).empty(), false) << side;
+    if (r.text("treatment_" + side) == "mastectomy") continue;
+    ASSERT_TRUE(r.number("breast_volume_error_" + side + "_pct")) << side;
+    EXPECT_LT(std::abs(*r.number("breast_volume_error_" + side + "_pct")), 40.0) << side;
+    ASSERT_TRUE(r.number("nipple_error_" + side + "_mm")) << side;
+    EXPECT_LT(*r.number("nipple_error_" + side + "_mm"), 15.0) << side;
+    EXPECT_TRUE(r.number("reference_breast_volume_error_" + side + "_pct")) << side;
+  }
+  EXPECT_TRUE(r.number("time_clinical_ms"));
+  // The report gains the surface's and the clinical measures' tables.
   reports::write_report({dir / "out", {}, {}, "auto"});
   EXPECT_TRUE(fs::exists(dir / "out" / "tables" / "surface.csv"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "tables" / "clinical.csv"));
 }
 
 TEST_F(SweepFile, AnUnknownMethodOrParameterFailsBeforeAnyWork) {
