@@ -15,7 +15,7 @@ namespace tb::app {
 namespace {
 
 struct ClinicalArgs {
-  std::string dataset, patient, mesh;
+  std::string dataset, patient, mesh, cloud;
 };
 
 void print(const char* what, const model::ClinicalMeasures& m, const model::ClinicalMeasures& t) {
@@ -52,7 +52,12 @@ int run_clinical(const ClinicalArgs& a) {
           truth);
     if (!a.mesh.empty()) {
       const io::Mesh m = io::read_ply(a.mesh);
-      print("mesh", model::measure_breasts(m.vertices, m.faces, *ref->breasts), truth);
+      std::optional<io::Mesh> cloud;
+      if (!a.cloud.empty()) cloud = io::read_ply(a.cloud);
+      print("mesh",
+            model::measure_breasts(m.vertices, m.faces, *ref->breasts,
+                                   cloud ? &cloud->vertices : nullptr),
+            truth);
     }
   } catch (const std::exception& e) {
     fmt::print(stderr, "clinical: {}\n", e.what());
@@ -74,6 +79,9 @@ Runner add_clinical_command(CLI::App& app) {
   cmd->add_option("--mesh", a->mesh,
                   "a mesh (PLY) in the frame the reference is placed in (with "
                   "T_frontal_reference.txt: the manual frontal camera's)");
+  cmd->add_option("--cloud", a->cloud,
+                  "with --mesh: the model's points (PLY, same frame), among which the nipples are "
+                  "sought (the mesh smooths them)");
   return [a] { return run_clinical(*a); };
 }
 

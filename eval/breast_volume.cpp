@@ -403,10 +403,68 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
     throw std::invalid_argument("breast_volume: " + std::to_string(ring.size()) +
                                 " surface points in the chest wall's ring, too few to fit it");
   }
+  const double g = o.grid_mm;
+  // The surface over the base: the outermost triangle along each cell's ray.
+  Eigen::Vector2d lo = poly[0], hi = poly[0];
+  for (const auto& p : poly) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / g)) + 1;
+  const int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / g)) + 1;
+  const auto cell = [&](int ix, int iy) { return static_cast<std::size_t>(iy) * nx + ix; };
+  const double none = -std::numeric_limits<double>::infinity();
+  std::vector<double> radius(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), none);
+  for (const auto& f : faces) {
+    if (!front[f[0]] || !front[f[1]] || !front[f[2]]) continue;
+    const Eigen::Vector3d& a = local[f[0]];
+    const Eigen::Vector3d& b = local[f[1]];
+    const Eigen::Vector3d& d = local[f[2]];
+    const double det = (b.x() - a.x()) * (d.y() - a.y()) - (d.x() - a.x()) * (b.y() - a.y());
+    if (std::abs(det) < 1e-12) continue;  // seen edge-on from the axis
+    const int x0 =
+        std::max(0, static_cast<int>(std::floor((std::min({a.x(), b.x(), d.x()}) - lo.x()) / g)));
+    const int x1 = std::min(
+        nx - 1, static_cast<int>(std::ceil((std::max({a.x(), b.x(), d.x()}) - lo.x()) / g)));
+    const int y0 =
+        std::max(0, static_cast<int>(std::floor((std::min({a.y(), b.y(), d.y()}) - lo.y()) / g)));
+    const int y1 = std::min(
+        ny - 1, static_cast<int>(std::ceil((std::max({a.y(), b.y(), d.y()}) - lo.y()) / g)));
+    for (int iy = y0; iy <= y1; ++iy) {
+      for (int ix = x0; ix <= x1; ++ix) {
+        const double t = lo.x() + (ix + 0.5) * g, y = lo.y() + (iy + 0.5) * g;
+        const double s = ((t - a.x()) * (d.y() - a.y()) - (d.x() - a.x()) * (y - a.y())) / det;
+        const double u = ((b.x() - a.x()) * (y - a.y()) - (t - a.x()) * (b.y() - a.y())) / det;
+        if (s < 0.0 || u < 0.0 || s + u > 1.0) continue;
+        double& r = radius[cell(ix, iy)];
+        r = std::max(r, a.z() + s * (b.z() - a.z()) + u * (d.z() - a.z()));
+      }
+    }
+  }
+  // The base as the surface sees it: a model's surface can stand off the reference's by a
+  // millimetre or two all over (its registration, the sensor's bias), and a wall through the
+  // given base would count that offset over the whole base as volume. The base's radii move by
+  // the surface's median offset from them where it lies within 8 mm (beyond, a lower pole hangs
+  // over the fold).
+  {
+    std::vector<double> offsets;
+    for (const auto& q : base_local) {
+      const int ix = static_cast<int>(std::floor((q.x() - lo.x()) / g));
+      const int iy = static_cast<int>(std::floor((q.y() - lo.y()) / g));
+      if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) continue;
+      const double r = radius[cell(ix, iy)];
+      if (r != none && std::abs(r - q.z()) < 8.0) offsets.push_back(r - q.z());
+    }
+    if (!offsets.empty()) {
+      const auto mid = offsets.begin() + static_cast<long>(offsets.size() / 2);
+      std::nth_element(offsets.begin(), mid, offsets.end());
+      out.base_offset_mm = *mid;
+      for (auto& q : base_local) q.z() += *mid;
+    }
+  }
   const Eigen::VectorXd w = fit_polynomial(ring, base_local, o);
   // The wall per horizontal slice, where the ring holds the chest on both sides of the base;
   // the polynomial elsewhere.
-  const double g = o.grid_mm;
   const int rows = static_cast<int>(std::ceil((y_max - y_min) / g)) + 1;
   const auto row_of = [&](double y) { return static_cast<int>(std::floor((y - y_min) / g)); };
   std::vector<std::optional<Eigen::Vector4d>> slice(static_cast<std::size_t>(rows));
@@ -454,43 +512,6 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
   }
   out.wall_points = fitted;
   out.wall_rms_mm = fitted ? std::sqrt(sq / static_cast<double>(fitted)) : 0.0;
-  // The surface over the base: the outermost triangle along each cell's ray.
-  Eigen::Vector2d lo = poly[0], hi = poly[0];
-  for (const auto& p : poly) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / g)) + 1;
-  const int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / g)) + 1;
-  const auto cell = [&](int ix, int iy) { return static_cast<std::size_t>(iy) * nx + ix; };
-  const double none = -std::numeric_limits<double>::infinity();
-  std::vector<double> radius(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), none);
-  for (const auto& f : faces) {
-    if (!front[f[0]] || !front[f[1]] || !front[f[2]]) continue;
-    const Eigen::Vector3d& a = local[f[0]];
-    const Eigen::Vector3d& b = local[f[1]];
-    const Eigen::Vector3d& d = local[f[2]];
-    const double det = (b.x() - a.x()) * (d.y() - a.y()) - (d.x() - a.x()) * (b.y() - a.y());
-    if (std::abs(det) < 1e-12) continue;  // seen edge-on from the axis
-    const int x0 =
-        std::max(0, static_cast<int>(std::floor((std::min({a.x(), b.x(), d.x()}) - lo.x()) / g)));
-    const int x1 = std::min(
-        nx - 1, static_cast<int>(std::ceil((std::max({a.x(), b.x(), d.x()}) - lo.x()) / g)));
-    const int y0 =
-        std::max(0, static_cast<int>(std::floor((std::min({a.y(), b.y(), d.y()}) - lo.y()) / g)));
-    const int y1 = std::min(
-        ny - 1, static_cast<int>(std::ceil((std::max({a.y(), b.y(), d.y()}) - lo.y()) / g)));
-    for (int iy = y0; iy <= y1; ++iy) {
-      for (int ix = x0; ix <= x1; ++ix) {
-        const double t = lo.x() + (ix + 0.5) * g, y = lo.y() + (iy + 0.5) * g;
-        const double s = ((t - a.x()) * (d.y() - a.y()) - (d.x() - a.x()) * (y - a.y())) / det;
-        const double u = ((b.x() - a.x()) * (y - a.y()) - (t - a.x()) * (b.y() - a.y())) / det;
-        if (s < 0.0 || u < 0.0 || s + u > 1.0) continue;
-        double& r = radius[cell(ix, iy)];
-        r = std::max(r, a.z() + s * (b.z() - a.z()) + u * (d.z() - a.z()));
-      }
-    }
-  }
   // The volume, the integral of (r² - r_wall²) / 2 dθ dy where the surface stands out, and the
   // apex.
   std::size_t cells = 0, covered = 0;
@@ -529,15 +550,18 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
       break;
     }
   }
+  // The nipple among the surface's vertices, or the denser points given.
+  const std::vector<Eigen::Vector3f>& peaks = o.peak_points ? *o.peak_points : vertices;
   std::vector<std::size_t> near, candidates;
-  for (std::size_t i = 0; i < local.size(); ++i) {
-    if (!front[i]) continue;
-    const Eigen::Vector2d q = local[i].head<2>();
-    const bool in = inside(poly, q);
-    if (in || distance_to_boundary(poly, q) < o.nipple_scale_mm) near.push_back(i);
-    if (in && local[i].z() - wall(q.x(), q.y()) >= 0.5 * best) candidates.push_back(i);
+  for (std::size_t i = 0; i < peaks.size(); ++i) {
+    double th = 0.0;
+    const Eigen::Vector3d q = o.peak_points ? cyl.coords(peaks[i].cast<double>(), &th) : local[i];
+    if (o.peak_points ? std::abs(th) >= 0.5 * kPi : !front[i]) continue;
+    const bool in = inside(poly, q.head<2>());
+    if (in || distance_to_boundary(poly, q.head<2>()) < o.nipple_scale_mm) near.push_back(i);
+    if (in && q.z() - wall(q.x(), q.y()) >= 0.75 * best) candidates.push_back(i);
   }
-  out.nipple = sharpest_peak(vertices, near, candidates, cyl, o.nipple_scale_mm, out.apex);
+  out.nipple = sharpest_peak(peaks, near, candidates, cyl, o.nipple_scale_mm, out.apex);
   return out;
 }
 

@@ -39,6 +39,9 @@ struct BreastVolumeOptions {
   double slice_band_mm = 6.0;    // the heights a slice's fit takes in
   double base_weight = 1.0;      // the base curve's weight in the wall's fit, against the ring's
   double nipple_scale_mm = 9.0;  // the reach of the nipple's quadric
+  // Points the nipple is sought among (e.g. the model's cloud, which its mesh smooths); null:
+  // the surface's vertices. Same frame as the surface.
+  const std::vector<Eigen::Vector3f>* peak_points = nullptr;
   // Other bases (the other breast's) whose surface the ring leaves out: between two breasts
   // the ring would otherwise climb the neighbour.
   std::vector<std::vector<Eigen::Vector3d>> exclude;
@@ -56,6 +59,7 @@ struct BreastVolume {
   double covered_pct = 0.0;     // of the base's cells, those the surface covers
   double wall_rms_mm = 0.0;     // the wall's fit to its ring
   std::size_t wall_points = 0;  // vertices in the ring
+  double base_offset_mm = 0.0;  // the surface's median radial offset from the given base
   double axis_radius_mm = 0.0;  // the circle's radius (the fallback's 1,000 mm on a flat chest)
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // horizontal, from the axis to the base
 };

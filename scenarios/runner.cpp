@@ -215,9 +215,13 @@ std::string set_mesh(ResultRow& row, const model::Reconstruction& r,
   if (!reference->breasts) return "";
   const auto t0 = Clock::now();
   try {
+    const std::int64_t frame = r.views[1].depth_frame_id;
     const std::vector<Eigen::Vector3f> placed =
-        model::place_in_reference(*reference, mesh.vertices, r.views[1].depth_frame_id, share);
-    set_clinical(row, model::measure_breasts(placed, mesh.faces, *reference->breasts),
+        model::place_in_reference(*reference, mesh.vertices, frame, share);
+    // The nipples among the model's points: the mesh's voxels and smoothing flatten them.
+    const std::vector<Eigen::Vector3f> points =
+        model::place_in_reference(*reference, r.model.points, frame, share);
+    set_clinical(row, model::measure_breasts(placed, mesh.faces, *reference->breasts, &points),
                  *reference->breasts, "");
   } catch (const std::invalid_argument& e) {
     return std::string("no clinical measures: ") + e.what();

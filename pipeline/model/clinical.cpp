@@ -77,12 +77,14 @@ void transform_breasts(BreastsTruth& t, const Eigen::Matrix4d& T) {
 }
 
 ClinicalMeasures measure_breasts(const std::vector<Eigen::Vector3f>& vertices,
-                                 const std::vector<Eigen::Vector3i>& faces, const BreastsTruth& t) {
+                                 const std::vector<Eigen::Vector3i>& faces, const BreastsTruth& t,
+                                 const std::vector<Eigen::Vector3f>* peak_points) {
   ClinicalMeasures m;
   std::array<double, 2> lowest{};
   for (std::size_t s = 0; s < 2; ++s) {
     eval::BreastVolumeOptions o;
     o.up = t.up;
+    o.peak_points = peak_points;
     o.exclude = {t.sides[1 - s].base};
     const eval::BreastVolume b = eval::breast_volume(vertices, faces, t.sides[s].base, o);
     m.volume_mm3[s] = b.volume_mm3;

@@ -50,9 +50,11 @@ struct ClinicalMeasures {
 // The measures on a surface (vertices in the reference's frame), each breast over the base of
 // `truth` (the same base for the reference and every model, so that a difference is the
 // surface's). Throws std::invalid_argument when a breast cannot be measured (no chest wall).
+// `peak_points` (optional): the denser points the nipples are sought among (a model's cloud).
 ClinicalMeasures measure_breasts(const std::vector<Eigen::Vector3f>& vertices,
                                  const std::vector<Eigen::Vector3i>& faces,
-                                 const BreastsTruth& truth);
+                                 const BreastsTruth& truth,
+                                 const std::vector<Eigen::Vector3f>* peak_points = nullptr);
 
 // The truth's own measures (its volumes and nipples).
 ClinicalMeasures truth_measures(const BreastsTruth& truth);
