@@ -1,6 +1,7 @@
 # Metrics only: pure functions on plain types, no file I/O.
 add_library(tb_eval
   breast_volume.cpp
+  color.cpp
   masks.cpp
   pose_hits.cpp
   distances.cpp

@@ -52,11 +52,13 @@ torsobench_test(test_eval
   eval/test_summary.cpp
   eval/test_distances.cpp
   eval/test_paired_stats.cpp
-  eval/test_breast_volume.cpp)
+  eval/test_breast_volume.cpp
+  eval/test_color.cpp)
 target_link_libraries(test_eval PRIVATE torsobench::eval)
 
 torsobench_test(test_pipeline
   pipeline/test_cloud.cpp
+  pipeline/test_color_transfer.cpp
   pipeline/test_pairing.cpp
   pipeline/test_pose.cpp
   pipeline/test_segmentation.cpp
