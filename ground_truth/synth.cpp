@@ -42,6 +42,7 @@ enum Stream : std::uint64_t {
   kAnnotator,
   kReference,
   kVariation,  // the diverse preset's draws only, so the other presets' streams do not move
+  kHdPhoto,    // the HD photos' noise (added last: the streams before it do not move)
 };
 
 struct Frame {
@@ -262,6 +263,59 @@ void write_breast_truth(const fs::path& file, const Phantom& phantom, double pha
     for (std::size_t i = 0; i < b.base.size(); i += step) y += "    - " + point(b.base[i]) + "\n";
   }
   io::write_text_file(file, y);
+}
+
+// The HD photos (docs/color.md): what the thesis's 2D HD camera took at each pick, from beside
+// the Kinect colour camera at twice its resolution, under even light (the albedo exposed once,
+// with the sensor's noise), with the body's mask where the model lies (torso, breasts, abdomen)
+// and the camera's intrinsics.
+void write_hd_photos(const io::PatientPaths& paths, const Phantom& phantom, const Motion& motion,
+                     const io::PoseAnnotations& poses, const std::vector<Frame>& depth,
+                     const io::Calibration& calib, const Eigen::Matrix4d& T_color_world,
+                     BodyMesh& mesh, Rng noise) {
+  io::Intrinsics hd = calib.color;
+  hd.width *= 2;
+  hd.height *= 2;
+  hd.fx *= 2.0;
+  hd.fy *= 2.0;
+  hd.cx = 2.0 * hd.cx + 0.5;
+  hd.cy = 2.0 * hd.cy + 0.5;
+  const io::CameraModel camera(hd);
+  fs::create_directories(paths.hd_dir);
+  RenderOutput seen;
+  for (const io::View v : {io::View::Left, io::View::Frontal, io::View::Right}) {
+    const auto& f = depth[static_cast<std::size_t>((*poses.manual)[static_cast<int>(v)])];
+    phantom.pose(motion.state(f.content_time_s), mesh);
+    seen.reset(hd.width, hd.height);
+    rasterize(mesh, T_color_world * motion.T_world_body(f.content_time_s), camera, seen, true);
+    cv::Mat photo(hd.height, hd.width, CV_8UC3, cv::Scalar(96, 96, 96));
+    cv::Mat mask = cv::Mat::zeros(hd.height, hd.width, CV_8UC1);
+    for (int y = 0; y < hd.height; ++y) {
+      for (int x = 0; x < hd.width; ++x) {
+        const std::size_t i = seen.index(x, y);
+        if (seen.label[i] == 0) continue;
+        auto& px = photo.at<cv::Vec3b>(y, x);
+        for (int c = 0; c < 3; ++c)
+          px[2 - c] = cv::saturate_cast<std::uint8_t>(seen.albedo[i][static_cast<std::size_t>(c)] +
+                                                      noise.normal(0.0, 1.5));
+        const auto part = static_cast<BodyPart>(seen.label[i]);
+        if (part == BodyPart::TorsoRigid || part == BodyPart::BreastLeft ||
+            part == BodyPart::BreastRight || part == BodyPart::Abdomen)
+          mask.at<std::uint8_t>(y, x) = 255;
+      }
+    }
+    const std::string name = io::view_key(v);
+    io::write_color_image(paths.hd_photo(name), photo);
+    io::write_mask_png(paths.hd_mask(name), mask);
+  }
+  io::write_text_file(
+      paths.hd_dir / "calibration.yaml",
+      "# The HD camera: beside the Kinect colour camera (T_color_hd the identity), twice its\n"
+      "# resolution; the photos are left.png, frontal.png, right.png at the manual picks, and\n"
+      "# their *_mask.png the body where the model lies.\nwidth: " +
+          std::to_string(hd.width) + "\nheight: " + std::to_string(hd.height) +
+          "\nfx: " + io::shortest(hd.fx) + "\nfy: " + io::shortest(hd.fy) +
+          "\ncx: " + io::shortest(hd.cx) + "\ncy: " + io::shortest(hd.cy) + "\n");
 }
 
 }  // namespace
@@ -525,7 +579,10 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
                               ref_rng.normal(0.0, noise_mm) * ref.normals[i].cast<double>();
     out.vertices.push_back((Rrb * p + T_reference_body.topRightCorner<3, 1>()).cast<float>());
   }
+  out.colors = ref.albedo;  // the true albedo per vertex: the colour score's truth
   io::write_ply(paths.reference_ply, out);
+  write_hd_photos(paths, phantom, motion, poses, depth, calib, T_color_world, mesh_buf.front(),
+                  stream(kHdPhoto));
   write_breast_truth(paths.breasts_yaml, phantom, motion.breathing_phase(tf),
                      motion.state(tf).twist_deg, T_reference_body);
   io::write_transform_txt(paths.T_frontal_reference_txt,

@@ -238,6 +238,7 @@ struct Writer {
   void extra_tables();
   void surface();
   void clinical();
+  void color();
   // Per scenario x method: the cells measured (those with cols[0]) and each column's mean over
   // the patients' ok cells; no rows when no cell has cols[0].
   CsvTable averages(const std::vector<std::string>& cols) const;
@@ -839,6 +840,24 @@ void Writer::clinical() {
       t);
 }
 
+// The model's colours against the reference's (a scenario with `color_transfer: true`;
+// docs/color.md), before and after the HD photos' transfer.
+void Writer::color() {
+  const CsvTable t =
+      averages({"color_de00_raw_mean", "color_de00_mean", "color_de00_raw_p95", "color_de00_p95",
+                "color_seam_raw_de00", "color_seam_de00", "color_uncolored_pct", "time_color_ms"});
+  if (t.rows.empty()) return;
+  write_table("color", t);
+  heading("Colour");
+  table(
+      "The model's colours against the reference's vertex colours (on the phantom the true "
+      "albedo; `tables/color.csv`, averages over the patients; docs/color.md): CIEDE2000 at each "
+      "model point's nearest reference vertex (mean, p95) and across the seams between the "
+      "views, as the Kinect gave them (raw) and after the previous framework's colour transfer "
+      "to the HD photos' statistics (thesis eq. 3.1) and the fill of the points no view coloured.",
+      t);
+}
+
 void Writer::failed_cells() {
   CsvTable f;
   f.header = {"patient", "scenario", "method", "status", "message"};
@@ -1208,6 +1227,7 @@ ReportOutcome write_report(const ReportOptions& options) {
   w.extra_tables();
   w.surface();
   w.clinical();
+  w.color();
   w.convergence();
   w.outcome.headline = render_markdown({Block{Block::Table, 0, "", head}});
   w.outcome.markdown = w.out / "report.md";

@@ -77,26 +77,21 @@ std::vector<std::string> make_columns() {
   // Schema 6: the clinical measures on that surface against ground_truth/breasts.yaml
   // (docs/clinical.md): volumes and their errors, nipples, asymmetry, distances, the folds; the
   // reference scan's own volume and nipple errors; each breast's treatment.
-  for (const char* col : {"breast_volume_left_ml",
-                          "breast_volume_right_ml",
-                          "breast_volume_error_left_ml",
-                          "breast_volume_error_right_ml",
-                          "breast_volume_error_left_pct",
-                          "breast_volume_error_right_pct",
-                          "nipple_error_left_mm",
-                          "nipple_error_right_mm",
-                          "volume_asymmetry_error_pp",
-                          "inter_nipple_error_mm",
-                          "notch_nipple_error_left_mm",
-                          "notch_nipple_error_right_mm",
-                          "fold_difference_error_mm",
-                          "treatment_left",
-                          "treatment_right",
-                          "reference_breast_volume_error_left_pct",
-                          "reference_breast_volume_error_right_pct",
-                          "reference_nipple_error_left_mm",
-                          "reference_nipple_error_right_mm",
-                          "time_clinical_ms"})
+  for (const char* col :
+       {"breast_volume_left_ml", "breast_volume_right_ml", "breast_volume_error_left_ml",
+        "breast_volume_error_right_ml", "breast_volume_error_left_pct",
+        "breast_volume_error_right_pct", "nipple_error_left_mm", "nipple_error_right_mm",
+        "volume_asymmetry_error_pp", "inter_nipple_error_mm", "notch_nipple_error_left_mm",
+        "notch_nipple_error_right_mm", "fold_difference_error_mm", "treatment_left",
+        "treatment_right", "reference_breast_volume_error_left_pct",
+        "reference_breast_volume_error_right_pct", "reference_nipple_error_left_mm",
+        "reference_nipple_error_right_mm", "time_clinical_ms",
+        // and, for a scenario with `color_transfer: true` and a reference
+        // with vertex colours, the colours' CIEDE2000 to it before and after
+        // the transfer, and at the seams (docs/color.md).
+        "color_de00_raw_mean", "color_de00_raw_p95", "color_de00_mean", "color_de00_p95",
+        "color_seam_raw_de00", "color_seam_de00", "color_uncolored_pct", "color_points",
+        "time_color_ms"})
     c.push_back(col);
   return c;
 }

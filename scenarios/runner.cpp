@@ -31,6 +31,7 @@
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/clinical.hpp"
+#include "pipeline/model/color_correction.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "pipeline/model/segmentation_eval.hpp"
 #include "pipeline/model/stage_options.hpp"
@@ -227,6 +228,33 @@ std::string set_mesh(ResultRow& row, const model::Reconstruction& r,
     return std::string("no clinical measures: ") + e.what();
   }
   row.set("time_clinical_ms", ms_since(t0));
+  return "";
+}
+
+// The model's colours (scenario `color_transfer: true`; docs/color.md): scored against the
+// reference's vertex colours as the Kinect gave them, corrected with the HD photos (r.model's
+// colours change: the mesh and the saved model take the corrected ones), scored again. A patient
+// without HD photos or coloured reference leaves the columns empty and says why in the notes.
+std::string set_color(ResultRow& row, const io::Patient& patient, model::Reconstruction& r,
+                      const model::ReferenceScan& reference, const model::FrontalShare* share) {
+  const auto t0 = Clock::now();
+  try {
+    const model::ColorScore raw = model::score_colors(reference, r, share);
+    const model::ColorCorrection fix = model::correct_model_colors(patient, r);
+    const model::ColorScore after = model::score_colors(reference, r, share);
+    row.set("color_de00_raw_mean", raw.mean_de00);
+    row.set("color_de00_raw_p95", raw.p95_de00);
+    row.set("color_seam_raw_de00", raw.seam_de00);
+    row.set("color_uncolored_pct", raw.uncolored_pct);
+    row.set("color_de00_mean", after.mean_de00);
+    row.set("color_de00_p95", after.p95_de00);
+    row.set("color_seam_de00", after.seam_de00);
+    row.set("color_points", std::to_string(after.points));
+    (void)fix;
+  } catch (const std::exception& e) {
+    return std::string("no colour transfer: ") + e.what();
+  }
+  row.set("time_color_ms", ms_since(t0));
   return "";
 }
 
@@ -662,7 +690,7 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
     try {
       if (views.status != "ok") throw std::runtime_error(views.message);
       const auto method = reg::make_method(c_.methods[m], method_configs_[m]);
-      const model::Reconstruction r =
+      model::Reconstruction r =
           model::register_and_merge(p, views, *method, o_.config.stages, start ? &*start : nullptr);
       row.set("frame_left", std::to_string(r.views[0].depth_frame_id));
       row.set("frame_frontal", std::to_string(r.views[1].depth_frame_id));
@@ -684,6 +712,10 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
         }
       }
       row.set("time_evaluation_ms", ms_since(t_eval) + std::exchange(share_ms, 0.0));
+      std::string color_note;
+      if (sc.color_transfer && r.model.size() > 0 && ctx->reference)
+        color_note = set_color(row, *ctx->patient, r, *ctx->reference,
+                               frontal_share ? &*frontal_share : nullptr);
       std::string mesh_note;
       if (c_.mesh && r.model.size() > 0)
         mesh_note = set_mesh(row, r, ctx->reference ? &*ctx->reference : nullptr,
@@ -712,6 +744,7 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
       std::string notes = ctx->pose_note;
       if (!views.notes.empty()) notes += (notes.empty() ? "" : "; ") + views.notes;
       if (!mesh_note.empty()) notes += (notes.empty() ? "" : "; ") + mesh_note;
+      if (!color_note.empty()) notes += (notes.empty() ? "" : "; ") + color_note;
       if (!notes.empty()) row.set("notes", one_line(notes));
     } catch (const std::exception& e) {
       row.set("status", std::string("failed"));

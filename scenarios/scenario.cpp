@@ -42,8 +42,8 @@ CloudSteps steps(const YAML::Node& root, const std::string& key, const fs::path&
 Scenario load_scenario(const fs::path& file) {
   const YAML::Node root = io::load_yaml_file(file);
   if (!root.IsMap()) throw io::DatasetError(file, "a scenario must be a YAML map");
-  io::reject_unknown_keys(root, {"name", "description", "poses", "segmentation", "wpc", "rpc"},
-                          file);
+  io::reject_unknown_keys(
+      root, {"name", "description", "poses", "segmentation", "wpc", "rpc", "color_transfer"}, file);
   Scenario s;
   s.name = io::as_string(io::require_key(root, "name", file), "name", file);
   if (root["description"]) s.description = io::as_string(root["description"], "description", file);
@@ -51,6 +51,11 @@ Scenario load_scenario(const fs::path& file) {
   s.segmentation = source_of(root, "segmentation", file);
   s.wpc = steps(root, "wpc", file);
   s.rpc = steps(root, "rpc", file);
+  if (const YAML::Node c = root["color_transfer"]) {
+    if (!c.IsScalar() || (c.Scalar() != "true" && c.Scalar() != "false"))
+      throw io::DatasetError(file, "color_transfer: must be true or false");
+    s.color_transfer = c.Scalar() == "true";
+  }
   return s;
 }
 

@@ -36,6 +36,7 @@ PatientPaths::PatientPaths(std::filesystem::path patient_root)
       frames_csv(root / "ground_truth" / "frames.csv"),
       landmarks_yaml(root / "ground_truth" / "landmarks.yaml"),
       breasts_yaml(root / "ground_truth" / "breasts.yaml"),
+      hd_dir(root / "ground_truth" / "hd"),
       labels_dir(root / "ground_truth" / "labels") {}
 
 DatasetInfo read_dataset_info(const std::filesystem::path& dataset_dir) {

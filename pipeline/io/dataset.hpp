@@ -46,9 +46,15 @@ struct PatientPaths {
   std::filesystem::path frames_csv;
   std::filesystem::path landmarks_yaml;  // optional (landmarks.hpp)
   std::filesystem::path breasts_yaml;    // optional, synthetic (docs/clinical.md)
+  std::filesystem::path hd_dir;          // optional: HD photos of the picks (docs/color.md)
   std::filesystem::path labels_dir;
 
   std::filesystem::path mask(const std::string& name) const { return masks_dir / (name + ".png"); }
+  // The HD photo of a view (left, frontal, right) and its body mask.
+  std::filesystem::path hd_photo(const std::string& view) const { return hd_dir / (view + ".png"); }
+  std::filesystem::path hd_mask(const std::string& view) const {
+    return hd_dir / (view + "_mask.png");
+  }
   std::filesystem::path label(const std::string& id_text) const {
     return labels_dir / (id_text + ".png");
   }

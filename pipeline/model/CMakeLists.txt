@@ -1,5 +1,5 @@
 # The model stage and the per-patient reconstruction that strings the stages together.
-add_library(tb_model annotate.cpp clinical.cpp reconstruct.cpp reference_eval.cpp segmentation_eval.cpp stage_options.cpp)
+add_library(tb_model annotate.cpp clinical.cpp color_correction.cpp reconstruct.cpp reference_eval.cpp segmentation_eval.cpp stage_options.cpp)
 add_library(torsobench::model ALIAS tb_model)
 target_include_directories(tb_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tb_model PUBLIC torsobench::surface torsobench::registration torsobench::cloud torsobench::segmentation

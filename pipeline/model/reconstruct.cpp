@@ -295,12 +295,14 @@ Reconstruction register_and_merge(const io::Patient& patient, Reconstruction r,
   // 5. The model: wPC_F, and each lateral wPC transformed and cut at the frontal cloud's mean x.
   t = Clock::now();
   r.model = r.views[1].wpc;
+  r.model_view_points = {r.model.points.size(), 0, 0};
   const double x_cut = seg::mean_x(r.views[1].wpc.points);
   for (const LateralResult* lr : {&r.left, &r.right}) {
     const cloud::ViewCloud& w = lr == &r.left ? r.views[0].wpc : r.views[2].wpc;
     const cloud::ViewCloud moved = reg::transformed(w, lr->registration.T_frontal_lateral);
     const cloud::ViewCloud cut = cloud::select(moved, seg::vertical_cut(moved.points, x_cut));
     r.model.points.insert(r.model.points.end(), cut.points.begin(), cut.points.end());
+    r.model_view_points[lr == &r.left ? 1 : 2] = cut.points.size();
     if (!r.model.rgb.empty() && cut.rgb.size() == cut.points.size()) {
       r.model.rgb.insert(r.model.rgb.end(), cut.rgb.begin(), cut.rgb.end());
     } else {

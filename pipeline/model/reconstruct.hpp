@@ -58,6 +58,8 @@ struct Reconstruction {
   std::array<View, 3> views;  // io::kViews order: L, F, R
   LateralResult left, right;
   cloud::ViewCloud model;  // in the frontal depth camera frame
+  // The model's points by view, in its order: wPC_F's, then the left cut's, then the right's.
+  std::array<std::size_t, 3> model_view_points{};  // frontal, left, right
   double time_poses_ms = 0, time_segmentation_ms = 0, time_clouds_ms = 0, time_registration_ms = 0,
          time_model_ms = 0;
 };

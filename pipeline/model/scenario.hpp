@@ -23,6 +23,9 @@ struct Scenario {
   Source poses = Source::Automatic;
   Source segmentation = Source::Automatic;
   CloudSteps wpc, rpc;
+  // The model's colours corrected with the HD photos (docs/color.md): the previous framework's
+  // colour transfer, eq. 3.1, and the closest-point fill of the points no view coloured.
+  bool color_transfer = false;
 };
 
 }  // namespace tb::model

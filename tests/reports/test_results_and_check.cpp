@@ -119,7 +119,7 @@ TEST(Results, AVersion1FileReadsWithTheAppendedColumnsEmpty) {
   // Schema 6 appended after version 5's last column.
   EXPECT_EQ(c[kResultsSchemaV5Columns - 1], "time_mesh_ms");
   EXPECT_EQ(c[kResultsSchemaV5Columns], "breast_volume_left_ml");
-  EXPECT_EQ(c.back(), "time_clinical_ms");
+  EXPECT_EQ(c.back(), "time_color_ms");
   std::string header, row;
   for (std::size_t i = 0; i < kResultsSchemaV1Columns; ++i) {
     header += (i ? "," : "") + c[i];

@@ -440,6 +440,52 @@ TEST_F(SweepFile, MeshTrueMeshesEveryModelAndMeasuresTheMesh) {
   EXPECT_TRUE(fs::exists(dir / "out" / "tables" / "clinical.csv"));
 }
 
+TEST_F(SweepFile, AColorTransferScenarioCorrectsTheModelsColoursWithTheHdPhotos) {
+  // `color_transfer: true` in a scenario (docs/color.md): the model's colours scored against the
+  // reference's (the phantom's albedo) before and after eq. 3.1's transfer to the HD photos'
+  // statistics. The generator's photos are the albedo under even light, so the transfer must
+  // bring the colours closer on average and at the seams; the hash moves only when it is on; a
+  // missing photo leaves the columns empty and names the file in the notes.
+  one_patient_dataset(dir / "color", "COLOR", 60, 7);
+  std::ifstream in(dir / "S1.yaml");
+  const std::string s1((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  write_text(dir / "S1C.yaml", s1 + "color_transfer: true\n");
+  const std::string base = "name: t\npatients: all\nmethods: [M3]\n";
+  write_text(file, base + "scenarios: [S1]\n");
+  const std::string off = scenarios::load_sweep(file).config_hash();
+  write_text(dir / "S1F.yaml", s1 + "color_transfer: false\n");
+  write_text(file, base + "scenarios: [S1F]\n");
+  EXPECT_EQ(scenarios::load_sweep(file).config_hash(), off);
+  write_text(dir / "S1X.yaml", s1 + "color_transfer: yes please\n");
+  write_text(file, base + "scenarios: [S1X]\n");
+  EXPECT_NE(
+      error_of([&] { scenarios::load_sweep(file); }).find("color_transfer: must be true or false"),
+      std::string::npos);
+  write_text(file, base + "scenarios: [S1C]\n");
+  sweep::SweepOptions o;
+  o.dataset = dir / "color";
+  o.out = dir / "out";
+  o.config = scenarios::load_sweep(file);
+  EXPECT_NE(o.config.config_hash(), off);
+  o.save_models = false;
+  EXPECT_EQ(sweep::run_sweep(o).failed, 0);
+  auto rows = reports::read_results(dir / "out" / "results.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  const auto& r = rows[0];
+  ASSERT_EQ(r.text("status"), "ok") << r.text("message");
+  ASSERT_TRUE(r.number("color_de00_raw_mean") && r.number("color_de00_mean")) << r.text("notes");
+  EXPECT_LT(*r.number("color_de00_mean"), *r.number("color_de00_raw_mean"));
+  EXPECT_LT(*r.number("color_seam_de00"), *r.number("color_seam_raw_de00"));
+  EXPECT_GT(*r.number("color_points"), 10000.0);
+  fs::remove(dir / "color" / "COLOR" / "ground_truth" / "hd" / "frontal.png");
+  o.out = dir / "out2";
+  EXPECT_EQ(sweep::run_sweep(o).failed, 0);
+  rows = reports::read_results(dir / "out2" / "results.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_FALSE(rows[0].number("color_de00_mean"));
+  EXPECT_NE(rows[0].text("notes").find("frontal.png"), std::string::npos) << rows[0].text("notes");
+}
+
 TEST_F(SweepFile, AnUnknownMethodOrParameterFailsBeforeAnyWork) {
   // A dataset of one patient that is never opened: the configuration fails first.
   io::DatasetInfo info;

@@ -1,0 +1,133 @@
+#include "pipeline/model/color_correction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <stdexcept>
+
+#include "eval/color.hpp"
+#include "eval/nearest.hpp"
+#include "pipeline/cloud/color_transfer.hpp"
+#include "pipeline/io/errors.hpp"
+#include "pipeline/io/images.hpp"
+
+namespace tb::model {
+namespace {
+
+bool colored(const cloud::Rgb8& c) { return c[0] != 0 || c[1] != 0 || c[2] != 0; }
+
+// The HD photo's colours under its mask.
+std::vector<cloud::Rgb8> photo_body(const io::PatientPaths& paths, const std::string& view) {
+  const cv::Mat photo = io::read_color_image(paths.hd_photo(view));
+  const cv::Mat mask = io::read_mask_png(paths.hd_mask(view));
+  if (mask.size() != photo.size())
+    throw io::DatasetError(paths.hd_mask(view), "is not the size of " + view + ".png");
+  std::vector<cloud::Rgb8> out;
+  for (int y = 0; y < photo.rows; ++y)
+    for (int x = 0; x < photo.cols; ++x)
+      if (mask.at<std::uint8_t>(y, x)) {
+        const cv::Vec3b& p = photo.at<cv::Vec3b>(y, x);
+        out.push_back({p[2], p[1], p[0]});
+      }
+  if (out.empty()) throw io::DatasetError(paths.hd_mask(view), "holds no body pixel");
+  return out;
+}
+
+}  // namespace
+
+ColorCorrection correct_model_colors(const io::Patient& patient, Reconstruction& r) {
+  std::vector<cloud::Rgb8>& rgb = r.model.rgb;
+  if (rgb.size() != r.model.points.size())
+    throw std::invalid_argument("color transfer: the model has no colours");
+  const std::array<const char*, 3> views = {"frontal", "left", "right"};
+  std::size_t begin = 0;
+  for (std::size_t v = 0; v < 3; ++v) {
+    const std::size_t end = std::min(rgb.size(), begin + r.model_view_points[v]);
+    std::vector<cloud::Rgb8> seen;
+    for (std::size_t i = begin; i < end; ++i)
+      if (colored(rgb[i])) seen.push_back(rgb[i]);
+    if (!seen.empty()) {
+      const cloud::ColorStats source = cloud::color_stats(seen);
+      const cloud::ColorStats target = cloud::color_stats(photo_body(patient.paths(), views[v]));
+      cloud::transfer_colors(seen, source, target);
+      std::size_t k = 0;
+      for (std::size_t i = begin; i < end; ++i)
+        if (colored(rgb[i])) rgb[i] = seen[k++];
+    }
+    begin = end;
+  }
+  // The points no view coloured: their nearest coloured neighbour's colour.
+  std::vector<Eigen::Vector3f> with;
+  std::vector<cloud::Rgb8> with_rgb;
+  for (std::size_t i = 0; i < rgb.size(); ++i)
+    if (colored(rgb[i])) {
+      with.push_back(r.model.points[i]);
+      with_rgb.push_back(rgb[i]);
+    }
+  ColorCorrection out;
+  if (with.empty() || with.size() == rgb.size()) return out;
+  const eval::NearestNeighbors nn(with);
+  for (std::size_t i = 0; i < rgb.size(); ++i) {
+    if (colored(rgb[i])) continue;
+    float d2 = 0.0f;
+    rgb[i] = with_rgb[nn.nearest(r.model.points[i], d2)];
+    ++out.filled;
+  }
+  return out;
+}
+
+ColorScore score_colors(const ReferenceScan& reference, const Reconstruction& r,
+                        const FrontalShare* share) {
+  const io::Mesh& ref = reference.mesh;
+  if (ref.colors.size() != ref.vertices.size())
+    throw std::invalid_argument("color score: the reference has no vertex colours");
+  const std::vector<cloud::Rgb8>& rgb = r.model.rgb;
+  if (rgb.size() != r.model.points.size() || rgb.empty())
+    throw std::invalid_argument("color score: the model has no colours");
+  const std::vector<Eigen::Vector3f> placed =
+      place_in_reference(reference, r.model.points, r.views[1].depth_frame_id, share);
+  const eval::NearestNeighbors nn(ref.vertices);
+  ColorScore s;
+  std::vector<double> de;
+  std::size_t uncolored = 0;
+  for (std::size_t i = 0; i < placed.size(); ++i) {
+    if (!colored(rgb[i])) {
+      ++uncolored;
+      continue;
+    }
+    float d2 = 0.0f;
+    const std::size_t k = nn.nearest(placed[i], d2);
+    if (d2 > 25.0f) continue;  // not on the reference (arms, head, the room)
+    de.push_back(eval::ciede2000(eval::srgb_to_lab(rgb[i]), eval::srgb_to_lab(ref.colors[k])));
+  }
+  s.uncolored_pct = 100.0 * static_cast<double>(uncolored) / static_cast<double>(placed.size());
+  s.points = de.size();
+  if (!de.empty()) {
+    double sum = 0.0;
+    for (const double d : de) sum += d;
+    s.mean_de00 = sum / static_cast<double>(de.size());
+    const auto at = de.begin() + static_cast<long>(0.95 * static_cast<double>(de.size() - 1));
+    std::nth_element(de.begin(), at, de.end());
+    s.p95_de00 = *at;
+  }
+  // The seams: each lateral point against the nearest frontal point within 3 mm.
+  const std::size_t nf = std::min(r.model_view_points[0], placed.size());
+  if (nf > 0 && nf < placed.size()) {
+    const std::vector<Eigen::Vector3f> frontal(r.model.points.begin(),
+                                               r.model.points.begin() + static_cast<long>(nf));
+    const eval::NearestNeighbors fn(frontal);
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t i = nf; i < placed.size(); ++i) {
+      float d2 = 0.0f;
+      const std::size_t k = fn.nearest_within(r.model.points[i], 9.0f, d2);
+      if (k == eval::NearestNeighbors::npos || !colored(rgb[i]) || !colored(rgb[k])) continue;
+      sum += eval::ciede2000(eval::srgb_to_lab(rgb[i]), eval::srgb_to_lab(rgb[k]));
+      ++n;
+    }
+    if (n > 0) s.seam_de00 = sum / static_cast<double>(n);
+  }
+  return s;
+}
+
+}  // namespace tb::model

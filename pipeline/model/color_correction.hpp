@@ -1,0 +1,39 @@
+#pragma once
+
+// The model's colours against the HD photos (issue #21, docs/color.md): the previous
+// framework's colour transfer (thesis eq. 3.1, pipeline/cloud/color_transfer.hpp) per view, from
+// the Kinect colours of that view's points to the statistics of its HD photo's body, then the
+// points no view coloured (black) take their nearest coloured neighbour's colour; and the score,
+// CIEDE2000 against the reference's vertex colours (on the phantom the true albedo).
+
+#include <array>
+#include <cstdint>
+
+#include "pipeline/io/patient.hpp"
+#include "pipeline/model/reconstruct.hpp"
+#include "pipeline/model/reference_eval.hpp"
+
+namespace tb::model {
+
+struct ColorCorrection {
+  std::size_t filled = 0;  // points no view coloured, given their neighbour's colour
+};
+
+// Corrects r.model.rgb in place. Throws io::DatasetError naming the file when a view's HD photo
+// or mask (ground_truth/hd/) is missing or unreadable, or a mask holds no body;
+// std::invalid_argument when the model has no colours.
+ColorCorrection correct_model_colors(const io::Patient& patient, Reconstruction& r);
+
+struct ColorScore {
+  double mean_de00 = 0.0, p95_de00 = 0.0;  // model point vs the nearest reference vertex
+  double seam_de00 = 0.0;      // a lateral point vs the nearest frontal one within 3 mm (mean)
+  std::size_t points = 0;      // coloured model points within 5 mm of the reference
+  double uncolored_pct = 0.0;  // model points without a colour (black)
+};
+
+// The score of a model's colours (r.model placed as compare_with_reference places it). Throws
+// std::invalid_argument when the reference has no vertex colours or the model no colours.
+ColorScore score_colors(const ReferenceScan& reference, const Reconstruction& r,
+                        const FrontalShare* share);
+
+}  // namespace tb::model
