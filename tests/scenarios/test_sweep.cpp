@@ -53,6 +53,15 @@ void one_patient_dataset(const fs::path& d, const std::string& id, int frames, s
 struct SweepFile : ::testing::Test {
   tb::testing::TempDir dir;
   fs::path file = dir / "t.yaml";
+  // The sweep file on `dataset` into `out`, without models.
+  sweep::SweepOptions options_on(const fs::path& dataset, const fs::path& out) const {
+    sweep::SweepOptions o;
+    o.dataset = dataset;
+    o.out = out;
+    o.config = scenarios::load_sweep(file);
+    o.save_models = false;
+    return o;
+  }
   void SetUp() override {
     for (const char* s : {"S1", "S2"}) {
       fs::copy_file(scenarios::default_scenario_dir() / (std::string(s) + ".yaml"),
@@ -399,12 +408,8 @@ TEST_F(SweepFile, MeshTrueMeshesEveryModelAndMeasuresTheMesh) {
   EXPECT_NE(error_of([&] { scenarios::load_sweep(file); }).find("mesh: must be true or false"),
             std::string::npos);
   write_text(file, base + "mesh: true\n");
-  sweep::SweepOptions o;
-  o.dataset = dir / "mesh";
-  o.out = dir / "out";
-  o.config = scenarios::load_sweep(file);
+  const sweep::SweepOptions o = options_on(dir / "mesh", dir / "out");
   EXPECT_NE(o.config.config_hash(), off);
-  o.save_models = false;
   EXPECT_EQ(sweep::run_sweep(o).failed, 0);
   const auto rows = reports::read_results(dir / "out" / "results.csv");
   ASSERT_EQ(rows.size(), 1u);
@@ -462,12 +467,8 @@ TEST_F(SweepFile, AColorTransferScenarioCorrectsTheModelsColoursWithTheHdPhotos)
       error_of([&] { scenarios::load_sweep(file); }).find("color_transfer: must be true or false"),
       std::string::npos);
   write_text(file, base + "scenarios: [S1C]\n");
-  sweep::SweepOptions o;
-  o.dataset = dir / "color";
-  o.out = dir / "out";
-  o.config = scenarios::load_sweep(file);
+  sweep::SweepOptions o = options_on(dir / "color", dir / "out");
   EXPECT_NE(o.config.config_hash(), off);
-  o.save_models = false;
   EXPECT_EQ(sweep::run_sweep(o).failed, 0);
   auto rows = reports::read_results(dir / "out" / "results.csv");
   ASSERT_EQ(rows.size(), 1u);
