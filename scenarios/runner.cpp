@@ -240,7 +240,7 @@ std::string set_color(ResultRow& row, const io::Patient& patient, model::Reconst
   const auto t0 = Clock::now();
   try {
     const model::ColorScore raw = model::score_colors(reference, r, share);
-    const model::ColorCorrection fix = model::correct_model_colors(patient, r);
+    model::correct_model_colors(patient, r);
     const model::ColorScore after = model::score_colors(reference, r, share);
     row.set("color_de00_raw_mean", raw.mean_de00);
     row.set("color_de00_raw_p95", raw.p95_de00);
@@ -250,7 +250,6 @@ std::string set_color(ResultRow& row, const io::Patient& patient, model::Reconst
     row.set("color_de00_p95", after.p95_de00);
     row.set("color_seam_de00", after.seam_de00);
     row.set("color_points", std::to_string(after.points));
-    (void)fix;
   } catch (const std::exception& e) {
     return std::string("no colour transfer: ") + e.what();
   }
