@@ -1,26 +1,27 @@
 #pragma once
 
 // A breast's volume and nipple on a surface (issue #21's clinical measures): the volume between
-// the surface and a chest wall fitted under the breast, the way breast volumetry on 3D scans does
-// it (the wall interpolated from the chest around the breast). Design: docs/clinical.md.
+// the surface and a chest wall interpolated under the breast from the chest beside it, the way
+// breast volumetry on 3D scans does it. Design and measurements: docs/clinical.md.
 //
-// 1. The breast's base is a closed curve on the surface (`footprint`, e.g. along the
-//    infra-mammary fold and the breast's edge). The surface is taken in cylindrical coordinates
-//    about a vertical axis (along `up`) behind the base: the axis of the circle that best fits,
-//    seen from above, the chest in a ring `ring_mm` wide just outside the base. A torso's
-//    cross-section curves away towards the side; about that axis the chest is nearly a constant
-//    radius, which a low-order polynomial follows where a height field over the base plane
-//    cannot.
-// 2. The chest wall is the radius r(t, y) as a polynomial of degree `wall_degree` in the arc
-//    length t (at the circle's radius) and the height y, fitted (least squares, trimmed) to the
-//    surface's vertices in the ring.
-// 3. The surface is rasterised over the base on a `grid_mm` grid in (t, y), each cell taking the
+// 1. The breast's base is a closed curve on the surface (`footprint`: where the breast meets the
+//    chest). The surface is taken in cylindrical coordinates (t, y, r) about a vertical axis
+//    (along `up`): the axis of the circle that best fits, seen from above, this base and the
+//    `exclude`d ones (the other breast's), which span the chest from side to side. A torso's
+//    cross-section curves away towards the side, which a height field over the base's plane
+//    cannot follow.
+// 2. The ring: the surface within `ring_mm` of the base, within its heights, not on or under any
+//    base (a lower pole hangs over the chest below its fold).
+// 3. The wall per 1 mm row: a cubic r(t) through the ring and the base (moved by the surface's
+//    median offset from it), trimmed, the ring's points that leave the cone |dr| <= 3 mm +
+//    0.7 |dt| from the base's edge dropped (an arm beside the breast); where a row lacks the
+//    chest on both sides, a polynomial r(t, y) of degree `wall_degree` over the whole ring.
+// 4. The surface is rasterised over the base on a `grid_mm` grid in (t, y), each cell taking the
 //    outermost triangle along its ray from the axis; the volume is the integral of
 //    (r² − r_wall²) / 2 dθ dy where the surface stands out of the wall.
-// 4. The nipple is the areola's small bump: the cell standing out most above the height field
-//    smoothed at `nipple_scale_mm`, among the cells standing out at least half the apex's
-//    height. The apex (the cell standing out most from the wall) is reported too: on a ptotic
-//    breast it is the lower pole, not the nipple.
+// 5. The nipple is the sharpest peak (a quadric's weaker curvature within `nipple_scale_mm`)
+//    among the points standing at least 3/4 of the apex's height out of the wall. The apex (the
+//    cell standing out most) is reported too: on a ptotic breast it is the lower pole.
 //
 // A cell of the base that no triangle covers (a hole) is left out of the volume and counted in
 // `covered_pct`.
