@@ -494,6 +494,47 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
         ++fitted;
       }
     }
+    // A row without the chest on both sides (an arm against the breast, the base's top and
+    // bottom) takes its nearest fitted rows' shape, interpolated between them, moved to pass
+    // through its own base edges.
+    const std::vector<std::optional<Eigen::Vector4d>> fitted_rows = slice;
+    const auto at = [](const Eigen::Vector4d& c, double t) {
+      const double u = t / 100.0;
+      return c[0] + u * (c[1] + u * (c[2] + u * c[3]));
+    };
+    for (int r = 0; r < rows; ++r) {
+      const auto k = static_cast<std::size_t>(r);
+      if (fitted_rows[k]) continue;
+      int below = r - 1, above = r + 1;
+      while (below >= 0 && !fitted_rows[static_cast<std::size_t>(below)]) --below;
+      while (above < rows && !fitted_rows[static_cast<std::size_t>(above)]) ++above;
+      if (below < 0 && above >= rows) break;  // no row fitted: the polynomial everywhere
+      Eigen::Vector4d c;
+      if (below < 0) {
+        c = *fitted_rows[static_cast<std::size_t>(above)];
+      } else if (above >= rows) {
+        c = *fitted_rows[static_cast<std::size_t>(below)];
+      } else {
+        const double w = static_cast<double>(r - below) / static_cast<double>(above - below);
+        c = (1.0 - w) * *fitted_rows[static_cast<std::size_t>(below)] +
+            w * *fitted_rows[static_cast<std::size_t>(above)];
+      }
+      const auto& bpts = base_rows[k];
+      if (!bpts.empty()) {
+        const Eigen::Vector3d* lo_e = &bpts[0];
+        const Eigen::Vector3d* hi_e = &bpts[0];
+        for (const auto& q : bpts) {
+          if (q.x() < lo_e->x()) lo_e = &q;
+          if (q.x() > hi_e->x()) hi_e = &q;
+        }
+        const double e0 = lo_e->z() - at(c, lo_e->x()), e1 = hi_e->z() - at(c, hi_e->x());
+        const double span = hi_e->x() - lo_e->x();
+        const double slope = span > 1.0 ? (e1 - e0) / span : 0.0;  // per mm of t
+        c[0] += e0 - slope * lo_e->x();
+        c[1] += 100.0 * slope;
+      }
+      slice[k] = c;
+    }
   }
   const auto wall = [&](double t, double y) {
     const int r = row_of(y);

@@ -14,8 +14,9 @@
 //    base (a lower pole hangs over the chest below its fold).
 // 3. The wall per 1 mm row: a cubic r(t) through the ring and the base (moved by the surface's
 //    median offset from it), trimmed, the ring's points that leave the cone |dr| <= 3 mm +
-//    0.7 |dt| from the base's edge dropped (an arm beside the breast); where a row lacks the
-//    chest on both sides, a polynomial r(t, y) of degree `wall_degree` over the whole ring.
+//    0.7 |dt| from the base's edge dropped (an arm beside the breast); a row that lacks the
+//    chest on both sides takes its nearest fitted rows' cubics, moved through its own base
+//    edges (no row fitted: a polynomial r(t, y) of degree `wall_degree` over the whole ring).
 // 4. The surface is rasterised over the base on a `grid_mm` grid in (t, y), each cell taking the
 //    outermost triangle along its ray from the axis; the volume is the integral of
 //    (r² − r_wall²) / 2 dθ dy where the surface stands out of the wall.
