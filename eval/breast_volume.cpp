@@ -8,8 +8,8 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
-#include <tuple>
-#include <unordered_map>
+
+#include "eval/nearest.hpp"
 
 namespace tb::eval {
 namespace {
@@ -164,30 +164,32 @@ Cylinder fit_cylinder(const std::vector<Eigen::Vector3f>& vertices,
   return cyl;
 }
 
-// The wall r(t, y) as one polynomial over the ring and the base, trimmed.
-Eigen::VectorXd fit_polynomial(const std::vector<Eigen::Vector3d>& ring,
-                               const std::vector<Eigen::Vector3d>& base,
-                               const BreastVolumeOptions& o) {
-  const int terms = (o.wall_degree + 1) * (o.wall_degree + 2) / 2;
-  std::vector<char> keep(ring.size(), 1);
-  Eigen::VectorXd w = Eigen::VectorXd::Zero(terms);
-  const auto residual = [&](const Eigen::Vector3d& q) {
-    return std::abs(q.z() - basis(q.x(), q.y(), o.wall_degree).dot(w));
-  };
+// Least squares of r on `basis` (N terms; Eigen::Dynamic: `terms`) over the ring points `keep`
+// marks and the base, which weighs `base_weight` times the kept ring, trimmed `trim_rounds`
+// times at trim_limit; `keep` ends as the ring points kept.
+template <int N, typename Basis>
+Eigen::Matrix<double, N, 1> trimmed_fit(const std::vector<Eigen::Vector3d>& ring,
+                                        const std::vector<Eigen::Vector3d>& base,
+                                        const Basis& basis, int terms, const BreastVolumeOptions& o,
+                                        std::vector<char>& keep) {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Mat = Eigen::Matrix<double, N, N>;
+  Vec w = Vec::Zero(terms);
+  const auto residual = [&](const Eigen::Vector3d& q) { return std::abs(q.z() - basis(q).dot(w)); };
   for (int round = 0; round <= o.trim_rounds; ++round) {
-    Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(terms, terms);
-    Eigen::VectorXd atb = Eigen::VectorXd::Zero(terms);
+    Mat ata = Mat::Zero(terms, terms);
+    Vec atb = Vec::Zero(terms);
     std::size_t kept = 0;
     for (std::size_t k = 0; k < ring.size(); ++k) {
       if (!keep[k]) continue;
-      const Eigen::VectorXd b = basis(ring[k].x(), ring[k].y(), o.wall_degree);
+      const Vec b = basis(ring[k]);
       ata += b * b.transpose();
       atb += b * ring[k].z();
       ++kept;
     }
     const double wb = o.base_weight * static_cast<double>(kept) / static_cast<double>(base.size());
     for (const auto& q : base) {
-      const Eigen::VectorXd b = basis(q.x(), q.y(), o.wall_degree);
+      const Vec b = basis(q);
       ata += wb * b * b.transpose();
       atb += wb * b * q.z();
     }
@@ -200,6 +202,16 @@ Eigen::VectorXd fit_polynomial(const std::vector<Eigen::Vector3d>& ring,
       if (keep[k] && residual(ring[k]) > limit) keep[k] = 0;
   }
   return w;
+}
+
+// The wall r(t, y) as one polynomial over the ring and the base, trimmed.
+Eigen::VectorXd fit_polynomial(const std::vector<Eigen::Vector3d>& ring,
+                               const std::vector<Eigen::Vector3d>& base,
+                               const BreastVolumeOptions& o) {
+  std::vector<char> keep(ring.size(), 1);
+  return trimmed_fit<Eigen::Dynamic>(
+      ring, base, [&](const Eigen::Vector3d& q) { return basis(q.x(), q.y(), o.wall_degree); },
+      (o.wall_degree + 1) * (o.wall_degree + 2) / 2, o, keep);
 }
 
 // One row's wall r(t) = a + b t + c t² + d t³ (+ e (y - row), the band's slope), or nothing
@@ -236,32 +248,7 @@ std::optional<Eigen::Vector4d> fit_row(const std::vector<Eigen::Vector3d>& ring,
     b << 1.0, t, t * t, t * t * t, (q.y() - row_y) / 100.0;
     return b;
   };
-  Vec5 cf = Vec5::Zero();
-  for (int round = 0; round <= o.trim_rounds; ++round) {
-    Eigen::Matrix<double, 5, 5> ata = Eigen::Matrix<double, 5, 5>::Zero();
-    Vec5 atb = Vec5::Zero();
-    std::size_t kept = 0;
-    for (std::size_t k = 0; k < ring.size(); ++k) {
-      if (!used[k]) continue;
-      const Vec5 b = row_basis(ring[k]);
-      ata += b * b.transpose();
-      atb += b * ring[k].z();
-      ++kept;
-    }
-    const double wb = o.base_weight * static_cast<double>(kept) / static_cast<double>(base.size());
-    for (const auto& q : base) {
-      const Vec5 b = row_basis(q);
-      ata += wb * b * b.transpose();
-      atb += wb * b * q.z();
-    }
-    cf = ata.ldlt().solve(atb);
-    std::vector<double> res;
-    for (std::size_t k = 0; k < ring.size(); ++k)
-      if (used[k]) res.push_back(std::abs(ring[k].z() - row_basis(ring[k]).dot(cf)));
-    const double limit = trim_limit(res);
-    for (std::size_t k = 0; k < ring.size(); ++k)
-      if (used[k] && std::abs(ring[k].z() - row_basis(ring[k]).dot(cf)) > limit) used[k] = 0;
-  }
+  const Vec5 cf = trimmed_fit<5>(ring, base, row_basis, 5, o, used);
   return Eigen::Vector4d(cf.head<4>());
 }
 
@@ -274,30 +261,18 @@ Eigen::Vector3d sharpest_peak(const std::vector<Eigen::Vector3f>& vertices,
                               const std::vector<std::size_t>& near,
                               const std::vector<std::size_t>& candidates, const Cylinder& cyl,
                               double reach, const Eigen::Vector3d& fallback) {
-  std::unordered_map<std::int64_t, std::vector<std::size_t>> buckets;
-  const auto cell = [&](const Eigen::Vector3f& p, int dx, int dy, int dz) {
-    const auto q = [&](float v, int d) {
-      return static_cast<std::int64_t>(std::floor(v / reach)) + d;
-    };
-    return (q(p.x(), dx) * 73856093) ^ (q(p.y(), dy) * 19349663) ^ (q(p.z(), dz) * 83492791);
-  };
-  for (const std::size_t i : near) buckets[cell(vertices[i], 0, 0, 0)].push_back(i);
+  std::vector<Eigen::Vector3f> near_points;
+  for (const std::size_t i : near) near_points.push_back(vertices[i]);
+  if (near_points.empty()) return fallback;
+  const NearestNeighbors index(near_points);
   double sharpest = -std::numeric_limits<double>::infinity();
   Eigen::Vector3d best = fallback;
   std::vector<std::size_t> found;
   for (const std::size_t i : candidates) {
     const Eigen::Vector3d p = vertices[i].cast<double>();
     found.clear();
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = buckets.find(cell(vertices[i], dx, dy, dz));
-          if (it == buckets.end()) continue;
-          for (const std::size_t j : it->second)
-            if ((vertices[j].cast<double>() - p).squaredNorm() <= reach * reach) found.push_back(j);
-        }
-    std::sort(found.begin(), found.end());  // hashed cells can share a bucket
-    found.erase(std::unique(found.begin(), found.end()), found.end());
+    for (const auto& hit : index.within(vertices[i], static_cast<float>(reach)))
+      found.push_back(near[hit.first]);
     if (found.size() < 12) continue;
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     for (const std::size_t j : found) m += vertices[j].cast<double>() - p;
@@ -515,9 +490,9 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
       } else if (above >= rows) {
         c = *fitted_rows[static_cast<std::size_t>(below)];
       } else {
-        const double w = static_cast<double>(r - below) / static_cast<double>(above - below);
-        c = (1.0 - w) * *fitted_rows[static_cast<std::size_t>(below)] +
-            w * *fitted_rows[static_cast<std::size_t>(above)];
+        const double mix = static_cast<double>(r - below) / static_cast<double>(above - below);
+        c = (1.0 - mix) * *fitted_rows[static_cast<std::size_t>(below)] +
+            mix * *fitted_rows[static_cast<std::size_t>(above)];
       }
       const auto& bpts = base_rows[k];
       if (!bpts.empty()) {
