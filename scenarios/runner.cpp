@@ -239,9 +239,12 @@ std::string set_color(ResultRow& row, const io::Patient& patient, model::Reconst
                       const model::ReferenceScan& reference, const model::FrontalShare* share) {
   const auto t0 = Clock::now();
   try {
-    const model::ColorScore raw = model::score_colors(reference, r, share);
+    if (r.model.rgb.size() != r.model.points.size())
+      throw std::invalid_argument("the model has no colours");
+    const model::ColorScorer scorer(reference, r, share);
+    const model::ColorScore raw = scorer.score(r.model.rgb);
     model::correct_model_colors(patient, r);
-    const model::ColorScore after = model::score_colors(reference, r, share);
+    const model::ColorScore after = scorer.score(r.model.rgb);
     row.set("color_de00_raw_mean", raw.mean_de00);
     row.set("color_de00_raw_p95", raw.p95_de00);
     row.set("color_seam_raw_de00", raw.seam_de00);

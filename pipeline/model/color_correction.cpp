@@ -76,31 +76,49 @@ ColorCorrection correct_model_colors(const io::Patient& patient, Reconstruction&
   return out;
 }
 
-ColorScore score_colors(const ReferenceScan& reference, const Reconstruction& r,
-                        const FrontalShare* share) {
+ColorScorer::ColorScorer(const ReferenceScan& reference, const Reconstruction& r,
+                         const FrontalShare* share)
+    : reference_(&reference.mesh) {
   const io::Mesh& ref = reference.mesh;
   if (ref.colors.size() != ref.vertices.size())
     throw std::invalid_argument("color score: the reference has no vertex colours");
-  const std::vector<cloud::Rgb8>& rgb = r.model.rgb;
-  if (rgb.size() != r.model.points.size() || rgb.empty())
-    throw std::invalid_argument("color score: the model has no colours");
   const std::vector<Eigen::Vector3f> placed =
       place_in_reference(reference, r.model.points, r.views[1].depth_frame_id, share);
   const eval::NearestNeighbors nn(ref.vertices);
+  vertex_.resize(placed.size());
+  for (std::size_t i = 0; i < placed.size(); ++i) {
+    float d2 = 0.0f;
+    // Beyond 5 mm the point is not on the reference (arms, head, the room).
+    vertex_[i] = nn.nearest_within(placed[i], 25.0f, d2);
+  }
+  const std::size_t nf = std::min(r.model_view_points[0], r.model.points.size());
+  if (nf == 0 || nf == r.model.points.size()) return;
+  const std::vector<Eigen::Vector3f> frontal(r.model.points.begin(),
+                                             r.model.points.begin() + static_cast<long>(nf));
+  const eval::NearestNeighbors fn(frontal);
+  for (std::size_t i = nf; i < r.model.points.size(); ++i) {
+    float d2 = 0.0f;
+    const std::size_t k = fn.nearest_within(r.model.points[i], 9.0f, d2);
+    if (k != eval::NearestNeighbors::npos) seams_.emplace_back(i, k);
+  }
+}
+
+ColorScore ColorScorer::score(const std::vector<cloud::Rgb8>& rgb) const {
+  if (rgb.size() != vertex_.size() || rgb.empty())
+    throw std::invalid_argument("color score: the model has no colours");
   ColorScore s;
   std::vector<double> de;
   std::size_t uncolored = 0;
-  for (std::size_t i = 0; i < placed.size(); ++i) {
+  for (std::size_t i = 0; i < rgb.size(); ++i) {
     if (!colored(rgb[i])) {
       ++uncolored;
       continue;
     }
-    float d2 = 0.0f;
-    const std::size_t k = nn.nearest(placed[i], d2);
-    if (d2 > 25.0f) continue;  // not on the reference (arms, head, the room)
-    de.push_back(eval::ciede2000(eval::srgb_to_lab(rgb[i]), eval::srgb_to_lab(ref.colors[k])));
+    if (vertex_[i] == eval::NearestNeighbors::npos) continue;
+    de.push_back(eval::ciede2000(eval::srgb_to_lab(rgb[i]),
+                                 eval::srgb_to_lab(reference_->colors[vertex_[i]])));
   }
-  s.uncolored_pct = 100.0 * static_cast<double>(uncolored) / static_cast<double>(placed.size());
+  s.uncolored_pct = 100.0 * static_cast<double>(uncolored) / static_cast<double>(rgb.size());
   s.points = de.size();
   if (!de.empty()) {
     double sum = 0.0;
@@ -110,23 +128,14 @@ ColorScore score_colors(const ReferenceScan& reference, const Reconstruction& r,
     std::nth_element(de.begin(), at, de.end());
     s.p95_de00 = *at;
   }
-  // The seams: each lateral point against the nearest frontal point within 3 mm.
-  const std::size_t nf = std::min(r.model_view_points[0], placed.size());
-  if (nf > 0 && nf < placed.size()) {
-    const std::vector<Eigen::Vector3f> frontal(r.model.points.begin(),
-                                               r.model.points.begin() + static_cast<long>(nf));
-    const eval::NearestNeighbors fn(frontal);
-    double sum = 0.0;
-    std::size_t n = 0;
-    for (std::size_t i = nf; i < placed.size(); ++i) {
-      float d2 = 0.0f;
-      const std::size_t k = fn.nearest_within(r.model.points[i], 9.0f, d2);
-      if (k == eval::NearestNeighbors::npos || !colored(rgb[i]) || !colored(rgb[k])) continue;
-      sum += eval::ciede2000(eval::srgb_to_lab(rgb[i]), eval::srgb_to_lab(rgb[k]));
-      ++n;
-    }
-    if (n > 0) s.seam_de00 = sum / static_cast<double>(n);
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const auto& [i, k] : seams_) {
+    if (!colored(rgb[i]) || !colored(rgb[k])) continue;
+    sum += eval::ciede2000(eval::srgb_to_lab(rgb[i]), eval::srgb_to_lab(rgb[k]));
+    ++n;
   }
+  if (n > 0) s.seam_de00 = sum / static_cast<double>(n);
   return s;
 }
 

@@ -8,6 +8,8 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "pipeline/io/patient.hpp"
 #include "pipeline/model/reconstruct.hpp"
@@ -31,9 +33,21 @@ struct ColorScore {
   double uncolored_pct = 0.0;  // model points without a colour (black)
 };
 
-// The score of a model's colours (r.model placed as compare_with_reference places it). Throws
-// std::invalid_argument when the reference has no vertex colours or the model no colours.
-ColorScore score_colors(const ReferenceScan& reference, const Reconstruction& r,
-                        const FrontalShare* share);
+// The score of a model's colours: the model's points placed as compare_with_reference places
+// them, each paired once with its nearest reference vertex (within 5 mm) and each lateral point
+// with its nearest frontal point (within 3 mm), so that the colours before and after the
+// transfer are scored on the same pairs. Throws std::invalid_argument when the reference has no
+// vertex colours.
+class ColorScorer {
+ public:
+  ColorScorer(const ReferenceScan& reference, const Reconstruction& r, const FrontalShare* share);
+  // Throws std::invalid_argument when `rgb` is not one colour per model point.
+  ColorScore score(const std::vector<std::array<std::uint8_t, 3>>& rgb) const;
+
+ private:
+  const io::Mesh* reference_;
+  std::vector<std::size_t> vertex_;                         // per model point, or npos
+  std::vector<std::pair<std::size_t, std::size_t>> seams_;  // (lateral, frontal) points
+};
 
 }  // namespace tb::model
