@@ -255,20 +255,29 @@ std::optional<Eigen::Vector4d> fit_row(const std::vector<Eigen::Vector3d>& ring,
 // The nipple: the sharpest peak of the surface among `candidates` (vertex indices), each
 // judged by a quadric fitted (least squares) to the vertices within `reach` in the frame of
 // their principal plane; its sharpness is its weaker curvature (minus the larger eigenvalue of
-// the quadric's Hessian, the normal turned away from the axis). A nipple curves both ways,
-// tightly; the breast's dome curves gently, and a crease or a ridge one way only.
+// the quadric's Hessian, the normal turned away from the axis), times `standing` (how far it
+// stands out of the wall, as a fraction of the apex's). A nipple curves both ways, tightly, at
+// the front of the breast; the dome curves gently, a crease or a ridge one way only, and a depth
+// sensor's terraces on the slanted upper pole can curve as sharply but stand low. A candidate's
+// score is the mean sharpness of its `consensus` nearest judged candidates, and the nipple their
+// mean position: a nipple is a few millimetres across, so its neighbours agree, where a depth
+// sensor's noise can make one point of a scattered cloud look sharp alone (or stand off the
+// surface). A fixed count, not a radius: a lone point would otherwise be judged by itself.
 Eigen::Vector3d sharpest_peak(const std::vector<Eigen::Vector3f>& vertices,
                               const std::vector<std::size_t>& near,
-                              const std::vector<std::size_t>& candidates, const Cylinder& cyl,
-                              double reach, const Eigen::Vector3d& fallback) {
+                              const std::vector<std::size_t>& candidates,
+                              const std::vector<double>& standing, const Cylinder& cyl,
+                              double reach, std::size_t consensus,
+                              const Eigen::Vector3d& fallback) {
   std::vector<Eigen::Vector3f> near_points;
   for (const std::size_t i : near) near_points.push_back(vertices[i]);
   if (near_points.empty()) return fallback;
   const NearestNeighbors index(near_points);
-  double sharpest = -std::numeric_limits<double>::infinity();
-  Eigen::Vector3d best = fallback;
+  std::vector<Eigen::Vector3f> judged;
+  std::vector<double> sharpness;
   std::vector<std::size_t> found;
-  for (const std::size_t i : candidates) {
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const std::size_t i = candidates[c];
     const Eigen::Vector3d p = vertices[i].cast<double>();
     found.clear();
     for (const auto& hit : index.within(vertices[i], static_cast<float>(reach)))
@@ -303,9 +312,25 @@ Eigen::Vector3d sharpest_peak(const std::vector<Eigen::Vector3f>& vertices,
     const double hxx = 2.0 * q[0], hxy = q[1], hyy = 2.0 * q[2];
     const double larger =
         0.5 * (hxx + hyy) + std::sqrt(0.25 * (hxx - hyy) * (hxx - hyy) + hxy * hxy);
-    if (-larger > sharpest) {
-      sharpest = -larger;
-      best = p;
+    judged.push_back(vertices[i]);
+    sharpness.push_back(-larger * standing[c]);
+  }
+  if (judged.empty()) return fallback;
+  const NearestNeighbors among(judged);
+  double sharpest = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d best = fallback;
+  for (std::size_t k = 0; k < judged.size(); ++k) {
+    double sum = 0.0;
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    const auto hits = among.knn(judged[k], consensus);
+    for (const std::size_t h : hits) {
+      sum += sharpness[h];
+      at += judged[h].cast<double>();
+    }
+    const double score = sum / static_cast<double>(hits.size());
+    if (score > sharpest) {
+      sharpest = score;
+      best = at / static_cast<double>(hits.size());
     }
   }
   return best;
@@ -320,9 +345,10 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
   if (footprint.size() < 3) throw std::invalid_argument("breast_volume: the base needs 3 points");
   if (faces.empty()) throw std::invalid_argument("breast_volume: the surface has no triangles");
   if (!(o.grid_mm > 0.0) || !(o.ring_mm > 0.0) || !(o.nipple_scale_mm > 0.0) ||
-      !(o.slice_band_mm > 0.0))
+      o.nipple_consensus < 1 || !(o.slice_band_mm > 0.0))
     throw std::invalid_argument(
-        "breast_volume: grid_mm, ring_mm, slice_band_mm and nipple_scale_mm must be positive");
+        "breast_volume: grid_mm, ring_mm, slice_band_mm, nipple_scale_mm and nipple_consensus "
+        "must be positive");
   if (o.wall_degree < 1 || o.wall_degree > 4)
     throw std::invalid_argument("breast_volume: wall_degree must be 1 to 4");
   if (!(o.up.norm() > 0.0)) throw std::invalid_argument("breast_volume: up is a zero vector");
@@ -566,18 +592,26 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
       break;
     }
   }
-  // The nipple among the surface's vertices, or the denser points given.
+  // The nipple among the surface's vertices, or the denser points given, standing at least half
+  // the apex's height out of the wall (on a ptotic breast the apex is the lower pole, and the
+  // nipple stands well below it).
   const std::vector<Eigen::Vector3f>& peaks = o.peak_points ? *o.peak_points : vertices;
   std::vector<std::size_t> near, candidates;
+  std::vector<double> standing;
   for (std::size_t i = 0; i < peaks.size(); ++i) {
     double th = 0.0;
     const Eigen::Vector3d q = o.peak_points ? cyl.coords(peaks[i].cast<double>(), &th) : local[i];
     if (o.peak_points ? std::abs(th) >= 0.5 * kPi : !front[i]) continue;
     const bool in = inside(poly, q.head<2>());
     if (in || distance_to_boundary(poly, q.head<2>()) < o.nipple_scale_mm) near.push_back(i);
-    if (in && q.z() - wall(q.x(), q.y()) >= 0.75 * best) candidates.push_back(i);
+    const double h = in ? (q.z() - wall(q.x(), q.y())) / best : 0.0;
+    if (h >= 0.5) {
+      candidates.push_back(i);
+      standing.push_back(h);
+    }
   }
-  out.nipple = sharpest_peak(peaks, near, candidates, cyl, o.nipple_scale_mm, out.apex);
+  out.nipple = sharpest_peak(peaks, near, candidates, standing, cyl, o.nipple_scale_mm,
+                             o.nipple_consensus, out.apex);
   return out;
 }
 

@@ -12,17 +12,20 @@
 //    cannot follow.
 // 2. The ring: the surface within `ring_mm` of the base, within its heights, not on or under any
 //    base (a lower pole hangs over the chest below its fold).
-// 3. The wall per 1 mm row: a cubic r(t) through the ring and the base (moved by the surface's
-//    median offset from it), trimmed, the ring's points that leave the cone |dr| <= 3 mm +
-//    0.7 |dt| from the base's edge dropped (an arm beside the breast); a row that lacks the
+// 3. The wall per 1 mm row: a cubic r(t) through the ring and the base (which weighs
+//    `base_weight` times the ring, and is moved by the surface's median offset from it), trimmed,
+//    the ring's points that leave the cone |dr| <= 3 mm + 0.7 |dt| from the base's edge dropped
+//    (an arm beside the breast, which the base outweighs where it passes); a row that lacks the
 //    chest on both sides takes its nearest fitted rows' cubics, moved through its own base
 //    edges (no row fitted: a polynomial r(t, y) of degree `wall_degree` over the whole ring).
 // 4. The surface is rasterised over the base on a `grid_mm` grid in (t, y), each cell taking the
 //    outermost triangle along its ray from the axis; the volume is the integral of
 //    (r² − r_wall²) / 2 dθ dy where the surface stands out of the wall.
-// 5. The nipple is the sharpest peak (a quadric's weaker curvature within `nipple_scale_mm`)
-//    among the points standing at least 3/4 of the apex's height out of the wall. The apex (the
-//    cell standing out most) is reported too: on a ptotic breast it is the lower pole.
+// 5. The nipple is the sharpest peak (a quadric's weaker curvature within `nipple_scale_mm`,
+//    times how far the point stands out of the wall as a fraction of the apex's, averaged over
+//    the `nipple_consensus` nearest candidates) among the points standing at least half the
+//    apex's height out of the wall. The apex (the cell standing out most) is reported too: on a
+//    ptotic breast it is the lower pole.
 //
 // A cell of the base that no triangle covers (a hole) is left out of the volume and counted in
 // `covered_pct`.
@@ -39,8 +42,10 @@ struct BreastVolumeOptions {
   int wall_degree = 2;                            // of the wall's polynomial r(t, y)
   bool slices = true;            // the wall per horizontal slice (else the polynomial alone)
   double slice_band_mm = 6.0;    // the heights a slice's fit takes in
-  double base_weight = 1.0;      // the base curve's weight in the wall's fit, against the ring's
+  double base_weight = 4.0;      // the base curve's weight in the wall's fit, against the ring's
   double nipple_scale_mm = 9.0;  // the reach of the nipple's quadric
+  // A peak's score and place: the mean sharpness and position of its nearest candidates.
+  std::size_t nipple_consensus = 16;
   // Points the nipple is sought among (e.g. the model's cloud, which its mesh smooths); null:
   // the surface's vertices. Same frame as the surface.
   const std::vector<Eigen::Vector3f>* peak_points = nullptr;

@@ -90,6 +90,7 @@ ClinicalMeasures measure_breasts(const std::vector<Eigen::Vector3f>& vertices,
     m.volume_mm3[s] = b.volume_mm3;
     m.nipple[s] = b.nipple;
     m.apex[s] = b.apex;
+    m.facing[s] = b.normal;
     lowest[s] = b.lowest.dot(t.up);
     m.covered_pct[s] = b.covered_pct;
     m.wall_rms_mm[s] = b.wall_rms_mm;

@@ -37,6 +37,9 @@ struct ClinicalMeasures {
   std::array<double, 2> volume_mm3{};
   std::array<Eigen::Vector3d, 2> nipple{};  // the areola's bump on each breast
   std::array<Eigen::Vector3d, 2> apex{};    // the point standing out most from the chest wall
+  // Horizontal, from the chest's axis out through each base (a surface's only): which way the
+  // breast faces, to split a nipple's error into its depth and its place on the body.
+  std::array<Eigen::Vector3d, 2> facing{};
   std::array<double, 2> covered_pct{};
   std::array<double, 2> wall_rms_mm{};  // the chest wall's fit to its ring
   double asymmetry_pct = 0.0;           // 100 (V_left - V_right) / mean(V)

@@ -1,11 +1,13 @@
 // Breast volume and nipple on analytic shapes (issue #21): a hemisphere on a plane, a cone on a
-// tilted plane (its tip is the nipple), a dome whose nipple is not its highest point, a
+// tilted plane (its tip is the nipple), a dome whose nipple is not its highest point (also in a
+// noisy cloud), a
 // hemisphere on a cylinder (a curved chest, which the wall follows), a hole in the breast, and
 // bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
+#include <random>
 
 #include "eval/breast_volume.hpp"
 
@@ -112,6 +114,34 @@ TEST(BreastVolume, TheNippleIsTheSharpPeakNotTheHighestPoint) {
       breast_volume(s.vertices, s.faces, circle(70.0, [](double, double) { return 0.0; }));
   EXPECT_LT((b.nipple - Eigen::Vector3d(0.0, -30.0, f(0.0, -30.0))).norm(), 1.5);
   EXPECT_LT((b.apex - Eigen::Vector3d(0.0, 0.0, 30.0)).norm(), 1.5);  // the highest point
+}
+
+TEST(BreastVolume, InANoisyCloudTheNippleIsWhereTheCandidatesAgree) {
+  // The dome and nipple above, measured on its mesh, the nipple sought among a scattered cloud:
+  // the vertices with seeded noise (sigma 1.4 mm along z, a depth sensor's at a metre). One
+  // noisy point's quadric can curve more sharply than the nipple's; averaged over its 16 nearest
+  // candidates (`nipple_consensus`) it does not, and their mean position smooths the noise.
+  // Judged alone (nipple_consensus = 1), five of these eight clouds put it 3.0-46 mm off.
+  const auto dome = [](double x, double y) {
+    const double r2 = (x * x + y * y) / (60.0 * 60.0);
+    return r2 < 1.0 ? 30.0 * (1.0 - r2) : 0.0;
+  };
+  const auto f = [&](double x, double y) {
+    return dome(x, y) + 3.0 * std::exp(-(x * x + (y + 30.0) * (y + 30.0)) / (2.0 * 16.0));
+  };
+  const Surface s = height_field(f);
+  const Eigen::Vector3d nipple(0.0, -30.0, f(0.0, -30.0));
+  for (unsigned seed = 1; seed <= 8; ++seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> noise(0.0f, 1.4f);
+    std::vector<Eigen::Vector3f> cloud = s.vertices;
+    for (auto& p : cloud) p.z() += noise(rng);
+    BreastVolumeOptions o;
+    o.peak_points = &cloud;
+    const BreastVolume b =
+        breast_volume(s.vertices, s.faces, circle(70.0, [](double, double) { return 0.0; }), o);
+    EXPECT_LT((b.nipple - nipple).norm(), 3.0) << "seed " << seed;
+  }
 }
 
 TEST(BreastVolume, OnACurvedChestTheWallFollowsIt) {
