@@ -93,6 +93,10 @@ std::vector<std::string> make_columns() {
         "color_seam_raw_de00", "color_seam_de00", "color_uncolored_pct", "color_points",
         "time_color_ms"})
     c.push_back(col);
+  // Schema 7: with `color_interpolation: true`, the lateral points the previous framework's
+  // first two steps recoloured from the frontal view (closest point; on the nipple's spheres).
+  c.push_back("color_from_frontal_points");
+  c.push_back("color_interpolated_points");
   return c;
 }
 

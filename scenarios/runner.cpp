@@ -235,15 +235,43 @@ std::string set_mesh(ResultRow& row, const model::Reconstruction& r,
 // reference's vertex colours as the Kinect gave them, corrected with the HD photos (r.model's
 // colours change: the mesh and the saved model take the corrected ones), scored again. A patient
 // without HD photos or coloured reference leaves the columns empty and says why in the notes.
+// The breasts' nipples (in the reference's frame) in the model's: the reference placement is
+// rigid, so placing the origin and three axis points gives its inverse.
+model::Nipples nipples_in_model_frame(const model::ReferenceScan& reference,
+                                      const model::Reconstruction& r,
+                                      const model::FrontalShare* share) {
+  const std::vector<Eigen::Vector3f> axes = {
+      {0.0f, 0.0f, 0.0f}, {1000.0f, 0.0f, 0.0f}, {0.0f, 1000.0f, 0.0f}, {0.0f, 0.0f, 1000.0f}};
+  const std::vector<Eigen::Vector3f> placed =
+      model::place_in_reference(reference, axes, r.views[1].depth_frame_id, share);
+  Eigen::Matrix3d R;
+  for (int k = 0; k < 3; ++k)
+    R.col(k) = (placed[static_cast<std::size_t>(k) + 1] - placed[0]).cast<double>() / 1000.0;
+  const Eigen::Vector3d t = placed[0].cast<double>();
+  model::Nipples out;
+  for (std::size_t s = 0; s < 2; ++s)
+    out[s] = R.transpose() * (reference.breasts->sides[s].nipple - t);
+  return out;
+}
+
 std::string set_color(ResultRow& row, const io::Patient& patient, model::Reconstruction& r,
-                      const model::ReferenceScan& reference, const model::FrontalShare* share) {
+                      const model::ReferenceScan& reference, const model::FrontalShare* share,
+                      bool interpolate) {
   const auto t0 = Clock::now();
   try {
     if (r.model.rgb.size() != r.model.points.size())
       throw std::invalid_argument("the model has no colours");
     const model::ColorScorer scorer(reference, r, share);
     const model::ColorScore raw = scorer.score(r.model.rgb);
-    model::correct_model_colors(patient, r);
+    std::optional<model::Nipples> nipples;
+    if (interpolate) {
+      if (!reference.breasts)
+        throw std::invalid_argument(
+            "color_interpolation needs ground_truth/breasts.yaml's nipples");
+      nipples = nipples_in_model_frame(reference, r, share);
+    }
+    const model::ColorCorrection done =
+        model::correct_model_colors(patient, r, nipples ? &*nipples : nullptr);
     const model::ColorScore after = scorer.score(r.model.rgb);
     row.set("color_de00_raw_mean", raw.mean_de00);
     row.set("color_de00_raw_p95", raw.p95_de00);
@@ -253,6 +281,10 @@ std::string set_color(ResultRow& row, const io::Patient& patient, model::Reconst
     row.set("color_de00_p95", after.p95_de00);
     row.set("color_seam_de00", after.seam_de00);
     row.set("color_points", std::to_string(after.points));
+    if (interpolate) {
+      row.set("color_from_frontal_points", std::to_string(done.from_frontal));
+      row.set("color_interpolated_points", std::to_string(done.interpolated));
+    }
   } catch (const std::exception& e) {
     return std::string("no colour transfer: ") + e.what();
   }
@@ -717,7 +749,7 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
       std::string color_note;
       if (sc.color_transfer && r.model.size() > 0 && ctx->reference)
         color_note = set_color(row, *ctx->patient, r, *ctx->reference,
-                               frontal_share ? &*frontal_share : nullptr);
+                               frontal_share ? &*frontal_share : nullptr, sc.color_interpolation);
       std::string mesh_note;
       if (c_.mesh && r.model.size() > 0)
         mesh_note = set_mesh(row, r, ctx->reference ? &*ctx->reference : nullptr,

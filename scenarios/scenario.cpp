@@ -42,8 +42,10 @@ CloudSteps steps(const YAML::Node& root, const std::string& key, const fs::path&
 Scenario load_scenario(const fs::path& file) {
   const YAML::Node root = io::load_yaml_file(file);
   if (!root.IsMap()) throw io::DatasetError(file, "a scenario must be a YAML map");
-  io::reject_unknown_keys(
-      root, {"name", "description", "poses", "segmentation", "wpc", "rpc", "color_transfer"}, file);
+  io::reject_unknown_keys(root,
+                          {"name", "description", "poses", "segmentation", "wpc", "rpc",
+                           "color_transfer", "color_interpolation"},
+                          file);
   Scenario s;
   s.name = io::as_string(io::require_key(root, "name", file), "name", file);
   if (root["description"]) s.description = io::as_string(root["description"], "description", file);
@@ -55,6 +57,13 @@ Scenario load_scenario(const fs::path& file) {
     if (!c.IsScalar() || (c.Scalar() != "true" && c.Scalar() != "false"))
       throw io::DatasetError(file, "color_transfer: must be true or false");
     s.color_transfer = c.Scalar() == "true";
+  }
+  if (const YAML::Node c = root["color_interpolation"]) {
+    if (!c.IsScalar() || (c.Scalar() != "true" && c.Scalar() != "false"))
+      throw io::DatasetError(file, "color_interpolation: must be true or false");
+    s.color_interpolation = c.Scalar() == "true";
+    if (s.color_interpolation && !s.color_transfer)
+      throw io::DatasetError(file, "color_interpolation: needs color_transfer: true");
   }
   return s;
 }

@@ -71,6 +71,7 @@ std::string SweepConfig::canonical_text() const {
                      sc.wpc.closing, sc.wpc.grabcut, sc.wpc.outlier_removal, sc.rpc.bilateral,
                      sc.rpc.closing, sc.rpc.grabcut, sc.rpc.outlier_removal);
     if (sc.color_transfer) s += "color_transfer,";  // only when on: older hashes stay
+    if (sc.color_interpolation) s += "color_interpolation,";
   }
   s += "\nmethods:";
   for (const auto& m : methods) {

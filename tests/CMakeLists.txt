@@ -59,6 +59,7 @@ target_link_libraries(test_eval PRIVATE torsobench::eval)
 torsobench_test(test_pipeline
   pipeline/test_cloud.cpp
   pipeline/test_clinical.cpp
+  pipeline/test_color_correction.cpp
   pipeline/test_color_transfer.cpp
   pipeline/test_pairing.cpp
   pipeline/test_pose.cpp

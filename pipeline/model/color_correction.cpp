@@ -35,10 +35,89 @@ std::vector<cloud::Rgb8> photo_body(const io::PatientPaths& paths, const std::st
 
 }  // namespace
 
-ColorCorrection correct_model_colors(const io::Patient& patient, Reconstruction& r) {
+void color_from_frontal(Reconstruction& r, const Nipples& nipples, const FrontalColoring& o,
+                        ColorCorrection& out) {
+  if (r.model.rgb.size() != r.model.points.size())
+    throw std::invalid_argument("color interpolation: the model has no colours");
+  if (!(o.closest_mm > 0.0) || !(o.sphere_mm > 0.0) || !(o.shell_mm > 0.0) || o.neighbours < 1)
+    throw std::invalid_argument(
+        "color interpolation: closest_mm, sphere_mm, shell_mm and neighbours must be positive");
+  std::vector<cloud::Rgb8>& rgb = r.model.rgb;
+  const std::vector<Eigen::Vector3f>& pts = r.model.points;
+  const std::size_t nf = std::min(r.model_view_points[0], pts.size());
+  std::vector<Eigen::Vector3f> frontal;
+  std::vector<cloud::Rgb8> frontal_rgb;
+  for (std::size_t i = 0; i < nf; ++i)
+    if (colored(rgb[i])) {
+      frontal.push_back(pts[i]);
+      frontal_rgb.push_back(rgb[i]);
+    }
+  if (frontal.empty()) return;
+  const eval::NearestNeighbors fn(frontal);
+  const float closest2 = static_cast<float>(o.closest_mm * o.closest_mm);
+  std::size_t begin = nf;
+  for (std::size_t side = 0; side < 2; ++side) {
+    const std::size_t end = std::min(pts.size(), begin + r.model_view_points[1 + side]);
+    // The frontal points on this side's spheres, by radius (shells of shell_mm), as unit
+    // directions from the nipple.
+    const Eigen::Vector3d& c = nipples[side];
+    const auto shells = static_cast<std::size_t>(std::ceil(o.sphere_mm / o.shell_mm)) + 1;
+    std::vector<std::vector<std::pair<Eigen::Vector3d, std::size_t>>> shell(shells);
+    for (std::size_t k = 0; k < frontal.size(); ++k) {
+      const Eigen::Vector3d d = frontal[k].cast<double>() - c;
+      const double rho = d.norm();
+      if (rho >= o.sphere_mm || rho <= 0.0) continue;
+      shell[static_cast<std::size_t>(rho / o.shell_mm)].emplace_back(d / rho, k);
+    }
+    std::vector<cloud::Rgb8> recolored(end - begin);
+    std::vector<char> done(end - begin, 0);
+    std::vector<std::pair<double, std::size_t>> nearest;
+    for (std::size_t i = begin; i < end; ++i) {
+      float d2 = 0.0f;
+      const std::size_t k = fn.nearest_within(pts[i], closest2, d2);
+      if (k != eval::NearestNeighbors::npos) {  // step (1)
+        recolored[i - begin] = frontal_rgb[k];
+        done[i - begin] = 1;
+        ++out.from_frontal;
+        continue;
+      }
+      const Eigen::Vector3d d = pts[i].cast<double>() - c;
+      const double rho = d.norm();
+      if (rho >= o.sphere_mm || rho <= 0.0) continue;
+      // Step (2): the frontal points on the same sphere nearest in direction.
+      const Eigen::Vector3d u = d / rho;
+      nearest.clear();
+      for (const auto& [dir, f] : shell[static_cast<std::size_t>(rho / o.shell_mm)])
+        nearest.emplace_back(std::acos(std::clamp(dir.dot(u), -1.0, 1.0)), f);
+      if (nearest.empty()) continue;
+      const std::size_t n = std::min(o.neighbours, nearest.size());
+      std::partial_sort(nearest.begin(), nearest.begin() + static_cast<long>(n), nearest.end());
+      std::array<double, 3> sum{};
+      double wsum = 0.0;
+      for (std::size_t j = 0; j < n; ++j) {
+        const double w = 1.0 / std::max(nearest[j].first, 1e-6);
+        for (std::size_t ch = 0; ch < 3; ++ch) sum[ch] += w * frontal_rgb[nearest[j].second][ch];
+        wsum += w;
+      }
+      for (std::size_t ch = 0; ch < 3; ++ch)
+        recolored[i - begin][ch] =
+            static_cast<std::uint8_t>(std::clamp(std::lround(sum[ch] / wsum), 1L, 255L));
+      done[i - begin] = 1;
+      ++out.interpolated;
+    }
+    for (std::size_t i = begin; i < end; ++i)
+      if (done[i - begin]) rgb[i] = recolored[i - begin];
+    begin = end;
+  }
+}
+
+ColorCorrection correct_model_colors(const io::Patient& patient, Reconstruction& r,
+                                     const Nipples* nipples, const FrontalColoring& options) {
   std::vector<cloud::Rgb8>& rgb = r.model.rgb;
   if (rgb.size() != r.model.points.size())
     throw std::invalid_argument("color transfer: the model has no colours");
+  ColorCorrection out;
+  if (nipples) color_from_frontal(r, *nipples, options, out);
   const std::array<const char*, 3> views = {"frontal", "left", "right"};
   std::size_t begin = 0;
   for (std::size_t v = 0; v < 3; ++v) {
@@ -64,7 +143,6 @@ ColorCorrection correct_model_colors(const io::Patient& patient, Reconstruction&
       with.push_back(r.model.points[i]);
       with_rgb.push_back(rgb[i]);
     }
-  ColorCorrection out;
   if (with.empty() || with.size() == rgb.size()) return out;
   const eval::NearestNeighbors nn(with);
   for (std::size_t i = 0; i < rgb.size(); ++i) {

@@ -26,6 +26,9 @@ struct Scenario {
   // The model's colours corrected with the HD photos (docs/color.md): the previous framework's
   // colour transfer, eq. 3.1, and the closest-point fill of the points no view coloured.
   bool color_transfer = false;
+  // With it, first the previous framework's closest-point and spherical interpolation of the
+  // lateral views' colours from the frontal one's, about the nipples of breasts.yaml.
+  bool color_interpolation = false;
 };
 
 }  // namespace tb::model

@@ -119,7 +119,10 @@ TEST(Results, AVersion1FileReadsWithTheAppendedColumnsEmpty) {
   // Schema 6 appended after version 5's last column.
   EXPECT_EQ(c[kResultsSchemaV5Columns - 1], "time_mesh_ms");
   EXPECT_EQ(c[kResultsSchemaV5Columns], "breast_volume_left_ml");
-  EXPECT_EQ(c.back(), "time_color_ms");
+  // Schema 7 appended after version 6's last column.
+  EXPECT_EQ(c[kResultsSchemaV6Columns - 1], "time_color_ms");
+  EXPECT_EQ(c[kResultsSchemaV6Columns], "color_from_frontal_points");
+  EXPECT_EQ(c.back(), "color_interpolated_points");
   std::string header, row;
   for (std::size_t i = 0; i < kResultsSchemaV1Columns; ++i) {
     header += (i ? "," : "") + c[i];

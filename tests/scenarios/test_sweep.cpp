@@ -478,6 +478,27 @@ TEST_F(SweepFile, AColorTransferScenarioCorrectsTheModelsColoursWithTheHdPhotos)
   EXPECT_LT(*r.number("color_de00_mean"), *r.number("color_de00_raw_mean"));
   EXPECT_LT(*r.number("color_seam_de00"), *r.number("color_seam_raw_de00"));
   EXPECT_GT(*r.number("color_points"), 10000.0);
+  EXPECT_FALSE(r.number("color_interpolated_points"));  // off
+  // With the previous framework's closest-point and spherical steps first (about the nipples of
+  // breasts.yaml): the lateral points recoloured are counted, the score is still there; and the
+  // steps without the transfer are the scenario file's error.
+  write_text(dir / "S1I.yaml", s1 + "color_transfer: true\ncolor_interpolation: true\n");
+  write_text(dir / "S1J.yaml", s1 + "color_interpolation: true\n");
+  write_text(file, base + "scenarios: [S1J]\n");
+  EXPECT_NE(error_of([&] {
+              scenarios::load_sweep(file);
+            }).find("color_interpolation: needs color_transfer: true"),
+            std::string::npos);
+  write_text(file, base + "scenarios: [S1I]\n");
+  sweep::SweepOptions oi = options_on(dir / "color", dir / "outI");
+  EXPECT_NE(oi.config.config_hash(), o.config.config_hash());
+  EXPECT_EQ(sweep::run_sweep(oi).failed, 0);
+  rows = reports::read_results(dir / "outI" / "results.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  ASSERT_TRUE(rows[0].number("color_de00_mean")) << rows[0].text("notes");
+  EXPECT_LT(*rows[0].number("color_de00_mean"), *rows[0].number("color_de00_raw_mean"));
+  EXPECT_GT(*rows[0].number("color_from_frontal_points"), 1000.0);
+  EXPECT_GT(*rows[0].number("color_interpolated_points"), 100.0);
   fs::remove(dir / "color" / "COLOR" / "ground_truth" / "hd" / "frontal.png");
   o.out = dir / "out2";
   EXPECT_EQ(sweep::run_sweep(o).failed, 0);
