@@ -98,17 +98,18 @@ TEST(BreastVolume, TheNippleOfAConeOnATiltedChestIsItsTip) {
   EXPECT_LT((b.nipple - Eigen::Vector3d(0.0, 0.0, 40.0)).norm(), 1.5);
 }
 
+// A sagging breast: a broad dome (radius 60 mm, 30 mm high) whose highest point is its centre,
+// with a 3 mm Gaussian nipple (sigma 4 mm) 30 mm below it, 4.5 mm lower than the top.
+double sagging_breast(double x, double y) {
+  const double r2 = (x * x + y * y) / (60.0 * 60.0);
+  const double dome = r2 < 1.0 ? 30.0 * (1.0 - r2) : 0.0;
+  return dome + 3.0 * std::exp(-(x * x + (y + 30.0) * (y + 30.0)) / (2.0 * 16.0));
+}
+
 TEST(BreastVolume, TheNippleIsTheSharpPeakNotTheHighestPoint) {
-  // A sagging breast: a broad dome (radius 60 mm, 30 mm high) whose highest point is its centre,
-  // with a 3 mm Gaussian nipple (sigma 4 mm) 30 mm below it, 4.5 mm lower than the top. The apex is
-  // the dome's top; the nipple is the bump, which curves both ways far more tightly than the dome.
-  const auto dome = [](double x, double y) {
-    const double r2 = (x * x + y * y) / (60.0 * 60.0);
-    return r2 < 1.0 ? 30.0 * (1.0 - r2) : 0.0;
-  };
-  const auto f = [&](double x, double y) {
-    return dome(x, y) + 3.0 * std::exp(-(x * x + (y + 30.0) * (y + 30.0)) / (2.0 * 16.0));
-  };
+  // The apex is the dome's top; the nipple is the bump, which curves both ways far more tightly
+  // than the dome.
+  const auto f = sagging_breast;
   const Surface s = height_field(f);
   const BreastVolume b =
       breast_volume(s.vertices, s.faces, circle(70.0, [](double, double) { return 0.0; }));
@@ -122,13 +123,7 @@ TEST(BreastVolume, InANoisyCloudTheNippleIsWhereTheCandidatesAgree) {
   // noisy point's quadric can curve more sharply than the nipple's; averaged over its 16 nearest
   // candidates (`nipple_consensus`) it does not, and their mean position smooths the noise.
   // Judged alone (nipple_consensus = 1), five of these eight clouds put it 3.0-46 mm off.
-  const auto dome = [](double x, double y) {
-    const double r2 = (x * x + y * y) / (60.0 * 60.0);
-    return r2 < 1.0 ? 30.0 * (1.0 - r2) : 0.0;
-  };
-  const auto f = [&](double x, double y) {
-    return dome(x, y) + 3.0 * std::exp(-(x * x + (y + 30.0) * (y + 30.0)) / (2.0 * 16.0));
-  };
+  const auto f = sagging_breast;
   const Surface s = height_field(f);
   const Eigen::Vector3d nipple(0.0, -30.0, f(0.0, -30.0));
   for (unsigned seed = 1; seed <= 8; ++seed) {
