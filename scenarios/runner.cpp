@@ -231,10 +231,6 @@ std::string set_mesh(ResultRow& row, const model::Reconstruction& r,
   return "";
 }
 
-// The model's colours (scenario `color_transfer: true`; docs/color.md): scored against the
-// reference's vertex colours as the Kinect gave them, corrected with the HD photos (r.model's
-// colours change: the mesh and the saved model take the corrected ones), scored again. A patient
-// without HD photos or coloured reference leaves the columns empty and says why in the notes.
 // The breasts' nipples (in the reference's frame) in the model's: the reference placement is
 // rigid, so placing the origin and three axis points gives its inverse.
 model::Nipples nipples_in_model_frame(const model::ReferenceScan& reference,
@@ -254,6 +250,11 @@ model::Nipples nipples_in_model_frame(const model::ReferenceScan& reference,
   return out;
 }
 
+// The model's colours (scenario `color_transfer: true`; docs/color.md): scored against the
+// reference's vertex colours as the Kinect gave them, corrected with the HD photos (r.model's
+// colours change: the mesh and the saved model take the corrected ones), scored again; with
+// `color_interpolation: true` the lateral views first take the frontal one's colours. A patient
+// without HD photos or coloured reference leaves the columns empty and says why in the notes.
 std::string set_color(ResultRow& row, const io::Patient& patient, model::Reconstruction& r,
                       const model::ReferenceScan& reference, const model::FrontalShare* share,
                       bool interpolate) {
