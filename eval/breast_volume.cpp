@@ -349,6 +349,8 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
     throw std::invalid_argument(
         "breast_volume: grid_mm, ring_mm, slice_band_mm, nipple_scale_mm and nipple_consensus "
         "must be positive");
+  if (!(o.nipple_inset_mm >= 0.0))
+    throw std::invalid_argument("breast_volume: nipple_inset_mm must not be negative");
   if (o.wall_degree < 1 || o.wall_degree > 4)
     throw std::invalid_argument("breast_volume: wall_degree must be 1 to 4");
   if (!(o.up.norm() > 0.0)) throw std::invalid_argument("breast_volume: up is a zero vector");
@@ -592,21 +594,34 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
       break;
     }
   }
-  // The nipple among the surface's vertices, or the denser points given, standing at least half
-  // the apex's height out of the wall (on a ptotic breast the apex is the lower pole, and the
-  // nipple stands well below it).
+  // The nipple among the surface's vertices, or the denser points given, at least
+  // `nipple_inset_mm` inside the base and standing at least half the crest's height out of the
+  // wall, the crest being the highest such point: not the apex, which an arm or a mesh's bridge
+  // to it can make at the base's edge, and which on a ptotic breast is the lower pole, the nipple
+  // well below it.
   const std::vector<Eigen::Vector3f>& peaks = o.peak_points ? *o.peak_points : vertices;
-  std::vector<std::size_t> near, candidates;
-  std::vector<double> standing;
+  std::vector<std::size_t> near, inner;
+  std::vector<double> height;
+  double crest = 0.0;
   for (std::size_t i = 0; i < peaks.size(); ++i) {
     double th = 0.0;
     const Eigen::Vector3d q = o.peak_points ? cyl.coords(peaks[i].cast<double>(), &th) : local[i];
     if (o.peak_points ? std::abs(th) >= 0.5 * kPi : !front[i]) continue;
     const bool in = inside(poly, q.head<2>());
-    if (in || distance_to_boundary(poly, q.head<2>()) < o.nipple_scale_mm) near.push_back(i);
-    const double h = in ? (q.z() - wall(q.x(), q.y())) / best : 0.0;
+    const double edge = distance_to_boundary(poly, q.head<2>());
+    if (in || edge < o.nipple_scale_mm) near.push_back(i);
+    if (!in || edge < o.nipple_inset_mm) continue;
+    inner.push_back(i);
+    height.push_back(q.z() - wall(q.x(), q.y()));
+    crest = std::max(crest, height.back());
+  }
+  if (!(crest > 0.0)) crest = best;
+  std::vector<std::size_t> candidates;
+  std::vector<double> standing;
+  for (std::size_t k = 0; k < inner.size(); ++k) {
+    const double h = height[k] / crest;
     if (h >= 0.5) {
-      candidates.push_back(i);
+      candidates.push_back(inner[k]);
       standing.push_back(h);
     }
   }

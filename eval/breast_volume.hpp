@@ -23,9 +23,9 @@
 //    (r² − r_wall²) / 2 dθ dy where the surface stands out of the wall.
 // 5. The nipple is the sharpest peak (a quadric's weaker curvature within `nipple_scale_mm`,
 //    times how far the point stands out of the wall as a fraction of the apex's, averaged over
-//    the `nipple_consensus` nearest candidates) among the points standing at least half the
-//    apex's height out of the wall. The apex (the cell standing out most) is reported too: on a
-//    ptotic breast it is the lower pole.
+//    the `nipple_consensus` nearest candidates) among the points `nipple_inset_mm` inside the
+//    base standing at least half the highest of them's height out of the wall. The apex (the
+//    cell standing out most) is reported too: on a ptotic breast it is the lower pole.
 //
 // A cell of the base that no triangle covers (a hole) is left out of the volume and counted in
 // `covered_pct`.
@@ -46,6 +46,7 @@ struct BreastVolumeOptions {
   double nipple_scale_mm = 9.0;  // the reach of the nipple's quadric
   // A peak's score and place: the mean sharpness and position of its nearest candidates.
   std::size_t nipple_consensus = 16;
+  double nipple_inset_mm = 25.0;  // the nipple's candidates lie this far inside the base
   // Points the nipple is sought among (e.g. the model's cloud, which its mesh smooths); null:
   // the surface's vertices. Same frame as the surface.
   const std::vector<Eigen::Vector3f>* peak_points = nullptr;

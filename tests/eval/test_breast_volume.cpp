@@ -178,6 +178,14 @@ TEST(BreastVolume, BadInputIsAnErrorThatSaysWhat) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("ring"), std::string::npos) << e.what();
   }
+  BreastVolumeOptions o;
+  o.nipple_inset_mm = -1.0;
+  try {
+    breast_volume(s.vertices, s.faces, circle(10.0, [](double, double) { return 0.0; }), o);
+    ADD_FAILURE() << "a negative inset accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("nipple_inset_mm"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
