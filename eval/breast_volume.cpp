@@ -600,28 +600,31 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
   // to it can make at the base's edge, and which on a ptotic breast is the lower pole, the nipple
   // well below it.
   const std::vector<Eigen::Vector3f>& peaks = o.peak_points ? *o.peak_points : vertices;
-  std::vector<std::size_t> near, inner;
-  std::vector<double> height;
-  double crest = 0.0;
+  std::vector<std::size_t> near, over;
+  std::vector<double> height, edge;
   for (std::size_t i = 0; i < peaks.size(); ++i) {
     double th = 0.0;
     const Eigen::Vector3d q = o.peak_points ? cyl.coords(peaks[i].cast<double>(), &th) : local[i];
     if (o.peak_points ? std::abs(th) >= 0.5 * kPi : !front[i]) continue;
     const bool in = inside(poly, q.head<2>());
-    const double edge = distance_to_boundary(poly, q.head<2>());
-    if (in || edge < o.nipple_scale_mm) near.push_back(i);
-    if (!in || edge < o.nipple_inset_mm) continue;
-    inner.push_back(i);
+    const double e = distance_to_boundary(poly, q.head<2>());
+    if (in || e < o.nipple_scale_mm) near.push_back(i);
+    if (!in) continue;
+    over.push_back(i);
     height.push_back(q.z() - wall(q.x(), q.y()));
-    crest = std::max(crest, height.back());
+    edge.push_back(e);
   }
-  if (!(crest > 0.0)) crest = best;
+  // A base too small for the inset keeps at least its inner half.
+  double inset = o.nipple_inset_mm, crest = 0.0;
+  if (!edge.empty()) inset = std::min(inset, 0.5 * *std::max_element(edge.begin(), edge.end()));
+  for (std::size_t k = 0; k < over.size(); ++k)
+    if (edge[k] >= inset) crest = std::max(crest, height[k]);
   std::vector<std::size_t> candidates;
   std::vector<double> standing;
-  for (std::size_t k = 0; k < inner.size(); ++k) {
-    const double h = height[k] / crest;
-    if (h >= 0.5) {
-      candidates.push_back(inner[k]);
+  for (std::size_t k = 0; k < over.size(); ++k) {
+    const double h = crest > 0.0 ? height[k] / crest : 0.0;
+    if (edge[k] >= inset && h >= 0.5) {
+      candidates.push_back(over[k]);
       standing.push_back(h);
     }
   }

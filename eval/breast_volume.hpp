@@ -46,7 +46,8 @@ struct BreastVolumeOptions {
   double nipple_scale_mm = 9.0;  // the reach of the nipple's quadric
   // A peak's score and place: the mean sharpness and position of its nearest candidates.
   std::size_t nipple_consensus = 16;
-  double nipple_inset_mm = 25.0;  // the nipple's candidates lie this far inside the base
+  // The nipple's candidates lie this far inside the base (at most half the base's inradius).
+  double nipple_inset_mm = 25.0;
   // Points the nipple is sought among (e.g. the model's cloud, which its mesh smooths); null:
   // the surface's vertices. Same frame as the surface.
   const std::vector<Eigen::Vector3f>* peak_points = nullptr;

@@ -117,6 +117,21 @@ TEST(BreastVolume, TheNippleIsTheSharpPeakNotTheHighestPoint) {
   EXPECT_LT((b.apex - Eigen::Vector3d(0.0, 0.0, 30.0)).norm(), 1.5);  // the highest point
 }
 
+TEST(BreastVolume, OnASmallBaseTheNippleIsSoughtOverItsInnerHalf) {
+  // A small sagging breast (a dome of radius 30 mm, 12 mm high, its 2 mm nipple 12 mm below the
+  // top) on a base of radius 35 mm: the 25 mm inset would leave only the top's 10 mm; the base's
+  // inner half (17.5 mm) still holds the nipple.
+  const auto f = [](double x, double y) {
+    const double r2 = (x * x + y * y) / (30.0 * 30.0);
+    const double dome = r2 < 1.0 ? 12.0 * (1.0 - r2) : 0.0;
+    return dome + 2.0 * std::exp(-(x * x + (y + 12.0) * (y + 12.0)) / (2.0 * 9.0));
+  };
+  const Surface s = height_field(f);
+  const BreastVolume b =
+      breast_volume(s.vertices, s.faces, circle(35.0, [](double, double) { return 0.0; }));
+  EXPECT_LT((b.nipple - Eigen::Vector3d(0.0, -12.0, f(0.0, -12.0))).norm(), 1.5);
+}
+
 TEST(BreastVolume, InANoisyCloudTheNippleIsWhereTheCandidatesAgree) {
   // The dome and nipple above, measured on its mesh, the nipple sought among a scattered cloud:
   // the vertices with seeded noise (sigma 1.4 mm along z, a depth sensor's at a metre). One
