@@ -231,22 +231,15 @@ std::string set_mesh(ResultRow& row, const model::Reconstruction& r,
   return "";
 }
 
-// The breasts' nipples (in the reference's frame) in the model's: the reference placement is
-// rigid, so placing the origin and three axis points gives its inverse.
+// The breasts' nipples (in the reference's frame) in the model's.
 model::Nipples nipples_in_model_frame(const model::ReferenceScan& reference,
                                       const model::Reconstruction& r,
                                       const model::FrontalShare* share) {
-  const std::vector<Eigen::Vector3f> axes = {
-      {0.0f, 0.0f, 0.0f}, {1000.0f, 0.0f, 0.0f}, {0.0f, 1000.0f, 0.0f}, {0.0f, 0.0f, 1000.0f}};
-  const std::vector<Eigen::Vector3f> placed =
-      model::place_in_reference(reference, axes, r.views[1].depth_frame_id, share);
-  Eigen::Matrix3d R;
-  for (int k = 0; k < 3; ++k)
-    R.col(k) = (placed[static_cast<std::size_t>(k) + 1] - placed[0]).cast<double>() / 1000.0;
-  const Eigen::Vector3d t = placed[0].cast<double>();
+  const Eigen::Matrix4d T_model_reference =
+      model::reference_placement(reference, r.views[1].depth_frame_id, share).inverse();
   model::Nipples out;
   for (std::size_t s = 0; s < 2; ++s)
-    out[s] = R.transpose() * (reference.breasts->sides[s].nipple - t);
+    out[s] = (T_model_reference * reference.breasts->sides[s].nipple.homogeneous()).head<3>();
   return out;
 }
 

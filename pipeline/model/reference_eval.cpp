@@ -288,10 +288,8 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
   return c;
 }
 
-std::vector<Eigen::Vector3f> place_in_reference(const ReferenceScan& reference,
-                                                std::vector<Eigen::Vector3f> points,
-                                                std::int64_t model_frontal_frame,
-                                                const FrontalShare* share) {
+Eigen::Matrix4d reference_placement(const ReferenceScan& reference,
+                                    std::int64_t model_frontal_frame, const FrontalShare* share) {
   // A refined placement holds for the frame it was made on.
   const bool refined =
       share && share->alignment != kAlignmentGiven && share->frame == model_frontal_frame;
@@ -301,8 +299,15 @@ std::vector<Eigen::Vector3f> place_in_reference(const ReferenceScan& reference,
         "alignment, and none was given for frame " +
         std::to_string(model_frontal_frame));
   }
-  return refined ? eval::transformed(points, share->T_reference_model)
-                 : in_reference_frame(reference, std::move(points), model_frontal_frame);
+  if (refined) return share->T_reference_model;
+  return chained_truth(reference, model_frontal_frame).value_or(Eigen::Matrix4d::Identity());
+}
+
+std::vector<Eigen::Vector3f> place_in_reference(const ReferenceScan& reference,
+                                                std::vector<Eigen::Vector3f> points,
+                                                std::int64_t model_frontal_frame,
+                                                const FrontalShare* share) {
+  return eval::transformed(points, reference_placement(reference, model_frontal_frame, share));
 }
 
 eval::Comparison compare_mesh_with_reference(const ReferenceScan& reference, const io::Mesh& mesh,

@@ -105,6 +105,11 @@ eval::Comparison compare_with_reference(const ReferenceScan& reference,
                                         std::int64_t model_frontal_frame,
                                         const FrontalShare* share = nullptr);
 
+// The rigid transform from a model's frame (the camera frame of `model_frontal_frame`) to the
+// reference's, as compare_with_reference places the model; the same throws as below.
+Eigen::Matrix4d reference_placement(const ReferenceScan& reference,
+                                    std::int64_t model_frontal_frame, const FrontalShare* share);
+
 // Points of a model (in the camera frame of `model_frontal_frame`) in the reference's frame, as
 // compare_with_reference places them. Throws std::invalid_argument without the transform and
 // without the share's alignment for that frame.
