@@ -20,17 +20,17 @@ struct ClinicalArgs {
 
 void print(const char* what, const model::ClinicalMeasures& m, const model::ClinicalMeasures& t) {
   for (std::size_t s = 0; s < 2; ++s) {
-    // The nipple's error along the way the breast faces (positive: the surface's nipple lies
-    // behind the true one) and across it.
+    // The nipple's error split: how far the surface's nipple lies behind the true one, along
+    // the way the breast faces, and how far across.
     const Eigen::Vector3d e = m.nipple[s] - t.nipple[s];
-    const double deep = e.dot(m.facing[s]);
+    const double behind = -e.dot(m.facing[s]);
     fmt::print(
         "  {:9} {:5}: volume {:7.1f} mL ({:+.1f} %), nipple {:.1f} mm off ({:+.1f} deep, {:.1f} "
         "across; apex {:.1f}), covered {:.0f} %, wall RMS {:.2f} mm\n",
         what, s == 0 ? "left" : "right", m.volume_mm3[s] / 1e3,
         t.volume_mm3[s] > 0 ? 100.0 * (m.volume_mm3[s] - t.volume_mm3[s]) / t.volume_mm3[s] : 0.0,
-        e.norm(), -deep, (e - e.dot(m.facing[s]) * m.facing[s]).norm(),
-        (m.apex[s] - t.nipple[s]).norm(), m.covered_pct[s], m.wall_rms_mm[s]);
+        e.norm(), behind, (e + behind * m.facing[s]).norm(), (m.apex[s] - t.nipple[s]).norm(),
+        m.covered_pct[s], m.wall_rms_mm[s]);
   }
   fmt::print(
       "  {:9} asymmetry {:+.1f} % (truth {:+.1f} %), inter-nipple {:.1f} mm (truth {:.1f}), folds "

@@ -214,6 +214,24 @@ Eigen::VectorXd fit_polynomial(const std::vector<Eigen::Vector3d>& ring,
       (o.wall_degree + 1) * (o.wall_degree + 2) / 2, o, keep);
 }
 
+// A row's cubic r(t) = a + b u + c u² + d u³, u = t / 100 mm.
+double cubic_at(const Eigen::Vector4d& c, double t) {
+  const double u = t / 100.0;
+  return c[0] + u * (c[1] + u * (c[2] + u * c[3]));
+}
+
+// The base points of a row nearest each side (least and greatest t); `base` is not empty.
+std::pair<const Eigen::Vector3d*, const Eigen::Vector3d*> row_edges(
+    const std::vector<Eigen::Vector3d>& base) {
+  const Eigen::Vector3d* lo = &base[0];
+  const Eigen::Vector3d* hi = &base[0];
+  for (const auto& q : base) {
+    if (q.x() < lo->x()) lo = &q;
+    if (q.x() > hi->x()) hi = &q;
+  }
+  return {lo, hi};
+}
+
 // One row's wall r(t) = a + b t + c t² + d t³ (+ e (y - row), the band's slope), or nothing
 // when the ring does not hold the chest on both sides of the base there. `ring` and `base` are
 // the points within the band; `used` receives the ring points the fit kept.
@@ -222,12 +240,7 @@ std::optional<Eigen::Vector4d> fit_row(const std::vector<Eigen::Vector3d>& ring,
                                        const BreastVolumeOptions& o, std::vector<char>& used) {
   used.assign(ring.size(), 0);
   if (base.size() < 2) return std::nullopt;
-  const Eigen::Vector3d* lo = &base[0];
-  const Eigen::Vector3d* hi = &base[0];
-  for (const auto& q : base) {
-    if (q.x() < lo->x()) lo = &q;
-    if (q.x() > hi->x()) hi = &q;
-  }
+  const auto [lo, hi] = row_edges(base);
   // The chest beside the base continues from the base's edge: a point farther from the edge's
   // radius than the cone |dr| <= 3 mm + 0.7 |dt| is something else (an arm hanging beside the
   // breast, or a model's bridge to it).
@@ -492,8 +505,7 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
       if (!s) continue;
       for (std::size_t k = 0; k < pts.size(); ++k) {
         if (!used[k] || row_of(pts[k].y()) != r) continue;  // each point in its own row once
-        const double u = pts[k].x() / 100.0;
-        sq += std::pow(pts[k].z() - ((*s)[0] + u * ((*s)[1] + u * ((*s)[2] + u * (*s)[3]))), 2);
+        sq += std::pow(pts[k].z() - cubic_at(*s, pts[k].x()), 2);
         ++fitted;
       }
     }
@@ -501,10 +513,6 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
     // bottom) takes its nearest fitted rows' shape, interpolated between them, moved to pass
     // through its own base edges.
     const std::vector<std::optional<Eigen::Vector4d>> fitted_rows = slice;
-    const auto at = [](const Eigen::Vector4d& c, double t) {
-      const double u = t / 100.0;
-      return c[0] + u * (c[1] + u * (c[2] + u * c[3]));
-    };
     for (int r = 0; r < rows; ++r) {
       const auto k = static_cast<std::size_t>(r);
       if (fitted_rows[k]) continue;
@@ -524,13 +532,9 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
       }
       const auto& bpts = base_rows[k];
       if (!bpts.empty()) {
-        const Eigen::Vector3d* lo_e = &bpts[0];
-        const Eigen::Vector3d* hi_e = &bpts[0];
-        for (const auto& q : bpts) {
-          if (q.x() < lo_e->x()) lo_e = &q;
-          if (q.x() > hi_e->x()) hi_e = &q;
-        }
-        const double e0 = lo_e->z() - at(c, lo_e->x()), e1 = hi_e->z() - at(c, hi_e->x());
+        const auto [lo_e, hi_e] = row_edges(bpts);
+        const double e0 = lo_e->z() - cubic_at(c, lo_e->x());
+        const double e1 = hi_e->z() - cubic_at(c, hi_e->x());
         const double span = hi_e->x() - lo_e->x();
         const double slope = span > 1.0 ? (e1 - e0) / span : 0.0;  // per mm of t
         c[0] += e0 - slope * lo_e->x();
@@ -542,9 +546,7 @@ BreastVolume breast_volume(const std::vector<Eigen::Vector3f>& vertices,
   const auto wall = [&](double t, double y) {
     const int r = row_of(y);
     if (r >= 0 && r < rows && slice[static_cast<std::size_t>(r)]) {
-      const Eigen::Vector4d& s = *slice[static_cast<std::size_t>(r)];
-      const double u = t / 100.0;
-      return s[0] + u * (s[1] + u * (s[2] + u * s[3]));
+      return cubic_at(*slice[static_cast<std::size_t>(r)], t);
     }
     return basis(t, y, o.wall_degree).dot(w);
   };

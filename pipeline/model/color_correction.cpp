@@ -69,15 +69,13 @@ void color_from_frontal(Reconstruction& r, const Nipples& nipples, const Frontal
       if (rho >= o.sphere_mm || rho <= 0.0) continue;
       shell[static_cast<std::size_t>(rho / o.shell_mm)].emplace_back(d / rho, k);
     }
-    std::vector<cloud::Rgb8> recolored(end - begin);
-    std::vector<char> done(end - begin, 0);
+    // Only frontal colours are read (frontal_rgb), so each lateral point is written in place.
     std::vector<std::pair<double, std::size_t>> nearest;
     for (std::size_t i = begin; i < end; ++i) {
       float d2 = 0.0f;
       const std::size_t k = fn.nearest_within(pts[i], closest2, d2);
       if (k != eval::NearestNeighbors::npos) {  // step (1)
-        recolored[i - begin] = frontal_rgb[k];
-        done[i - begin] = 1;
+        rgb[i] = frontal_rgb[k];
         ++out.from_frontal;
         continue;
       }
@@ -100,13 +98,9 @@ void color_from_frontal(Reconstruction& r, const Nipples& nipples, const Frontal
         wsum += w;
       }
       for (std::size_t ch = 0; ch < 3; ++ch)
-        recolored[i - begin][ch] =
-            static_cast<std::uint8_t>(std::clamp(std::lround(sum[ch] / wsum), 1L, 255L));
-      done[i - begin] = 1;
+        rgb[i][ch] = static_cast<std::uint8_t>(std::clamp(std::lround(sum[ch] / wsum), 1L, 255L));
       ++out.interpolated;
     }
-    for (std::size_t i = begin; i < end; ++i)
-      if (done[i - begin]) rgb[i] = recolored[i - begin];
     begin = end;
   }
 }
