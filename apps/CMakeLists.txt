@@ -4,6 +4,7 @@ add_executable(torsobench
   cmd_distance.cpp
   cmd_import.cpp
   cmd_inspect.cpp
+  cmd_merge.cpp
   cmd_methods.cpp
   cmd_pairs.cpp
   cmd_poses.cpp

@@ -18,6 +18,7 @@ struct SweepArgs {
   int jobs = 2;
   bool resume = false, fresh = false, no_models = false;
   std::string stages;  // a YAML file with `stages:`, on top of the sweep's own
+  std::string shard;   // I/N; empty: SLURM_ARRAY_TASK_ID/COUNT when set, else the whole sweep
 };
 
 std::string duration_text(double s) {
@@ -37,6 +38,8 @@ int run_sweep_command(const SweepArgs& a) {
   o.resume = a.resume;
   o.fresh = a.fresh;
   o.save_models = !a.no_models;
+  o.shard = a.shard.empty() ? scenarios::shard_from_environment()
+                            : std::optional<scenarios::Shard>(scenarios::parse_shard(a.shard));
   const bool tty = isatty(fileno(stderr)) != 0;
   o.on_log = [tty](const std::string& line) {
     // The per-cell lines go to the log file; on a terminal the bar shows them instead.
@@ -59,9 +62,10 @@ int run_sweep_command(const SweepArgs& a) {
   if (r.interrupted_by != 0) {
     fmt::print(stderr,
                "interrupted: {} of {} cells are in {}; to finish the run:\n  torsobench sweep "
-               "--dataset {} --sweep {} --out {}{} --resume\n",
+               "--dataset {} --sweep {} --out {}{}{} --resume\n",
                r.computed + r.resumed, r.cells, r.results.string(), a.dataset, a.sweep, a.out,
-               a.stages.empty() ? "" : " --stages " + a.stages);
+               a.stages.empty() ? "" : " --stages " + a.stages,
+               o.shard ? " --shard " + o.shard->text() : std::string());
     return 128 + r.interrupted_by;  // 130 for SIGINT, 143 for SIGTERM, as a shell reports them
   }
   fmt::print("wrote {} ({} cells: {} computed, {} resumed; {} failed) in {}\n", r.results.string(),
@@ -92,6 +96,10 @@ Runner add_sweep_command(CLI::App& app) {
   cmd->add_option("--stages", a->stages,
                   "YAML file whose `stages:` map sets stage parameters on top of the sweep "
                   "file's own `stages:` (the keys of `torsobench stages`; in the config hash)");
+  cmd->add_option("--shard", a->shard,
+                  "run only shard I of N (0-based, e.g. 0/4) of the sweep's (patient, scenario) "
+                  "groups; without it SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set. "
+                  "`torsobench merge` joins the shards' run folders (docs/cluster.md)");
   return [a] { return run_sweep_command(*a); };
 }
 

@@ -19,6 +19,7 @@ Runner add_segment_command(CLI::App& app);
 Runner add_methods_command(CLI::App& app);
 Runner add_reconstruct_command(CLI::App& app);
 Runner add_sweep_command(CLI::App& app);
+Runner add_merge_command(CLI::App& app);
 Runner add_report_command(CLI::App& app);
 Runner add_check_command(CLI::App& app);
 Runner add_compare_command(CLI::App& app);

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add(&tb::app::add_stages_command);
   add(&tb::app::add_reconstruct_command);
   add(&tb::app::add_sweep_command);
+  add(&tb::app::add_merge_command);
   add(&tb::app::add_report_command);
   add(&tb::app::add_check_command);
   add(&tb::app::add_compare_command);

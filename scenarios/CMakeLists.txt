@@ -1,5 +1,5 @@
 # Scenario files (S1-S4.yaml, thesis table 5.3) and their typed reader; the sweep runner joins.
-add_library(tb_scenarios scenario.cpp sweep.cpp)
+add_library(tb_scenarios scenario.cpp sweep.cpp shard.cpp)
 add_library(torsobench::scenarios ALIAS tb_scenarios)
 target_include_directories(tb_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tb_scenarios PRIVATE TORSOBENCH_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -7,7 +7,7 @@ target_link_libraries(tb_scenarios PUBLIC torsobench::io torsobench::model PRIVA
 torsobench_warnings(tb_scenarios)
 
 # The sweep runner: patients x scenarios x methods into results.csv.
-add_library(tb_sweep runner.cpp)
+add_library(tb_sweep runner.cpp merge.cpp)
 add_library(torsobench::sweep ALIAS tb_sweep)
 target_include_directories(tb_sweep PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tb_sweep PRIVATE TORSOBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -28,6 +28,7 @@
 #include "eval/pose_hits.hpp"
 #include "pipeline/io/calibration.hpp"
 #include "pipeline/io/dataset.hpp"
+#include "pipeline/io/hash.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/clinical.hpp"
@@ -312,6 +313,14 @@ void set_comparison(ResultRow& row, const eval::Comparison& c) {
   }
 }
 
+// dataset.yaml's fingerprint: shards merged into one run must have read the same dataset, which
+// may sit at another path on each machine.
+std::string dataset_hash(const fs::path& dataset) {
+  std::ifstream in(dataset / "dataset.yaml", std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return fmt::format("{:016x}", io::fnv1a64(text.data(), text.size()));
+}
+
 std::string now_text() {
   const std::time_t t = std::time(nullptr);
   char buf[32];
@@ -431,6 +440,8 @@ class Runner {
     std::vector<std::size_t> methods;
   };
   std::deque<Group> queue_;
+  std::vector<Group> planned_groups_;  // this run's (or shard's) groups, every method, sweep order
+  std::vector<std::string> planned_;   // their cells' keys, in sweep order
   std::map<std::string, std::shared_ptr<PatientContext>> contexts_;
   std::mutex queue_mutex_, context_mutex_, out_mutex_, log_mutex_;
   std::ofstream results_, log_;
@@ -510,6 +521,24 @@ void Runner::plan() {
     }
     method_configs_.push_back(mc);
   }
+  // The groups in sweep order, and this shard's share of them (all of them unsharded).
+  std::vector<std::string> group_patients;
+  for (const auto& p : patients_)
+    for (std::size_t s = 0; s < c_.scenarios.size(); ++s) group_patients.push_back(p);
+  const scenarios::Shard shard = o_.shard.value_or(scenarios::Shard{});
+  const std::vector<int> assigned = scenarios::assign_shards(group_patients, shard.count);
+  std::size_t g = 0;
+  for (const auto& p : patients_) {
+    for (std::size_t s = 0; s < c_.scenarios.size(); ++s) {
+      if (assigned[g++] != shard.index) continue;
+      Group group{p, s, {}};
+      for (std::size_t m = 0; m < c_.methods.size(); ++m) {
+        group.methods.push_back(m);
+        planned_.push_back(p + "/" + c_.scenarios[s].name + "/" + c_.methods[m]);
+      }
+      planned_groups_.push_back(std::move(group));
+    }
+  }
 }
 
 void Runner::open_results() {
@@ -526,6 +555,7 @@ void Runner::open_results() {
     }
     if (o_.resume) {
       std::ifstream manifest(o_.out / "run.yaml");
+      std::string shard_then = "none";
       for (std::string line; std::getline(manifest, line);) {
         const std::string here = io::yaml_quoted(fs::absolute(o_.dataset).string());
         if (line.rfind("dataset: ", 0) == 0 && line.substr(9) != here) {
@@ -533,11 +563,16 @@ void Runner::open_results() {
                                       line.substr(9) + ", not " + here +
                                       ": resume it with its own dataset, or pass --fresh");
         }
+        if (line.rfind("shard: ", 0) == 0) shard_then = line.substr(7);
       }
-      std::set<std::string> planned;
-      for (const auto& p : patients_)
-        for (const auto& s : c_.scenarios)
-          for (const auto& m : c_.methods) planned.insert(p + "/" + s.name + "/" + m);
+      // Another shard's rows are not this one's to keep or drop.
+      const std::string shard_now = o_.shard ? o_.shard->text() : "none";
+      if (shard_then != shard_now) {
+        throw std::invalid_argument((o_.out / "run.yaml").string() + ": this run is shard " +
+                                    shard_then + ", not " + shard_now +
+                                    ": resume it with its own --shard, or pass --fresh");
+      }
+      const std::set<std::string> planned(planned_.begin(), planned_.end());
       for (auto& row : reports::read_results(results_file_, true)) {
         if (row.text("config_hash") != hash_) {
           throw std::invalid_argument(results_file_.string() + ": made with configuration " +
@@ -841,40 +876,49 @@ SweepOutcome Runner::run() {
   plan();
   open_results();
   log_.open(o_.out / "sweep.log", std::ios::app);
-  outcome_.cells = static_cast<int>(patients_.size() * c_.scenarios.size() * c_.methods.size());
+  outcome_.cells = static_cast<int>(planned_.size());
   outcome_.results = results_file_;
-  for (const auto& patient : patients_) {
-    for (std::size_t s = 0; s < c_.scenarios.size(); ++s) {
-      Group g{patient, s, {}};
-      for (std::size_t m = 0; m < c_.methods.size(); ++m) {
-        if (!done_keys_.count(patient + "/" + c_.scenarios[s].name + "/" + c_.methods[m]))
-          g.methods.push_back(m);
-      }
-      if (g.methods.empty()) continue;
-      queue_.push_back(std::move(g));
-      auto& ctx = contexts_[patient];
-      if (!ctx) ctx = std::make_shared<PatientContext>();
-      ++ctx->groups_left;
+  for (const Group& planned : planned_groups_) {
+    Group g{planned.patient, planned.scenario, {}};
+    for (const std::size_t m : planned.methods) {
+      if (!done_keys_.count(g.patient + "/" + c_.scenarios[g.scenario].name + "/" + c_.methods[m]))
+        g.methods.push_back(m);
     }
+    if (g.methods.empty()) continue;
+    auto& ctx = contexts_[g.patient];
+    if (!ctx) ctx = std::make_shared<PatientContext>();
+    ++ctx->groups_left;
+    queue_.push_back(std::move(g));
   }
   interleave_patients();
-  // The run's manifest, for the report.
+  // The run's manifest, for the report (and `merge`, which checks that shards agree on it).
+  std::string shard_lines;
+  if (o_.shard) {
+    shard_lines = fmt::format("shard: {}\nsweep_cells: {}\n", o_.shard->text(),
+                              patients_.size() * c_.scenarios.size() * c_.methods.size());
+  }
   io::write_text_file(
       o_.out / "run.yaml",
       fmt::format("format: torsobench-run/1\nsweep: {}\nsweep_file: {}\ndataset: {}\n"
-                  "dataset_name: {}\nconfig_hash: {}\ngit_revision: {}\njobs: {}\nstarted: {}\n"
-                  "cells: {}\n",
+                  "dataset_name: {}\ndataset_hash: {}\nconfig_hash: {}\ngit_revision: {}\n"
+                  "jobs: {}\nstarted: {}\ncells: {}\n{}",
                   io::yaml_quoted(c_.name), io::yaml_quoted(c_.file.string()),
                   io::yaml_quoted(fs::absolute(o_.dataset).string()),
-                  io::yaml_quoted(io::read_dataset_info(o_.dataset).name), hash_,
-                  io::yaml_quoted(revision_), o_.jobs, now_text(), outcome_.cells));
+                  io::yaml_quoted(io::read_dataset_info(o_.dataset).name), dataset_hash(o_.dataset),
+                  hash_, io::yaml_quoted(revision_), o_.jobs, now_text(), outcome_.cells,
+                  shard_lines));
+  // The cells this run plans, for `merge`: a shard's results.csv is complete when it has them all.
+  std::string cells;
+  for (const auto& k : planned_) cells += k + "\n";
+  io::write_text_file(o_.out / "cells.txt", cells);
   // Every stage parameter the run used, as a file `--stages` reads back.
   io::write_text_file(o_.out / "stages.yaml", model::stages_yaml(c_.stages));
   log(
-      fmt::format("sweep {} ({}) on {}: {} cells, {} already in results.csv, {} groups on {} "
+      fmt::format("sweep {} ({}) on {}{}: {} cells, {} already in results.csv, {} groups on {} "
                   "worker(s); configuration {}, revision {}",
-                  c_.name, c_.file.string(), o_.dataset.string(), outcome_.cells, outcome_.resumed,
-                  queue_.size(), o_.jobs, hash_, revision_));
+                  c_.name, c_.file.string(), o_.dataset.string(),
+                  o_.shard ? ", shard " + o_.shard->text() : std::string(), outcome_.cells,
+                  outcome_.resumed, queue_.size(), o_.jobs, hash_, revision_));
   std::vector<std::thread> workers;
   {
     const StopSignals signals;
@@ -898,9 +942,7 @@ SweepOutcome Runner::run() {
   // Sweep order, so that the file does not depend on which worker finished first.
   std::vector<ResultRow> rows = reports::read_results(results_file_, true);
   std::map<std::string, std::size_t> order;
-  for (const auto& p : patients_)
-    for (const auto& s : c_.scenarios)
-      for (const auto& m : c_.methods) order.emplace(p + "/" + s.name + "/" + m, order.size());
+  for (const auto& k : planned_) order.emplace(k, order.size());
   std::stable_sort(rows.begin(), rows.end(), [&](const ResultRow& a, const ResultRow& b) {
     return order[a.key()] < order[b.key()];
   });

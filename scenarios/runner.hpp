@@ -15,9 +15,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "pipeline/model/reconstruct.hpp"
+#include "scenarios/shard.hpp"
 #include "scenarios/sweep.hpp"
 
 namespace tb::sweep {
@@ -37,6 +39,9 @@ struct SweepOptions {
   bool resume = false;      // keep OUT/results.csv's rows, compute the missing cells
   bool fresh = false;       // replace an existing OUT/results.csv
   bool save_models = true;  // OUT/models/<patient>/<scenario>_<method>.ply
+  // One shard of the sweep (scenarios/shard.hpp): only its cells are planned, run.yaml says
+  // which, and OUT/cells.txt lists them for `merge`. Resuming needs the same shard.
+  std::optional<scenarios::Shard> shard;
   std::function<void(const Progress&)> on_progress;  // called under a lock, in finish order
   std::function<void(const std::string&)> on_log;    // every log line (also in OUT/sweep.log)
   // Free bytes on OUT's disk (default: std::filesystem::space); the sweep refuses to start when
@@ -50,7 +55,7 @@ struct SweepOptions {
 std::uintmax_t estimated_patient_bytes(int cells_per_patient, bool models, int frame_pixels);
 
 struct SweepOutcome {
-  int cells = 0;     // planned
+  int cells = 0;     // planned (a shard's own)
   int resumed = 0;   // found finished in results.csv
   int computed = 0;  // computed now
   int failed = 0;    // rows with a status other than ok, resumed ones included

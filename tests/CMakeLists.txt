@@ -96,8 +96,12 @@ target_link_libraries(test_surface PRIVATE torsobench::surface)
 torsobench_test(test_reports reports/test_results_and_check.cpp reports/test_compare.cpp)
 target_link_libraries(test_reports PRIVATE torsobench::reports)
 
-torsobench_test(test_sweep scenarios/test_sweep.cpp)
+torsobench_test(test_sweep scenarios/test_sweep.cpp scenarios/test_shard_merge.cpp)
 target_link_libraries(test_sweep PRIVATE torsobench::sweep torsobench::reports torsobench::ground_truth fmt::fmt)
+target_compile_definitions(test_sweep PRIVATE TORSOBENCH_CLI="${TB_TEST_CLI}")
+if(NOT TORSOBENCH_TEST_CLI)
+  add_dependencies(test_sweep torsobench)
+endif()
 
 # The annotation page (`annotate --html`) driven in headless Chromium by a script that needs only
 # Python's standard library; it reports skipped (77) where no chromium is installed.

@@ -20,6 +20,7 @@
 #include "reports/csv.hpp"
 #include "reports/report.hpp"
 #include "reports/results.hpp"
+#include "scenarios/merge.hpp"
 #include "scenarios/runner.hpp"
 #include "scenarios/sweep.hpp"
 #include "tests/support/error_of.hpp"
@@ -238,6 +239,39 @@ TEST_F(SweepFile, ACorruptPatientFailsAloneAndAResumedRunEqualsAnUninterruptedOn
   EXPECT_EQ(comparable(dir / "resumed" / "results.csv"), comparable(dir / "full" / "results.csv"));
   // Resuming a finished run computes nothing.
   EXPECT_EQ(sweep::run_sweep(again).computed, 0);
+}
+
+TEST_F(SweepFile, ThreeShardsMergedEqualTheWholeSweepAndResumeKeepsItsShard) {
+  // Two patients in three shards: one patient each and an empty third shard.
+  write_text(file, kSweep);
+  const sweep::SweepOutcome full = sweep::run_sweep(options(file, dir / "whole", 2));
+  std::vector<fs::path> shards;
+  int cells = 0;
+  for (int i = 0; i < 3; ++i) {
+    sweep::SweepOptions o = options(file, dir / "shards" / std::to_string(i), 1);
+    o.shard = scenarios::Shard{i, 3};
+    cells += sweep::run_sweep(o).cells;
+    shards.push_back(o.out);
+  }
+  EXPECT_EQ(cells, full.cells);
+  EXPECT_EQ(reports::read_results(shards[2] / "results.csv").size(), 0u);
+  EXPECT_EQ(reports::read_run_manifest(shards[1]).at("shard"), "1/3");
+  const sweep::MergeOutcome m = sweep::merge_runs({shards, dir / "merged", false});
+  EXPECT_EQ(m.cells, full.cells);
+  EXPECT_EQ(m.failed, full.failed);
+  EXPECT_EQ(comparable(dir / "merged" / "results.csv"), comparable(dir / "whole" / "results.csv"));
+  // A shard's folder resumes as that shard only: another --shard (or none) would keep or drop
+  // the wrong rows.
+  sweep::SweepOptions wrong = options(file, shards[0], 1);
+  wrong.resume = true;
+  wrong.shard = scenarios::Shard{1, 3};
+  std::string e = error_of([&] { sweep::run_sweep(wrong); });
+  EXPECT_NE(e.find("this run is shard 0/3, not 1/3"), std::string::npos) << e;
+  wrong.shard.reset();
+  e = error_of([&] { sweep::run_sweep(wrong); });
+  EXPECT_NE(e.find("this run is shard 0/3, not none"), std::string::npos) << e;
+  wrong.shard = scenarios::Shard{0, 3};
+  EXPECT_EQ(sweep::run_sweep(wrong).computed, 0);
 }
 
 TEST_F(SweepFile, ASecondSweepOnTheSameFolderIsRefusedNamingTheHolder) {
