@@ -82,7 +82,7 @@ for ((i = 0; i < shards; i++)); do
   if [ "$resume" -eq 0 ] || [ ! -f "$out/shards/$i/.done" ]; then todo+=("$i"); fi
 done
 
-q() { printf '%q ' "$@"; }
+q() { printf '%q' "$1"; }  # one word, quoted for the job scripts
 cat >"$out/slurm/shard.sh" <<EOF
 #!/usr/bin/env bash
 # One shard of the sweep (written by scripts/slurm-sweep.sh).

@@ -27,13 +27,15 @@ t0=$(date +%s.%N)
 read -r array_id merge_id <"$out/slurm/jobs"
 # Shard 1 is killed (SIGKILL: no chance to finish its row) once it has finished one cell.
 victim="$out/shards/1/results.csv"
+rows() { if [ -f "$1" ]; then echo $(($(wc -l <"$1") - 1)); else echo 0; fi; }
 for _ in $(seq 600); do
-  [ -f "$victim" ] && [ "$(wc -l <"$victim")" -ge 2 ] && break
+  [ "$(rows "$victim")" -ge 1 ] && break
+  [ -z "$(squeue --noheader --jobs "${array_id}_1" 2>/dev/null)" ] && break  # it ended (failed?)
   sleep 0.5
 done
-[ "$(wc -l <"$victim")" -ge 2 ] || die "shard 1 wrote no row in 300 s (see $out/slurm/shard-1.out)"
+[ "$(rows "$victim")" -ge 1 ] || die "shard 1 wrote no row (see $out/slurm/shard-1.out)"
 scancel --signal=KILL "${array_id}_1"
-killed_rows=$(($(wc -l <"$victim") - 1))
+killed_rows="$(rows "$victim")"
 echo "slurm-test: killed shard 1 after $killed_rows row(s)"
 # The merge job can never run now. Once the other shards have ended, --resume resubmits
 # shard 1 alone (the others left their .done) and the merge.
@@ -69,7 +71,7 @@ EOF
 "$tb" check --run "$out" --baseline "$root/reports/baselines/ci.yaml"
 # The load balance: cells and seconds per shard (the first row's start to the last's end).
 for i in 0 1 2 3; do
-  cells=$(($(wc -l <"$out/shards/$i/results.csv") - 1))
+  cells="$(rows "$out/shards/$i/results.csv")"
   secs=$(awk '/^[0-9T:-]+Z sweep .* finished:/ {print $(NF-1)}' "$out/shards/$i/sweep.log" | tail -1)
   echo "slurm-test: shard $i/4: $cells cells, last sweep ${secs:-?} s"
 done
