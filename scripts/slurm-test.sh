@@ -5,7 +5,7 @@
 # the merged run with the single-machine ci run: every non-timing value must be equal, and
 # `check` must pass on it. The cluster is stopped by pid at the end, also on failure.
 #
-#   scripts/slurm-test.sh DATASET SINGLE_RUN   (scripts/test.sh passes build/ci-dataset and
+#   scripts/slurm-test.sh DATASET SINGLE_RUN   (.ci/run passes build/ci-dataset and
 #                                               build/runs/ci)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
