@@ -1,7 +1,8 @@
 // Shards of a sweep (scenarios/shard.hpp) and their merge (scenarios/merge.hpp): the assignment's
 // guarantees, the flag's and the environment's errors, and every refusal of `merge` on shard
 // folders made by hand (a missing cell, a duplicate, two configurations, a torn row, a missing
-// or repeated shard), each leaving the shards as they were.
+// or repeated shard), each one line and exit 1 from the command line, leaving the shards as they
+// were.
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
@@ -149,9 +150,15 @@ struct MergeTest : ::testing::Test {
     }
     return m;
   }
+  // The library's message; the command line says the same in one line and exits 1.
   std::string merge_error(const std::vector<fs::path>& shards) {
     const auto before = snapshot();
     const std::string e = error_of([&] { sweep::merge_runs({shards, dir / "merged", false}); });
+    std::string args = "merge --out " + (dir / "merged").string(), out;
+    for (const auto& s : shards) args += " " + s.string();
+    const int status = tb::testing::run_cli(args, out);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << out;
+    EXPECT_EQ(out, "error: " + e + "\n");
     EXPECT_EQ(snapshot(), before) << "merge changed a shard";
     EXPECT_FALSE(fs::exists(dir / "merged" / "results.csv")) << "merge wrote after refusing";
     return e;
@@ -242,13 +249,6 @@ TEST_F(MergeTest, AMissingOrRepeatedShardAndAnOutInsideAShardAreRefused) {
   e = error_of([&] { sweep::merge_runs({{a, c}, a / "merged", false}); });
   EXPECT_NE(e.find("merge never writes into a shard"), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(a / "merged"));
-  // Through the command line: one message, exit 1.
-  std::string out;
-  const int status = tb::testing::run_cli(
-      "merge --out " + (dir / "merged").string() + " " + a.string() + " " + c.string(), out);
-  EXPECT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 1) << out;
-  EXPECT_NE(out.find("error: shard(s) 1/3 missing"), std::string::npos) << out;
 }
 
 }  // namespace
