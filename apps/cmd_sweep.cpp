@@ -99,7 +99,17 @@ Runner add_sweep_command(CLI::App& app) {
   cmd->add_option("--shard", a->shard,
                   "run only shard I of N (0-based, e.g. 0/4) of the sweep's (patient, scenario) "
                   "groups; without it SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set. "
-                  "`torsobench merge` joins the shards' run folders (docs/cluster.md)");
+                  "`torsobench merge` joins the shards' run folders (docs/cluster.md)")
+      ->check([](const std::string& text) {
+        // A bad value is a usage error (exit 2), said as parse_shard says it.
+        try {
+          (void)scenarios::parse_shard(text);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          const std::string m = e.what();  // CLI11 names the option itself
+          return m.rfind("--shard ", 0) == 0 ? m.substr(8) : m;
+        }
+      });
   return [a] { return run_sweep_command(*a); };
 }
 

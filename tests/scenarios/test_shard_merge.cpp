@@ -100,6 +100,15 @@ TEST(Shard, BadFlagsAndEnvironmentAreErrorsNamingThem) {
   EXPECT_NE(e.find("SLURM_ARRAY_TASK_COUNT is set but not SLURM_ARRAY_TASK_ID"), std::string::npos)
       << e;
   unsetenv("SLURM_ARRAY_TASK_COUNT");
+  // From the command line a bad --shard is a usage error (exit 2) naming the flag, before any
+  // dataset is opened.
+  for (const char* bad : {"4/4", "1/0", "x"}) {
+    std::string out;
+    const int status = tb::testing::run_cli(
+        std::string("sweep --dataset /nonexistent --out /nonexistent --shard ") + bad, out);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << bad << ": " << out;
+    EXPECT_EQ(out.rfind("--shard: '" + std::string(bad) + "': ", 0), 0u) << out;
+  }
 }
 
 // Shard run folders written by hand, as a sweep writes them.
