@@ -20,7 +20,9 @@
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/reconstruct.hpp"
 #include "pipeline/model/stage_options.hpp"
+#include "pipeline/registration/pair_files.hpp"
 #include "reports/csv.hpp"
+#include "scenarios/basins_study.hpp"
 #include "scenarios/scenario.hpp"
 
 namespace tb::app {
@@ -31,25 +33,6 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
-
-// A cloud as PLY; its pixels, when it has them, as the scalar `pixel` (exact in float: < 2^24).
-void write_cloud(const fs::path& file, const cloud::ViewCloud& c) {
-  io::Mesh m;
-  m.vertices = c.points;
-  if (c.has_grid()) {
-    io::Mesh::ScalarField f{"pixel", {}};
-    f.values.reserve(c.pixels.size());
-    for (const std::int32_t p : c.pixels) f.values.push_back(static_cast<float>(p));
-    m.scalars.push_back(std::move(f));
-  }
-  io::write_ply(file, m, io::PlyFormat::BinaryLittleEndian);
-}
-
-std::string grid_yaml(const cloud::DepthGrid& g) {
-  return fmt::format("{{width: {}, height: {}, fx: {}, fy: {}, cx: {}, cy: {}}}", g.width, g.height,
-                     io::shortest(g.fx), io::shortest(g.fy), io::shortest(g.cx),
-                     io::shortest(g.cy));
 }
 
 // ---- export-pairs ----
@@ -109,8 +92,8 @@ int run_export(const ExportArgs& a) {
         }
         const fs::path dir = out / name;
         fs::create_directories(dir);
-        write_cloud(dir / "source.ply", lateral);
-        write_cloud(dir / "target.ply", c.half);
+        reg::write_pair_cloud(dir / "source.ply", lateral);
+        reg::write_pair_cloud(dir / "target.ply", c.half);
         io::write_transform_txt(dir / "T_init.txt", c.T_coarse);
         if (truth[k / 2]) io::write_transform_txt(dir / "T_true.txt", *truth[k / 2]);
         std::string y = fmt::format(
@@ -119,8 +102,8 @@ int run_export(const ExportArgs& a) {
             "stage), T_true.txt.\npatient: {}\nscenario: {}\nview: {}\nlateral_frame: {}\n"
             "frontal_frame: {}\n",
             id, sc.name, k == 0 ? "L" : "R", r.views[k].depth_frame_id, r.views[1].depth_frame_id);
-        if (lateral.has_grid()) y += "source_grid: " + grid_yaml(lateral.grid) + "\n";
-        if (c.half.has_grid()) y += "target_grid: " + grid_yaml(c.half.grid) + "\n";
+        if (lateral.has_grid()) y += "source_grid: " + reg::pair_grid_yaml(lateral.grid) + "\n";
+        if (c.half.has_grid()) y += "target_grid: " + reg::pair_grid_yaml(c.half.grid) + "\n";
         io::write_text_file(dir / "pair.yaml", y);
         ++pairs;
       }
@@ -132,63 +115,6 @@ int run_export(const ExportArgs& a) {
 }
 
 // ---- bench-pairs ----
-
-struct Pair {
-  std::string name;
-  cloud::ViewCloud source, target;
-  Eigen::Matrix4d T_init = Eigen::Matrix4d::Identity();
-  std::optional<Eigen::Matrix4d> T_true;
-};
-
-cloud::DepthGrid read_grid(const YAML::Node& n, const fs::path& file) {
-  cloud::DepthGrid g;
-  g.width = io::as_int(io::require_key(n, "width", file), "width", file);
-  g.height = io::as_int(io::require_key(n, "height", file), "height", file);
-  g.fx = io::as_finite_double(io::require_key(n, "fx", file), "fx", file);
-  g.fy = io::as_finite_double(io::require_key(n, "fy", file), "fy", file);
-  g.cx = io::as_finite_double(io::require_key(n, "cx", file), "cx", file);
-  g.cy = io::as_finite_double(io::require_key(n, "cy", file), "cy", file);
-  return g;
-}
-
-cloud::ViewCloud read_cloud(const fs::path& file, const YAML::Node& pair, const std::string& key,
-                            const fs::path& yaml) {
-  io::Mesh m = io::read_ply(file);
-  cloud::ViewCloud c;
-  c.points = std::move(m.vertices);
-  for (const auto& f : m.scalars) {
-    if (f.name != "pixel" || !pair[key]) continue;
-    c.grid = read_grid(pair[key], yaml);
-    for (const float v : f.values) c.pixels.push_back(static_cast<std::int32_t>(v));
-  }
-  return c;
-}
-
-std::vector<Pair> read_pairs(const fs::path& dir) {
-  if (!fs::is_directory(dir))
-    throw std::invalid_argument("--pairs " + dir.string() + ": not a folder");
-  std::vector<fs::path> dirs;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.is_directory() && fs::exists(e.path() / "pair.yaml")) dirs.push_back(e.path());
-  }
-  std::sort(dirs.begin(), dirs.end());
-  if (dirs.empty())
-    throw std::invalid_argument("--pairs " + dir.string() +
-                                ": no pair folders (made by `torsobench export-pairs`)");
-  std::vector<Pair> pairs;
-  for (const auto& d : dirs) {
-    const fs::path yaml = d / "pair.yaml";
-    const YAML::Node y = io::load_yaml_file(yaml);
-    Pair p;
-    p.name = d.filename().string();
-    p.source = read_cloud(d / "source.ply", y, "source_grid", yaml);
-    p.target = read_cloud(d / "target.ply", y, "target_grid", yaml);
-    p.T_init = io::read_transform_txt(d / "T_init.txt");
-    if (fs::exists(d / "T_true.txt")) p.T_true = io::read_transform_txt(d / "T_true.txt");
-    pairs.push_back(std::move(p));
-  }
-  return pairs;
-}
 
 struct BenchArgs {
   std::string pairs, out, profile = "default";
@@ -240,7 +166,7 @@ int run_bench(const BenchArgs& a) {
       throw std::invalid_argument("--param " + key + ": none of the methods takes it (see " +
                                   "`torsobench methods`)");
   }
-  const std::vector<Pair> pairs = read_pairs(a.pairs);
+  const std::vector<reg::RegistrationPair> pairs = reg::read_pairs(a.pairs);
   omp_set_num_threads(a.threads);
   reports::CsvTable t;
   t.header = {"pair",
@@ -259,7 +185,7 @@ int run_bench(const BenchArgs& a) {
               "knn_query_ms",
               "knn_bound_ms"};
   for (int rep = a.first_repeat; rep < a.first_repeat + a.repeats; ++rep) {
-    for (const Pair& p : pairs) {
+    for (const reg::RegistrationPair& p : pairs) {
       // The kNN lower bound's parts, measured beside the methods: a tree over the target, and
       // one nearest-neighbour query per sampled source point (moved by the initial guess).
       const auto tb = Clock::now();
@@ -309,7 +235,111 @@ int run_bench(const BenchArgs& a) {
   return 0;
 }
 
+// ---- basins ----
+
+struct BasinArgs {
+  std::string pairs, dataset, out, profile = "default", levels = "0,2.5,5,10,15,20,30,45",
+                                   translations;
+  std::vector<std::string> methods;
+  int draws = 16, jobs = 2;
+  std::uint64_t seed = 1;
+  bool resume = false, fresh = false;
+};
+
+// "0,2.5,5" as numbers; a cell that is not one is an error naming the option.
+std::vector<double> number_list(const std::string& text, const std::string& option) {
+  std::vector<double> out;
+  std::size_t start = 0;
+  while (start <= text.size() && !text.empty()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string cell = text.substr(start, comma - start);
+    double v = 0.0;
+    if (!io::parse_number(cell, v))
+      throw std::invalid_argument(option + " '" + text + "': '" + cell + "' is not a number");
+    out.push_back(v);
+    start = comma + 1;
+  }
+  return out;
+}
+
+int run_basins(const BasinArgs& a) {
+  sweep::BasinStudyOptions o;
+  o.out = a.out;
+  o.methods = a.methods;
+  o.profile = a.profile;
+  o.protocol.rotation_deg = number_list(a.levels, "--levels");
+  o.protocol.translation_mm = number_list(a.translations, "--translations");
+  o.protocol.draws = a.draws;
+  o.protocol.seed = a.seed;
+  o.protocol.validate();  // before any export
+  o.jobs = a.jobs;
+  o.resume = a.resume;
+  o.fresh = a.fresh;
+  o.on_log = [](const std::string& l) { fmt::print("{}\n", l); };
+  if (a.pairs.empty() == a.dataset.empty())
+    throw std::invalid_argument("basins: give either --pairs (export-pairs folders) or --dataset");
+  if (!a.dataset.empty()) {
+    // The dataset's pairs (S1-S3, both sides) into OUT/pairs, as export-pairs writes them.
+    o.pairs = fs::path(a.out) / "pairs";
+    if (!(a.resume && fs::is_directory(o.pairs))) {
+      fs::remove_all(o.pairs);
+      ExportArgs e;
+      e.dataset = a.dataset;
+      e.out = o.pairs.string();
+      run_export(e);  // a pair that cannot be made is printed and left out
+    }
+  } else {
+    o.pairs = a.pairs;
+  }
+  const sweep::BasinStudyOutcome r = sweep::run_basin_study(o);
+  fmt::print("wrote {}/basins.csv ({} runs: {} computed, {} resumed; {} pairs) in {:.1f} s\n",
+             a.out, r.trials, r.computed, r.resumed, r.pairs, r.seconds);
+  for (std::size_t m = 0; m < o.methods.size(); ++m) {
+    const double per_s = r.method_seconds[m] > 0 ? r.method_trials[m] / r.method_seconds[m] : 0.0;
+    fmt::print(
+        "  {:<16} basin radius {:>5}  ({} runs computed, {:.1f} registrations/s on one core)\n",
+        o.methods[m], r.radii[m] < 0 ? std::string("none") : io::shortest(r.radii[m]) + "°",
+        r.method_trials[m], per_s);
+  }
+  if (r.computed > 0 && r.seconds > 0)
+    fmt::print("  throughput: {:.1f} registrations/s on {} worker(s)\n", r.computed / r.seconds,
+               o.jobs);
+  return 0;
+}
+
 }  // namespace
+
+Runner add_basins_command(CLI::App& app) {
+  auto a = std::make_shared<BasinArgs>();
+  auto* cmd = app.add_subcommand(
+      "basins",
+      "The convergence-basin protocol: every method started from the true motion composed with "
+      "perturbations of growing size, N seeded draws a level, success within 2 deg / 10 mm with "
+      "Wilson's interval, error quantiles and the basin radius (docs/basins.md)");
+  cmd->add_option("--pairs", a->pairs, "folder written by export-pairs");
+  cmd->add_option("--dataset", a->dataset, "a dataset: its S1-S3 pairs are exported to OUT/pairs");
+  cmd->add_option("--method", a->methods, "method (repeatable; any of `torsobench methods`)")
+      ->required();
+  cmd->add_option("--profile", a->profile, "parameter profile")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"default", "thesis"}));
+  cmd->add_option("--levels", a->levels,
+                  "rotation magnitudes in degrees, ascending, comma-separated")
+      ->capture_default_str();
+  cmd->add_option("--translations", a->translations,
+                  "translation magnitudes in mm, one per level (default: 50 mm x level / the "
+                  "largest level)");
+  cmd->add_option("--draws", a->draws, "draws per level")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "seed of the perturbations")->capture_default_str();
+  cmd->add_option("--jobs", a->jobs, "pairs registered in parallel (each run single-threaded)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  auto* resume = cmd->add_flag("--resume", a->resume,
+                               "keep the finished runs of OUT/basins.csv, compute the rest");
+  cmd->add_flag("--fresh", a->fresh, "replace an existing OUT/basins.csv")->excludes(resume);
+  cmd->add_option("--out", a->out, "output folder (created)")->required();
+  return [a] { return run_basins(*a); };
+}
 
 Runner add_export_pairs_command(CLI::App& app) {
   auto a = std::make_shared<ExportArgs>();

@@ -26,6 +26,7 @@ Runner add_compare_command(CLI::App& app);
 Runner add_stages_command(CLI::App& app);
 Runner add_export_pairs_command(CLI::App& app);
 Runner add_bench_pairs_command(CLI::App& app);
+Runner add_basins_command(CLI::App& app);
 Runner add_import_command(CLI::App& app);
 Runner add_export_command(CLI::App& app);
 Runner add_annotate_command(CLI::App& app);

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   add(&tb::app::add_compare_command);
   add(&tb::app::add_export_pairs_command);
   add(&tb::app::add_bench_pairs_command);
+  add(&tb::app::add_basins_command);
   add(&tb::app::add_import_command);
   add(&tb::app::add_export_command);
   add(&tb::app::add_annotate_command);

@@ -9,6 +9,7 @@ add_library(tb_eval
   mesh_distance.cpp
   nearest.cpp
   paired_stats.cpp
+  basin_stats.cpp
   rigid_align.cpp
   summary.cpp
   transform_error.cpp)

@@ -1,0 +1,288 @@
+#include "scenarios/basins_study.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <tuple>
+
+#include "pipeline/io/hash.hpp"
+#include "pipeline/io/yaml_util.hpp"
+#include "reports/csv.hpp"
+
+namespace tb::sweep {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const std::vector<std::string> kTrialColumns = {"pair",
+                                                "method",
+                                                "level",
+                                                "level_deg",
+                                                "level_mm",
+                                                "draw",
+                                                "start_rotation_deg",
+                                                "start_translation_mm",
+                                                "status",
+                                                "reason",
+                                                "iterations",
+                                                "rotation_error_deg",
+                                                "translation_error_mm",
+                                                "success",
+                                                "time_ms"};
+
+std::string num(double v) {
+  if (std::isnan(v)) return "";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return io::shortest(v);
+}
+
+reports::CsvRow trial_cells(const reg::BasinTrial& t) {
+  return {t.pair,
+          t.method,
+          std::to_string(t.level),
+          num(t.level_deg),
+          num(t.level_mm),
+          std::to_string(t.draw),
+          num(t.start_rotation_deg),
+          num(t.start_translation_mm),
+          t.status,
+          t.reason,
+          std::to_string(t.iterations),
+          num(t.rotation_error_deg),
+          num(t.translation_error_mm),
+          t.success ? "true" : "false",
+          num(t.time_ms)};
+}
+
+double cell_number(const std::string& s) {
+  if (s.empty()) return std::nan("");
+  if (s == "inf") return INFINITY;
+  double v = 0.0;
+  return io::parse_number(s, v) ? v : std::nan("");
+}
+
+reg::BasinTrial trial_from(const reports::CsvRow& c) {
+  reg::BasinTrial t;
+  t.pair = c[0];
+  t.method = c[1];
+  t.level = std::stoi(c[2]);
+  t.level_deg = cell_number(c[3]);
+  t.level_mm = cell_number(c[4]);
+  t.draw = std::stoi(c[5]);
+  t.start_rotation_deg = cell_number(c[6]);
+  t.start_translation_mm = cell_number(c[7]);
+  t.status = c[8];
+  t.reason = c[9];
+  t.iterations = std::stoi(c[10]);
+  t.rotation_error_deg = cell_number(c[11]);
+  t.translation_error_mm = cell_number(c[12]);
+  t.success = c[13] == "true";
+  t.time_ms = cell_number(c[14]);
+  return t;
+}
+
+std::string line(const reports::CsvRow& cells) {
+  reports::CsvTable t;
+  t.header = cells;
+  return reports::to_csv(t);
+}
+
+// What decides the rows: the protocol, the methods' configuration and the pairs' names.
+std::string protocol_text(const BasinStudyOptions& o, const std::vector<reg::RegistrationPair>& p) {
+  std::string s = "format: torsobench-basins/1\nlevels_deg: [";
+  for (std::size_t i = 0; i < o.protocol.rotation_deg.size(); ++i)
+    s += (i ? ", " : "") + io::shortest(o.protocol.rotation_deg[i]);
+  s += "]\ntranslations_mm: [";
+  const auto mm = o.protocol.translations();
+  for (std::size_t i = 0; i < mm.size(); ++i) s += (i ? ", " : "") + io::shortest(mm[i]);
+  s += fmt::format("]\ndraws: {}\nseed: {}\nsuccess_rotation_deg: {}\nsuccess_translation_mm: {}\n",
+                   o.protocol.draws, o.protocol.seed, io::shortest(o.protocol.success_rotation_deg),
+                   io::shortest(o.protocol.success_translation_mm));
+  s += "profile: " + o.profile + "\nmethods: [";
+  for (std::size_t i = 0; i < o.methods.size(); ++i) s += (i ? ", " : "") + o.methods[i];
+  s += "]\npairs_folder: " + io::yaml_quoted(fs::absolute(o.pairs).string()) + "\npairs: [";
+  for (std::size_t i = 0; i < p.size(); ++i) s += (i ? ", " : "") + p[i].name;
+  return s + "]\n";
+}
+
+using Key = std::tuple<std::string, std::string, int, int>;  // pair, method, level, draw
+Key key_of(const reg::BasinTrial& t) { return {t.pair, t.method, t.level, t.draw}; }
+
+}  // namespace
+
+BasinStudyOutcome run_basin_study(const BasinStudyOptions& o) {
+  const auto t0 = Clock::now();
+  o.protocol.validate();
+  if (o.methods.empty()) throw std::invalid_argument("--method: give at least one method");
+  std::vector<std::unique_ptr<reg::Method>> methods;
+  for (const auto& m : o.methods) {
+    reg::MethodConfig c;
+    c.profile = o.profile;
+    try {
+      methods.push_back(reg::make_method(m, c));
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("--method " + m + ": " + e.what());
+    }
+  }
+  const std::vector<reg::RegistrationPair> pairs = reg::read_pairs(o.pairs);
+  for (const auto& p : pairs)
+    if (!p.T_true)
+      throw std::invalid_argument((o.pairs / p.name / "T_true.txt").string() +
+                                  ": missing: the protocol starts from the true motion");
+  fs::create_directories(o.out);
+  const fs::path csv = o.out / "basins.csv", manifest = o.out / "basins.yaml";
+  const std::string text = protocol_text(o, pairs);
+  std::map<Key, reg::BasinTrial> done;
+  if (fs::exists(csv)) {
+    if (!o.resume && !o.fresh)
+      throw std::invalid_argument(csv.string() +
+                                  " exists: pass --resume to compute only the missing runs, or "
+                                  "--fresh to start over");
+    if (o.resume) {
+      std::ifstream in(manifest);
+      const std::string before((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+      if (before != text)
+        throw std::invalid_argument(manifest.string() +
+                                    ": made with another protocol, methods or pairs: resume it "
+                                    "with the same options, or pass --fresh");
+      std::ifstream f(csv, std::ios::binary);
+      std::string body((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      if (!body.empty() && body.back() != '\n') body.erase(body.find_last_of('\n') + 1);  // torn
+      for (const auto& row : reports::parse_csv(body, csv.string()).rows) {
+        const reg::BasinTrial t = trial_from(row);
+        done.emplace(key_of(t), t);
+      }
+    }
+  }
+  io::write_text_file(manifest, text);
+  {
+    reports::CsvTable t;
+    t.header = kTrialColumns;
+    for (const auto& [k, trial] : done) t.rows.push_back(trial_cells(trial));
+    reports::write_csv(csv, t);
+  }
+  std::ofstream append(csv, std::ios::binary | std::ios::app);
+
+  BasinStudyOutcome out;
+  out.pairs = static_cast<int>(pairs.size());
+  out.resumed = static_cast<int>(done.size());
+  out.method_seconds.assign(o.methods.size(), 0.0);
+  out.method_trials.assign(o.methods.size(), 0);
+  const int levels = static_cast<int>(o.protocol.rotation_deg.size());
+  out.trials = out.pairs * levels * o.protocol.draws * static_cast<int>(o.methods.size());
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  std::vector<reg::BasinTrial> computed;
+  const auto worker = [&] {
+    omp_set_num_threads(1);  // each registration single-threaded; the pairs share the cores
+    for (std::size_t p; (p = next++) < pairs.size();) {
+      for (int l = 0; l < levels; ++l) {
+        for (int d = 0; d < o.protocol.draws; ++d) {
+          for (std::size_t m = 0; m < methods.size(); ++m) {
+            if (done.count({pairs[p].name, o.methods[m], l, d})) continue;
+            const reg::BasinTrial t =
+                reg::run_basin_trial(pairs[p], o.methods[m], *methods[m], o.protocol, l, d);
+            std::lock_guard<std::mutex> lock(mutex);
+            append << line(trial_cells(t));
+            append.flush();
+            if (!append) throw std::runtime_error(csv.string() + ": cannot append a row");
+            out.method_seconds[m] += t.time_ms / 1000.0;
+            ++out.method_trials[m];
+            computed.push_back(t);
+          }
+        }
+      }
+      if (o.on_log) {
+        std::lock_guard<std::mutex> lock(mutex);
+        o.on_log(fmt::format("{}: {} runs", pairs[p].name,
+                             levels * o.protocol.draws * static_cast<int>(methods.size())));
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  for (int j = 0; j < std::max(1, o.jobs); ++j)
+    threads.emplace_back([&] {
+      try {
+        worker();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = pairs.size();
+      }
+    });
+  for (auto& t : threads) t.join();
+  append.close();
+  if (error) std::rethrow_exception(error);
+  out.computed = static_cast<int>(computed.size());
+
+  // The canonical order (pair, method as given, level, draw): the same options give the same
+  // file whatever the workers' order, timings aside.
+  for (const auto& t : computed) done.emplace(key_of(t), t);
+  std::map<std::string, std::size_t> method_rank;
+  for (std::size_t m = 0; m < o.methods.size(); ++m) method_rank.emplace(o.methods[m], m);
+  std::vector<reg::BasinTrial> all;
+  for (const auto& [k, t] : done) all.push_back(t);
+  std::sort(all.begin(), all.end(), [&](const reg::BasinTrial& a, const reg::BasinTrial& b) {
+    return std::make_tuple(a.pair, method_rank[a.method], a.level, a.draw) <
+           std::make_tuple(b.pair, method_rank[b.method], b.level, b.draw);
+  });
+  reports::CsvTable trials;
+  trials.header = kTrialColumns;
+  for (const auto& t : all) trials.rows.push_back(trial_cells(t));
+  reports::write_csv(csv, trials);
+
+  out.cells = reg::summarize_basins(all, o.methods, o.protocol);
+  out.radii = reg::basin_radii(out.cells, o.methods, o.protocol);
+  reports::CsvTable summary;
+  summary.header = {"method",
+                    "level",
+                    "level_deg",
+                    "level_mm",
+                    "runs",
+                    "successes",
+                    "success_rate",
+                    "success_low",
+                    "success_high",
+                    "rotation_q50_deg",
+                    "rotation_q75_deg",
+                    "rotation_q95_deg",
+                    "translation_q50_mm",
+                    "translation_q75_mm",
+                    "translation_q95_mm",
+                    "median_iterations",
+                    "median_time_ms"};
+  for (const auto& c : out.cells)
+    summary.rows.push_back({c.method, std::to_string(c.level), num(c.level_deg), num(c.level_mm),
+                            std::to_string(c.runs), std::to_string(c.successes),
+                            num(c.success_rate), num(c.success_low), num(c.success_high),
+                            num(c.rotation_q50), num(c.rotation_q75), num(c.rotation_q95),
+                            num(c.translation_q50), num(c.translation_q75), num(c.translation_q95),
+                            num(c.median_iterations), num(c.median_time_ms)});
+  reports::write_csv(o.out / "basins_summary.csv", summary);
+  reports::CsvTable radius;
+  radius.header = {"method", "basin_radius_deg", "runs"};
+  for (std::size_t m = 0; m < o.methods.size(); ++m) {
+    int n = 0;
+    for (const auto& c : out.cells)
+      if (c.method == o.methods[m]) n += c.runs;
+    radius.rows.push_back({o.methods[m], num(out.radii[m]), std::to_string(n)});
+  }
+  reports::write_csv(o.out / "basins_radius.csv", radius);
+  out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace tb::sweep
