@@ -82,7 +82,7 @@ torsobench_test(test_ground_truth
   ground_truth/test_breast_truth.cpp)
 target_link_libraries(test_ground_truth PRIVATE torsobench::ground_truth torsobench::eval opencv_imgproc)
 
-torsobench_test(test_registration registration/test_methods.cpp registration/test_core.cpp
+torsobench_test(test_registration registration/test_methods.cpp registration/test_core.cpp registration/test_basins.cpp
                 registration/test_nanoflann_search.cpp)
 target_link_libraries(test_registration PRIVATE torsobench::registration torsobench::eval torsobench::io)
 # The search adapter's test includes a PCL header (pcl/search), as the methods' files do.
@@ -96,7 +96,7 @@ target_link_libraries(test_surface PRIVATE torsobench::surface)
 torsobench_test(test_reports reports/test_results_and_check.cpp reports/test_compare.cpp)
 target_link_libraries(test_reports PRIVATE torsobench::reports)
 
-torsobench_test(test_sweep scenarios/test_sweep.cpp scenarios/test_shard_merge.cpp)
+torsobench_test(test_sweep scenarios/test_sweep.cpp scenarios/test_shard_merge.cpp scenarios/test_basins_study.cpp)
 target_link_libraries(test_sweep PRIVATE torsobench::sweep torsobench::reports torsobench::ground_truth fmt::fmt)
 target_compile_definitions(test_sweep PRIVATE TORSOBENCH_CLI="${TB_TEST_CLI}")
 if(NOT TORSOBENCH_TEST_CLI)
