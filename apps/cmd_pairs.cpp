@@ -292,8 +292,10 @@ int run_basins(const BasinArgs& a) {
     o.pairs = a.pairs;
   }
   const sweep::BasinStudyOutcome r = sweep::run_basin_study(o);
-  fmt::print("wrote {}/basins.csv ({} runs: {} computed, {} resumed; {} pairs) in {:.1f} s\n",
-             a.out, r.trials, r.computed, r.resumed, r.pairs, r.seconds);
+  fmt::print(
+      "wrote {}/basins.csv ({} runs: {} computed, {} resumed; {} pairs), basins.md and {} "
+      "figures in {:.1f} s\n",
+      a.out, r.trials, r.computed, r.resumed, r.pairs, r.figures, r.seconds);
   for (std::size_t m = 0; m < o.methods.size(); ++m) {
     const double per_s = r.method_seconds[m] > 0 ? r.method_trials[m] / r.method_seconds[m] : 0.0;
     fmt::print(

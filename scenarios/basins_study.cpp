@@ -16,6 +16,7 @@
 
 #include "pipeline/io/hash.hpp"
 #include "pipeline/io/yaml_util.hpp"
+#include "reports/basins_report.hpp"
 #include "reports/csv.hpp"
 
 namespace tb::sweep {
@@ -281,6 +282,7 @@ BasinStudyOutcome run_basin_study(const BasinStudyOptions& o) {
     radius.rows.push_back({o.methods[m], num(out.radii[m]), std::to_string(n)});
   }
   reports::write_csv(o.out / "basins_radius.csv", radius);
+  out.figures = reports::write_basins_report(o.out);
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
 }

@@ -4,7 +4,8 @@
 // (pipeline/registration/basins.hpp) over a folder of exported pairs and a list of methods,
 // parallel over pairs, into OUT/basins.csv (one row per pair × method × level × draw, appended
 // and flushed as each finishes, so that --resume computes only the missing ones), then
-// OUT/basins_summary.csv (per method and level) and OUT/basins_radius.csv (per method).
+// OUT/basins_summary.csv (per method and level), OUT/basins_radius.csv (per method) and the
+// page OUT/basins.md with its figures (reports/basins_report.hpp).
 
 #include <filesystem>
 #include <functional>
@@ -32,6 +33,7 @@ struct BasinStudyOutcome {
   std::vector<double> radii;           // per method, options.methods order
   std::vector<double> method_seconds;  // registration time summed, per method
   std::vector<int> method_trials;      // computed now, per method
+  int figures = 0;                     // OUT/figures/basins_*.png|svg|pdf, shown in OUT/basins.md
 };
 
 // Throws before any work on a bad option (naming it), an unknown method (naming --method), a
