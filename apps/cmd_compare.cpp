@@ -3,13 +3,14 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "reports/basins_report.hpp"
 #include "reports/compare.hpp"
 
 namespace tb::app {
 namespace {
 
 struct CompareArgs {
-  std::string run, against, baseline, by = "scenario", out;
+  std::string run, against, baseline, by = "scenario", out, basins;
   std::vector<std::string> metrics, ties;
   double level = 0.95, alpha = 0.05;
   int resamples = 10000;
@@ -17,6 +18,13 @@ struct CompareArgs {
 };
 
 int run_compare(const CompareArgs& a) {
+  if (!a.basins.empty()) {
+    if (!a.run.empty() || !a.against.empty())
+      throw std::invalid_argument("--basins compares a basins study's methods: not with --run");
+    fmt::print("{}", reports::compare_basins(a.basins, a.baseline, a.alpha));
+    return 0;
+  }
+  if (a.run.empty()) throw std::invalid_argument("compare: give --run (or --basins)");
   reports::CompareOptions o;
   o.run = a.run;
   o.against = a.against;
@@ -60,7 +68,10 @@ Runner add_compare_command(CLI::App& app) {
       "Paired comparison of methods over patients from a run's results.csv (or of two runs' "
       "same cells): differences with bootstrap intervals, wins/ties/losses, Wilcoxon with "
       "Holm's correction, Friedman ranks and a critical-difference diagram");
-  cmd->add_option("--run", a->run, "run folder (holds results.csv)")->required();
+  cmd->add_option("--run", a->run, "run folder (holds results.csv)");
+  cmd->add_option("--basins", a->basins,
+                  "a `basins` study's folder: its methods paired run by run (pair x draw) with "
+                  "--baseline's at each level (docs/basins.md)");
   cmd->add_option("--against", a->against,
                   "a second run folder: pair each cell of --run with the same cell there "
                   "(difference = run - against)");

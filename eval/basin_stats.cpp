@@ -1,5 +1,6 @@
 #include "eval/basin_stats.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -17,6 +18,18 @@ double basin_radius(const std::vector<double>& levels, const std::vector<double>
     radius = levels[i];
   }
   return radius;
+}
+
+double mcnemar_exact_p(int b, int c) {
+  if (b < 0 || c < 0) throw std::invalid_argument("mcnemar_exact_p: counts must be >= 0");
+  const int n = b + c, k = std::min(b, c);
+  if (n == 0) return 1.0;
+  // P(X <= k) for X ~ binomial(n, 1/2), in logs so that large n does not overflow.
+  double tail = 0.0;
+  for (int i = 0; i <= k; ++i)
+    tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) -
+                     n * std::log(2.0));
+  return std::min(1.0, 2.0 * tail);
 }
 
 }  // namespace tb::eval

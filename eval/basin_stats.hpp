@@ -12,4 +12,9 @@ namespace tb::eval {
 double basin_radius(const std::vector<double>& levels, const std::vector<double>& rates,
                     double threshold = 0.9);
 
+// McNemar's exact test, two-sided, for paired successes: `b` pairs where only the first
+// succeeded, `c` where only the second did; the binomial(b + c, 1/2) tail of min(b, c), doubled
+// and capped at 1 (1 when there are no discordant pairs).
+double mcnemar_exact_p(int b, int c);
+
 }  // namespace tb::eval

@@ -7,6 +7,9 @@
 #include <map>
 #include <vector>
 
+#include "eval/basin_stats.hpp"
+#include "eval/paired_stats.hpp"
+#include "eval/summary.hpp"
 #include "pipeline/io/yaml_util.hpp"
 #include "reports/csv.hpp"
 #include "reports/gnuplot.hpp"
@@ -94,7 +97,117 @@ std::string cdf_script(const CsvTable& t, const fs::path& file) {
   return g + "\n";
 }
 
+std::string fixed(double v, int digits) {
+  return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("");
+}
+
 }  // namespace
+
+std::string compare_basins(const fs::path& out, std::string baseline, double alpha) {
+  const fs::path file = out / "basins.csv";
+  const CsvTable t = read_csv(file);
+  const std::size_t cp = column(t, "pair", file), cm = column(t, "method", file),
+                    cl = column(t, "level", file), cd = column(t, "draw", file),
+                    cdeg = column(t, "level_deg", file), cs = column(t, "success", file),
+                    cr = column(t, "rotation_error_deg", file), cst = column(t, "status", file);
+  std::vector<std::string> methods;
+  std::map<std::string, std::string> level_deg;
+  // (method, level) -> (pair/draw -> (success, rotation error; a failed run 180°))
+  std::map<std::pair<std::string, std::string>, std::map<std::string, std::pair<bool, double>>>
+      runs;
+  for (const auto& r : t.rows) {
+    if (std::find(methods.begin(), methods.end(), r[cm]) == methods.end()) methods.push_back(r[cm]);
+    level_deg[r[cl]] = r[cdeg];
+    double rot = 180.0;
+    if (r[cst] == "ok") io::parse_number(r[cr], rot);
+    runs[{r[cm], r[cl]}][r[cp] + "/" + r[cd]] = {r[cs] == "true", rot};
+  }
+  if (methods.empty()) throw std::runtime_error(file.string() + ": no runs");
+  if (baseline.empty()) baseline = methods.front();
+  if (std::find(methods.begin(), methods.end(), baseline) == methods.end())
+    throw std::invalid_argument("--baseline " + baseline + ": not a method of " + file.string());
+  std::vector<std::string> levels;
+  for (const auto& [l, deg] : level_deg) levels.push_back(l);
+  std::sort(levels.begin(), levels.end(),
+            [](const std::string& a, const std::string& b) { return std::stoi(a) < std::stoi(b); });
+  CsvTable c;
+  c.header = {"method",
+              "baseline",
+              "level",
+              "level_deg",
+              "pairs",
+              "method_successes",
+              "baseline_successes",
+              "only_method",
+              "only_baseline",
+              "mcnemar_p",
+              "rotation_diff_median_deg",
+              "rotation_diff_low_deg",
+              "rotation_diff_high_deg",
+              "wilcoxon_p",
+              "p_holm",
+              "verdict"};
+  std::vector<double> p_success, p_rotation;
+  struct Row {
+    CsvRow cells;
+    int only_m, only_b;
+    double w_plus, w_minus;
+  };
+  std::vector<Row> rows;
+  for (const auto& m : methods) {
+    if (m == baseline) continue;
+    for (const auto& l : levels) {
+      const auto& a = runs[{m, l}];
+      const auto& b = runs[{baseline, l}];
+      int ms = 0, bs = 0, only_m = 0, only_b = 0;
+      std::vector<double> d;
+      for (const auto& [k, run] : a) {
+        const auto it = b.find(k);
+        if (it == b.end()) continue;
+        ms += run.first;
+        bs += it->second.first;
+        only_m += run.first && !it->second.first;
+        only_b += !run.first && it->second.first;
+        d.push_back(run.second - it->second.second);
+      }
+      const double pm = eval::mcnemar_exact_p(only_m, only_b);
+      const eval::SignedRankTest w = eval::wilcoxon_signed_rank(d, 0.01);
+      const auto ci = eval::bootstrap_interval(d, eval::Statistic::Median, 0.95, 2000, 1);
+      p_success.push_back(pm);
+      p_rotation.push_back(w.p_value);
+      rows.push_back(
+          {{m, baseline, l, level_deg[l], std::to_string(d.size()), std::to_string(ms),
+            std::to_string(bs), std::to_string(only_m), std::to_string(only_b), fixed(pm, 4),
+            d.empty() ? "" : fixed(eval::median(d), 3), ci ? fixed(ci->low, 3) : "",
+            ci ? fixed(ci->high, 3) : "", fixed(w.p_value, 4)},
+           only_m,
+           only_b,
+           w.w_plus,
+           w.w_minus});
+    }
+  }
+  // One family: the success tests of every method and level (the verdict's), Holm-adjusted.
+  const std::vector<double> holm = eval::holm_adjust(p_success);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    Row& r = rows[i];
+    std::string verdict = "no difference";
+    if (r.only_m + r.only_b == 0)
+      verdict = "tie";
+    else if (holm[i] < alpha)
+      verdict = r.only_m > r.only_b ? "better" : "worse";
+    r.cells.push_back(fixed(holm[i], 4));
+    r.cells.push_back(verdict);
+    c.rows.push_back(r.cells);
+  }
+  write_csv(out / "basins_compare.csv", c);
+  std::string text = fmt::format("{:<16} {:>7} {:>6} {:>9} {:>9} {:>10} {:>8}  {}\n", "method",
+                                 "level", "pairs", "succ", "baseline", "McNemar p", "Holm p",
+                                 "verdict (success vs " + baseline + ")");
+  for (const auto& r : c.rows)
+    text += fmt::format("{:<16} {:>6}° {:>6} {:>9} {:>9} {:>10} {:>8}  {}\n", r[0], r[3], r[4],
+                        r[5], r[6], r[9], r[14], r[15]);
+  return text + "wrote " + (out / "basins_compare.csv").string() + "\n";
+}
 
 int write_basins_report(const fs::path& out) {
   const CsvTable trials = read_csv(out / "basins.csv");

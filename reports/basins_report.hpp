@@ -14,4 +14,11 @@ namespace tb::reports {
 // (0 without gnuplot, which the page then says).
 int write_basins_report(const std::filesystem::path& out);
 
+// `compare --basins OUT` (docs/basins.md, "Paired comparisons"): at each level, each method's
+// runs paired with the baseline method's from the same starts (pair × draw). Writes
+// OUT/basins_compare.csv and returns a readable table. The baseline defaults to the study's
+// first method; an unknown one is an error naming --baseline.
+std::string compare_basins(const std::filesystem::path& out, std::string baseline,
+                           double alpha = 0.05);
+
 }  // namespace tb::reports

@@ -130,6 +130,11 @@ TEST(Basins, WilsonsIntervalAndTheRadiusOnHandComputedCases) {
   EXPECT_EQ(eval::basin_radius({0, 5, 10, 20}, {1.0, 0.95, 0.85, 0.95}), 5.0);
   EXPECT_EQ(eval::basin_radius({0, 5, 10}, {1.0, 0.9, 0.9}), 10.0);
   EXPECT_EQ(eval::basin_radius({0, 5}, {0.5, 1.0}), -1.0);
+  // McNemar exact: 1 vs 9 discordant pairs, 2 · (C(10,0) + C(10,1)) / 2^10 = 22 / 1024.
+  EXPECT_NEAR(eval::mcnemar_exact_p(1, 9), 22.0 / 1024.0, 1e-12);
+  EXPECT_NEAR(eval::mcnemar_exact_p(9, 1), 22.0 / 1024.0, 1e-12);
+  EXPECT_EQ(eval::mcnemar_exact_p(0, 0), 1.0);
+  EXPECT_EQ(eval::mcnemar_exact_p(5, 5), 1.0);
 }
 
 TEST(Basins, BadOptionsAreErrorsNamingTheOption) {

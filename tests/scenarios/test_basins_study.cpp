@@ -6,6 +6,7 @@
 
 #include "pipeline/io/transform_io.hpp"
 #include "pipeline/io/yaml_util.hpp"
+#include "reports/basins_report.hpp"
 #include "reports/csv.hpp"
 #include "scenarios/basins_study.hpp"
 #include "tests/support/error_of.hpp"
@@ -96,6 +97,38 @@ TEST_F(BasinStudy, TheSameSeedGivesTheSameRowsAndAResumedStudyEqualsAnUninterrup
   EXPECT_EQ(s.rows[0][0], "P2L");
   EXPECT_EQ(s.rows[0][4], "4");  // 2 pairs x 2 draws
   EXPECT_TRUE(fs::exists(dir / "a" / "basins_radius.csv"));
+  EXPECT_TRUE(fs::exists(dir / "a" / "basins.md"));
+  // compare --basins pairs the two methods run by run.
+  const std::string table = reports::compare_basins(dir / "a", "P2L");
+  EXPECT_NE(table.find("P2P"), std::string::npos) << table;
+  const reports::CsvTable c = reports::read_csv(dir / "a" / "basins_compare.csv");
+  ASSERT_EQ(c.rows.size(), 2u);  // P2P at the two levels
+  EXPECT_EQ(c.rows[0][4], "4");  // 2 pairs x 2 draws, each from the same start
+  EXPECT_NE(error_of([&] { reports::compare_basins(dir / "a", "M9"); }).find("--baseline M9"),
+            std::string::npos);
+}
+
+TEST(BasinCompare, PairsRunsByStartAndCountsTheDiscordantOnes) {
+  tb::testing::TempDir d{"torsobench_basin_compare"};
+  // 12 starts at one level: A succeeds on all, B on the first 2: 10 discordant pairs for A.
+  std::string csv =
+      "pair,method,level,level_deg,level_mm,draw,start_rotation_deg,start_translation_mm,status,"
+      "reason,iterations,rotation_error_deg,translation_error_mm,success,time_ms\n";
+  for (int k = 0; k < 12; ++k) {
+    csv += "P,A,0,20,5," + std::to_string(k) + ",20,5,ok,transform,5,1,1,true,1\n";
+    csv += "P,B,0,20,5," + std::to_string(k) + ",20,5,ok,transform,5," + (k < 2 ? "1" : "15") +
+           ",1," + (k < 2 ? "true" : "false") + ",1\n";
+  }
+  io::write_text_file(d / "basins.csv", csv);
+  reports::compare_basins(d.path(), "A");
+  const reports::CsvTable c = reports::read_csv(d / "basins_compare.csv");
+  ASSERT_EQ(c.rows.size(), 1u);
+  EXPECT_EQ(c.rows[0][0], "B");
+  EXPECT_EQ(c.rows[0][7], "0");        // only B succeeded
+  EXPECT_EQ(c.rows[0][8], "10");       // only A succeeded
+  EXPECT_EQ(c.rows[0][9], "0.0020");   // 2 / 2^10
+  EXPECT_EQ(c.rows[0][10], "14.000");  // median rotation difference B - A
+  EXPECT_EQ(c.rows[0][15], "worse");
 }
 
 TEST_F(BasinStudy, AnUnknownMethodOrAPairWithoutTruthFailsBeforeAnyWork) {
