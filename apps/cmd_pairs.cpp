@@ -135,37 +135,13 @@ int run_bench(const BenchArgs& a) {
   };
   std::vector<Entry> methods;
   for (const auto& name : a.methods) {
-    reg::MethodConfig c;
-    c.profile = config.profile;
-    const auto& specs = reg::method_info(name).params;
-    // NAME=V goes to each method that takes NAME; METHOD:NAME=V to that method only.
-    for (const auto& [key, value] : config.overrides) {
-      const auto colon = key.find(':');
-      if (colon != std::string::npos) {
-        if (key.substr(0, colon) == name) c.overrides[key.substr(colon + 1)] = value;
-        continue;
-      }
-      if (std::any_of(specs.begin(), specs.end(),
-                      [&](const reg::ParamSpec& s) { return s.name == key; }))
-        c.overrides[key] = value;
-    }
-    const reg::Params resolved(specs, c);
+    const reg::MethodConfig c = config_for(name, config);
+    const reg::Params resolved(reg::method_info(name).params, c);
     const auto& v = resolved.values();
     const int stride = v.count("source_stride") ? static_cast<int>(v.at("source_stride")) : 1;
     methods.push_back({name, reg::make_method(name, c), stride});
   }
-  // A NAME that no method takes is a typo, not a parameter to drop silently.
-  for (const auto& [key, value] : config.overrides) {
-    if (key.find(':') != std::string::npos) continue;
-    const bool taken = std::any_of(a.methods.begin(), a.methods.end(), [&](const std::string& m) {
-      const auto& specs = reg::method_info(m).params;
-      return std::any_of(specs.begin(), specs.end(),
-                         [&](const reg::ParamSpec& s) { return s.name == key; });
-    });
-    if (!taken)
-      throw std::invalid_argument("--param " + key + ": none of the methods takes it (see " +
-                                  "`torsobench methods`)");
-  }
+  require_params_taken(a.methods, config);
   const std::vector<reg::RegistrationPair> pairs = reg::read_pairs(a.pairs);
   omp_set_num_threads(a.threads);
   reports::CsvTable t;
@@ -240,7 +216,7 @@ int run_bench(const BenchArgs& a) {
 struct BasinArgs {
   std::string pairs, dataset, out, profile = "default", levels = "0,2.5,5,10,15,20,30,45",
                                    translations;
-  std::vector<std::string> methods;
+  std::vector<std::string> methods, params;
   int draws = 16, jobs = 2;
   std::uint64_t seed = 1;
   bool resume = false, fresh = false;
@@ -267,6 +243,12 @@ int run_basins(const BasinArgs& a) {
   o.out = a.out;
   o.methods = a.methods;
   o.profile = a.profile;
+  const reg::MethodConfig config = method_config(a.profile, a.params);
+  for (const auto& m : a.methods) {
+    (void)reg::method_info(m);  // an unknown method is named before any parameter
+    o.configs.push_back(config_for(m, config));
+  }
+  require_params_taken(a.methods, config);
   o.protocol.rotation_deg = number_list(a.levels, "--levels");
   o.protocol.translation_mm = number_list(a.translations, "--translations");
   o.protocol.draws = a.draws;
@@ -325,6 +307,9 @@ Runner add_basins_command(CLI::App& app) {
   cmd->add_option("--profile", a->profile, "parameter profile")
       ->capture_default_str()
       ->check(CLI::IsMember({"default", "thesis"}));
+  cmd->add_option("--param", a->params,
+                  "override a parameter, NAME=NUMBER for each method that takes it, "
+                  "METHOD:NAME=NUMBER for one method (repeatable)");
   cmd->add_option("--levels", a->levels,
                   "rotation magnitudes in degrees, ascending, comma-separated")
       ->capture_default_str();

@@ -111,6 +111,12 @@ std::string protocol_text(const BasinStudyOptions& o, const std::vector<reg::Reg
                    io::shortest(o.protocol.success_translation_mm));
   s += "profile: " + o.profile + "\nmethods: [";
   for (std::size_t i = 0; i < o.methods.size(); ++i) s += (i ? ", " : "") + o.methods[i];
+  s += "]\nmethod_params: [";
+  for (std::size_t i = 0; i < o.configs.size(); ++i) {
+    s += (i ? ", " : "") + std::string("{profile: ") + o.configs[i].profile;
+    for (const auto& [k, v] : o.configs[i].overrides) s += ", " + k + ": " + io::shortest(v);
+    s += "}";
+  }
   s += "]\npairs_folder: " + io::yaml_quoted(fs::absolute(o.pairs).string()) + "\npairs: [";
   for (std::size_t i = 0; i < p.size(); ++i) s += (i ? ", " : "") + p[i].name;
   return s + "]\n";
@@ -126,9 +132,13 @@ BasinStudyOutcome run_basin_study(const BasinStudyOptions& o) {
   o.protocol.validate();
   if (o.methods.empty()) throw std::invalid_argument("--method: give at least one method");
   std::vector<std::unique_ptr<reg::Method>> methods;
-  for (const auto& m : o.methods) {
+  if (!o.configs.empty() && o.configs.size() != o.methods.size())
+    throw std::invalid_argument("basins: one method configuration per method");
+  for (std::size_t i = 0; i < o.methods.size(); ++i) {
+    const std::string& m = o.methods[i];
     reg::MethodConfig c;
     c.profile = o.profile;
+    if (!o.configs.empty()) c = o.configs[i];
     try {
       methods.push_back(reg::make_method(m, c));
     } catch (const std::exception& e) {

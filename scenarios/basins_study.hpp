@@ -19,6 +19,8 @@ namespace tb::sweep {
 struct BasinStudyOptions {
   std::filesystem::path pairs, out;
   std::vector<std::string> methods;
+  // One per method (its profile and overrides); empty: every method with `profile`'s values.
+  std::vector<reg::MethodConfig> configs;
   std::string profile = "default";
   reg::BasinProtocol protocol;
   int jobs = 1;

@@ -1,5 +1,7 @@
 #include "pipeline/registration/core/icp_core.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -536,6 +538,8 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
   std::vector<Pair> pairs;
   std::vector<long> match(src.size());
   std::vector<float> match_d2(src.size());
+  // Each sampled source point's partner (-1: none) this iteration and the one before.
+  std::vector<long> partner(src.size(), -1), partner_before;
   // Each pair's residual norm, residual, Jacobian and weight matrix: reused by every iteration.
   std::vector<double> norms;
   std::vector<Eigen::Vector3d> res_all;
@@ -626,8 +630,30 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       }
     }
     if (pairs.size() < 6) {
+      // Too few pairs to estimate a motion: the run has no result, whatever T is by now.
+      r.status = "failed";
       r.reason = "no_correspondences";
+      r.message = fmt::format(
+          "{} pairs within max_correspondence_mm = {:g} mm (and the other rejectors) at "
+          "iteration {}: at least 6 are needed",
+          pairs.size(), p.max_correspondence_mm, it + 1);
       break;
+    }
+    // How much of the pair set changed since the last iteration: costs of different pair sets
+    // are not comparable, so the cost stop watches only a run of stable ones.
+    partner_before.swap(partner);
+    partner.assign(src.size(), -1);
+    for (const Pair& q : pairs) partner[q.source] = static_cast<long>(q.target);
+    bool pairs_stable = false;
+    if (it > 0) {
+      std::size_t changed = 0, either = 0;
+      for (std::size_t k = 0; k < src.size(); ++k) {
+        if (partner[k] < 0 && partner_before[k] < 0) continue;
+        ++either;
+        changed += partner[k] != partner_before[k] ? 1 : 0;
+      }
+      pairs_stable = either > 0 && static_cast<double>(changed) <=
+                                       p.cost_max_pairs_changed * static_cast<double>(either);
     }
     // Residuals (scalar for the plane residuals, 3-vectors otherwise) and their Jacobians at
     // the source point `a` moved by (R, t), with the pair's information matrix M for
@@ -744,6 +770,7 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       break;
     }
     T = twist(step) * T;
+    if (!pairs_stable) costs.clear();
     costs.push_back(sys.cost);
     const double turn_deg = step.head<3>().norm() * 180.0 / M_PI;
     if (step.tail<3>().norm() < p.step_translation_mm && turn_deg < p.step_rotation_deg) {

@@ -54,7 +54,10 @@ struct ChainParams {
   double step_translation_mm = 1e-3;   // stop when a step moves less than this ...
   double step_rotation_deg = 1e-3;     // ... and turns less than this
   int cost_window = 3;                 // stop when the robust cost changed by less than
-  double cost_relative_change = 1e-6;  // this fraction over the last cost_window steps (0: off)
+  double cost_relative_change = 1e-6;  // this fraction over the last cost_window steps (0: off),
+  // counting only a run of iterations whose pair sets changed by at most this fraction of the
+  // pairs each (1: every iteration counts)
+  double cost_max_pairs_changed = 1.0;
   double time_cap_s = 30.0;
   int source_stride = 6;  // every n-th source point takes part (chosen on thesis7: README)
   int normal_k = 20;      // neighbours of the PCA normals (and GICP's covariances)

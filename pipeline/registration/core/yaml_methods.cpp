@@ -26,6 +26,7 @@ core::ChainParams chain_params(const Params& p) {
   c.step_rotation_deg = p.get("step_rotation_deg");
   c.cost_window = static_cast<int>(p.get("cost_window"));
   c.cost_relative_change = p.get("cost_relative_change");
+  c.cost_max_pairs_changed = p.get("cost_max_pairs_changed");
   c.time_cap_s = p.get("time_cap_s");
   c.source_stride = static_cast<int>(p.get("source_stride"));
   c.normal_k = static_cast<int>(p.get("normal_k"));
@@ -88,6 +89,10 @@ std::vector<ParamSpec> core_params() {
        "stop when the best robust cost of the last cost_window iterations is not lower than "
        "the best before them by this fraction (0: off)",
        d.cost_relative_change, d.cost_relative_change, 0, 1},
+      {"cost_max_pairs_changed", "",
+       "the cost stop counts only iterations whose pairs changed by at most this fraction "
+       "since the one before (1: every iteration)",
+       d.cost_max_pairs_changed, d.cost_max_pairs_changed, 0, 1},
       {"time_cap_s", "s", "wall-clock cap per registration, checked every iteration", d.time_cap_s,
        d.time_cap_s, 0.01, 1e6},
       {"source_stride", "", "every n-th source point takes part; the scores use every point",
