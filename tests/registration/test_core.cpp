@@ -142,10 +142,82 @@ TEST(Termination, EachCriterionEndsTheRunItShould) {
   far(0, 3) = 500.0;
   r = core::align(spec, {}, c.source, target(), far);
   EXPECT_EQ(r.reason, "no_correspondences");
+  // ... is a failed run, not a result: its transform is nobody's estimate.
+  EXPECT_EQ(r.status, "failed");
+  EXPECT_NE(r.message.find("correspondence limit of 20 mm"), std::string::npos) << r.message;
   // Too few points: failed, not an exception.
   cloud::ViewCloud two;
   two.points = {{0, 0, 900}, {1, 0, 900}};
   EXPECT_EQ(core::align(spec, {}, two, target(), far).status, "failed");
+}
+
+// A start `degrees` off the known case's answer, about a tilted axis through the source.
+Eigen::Matrix4d start_off(const Case& c, double degrees) {
+  const Eigen::Vector3d centre = c.source.centroid().cast<double>();
+  return c.T_true * tb::testing::motion_about(centre, degrees, Eigen::Vector3d(1, 2, 0.5),
+                                              Eigen::Vector3d(10, -5, 5));
+}
+
+TEST(Termination, TheCostStopWaitsUntilThePairsHoldStill) {
+  // An eager cost stop (it fires unless the cost halves from one iteration to the next) from
+  // 35 deg off, each step capped at 10 deg: while the estimate walks in, the pairs change and the
+  // cost of one iteration's pairs is not comparable with the last's. Counted over every iteration
+  // the stop ends the run far off; counted only over iterations whose pairs held still (at most
+  // 5 % changed), the run goes on to the answer.
+  const Case c = known_case();
+  const ChainSpec spec;
+  ChainParams eager;
+  eager.cost_window = 1;
+  eager.cost_relative_change = 0.5;
+  eager.max_step_rotation_deg = 10.0;
+  eager.cost_max_pairs_changed = 1.0;
+  const RegistrationResult early = core::align(spec, eager, c.source, target(), start_off(c, 35));
+  eager.cost_max_pairs_changed = 0.05;
+  const RegistrationResult late = core::align(spec, eager, c.source, target(), start_off(c, 35));
+  ASSERT_TRUE(late.ok()) << late.message;
+  EXPECT_EQ(early.reason, "cost");
+  EXPECT_GT(error_of(early, c.T_true).rotation_deg, 5.0) << early.iterations;
+  EXPECT_LT(error_of(late, c.T_true).rotation_deg, 0.1) << late.reason << " " << late.iterations;
+  EXPECT_GT(late.iterations, early.iterations);
+}
+
+TEST(Termination, AStepThatTurnsTooFarIsShortened) {
+  // From 45 deg off with each step's turn capped at 10 deg the run needs at least five steps,
+  // and still reaches the answer; uncapped, Gauss-Newton takes longer strides.
+  const Case c = known_case();
+  const ChainSpec spec;
+  ChainParams uncapped;
+  uncapped.cost_relative_change = 0.0;
+  ChainParams capped = uncapped;
+  capped.max_step_rotation_deg = 10.0;
+  const RegistrationResult r = core::align(spec, capped, c.source, target(), start_off(c, 45));
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_LT(error_of(r, c.T_true).rotation_deg, 0.1) << r.reason << " " << r.iterations;
+  EXPECT_GE(r.iterations, 5);
+  const RegistrationResult wild = core::align(spec, uncapped, c.source, target(), start_off(c, 45));
+  EXPECT_LT(wild.iterations, r.iterations);
+}
+
+TEST(Basin, TheCoresGicpConvergesFromUpToFortyDegreesOffOnAPartialView) {
+  // A lateral-like view: the torso's right part only (a third of its points), moved by the
+  // known motion, registered into the whole front from 10-40 deg off the answer. With the cost
+  // stop counting every iteration, GICP stopped after 4 iterations (reason cost) from 30 deg and
+  // beyond, the failure seen on recordings not made here (issue #34).
+  const Eigen::Matrix4d T = tb::testing::known_torso_motion();
+  const cloud::ViewCloud& whole = target();
+  const float cut = whole.centroid().x() + 60.0f;
+  cloud::ViewCloud part;
+  for (const auto& q : whole.points)
+    if (q.x() > cut) part.points.push_back(q);
+  const Case c{tb::testing::moved_cloud(part, T), T.inverse()};
+  const auto gicp = make_method("GICP", MethodConfig{});
+  for (const double deg : {10.0, 20.0, 25.0, 30.0, 35.0, 40.0}) {
+    const RegistrationResult r = gicp->align(c.source, whole, start_off(c, deg));
+    ASSERT_TRUE(r.ok()) << r.message;
+    const eval::TransformError e = error_of(r, c.T_true);
+    EXPECT_LT(e.rotation_deg, 2.0) << deg << " deg: " << r.reason << " after " << r.iterations;
+    EXPECT_LT(e.translation_mm, 10.0) << deg;
+  }
 }
 
 TEST(Rejectors, MutualAndTrimmedStillRecoverTheMotion) {

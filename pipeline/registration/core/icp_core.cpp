@@ -526,9 +526,16 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
   std::vector<double> off_tgt(anchor ? target.points.size() : 0, 0.0);
   const std::vector<std::int32_t>& grid_map = matcher ? matcher->map() : target_map;
   std::vector<std::size_t> wanted;
-  const double max_d2 = p.max_correspondence_mm * p.max_correspondence_mm;
-  // A hair above the limit, so that a pair at exactly the limit is still found and kept.
-  const float search_d2 = std::nextafter(static_cast<float>(max_d2), INFINITY);
+  // The correspondence limit of iteration i: max_correspondence_mm, or, with a start, the start
+  // shrunk by `correspondence_decay` each iteration down to it (a start far off the solution
+  // still finds pairs; near it the limit is the chosen one).
+  const auto limit_mm = [&p](int i) {
+    if (!(p.max_correspondence_start_mm > p.max_correspondence_mm)) return p.max_correspondence_mm;
+    return std::max(p.max_correspondence_mm,
+                    p.max_correspondence_start_mm * std::pow(p.correspondence_decay, i));
+  };
+  double max_d2 = 0.0;
+  float search_d2 = 0.0f;
   const double cos_max = std::cos(p.normal_max_angle_deg * M_PI / 180.0);
 
   Eigen::Matrix4d T = T_init;
@@ -556,6 +563,10 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
     const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
     const Eigen::Vector3d t = T.topRightCorner<3, 1>();
     const auto n = static_cast<long>(src.size());
+    const double limit = limit_mm(it);
+    max_d2 = limit * limit;
+    // A hair above the limit, so that a pair at exactly the limit is still found and kept.
+    search_d2 = std::nextafter(static_cast<float>(max_d2), INFINITY);
     // Projective runs may start on the k-d tree: its pairs reach beyond the window while the
     // source is still far off.
     const bool by_tree = !matcher || it < p.kd_tree_iterations;
@@ -634,9 +645,9 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
       r.status = "failed";
       r.reason = "no_correspondences";
       r.message = fmt::format(
-          "{} pairs within max_correspondence_mm = {:g} mm (and the other rejectors) at "
+          "{} pairs within the correspondence limit of {:g} mm (and the other rejectors) at "
           "iteration {}: at least 6 are needed",
-          pairs.size(), p.max_correspondence_mm, it + 1);
+          pairs.size(), limit_mm(it), it + 1);
       break;
     }
     // How much of the pair set changed since the last iteration: costs of different pair sets
@@ -762,6 +773,12 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
         }
         lambda *= 4.0;
       }
+    }
+    // A trust region on the turn: a linearised step from far off can overshoot so far that the
+    // next iteration finds no pairs; the step keeps its direction and is shortened.
+    if (p.max_step_rotation_deg > 0.0 && step.allFinite()) {
+      const double turn = step.head<3>().norm() * 180.0 / M_PI;
+      if (turn > p.max_step_rotation_deg) step *= p.max_step_rotation_deg / turn;
     }
     if (!step.allFinite()) {
       r.status = "failed";

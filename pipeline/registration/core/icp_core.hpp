@@ -47,9 +47,14 @@ struct ChainSpec {
 // The numbers of a chain (the method's parameters, overridable with --param / params:).
 struct ChainParams {
   double max_correspondence_mm = 20.0;  // rejector: pairs farther apart are dropped
-  double trim_fraction = 1.0;           // rejector: keep this share of the nearest pairs
-  double normal_max_angle_deg = 0.0;    // rejector: normals further apart are dropped (0: off)
-  double kernel_scale_mm = 0.0;         // the kernel's scale; 0: its constant x 1.4826 MAD
+  // > max_correspondence_mm: the first iteration's limit, shrunk by correspondence_decay each
+  // iteration down to max_correspondence_mm (0: the limit is fixed)
+  double max_correspondence_start_mm = 0.0;
+  double correspondence_decay = 0.5;
+  double max_step_rotation_deg = 0.0;  // a step that turns more is shortened to this (0: off)
+  double trim_fraction = 1.0;          // rejector: keep this share of the nearest pairs
+  double normal_max_angle_deg = 0.0;   // rejector: normals further apart are dropped (0: off)
+  double kernel_scale_mm = 0.0;        // the kernel's scale; 0: its constant x 1.4826 MAD
   int max_iterations = 100;
   double step_translation_mm = 1e-3;   // stop when a step moves less than this ...
   double step_rotation_deg = 1e-3;     // ... and turns less than this

@@ -18,6 +18,9 @@ namespace {
 core::ChainParams chain_params(const Params& p) {
   core::ChainParams c;
   c.max_correspondence_mm = p.get("max_correspondence_mm");
+  c.max_correspondence_start_mm = p.get("max_correspondence_start_mm");
+  c.correspondence_decay = p.get("correspondence_decay");
+  c.max_step_rotation_deg = p.get("max_step_rotation_deg");
   c.trim_fraction = p.get("trim_fraction");
   c.normal_max_angle_deg = p.get("normal_max_angle_deg");
   c.kernel_scale_mm = p.get("kernel_scale_mm");
@@ -69,6 +72,15 @@ std::vector<ParamSpec> core_params() {
        static_cast<double>(d.max_iterations), 1, 1e7},
       {"max_correspondence_mm", "mm", "rejector: pairs farther apart than this are dropped",
        d.max_correspondence_mm, d.max_correspondence_mm, 0.1, 1e6},
+      {"max_correspondence_start_mm", "mm",
+       "the first iteration's correspondence limit, shrunk by correspondence_decay each "
+       "iteration down to max_correspondence_mm (0 or below it: the limit is fixed)",
+       d.max_correspondence_start_mm, d.max_correspondence_start_mm, 0, 1e6},
+      {"correspondence_decay", "", "the factor the limit shrinks by each iteration",
+       d.correspondence_decay, d.correspondence_decay, 0.05, 1},
+      {"max_step_rotation_deg", "deg",
+       "a step that turns more than this is shortened to it, its direction kept (0: off)",
+       d.max_step_rotation_deg, d.max_step_rotation_deg, 0, 180},
       {"trim_fraction", "", "rejector: keep this share of the nearest pairs (1: all)",
        d.trim_fraction, d.trim_fraction, 0.05, 1},
       {"normal_max_angle_deg", "deg",

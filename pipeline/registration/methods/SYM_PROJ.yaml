@@ -9,4 +9,7 @@ residual: symmetric
 kernel: tukey
 solver: gauss_newton
 association: projective
-params: {kernel_scale_mm: 0, kd_tree_iterations: 3, grid_normal_radius_px: 2, source_stride: 10, projective_window_px: 1}
+# The cost stop counts only iterations whose pairs held still (at most 5 % changed), and a
+# step turns at most 10 deg: from starts 10-45 deg off, the first ended runs far from the
+# solution and the second overshot until no pair was left (docs/basins.md, "Fixes it showed").
+params: {cost_max_pairs_changed: 0.05, max_step_rotation_deg: 10, kernel_scale_mm: 0, kd_tree_iterations: 3, grid_normal_radius_px: 2, source_stride: 10, projective_window_px: 1}
