@@ -291,6 +291,19 @@ int run_basins(const BasinArgs& a) {
   return 0;
 }
 
+// --method (repeatable, required), --profile and --param, as bench-pairs and basins take them.
+void add_method_options(CLI::App* cmd, std::vector<std::string>& methods, std::string& profile,
+                        std::vector<std::string>& params) {
+  cmd->add_option("--method", methods, "method (repeatable; any of `torsobench methods`)")
+      ->required();
+  cmd->add_option("--profile", profile, "parameter profile")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"default", "thesis"}));
+  cmd->add_option("--param", params,
+                  "override a parameter, NAME=NUMBER for each method that takes it, "
+                  "METHOD:NAME=NUMBER for one method (repeatable)");
+}
+
 }  // namespace
 
 Runner add_basins_command(CLI::App& app) {
@@ -302,14 +315,7 @@ Runner add_basins_command(CLI::App& app) {
       "Wilson's interval, error quantiles and the basin radius (docs/basins.md)");
   cmd->add_option("--pairs", a->pairs, "folder written by export-pairs");
   cmd->add_option("--dataset", a->dataset, "a dataset: its S1-S3 pairs are exported to OUT/pairs");
-  cmd->add_option("--method", a->methods, "method (repeatable; any of `torsobench methods`)")
-      ->required();
-  cmd->add_option("--profile", a->profile, "parameter profile")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"default", "thesis"}));
-  cmd->add_option("--param", a->params,
-                  "override a parameter, NAME=NUMBER for each method that takes it, "
-                  "METHOD:NAME=NUMBER for one method (repeatable)");
+  add_method_options(cmd, a->methods, a->profile, a->params);
   cmd->add_option("--levels", a->levels,
                   "rotation magnitudes in degrees, ascending, comma-separated")
       ->capture_default_str();
@@ -353,13 +359,7 @@ Runner add_bench_pairs_command(CLI::App& app) {
       "runs every method on every pair, in a rotated order; one CSV row per run, with the errors "
       "against the true motion and the kNN lower bound");
   cmd->add_option("--pairs", a->pairs, "folder written by export-pairs")->required();
-  cmd->add_option("--method", a->methods, "method (repeatable)")->required();
-  cmd->add_option("--profile", a->profile, "parameter profile")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"default", "thesis"}));
-  cmd->add_option("--param", a->params,
-                  "override a parameter, NAME=NUMBER for each method that takes it, "
-                  "METHOD:NAME=NUMBER for one method (repeatable)");
+  add_method_options(cmd, a->methods, a->profile, a->params);
   cmd->add_option("--repeats", a->repeats, "repeats")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
