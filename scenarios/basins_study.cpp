@@ -127,136 +127,111 @@ Key key_of(const reg::BasinTrial& t) { return {t.pair, t.method, t.level, t.draw
 
 }  // namespace
 
-BasinStudyOutcome run_basin_study(const BasinStudyOptions& o) {
-  const auto t0 = Clock::now();
-  o.protocol.validate();
+namespace {
+
+std::vector<std::unique_ptr<reg::Method>> make_methods(const BasinStudyOptions& o) {
   if (o.methods.empty()) throw std::invalid_argument("--method: give at least one method");
-  std::vector<std::unique_ptr<reg::Method>> methods;
   if (!o.configs.empty() && o.configs.size() != o.methods.size())
     throw std::invalid_argument("basins: one method configuration per method");
+  std::vector<std::unique_ptr<reg::Method>> methods;
   for (std::size_t i = 0; i < o.methods.size(); ++i) {
-    const std::string& m = o.methods[i];
     reg::MethodConfig c;
     c.profile = o.profile;
     if (!o.configs.empty()) c = o.configs[i];
     try {
-      methods.push_back(reg::make_method(m, c));
+      methods.push_back(reg::make_method(o.methods[i], c));
     } catch (const std::exception& e) {
-      throw std::invalid_argument("--method " + m + ": " + e.what());
+      throw std::invalid_argument("--method " + o.methods[i] + ": " + e.what());
     }
   }
-  const std::vector<reg::RegistrationPair> pairs = reg::read_pairs(o.pairs);
-  for (const auto& p : pairs)
-    if (!p.T_true)
-      throw std::invalid_argument((o.pairs / p.name / "T_true.txt").string() +
-                                  ": missing: the protocol starts from the true motion");
-  fs::create_directories(o.out);
-  const fs::path csv = o.out / "basins.csv", manifest = o.out / "basins.yaml";
-  const std::string text = protocol_text(o, pairs);
-  std::map<Key, reg::BasinTrial> done;
-  if (fs::exists(csv)) {
-    if (!o.resume && !o.fresh)
-      throw std::invalid_argument(csv.string() +
-                                  " exists: pass --resume to compute only the missing runs, or "
-                                  "--fresh to start over");
-    if (o.resume) {
-      std::ifstream in(manifest);
-      const std::string before((std::istreambuf_iterator<char>(in)),
-                               std::istreambuf_iterator<char>());
-      if (before != text)
-        throw std::invalid_argument(manifest.string() +
-                                    ": made with another protocol, methods or pairs: resume it "
-                                    "with the same options, or pass --fresh");
-      std::ifstream f(csv, std::ios::binary);
-      std::string body((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-      if (!body.empty() && body.back() != '\n') body.erase(body.find_last_of('\n') + 1);  // torn
-      for (const auto& row : reports::parse_csv(body, csv.string()).rows) {
-        const reg::BasinTrial t = trial_from(row);
-        done.emplace(key_of(t), t);
-      }
-    }
-  }
-  io::write_text_file(manifest, text);
-  {
-    reports::CsvTable t;
-    t.header = kTrialColumns;
-    for (const auto& [k, trial] : done) t.rows.push_back(trial_cells(trial));
-    reports::write_csv(csv, t);
-  }
-  std::ofstream append(csv, std::ios::binary | std::ios::app);
+  return methods;
+}
 
-  BasinStudyOutcome out;
-  out.pairs = static_cast<int>(pairs.size());
-  out.resumed = static_cast<int>(done.size());
-  out.method_seconds.assign(o.methods.size(), 0.0);
-  out.method_trials.assign(o.methods.size(), 0);
+// The runs a resumed study keeps (a torn last row dropped); refuses another protocol's file.
+std::map<Key, reg::BasinTrial> resumed_trials(const BasinStudyOptions& o, const std::string& text) {
+  const fs::path csv = o.out / "basins.csv", manifest = o.out / "basins.yaml";
+  std::map<Key, reg::BasinTrial> done;
+  if (!fs::exists(csv)) return done;
+  if (!o.resume && !o.fresh)
+    throw std::invalid_argument(csv.string() +
+                                " exists: pass --resume to compute only the missing runs, or "
+                                "--fresh to start over");
+  if (!o.resume) return done;
+  std::ifstream in(manifest);
+  const std::string before((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (before != text)
+    throw std::invalid_argument(manifest.string() +
+                                ": made with another protocol, methods or pairs: resume it "
+                                "with the same options, or pass --fresh");
+  std::ifstream f(csv, std::ios::binary);
+  std::string body((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (!body.empty() && body.back() != '\n') body.erase(body.find_last_of('\n') + 1);  // torn
+  for (const auto& row : reports::parse_csv(body, csv.string()).rows) {
+    const reg::BasinTrial t = trial_from(row);
+    done.emplace(key_of(t), t);
+  }
+  return done;
+}
+
+void write_trials(const fs::path& csv, const std::vector<reg::BasinTrial>& trials) {
+  reports::CsvTable t;
+  t.header = kTrialColumns;
+  for (const auto& trial : trials) t.rows.push_back(trial_cells(trial));
+  reports::write_csv(csv, t);
+}
+
+// Every missing run, `jobs` workers taking pairs in turn, each row appended to `csv` and
+// flushed as it finishes. The counts per method go to `out`.
+std::vector<reg::BasinTrial> run_missing(const BasinStudyOptions& o,
+                                         const std::vector<reg::RegistrationPair>& pairs,
+                                         const std::vector<std::unique_ptr<reg::Method>>& methods,
+                                         const std::map<Key, reg::BasinTrial>& done,
+                                         BasinStudyOutcome& out) {
+  const fs::path csv = o.out / "basins.csv";
+  std::ofstream append(csv, std::ios::binary | std::ios::app);
   const int levels = static_cast<int>(o.protocol.rotation_deg.size());
-  out.trials = out.pairs * levels * o.protocol.draws * static_cast<int>(o.methods.size());
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
   std::vector<reg::BasinTrial> computed;
-  const auto worker = [&] {
-    omp_set_num_threads(1);  // each registration single-threaded; the pairs share the cores
-    for (std::size_t p; (p = next++) < pairs.size();) {
-      for (int l = 0; l < levels; ++l) {
-        for (int d = 0; d < o.protocol.draws; ++d) {
-          for (std::size_t m = 0; m < methods.size(); ++m) {
-            if (done.count({pairs[p].name, o.methods[m], l, d})) continue;
-            const reg::BasinTrial t =
-                reg::run_basin_trial(pairs[p], o.methods[m], *methods[m], o.protocol, l, d);
-            std::lock_guard<std::mutex> lock(mutex);
-            append << line(trial_cells(t));
-            append.flush();
-            if (!append) throw std::runtime_error(csv.string() + ": cannot append a row");
-            out.method_seconds[m] += t.time_ms / 1000.0;
-            ++out.method_trials[m];
-            computed.push_back(t);
-          }
+  const auto run_pair = [&](const reg::RegistrationPair& pair) {
+    for (int l = 0; l < levels; ++l)
+      for (int d = 0; d < o.protocol.draws; ++d)
+        for (std::size_t m = 0; m < methods.size(); ++m) {
+          if (done.count({pair.name, o.methods[m], l, d})) continue;
+          const reg::BasinTrial t =
+              reg::run_basin_trial(pair, o.methods[m], *methods[m], o.protocol, l, d);
+          std::lock_guard<std::mutex> lock(mutex);
+          append << line(trial_cells(t));
+          append.flush();
+          if (!append) throw std::runtime_error(csv.string() + ": cannot append a row");
+          out.method_seconds[m] += t.time_ms / 1000.0;
+          ++out.method_trials[m];
+          computed.push_back(t);
         }
-      }
-      if (o.on_log) {
-        std::lock_guard<std::mutex> lock(mutex);
-        o.on_log(fmt::format("{}: {} runs", pairs[p].name,
-                             levels * o.protocol.draws * static_cast<int>(methods.size())));
-      }
-    }
+    if (!o.on_log) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    o.on_log(fmt::format("{}: {} runs", pair.name,
+                         levels * o.protocol.draws * static_cast<int>(methods.size())));
   };
-  std::vector<std::thread> threads;
   std::exception_ptr error;
-  std::mutex error_mutex;
+  std::vector<std::thread> threads;
   for (int j = 0; j < std::max(1, o.jobs); ++j)
     threads.emplace_back([&] {
+      omp_set_num_threads(1);  // each registration single-threaded; the pairs share the cores
       try {
-        worker();
+        for (std::size_t p; (p = next++) < pairs.size();) run_pair(pairs[p]);
       } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
+        std::lock_guard<std::mutex> lock(mutex);
         if (!error) error = std::current_exception();
         next = pairs.size();
       }
     });
   for (auto& t : threads) t.join();
-  append.close();
   if (error) std::rethrow_exception(error);
-  out.computed = static_cast<int>(computed.size());
+  return computed;
+}
 
-  // The canonical order (pair, method as given, level, draw): the same options give the same
-  // file whatever the workers' order, timings aside.
-  for (const auto& t : computed) done.emplace(key_of(t), t);
-  std::map<std::string, std::size_t> method_rank;
-  for (std::size_t m = 0; m < o.methods.size(); ++m) method_rank.emplace(o.methods[m], m);
-  std::vector<reg::BasinTrial> all;
-  for (const auto& [k, t] : done) all.push_back(t);
-  std::sort(all.begin(), all.end(), [&](const reg::BasinTrial& a, const reg::BasinTrial& b) {
-    return std::make_tuple(a.pair, method_rank[a.method], a.level, a.draw) <
-           std::make_tuple(b.pair, method_rank[b.method], b.level, b.draw);
-  });
-  reports::CsvTable trials;
-  trials.header = kTrialColumns;
-  for (const auto& t : all) trials.rows.push_back(trial_cells(t));
-  reports::write_csv(csv, trials);
-
-  out.cells = reg::summarize_basins(all, o.methods, o.protocol);
-  out.radii = reg::basin_radii(out.cells, o.methods, o.protocol);
+void write_summaries(const BasinStudyOptions& o, const BasinStudyOutcome& out) {
   reports::CsvTable summary;
   summary.header = {"method",
                     "level",
@@ -292,6 +267,52 @@ BasinStudyOutcome run_basin_study(const BasinStudyOptions& o) {
     radius.rows.push_back({o.methods[m], num(out.radii[m]), std::to_string(n)});
   }
   reports::write_csv(o.out / "basins_radius.csv", radius);
+}
+
+}  // namespace
+
+BasinStudyOutcome run_basin_study(const BasinStudyOptions& o) {
+  const auto t0 = Clock::now();
+  o.protocol.validate();
+  const std::vector<std::unique_ptr<reg::Method>> methods = make_methods(o);
+  const std::vector<reg::RegistrationPair> pairs = reg::read_pairs(o.pairs);
+  for (const auto& p : pairs)
+    if (!p.T_true)
+      throw std::invalid_argument((o.pairs / p.name / "T_true.txt").string() +
+                                  ": missing: the protocol starts from the true motion");
+  fs::create_directories(o.out);
+  const std::string text = protocol_text(o, pairs);
+  std::map<Key, reg::BasinTrial> done = resumed_trials(o, text);
+  io::write_text_file(o.out / "basins.yaml", text);
+  std::vector<reg::BasinTrial> kept;
+  for (const auto& [k, t] : done) kept.push_back(t);
+  write_trials(o.out / "basins.csv", kept);  // a clean file of the kept rows, then appended to
+
+  BasinStudyOutcome out;
+  out.pairs = static_cast<int>(pairs.size());
+  out.resumed = static_cast<int>(done.size());
+  out.method_seconds.assign(o.methods.size(), 0.0);
+  out.method_trials.assign(o.methods.size(), 0);
+  out.trials = out.pairs * static_cast<int>(o.protocol.rotation_deg.size()) * o.protocol.draws *
+               static_cast<int>(o.methods.size());
+  const std::vector<reg::BasinTrial> computed = run_missing(o, pairs, methods, done, out);
+  out.computed = static_cast<int>(computed.size());
+
+  // The canonical order (pair, method as given, level, draw): the same options give the same
+  // file whatever the workers' order, timings aside.
+  for (const auto& t : computed) done.emplace(key_of(t), t);
+  std::map<std::string, std::size_t> rank;
+  for (std::size_t m = 0; m < o.methods.size(); ++m) rank.emplace(o.methods[m], m);
+  std::vector<reg::BasinTrial> all;
+  for (const auto& [k, t] : done) all.push_back(t);
+  std::sort(all.begin(), all.end(), [&](const reg::BasinTrial& a, const reg::BasinTrial& b) {
+    return std::make_tuple(a.pair, rank[a.method], a.level, a.draw) <
+           std::make_tuple(b.pair, rank[b.method], b.level, b.draw);
+  });
+  write_trials(o.out / "basins.csv", all);
+  out.cells = reg::summarize_basins(all, o.methods, o.protocol);
+  out.radii = reg::basin_radii(out.cells, o.methods, o.protocol);
+  write_summaries(o, out);
   out.figures = reports::write_basins_report(o.out);
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
