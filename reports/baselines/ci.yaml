@@ -6,7 +6,7 @@
 format: torsobench-baseline/1
 sweep: "ci"
 config_hash: "4e57a6af5dab132e"
-git_revision: "28de18c"
+git_revision: "923b727-dirty"
 tolerances:
   mean_ref_to_model_mm: {worse: higher, tolerance: 0.2}
   mean_model_to_ref_mm: {worse: higher, tolerance: 0.2}
@@ -27,11 +27,11 @@ tolerances:
 cells:
   CI_001/S1/M1:
     status: "ok"
-    mean_ref_to_model_mm: 2.8430351624143264
-    mean_model_to_ref_mm: 31.918397221493827
-    hausdorff_ref_to_model_mm: 48.0426023394031
-    mean_model_to_ref_footprint_mm: 1.4117345166524933
-    fscore_5mm_pct: 76.08646875318668
+    mean_ref_to_model_mm: 2.873576821340997
+    mean_model_to_ref_mm: 31.8850978957361
+    hausdorff_ref_to_model_mm: 48.3280348983996
+    mean_model_to_ref_footprint_mm: 1.3645778940163076
+    fscore_5mm_pct: 76.03494347077387
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -39,17 +39,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.7011427116275821
-    translation_error_left_mm: 1.776215025432537
-    rotation_error_right_deg: 0.7308435444192798
-    translation_error_right_mm: 1.5890702906465073
+    rotation_error_left_deg: 0.39548075688399315
+    translation_error_left_mm: 1.195125759675195
+    rotation_error_right_deg: 0.7445161597398098
+    translation_error_right_mm: 1.6519957287260696
   CI_001/S1/M2:
     status: "ok"
-    mean_ref_to_model_mm: 2.8416379864217722
-    mean_model_to_ref_mm: 31.921574166383028
-    hausdorff_ref_to_model_mm: 48.0426023394031
-    mean_model_to_ref_footprint_mm: 1.4146785151385224
-    fscore_5mm_pct: 76.08019429476263
+    mean_ref_to_model_mm: 2.8727538179659464
+    mean_model_to_ref_mm: 31.882773874684577
+    hausdorff_ref_to_model_mm: 48.3280348983996
+    mean_model_to_ref_footprint_mm: 1.362920212486882
+    fscore_5mm_pct: 76.04388881207647
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -57,10 +57,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 0.7046949796751454
-    translation_error_left_mm: 1.780113474932955
-    rotation_error_right_deg: 0.7293419372948974
-    translation_error_right_mm: 1.5969702450542302
+    rotation_error_left_deg: 0.3955570588089627
+    translation_error_left_mm: 1.1980340623127896
+    rotation_error_right_deg: 0.7412735708960414
+    translation_error_right_mm: 1.6516038120965608
   CI_001/S1/M3:
     status: "ok"
     mean_ref_to_model_mm: 2.8857056175057494
@@ -117,12 +117,11 @@ cells:
     translation_error_right_mm: 1.6899761084953984
   CI_001/S2/M1:
     status: "ok"
-    hard: "left view 3.31 deg / 4.3 mm; right view 4.92 deg / 8.8 mm"
-    mean_ref_to_model_mm: 4.251426619729212
-    mean_model_to_ref_mm: 30.272965481846477
-    hausdorff_ref_to_model_mm: 49.7349391436172
-    mean_model_to_ref_footprint_mm: 2.481213182473646
-    fscore_5mm_pct: 66.00895499797306
+    mean_ref_to_model_mm: 3.823088368294836
+    mean_model_to_ref_mm: 29.756760243526596
+    hausdorff_ref_to_model_mm: 53.159974540414275
+    mean_model_to_ref_footprint_mm: 1.8448462710770381
+    fscore_5mm_pct: 70.9169439892305
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -130,18 +129,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.3099940013392364
-    translation_error_left_mm: 4.302279379150731
-    rotation_error_right_deg: 4.920071976347012
-    translation_error_right_mm: 8.775920052208015
+    rotation_error_left_deg: 1.6892556834230947
+    translation_error_left_mm: 3.6932856329537236
+    rotation_error_right_deg: 1.652970725534182
+    translation_error_right_mm: 3.2794755455178914
   CI_001/S2/M2:
     status: "ok"
-    hard: "left view 3.33 deg / 4.3 mm; right view 4.89 deg / 8.8 mm"
-    mean_ref_to_model_mm: 4.249826656050371
-    mean_model_to_ref_mm: 30.27129827323372
-    hausdorff_ref_to_model_mm: 49.720421227268616
-    mean_model_to_ref_footprint_mm: 2.479894012427884
-    fscore_5mm_pct: 66.00861067476009
+    mean_ref_to_model_mm: 3.8234502881424617
+    mean_model_to_ref_mm: 29.75701312684046
+    hausdorff_ref_to_model_mm: 53.16034761475617
+    mean_model_to_ref_footprint_mm: 1.8445587728058679
+    fscore_5mm_pct: 70.91631723757764
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -149,10 +147,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 3.3263972908421975
-    translation_error_left_mm: 4.315369438798988
-    rotation_error_right_deg: 4.887948688438808
-    translation_error_right_mm: 8.822105517432929
+    rotation_error_left_deg: 1.6891784734693887
+    translation_error_left_mm: 3.6940182752221773
+    rotation_error_right_deg: 1.6529075078384459
+    translation_error_right_mm: 3.27934534957941
   CI_001/S2/M3:
     status: "ok"
     mean_ref_to_model_mm: 3.8330155828836228
@@ -209,12 +207,11 @@ cells:
     translation_error_right_mm: 3.250509606180191
   CI_001/S3/M1:
     status: "ok"
-    hard: "left view 2.52 deg / 3.8 mm"
-    mean_ref_to_model_mm: 3.9703390620317074
-    mean_model_to_ref_mm: 29.84069062585544
+    mean_ref_to_model_mm: 3.8346983530676786
+    mean_model_to_ref_mm: 29.814547451618616
     hausdorff_ref_to_model_mm: 54.39301969104398
-    mean_model_to_ref_footprint_mm: 1.8972812461326984
-    fscore_5mm_pct: 70.12229945333713
+    mean_model_to_ref_footprint_mm: 1.8614228851474868
+    fscore_5mm_pct: 70.94290292917522
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -222,18 +219,17 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.5187673883122925
-    translation_error_left_mm: 3.802860320010207
+    rotation_error_left_deg: 1.38585472937468
+    translation_error_left_mm: 3.604451801576681
     rotation_error_right_deg: 1.361977733065676
     translation_error_right_mm: 3.1460711548618425
   CI_001/S3/M2:
     status: "ok"
-    hard: "left view 2.53 deg / 3.8 mm"
-    mean_ref_to_model_mm: 3.9738456038197665
-    mean_model_to_ref_mm: 29.841201155649326
+    mean_ref_to_model_mm: 3.8348841621243577
+    mean_model_to_ref_mm: 29.815054744140227
     hausdorff_ref_to_model_mm: 54.40043177447714
-    mean_model_to_ref_footprint_mm: 1.8965856839058572
-    fscore_5mm_pct: 70.1218882130626
+    mean_model_to_ref_footprint_mm: 1.8613015942223563
+    fscore_5mm_pct: 70.94246197617178
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -241,8 +237,8 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.529999001344743
-    translation_error_left_mm: 3.8080564503849543
+    rotation_error_left_deg: 1.3859718071802714
+    translation_error_left_mm: 3.603626125733541
     rotation_error_right_deg: 1.3605569068479866
     translation_error_right_mm: 3.1472989411611274
   CI_001/S3/M3:
@@ -301,11 +297,11 @@ cells:
     translation_error_right_mm: 3.199943023506839
   CI_001/S4/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.812063073440555
-    mean_model_to_ref_mm: 29.858846086060822
-    hausdorff_ref_to_model_mm: 54.33029489064149
-    mean_model_to_ref_footprint_mm: 1.9228934939845195
-    fscore_5mm_pct: 70.55867132454931
+    mean_ref_to_model_mm: 3.8125284684852505
+    mean_model_to_ref_mm: 29.860300787788848
+    hausdorff_ref_to_model_mm: 54.348888144725194
+    mean_model_to_ref_footprint_mm: 1.9236075588284183
+    fscore_5mm_pct: 70.55226123793427
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -315,15 +311,15 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 1.354660057944633
     translation_error_left_mm: 3.6047000119292343
-    rotation_error_right_deg: 1.428645288610326
-    translation_error_right_mm: 3.1593942588435047
+    rotation_error_right_deg: 1.4278956312113409
+    translation_error_right_mm: 3.160181497342947
   CI_001/S4/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.8120669204407975
-    mean_model_to_ref_mm: 29.858836307367625
-    hausdorff_ref_to_model_mm: 54.330315562098136
-    mean_model_to_ref_footprint_mm: 1.9228744994839584
-    fscore_5mm_pct: 70.55877188598696
+    mean_ref_to_model_mm: 3.812529863321838
+    mean_model_to_ref_mm: 29.860279637401582
+    hausdorff_ref_to_model_mm: 54.34894564313932
+    mean_model_to_ref_footprint_mm: 1.9235808070176108
+    fscore_5mm_pct: 70.55287539730604
     jaccard_wPC_F: 0.9697759464331702
     jaccard_rPC_F: 0.914872085492228
     jaccard_rPC_R: 0.8483158904986061
@@ -333,8 +329,8 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 1.354649607360863
     translation_error_left_mm: 3.604732628532301
-    rotation_error_right_deg: 1.4286332019018178
-    translation_error_right_mm: 3.1594053260829615
+    rotation_error_right_deg: 1.4278755523308617
+    translation_error_right_mm: 3.1601609963890174
   CI_001/S4/M3:
     status: "ok"
     mean_ref_to_model_mm: 3.836808887028535
@@ -481,11 +477,11 @@ cells:
     translation_error_right_mm: 0.2132902703183127
   CI_002/S2/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.997214976450595
-    mean_model_to_ref_mm: 34.76606670923857
-    hausdorff_ref_to_model_mm: 55.440904288625354
-    mean_model_to_ref_footprint_mm: 0.9067315339358516
-    fscore_5mm_pct: 72.91228395470014
+    mean_ref_to_model_mm: 3.9821406217871553
+    mean_model_to_ref_mm: 34.74963335224087
+    hausdorff_ref_to_model_mm: 55.67571335707794
+    mean_model_to_ref_footprint_mm: 0.858626773211866
+    fscore_5mm_pct: 73.35866204929455
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -495,15 +491,15 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 0.2401484190430469
     translation_error_left_mm: 0.4381665372963365
-    rotation_error_right_deg: 1.247989644833318
-    translation_error_right_mm: 1.3531298760211345
+    rotation_error_right_deg: 1.000209543774535
+    translation_error_right_mm: 1.1494055657516065
   CI_002/S2/M2:
     status: "ok"
-    mean_ref_to_model_mm: 4.016950112672915
-    mean_model_to_ref_mm: 34.772288883634545
-    hausdorff_ref_to_model_mm: 55.558908530901654
-    mean_model_to_ref_footprint_mm: 0.9218739402510153
-    fscore_5mm_pct: 72.64724785963635
+    mean_ref_to_model_mm: 4.009099622578276
+    mean_model_to_ref_mm: 34.76631264566108
+    hausdorff_ref_to_model_mm: 55.66785716548443
+    mean_model_to_ref_footprint_mm: 0.8753187652488558
+    fscore_5mm_pct: 73.12350322083813
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -513,8 +509,8 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 0.23573432526905977
     translation_error_left_mm: 0.4780453272219601
-    rotation_error_right_deg: 1.3507285804499112
-    translation_error_right_mm: 1.317442231102243
+    rotation_error_right_deg: 1.0359297053132397
+    translation_error_right_mm: 1.162198142606884
   CI_002/S2/M3:
     status: "ok"
     mean_ref_to_model_mm: 3.876844219568536
@@ -571,11 +567,11 @@ cells:
     translation_error_right_mm: 1.1810566916733658
   CI_002/S3/M1:
     status: "ok"
-    mean_ref_to_model_mm: 3.866364270514488
-    mean_model_to_ref_mm: 34.730313496077365
-    hausdorff_ref_to_model_mm: 55.911723419930155
-    mean_model_to_ref_footprint_mm: 0.7302252148923379
-    fscore_5mm_pct: 73.67247344135052
+    mean_ref_to_model_mm: 3.8729037022772155
+    mean_model_to_ref_mm: 34.73844489585022
+    hausdorff_ref_to_model_mm: 55.979370269799766
+    mean_model_to_ref_footprint_mm: 0.7402482855461768
+    fscore_5mm_pct: 73.67282609968629
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -585,15 +581,15 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 0.41844093641949626
     translation_error_left_mm: 0.41508725467526836
-    rotation_error_right_deg: 0.19067805622214812
-    translation_error_right_mm: 1.243961910807609
+    rotation_error_right_deg: 0.2211302912369219
+    translation_error_right_mm: 1.2431873651410987
   CI_002/S3/M2:
     status: "ok"
-    mean_ref_to_model_mm: 3.8649590607094915
-    mean_model_to_ref_mm: 34.72835511772812
-    hausdorff_ref_to_model_mm: 55.912750702094016
-    mean_model_to_ref_footprint_mm: 0.7285153111102549
-    fscore_5mm_pct: 73.67207668860465
+    mean_ref_to_model_mm: 3.8768768503514033
+    mean_model_to_ref_mm: 34.74283674162275
+    hausdorff_ref_to_model_mm: 56.02073395261446
+    mean_model_to_ref_footprint_mm: 0.7440318797163538
+    fscore_5mm_pct: 73.66767118365358
     jaccard_wPC_F: 0.9631844791512564
     jaccard_rPC_F: 0.90110706881039
     jaccard_rPC_R: 0.8400590551181102
@@ -603,8 +599,8 @@ cells:
     pose_hit_right: true
     rotation_error_left_deg: 0.4183953708505737
     translation_error_left_mm: 0.41507376694248876
-    rotation_error_right_deg: 0.18306237020394212
-    translation_error_right_mm: 1.2436969678976495
+    rotation_error_right_deg: 0.24475351000851917
+    translation_error_right_mm: 1.249848963510759
   CI_002/S3/M3:
     status: "ok"
     mean_ref_to_model_mm: 3.9035433834071886
@@ -751,12 +747,12 @@ cells:
     translation_error_right_mm: 1.1606165840660136
   CI_003/S1/M1:
     status: "ok"
-    hard: "left view 2.75 deg / 7.7 mm"
-    mean_ref_to_model_mm: 3.361088596368914
-    mean_model_to_ref_mm: 34.31601021356419
-    hausdorff_ref_to_model_mm: 48.40632909400272
-    mean_model_to_ref_footprint_mm: 2.160401982357505
-    fscore_5mm_pct: 69.35988848910436
+    hard: "left view 2.69 deg / 7.0 mm"
+    mean_ref_to_model_mm: 3.35440668078216
+    mean_model_to_ref_mm: 34.28438680126641
+    hausdorff_ref_to_model_mm: 48.390708794235366
+    mean_model_to_ref_footprint_mm: 2.129309052145406
+    fscore_5mm_pct: 69.78559498499999
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -764,18 +760,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.752903637598007
-    translation_error_left_mm: 7.65197715734286
-    rotation_error_right_deg: 1.2450648030454623
-    translation_error_right_mm: 4.051288123257332
+    rotation_error_left_deg: 2.693768629713197
+    translation_error_left_mm: 7.036930255085163
+    rotation_error_right_deg: 1.1011921703438121
+    translation_error_right_mm: 4.063503085474188
   CI_003/S1/M2:
     status: "ok"
-    hard: "left view 2.76 deg / 7.7 mm"
-    mean_ref_to_model_mm: 3.3731191058685575
-    mean_model_to_ref_mm: 34.33478815065073
-    hausdorff_ref_to_model_mm: 48.42012271428655
-    mean_model_to_ref_footprint_mm: 2.184012437250544
-    fscore_5mm_pct: 69.04555951651824
+    hard: "left view 2.69 deg / 7.0 mm"
+    mean_ref_to_model_mm: 3.3536780531847863
+    mean_model_to_ref_mm: 34.28380836276898
+    hausdorff_ref_to_model_mm: 48.37525481310553
+    mean_model_to_ref_footprint_mm: 2.1298558079334016
+    fscore_5mm_pct: 69.78485466698054
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -783,10 +779,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 2.7617578586775715
-    translation_error_left_mm: 7.693822694445689
-    rotation_error_right_deg: 1.3136762427887718
-    translation_error_right_mm: 4.063198060287971
+    rotation_error_left_deg: 2.6949422231174416
+    translation_error_left_mm: 7.038458342927734
+    rotation_error_right_deg: 1.1037455627075192
+    translation_error_right_mm: 4.067498890863212
   CI_003/S1/M3:
     status: "ok"
     mean_ref_to_model_mm: 3.181445875929754
@@ -843,12 +839,12 @@ cells:
     translation_error_right_mm: 4.24492399990271
   CI_003/S2/M1:
     status: "ok"
-    hard: "left view 17.45 deg / 58.0 mm"
-    mean_ref_to_model_mm: 6.1921081833159395
-    mean_model_to_ref_mm: 37.650830983915704
-    hausdorff_ref_to_model_mm: 78.10744190660857
-    mean_model_to_ref_footprint_mm: 2.738169280934841
-    fscore_5mm_pct: 59.94269627360495
+    hard: "left view 12.35 deg / 35.3 mm"
+    mean_ref_to_model_mm: 5.067425579854756
+    mean_model_to_ref_mm: 34.36022534202885
+    hausdorff_ref_to_model_mm: 51.31211697983327
+    mean_model_to_ref_footprint_mm: 2.860463795530902
+    fscore_5mm_pct: 61.99681332760347
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -856,18 +852,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 17.45484449964309
-    translation_error_left_mm: 58.02898404589802
+    rotation_error_left_deg: 12.346196613292276
+    translation_error_left_mm: 35.347941101733525
     rotation_error_right_deg: 0.3247426635796369
     translation_error_right_mm: 5.543996003627275
   CI_003/S2/M2:
     status: "ok"
-    hard: "left view 17.34 deg / 57.6 mm"
-    mean_ref_to_model_mm: 6.191589376042668
-    mean_model_to_ref_mm: 37.61688871623504
-    hausdorff_ref_to_model_mm: 78.18664268573424
-    mean_model_to_ref_footprint_mm: 2.7328657172301676
-    fscore_5mm_pct: 59.9893516342832
+    hard: "left view 11.41 deg / 30.5 mm"
+    mean_ref_to_model_mm: 5.000136770991158
+    mean_model_to_ref_mm: 34.0273754729903
+    hausdorff_ref_to_model_mm: 51.327221716921464
+    mean_model_to_ref_footprint_mm: 2.785196430192841
+    fscore_5mm_pct: 62.570477416736296
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -875,8 +871,8 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 17.344150953669327
-    translation_error_left_mm: 57.62500554717469
+    rotation_error_left_deg: 11.408258864258466
+    translation_error_left_mm: 30.528132109342668
     rotation_error_right_deg: 0.3270191170734428
     translation_error_right_mm: 5.538854404986627
   CI_003/S2/M3:
@@ -935,12 +931,12 @@ cells:
     translation_error_right_mm: 5.4295006600489275
   CI_003/S3/M1:
     status: "ok"
-    hard: "left view 14.38 deg / 45.4 mm"
-    mean_ref_to_model_mm: 5.191451512656361
-    mean_model_to_ref_mm: 35.22594685046612
+    hard: "left view 3.13 deg / 11.0 mm"
+    mean_ref_to_model_mm: 3.8403468053940637
+    mean_model_to_ref_mm: 31.589628343558495
     hausdorff_ref_to_model_mm: 49.33804609192448
-    mean_model_to_ref_footprint_mm: 2.872424169576826
-    fscore_5mm_pct: 59.676270048449204
+    mean_model_to_ref_footprint_mm: 1.7637522844936395
+    fscore_5mm_pct: 69.46596752883957
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -948,18 +944,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 14.38253150593393
-    translation_error_left_mm: 45.43087946618621
+    rotation_error_left_deg: 3.1308221907073155
+    translation_error_left_mm: 10.974288116026106
     rotation_error_right_deg: 0.8483322157662069
     translation_error_right_mm: 5.741189149022118
   CI_003/S3/M2:
     status: "ok"
-    hard: "left view 14.38 deg / 45.4 mm"
-    mean_ref_to_model_mm: 5.189630028734129
-    mean_model_to_ref_mm: 35.22295306999379
+    hard: "left view 3.14 deg / 11.0 mm"
+    mean_ref_to_model_mm: 3.841108878736672
+    mean_model_to_ref_mm: 31.590959708156213
     hausdorff_ref_to_model_mm: 49.338140445625925
-    mean_model_to_ref_footprint_mm: 2.872199115350385
-    fscore_5mm_pct: 59.67781527227303
+    mean_model_to_ref_footprint_mm: 1.7645668399880203
+    fscore_5mm_pct: 69.45634713011889
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -967,8 +963,8 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 14.377300413334664
-    translation_error_left_mm: 45.39669727605941
+    rotation_error_left_deg: 3.138561500329165
+    translation_error_left_mm: 10.989255055090558
     rotation_error_right_deg: 0.8482913664438684
     translation_error_right_mm: 5.7412110472434685
   CI_003/S3/M3:
@@ -1029,12 +1025,12 @@ cells:
     translation_error_right_mm: 5.514079450001876
   CI_003/S4/M1:
     status: "ok"
-    hard: "left view 14.69 deg / 48.2 mm"
-    mean_ref_to_model_mm: 5.2738122220071215
-    mean_model_to_ref_mm: 35.18864617096637
-    hausdorff_ref_to_model_mm: 51.346828886410215
-    mean_model_to_ref_footprint_mm: 2.9236576008468433
-    fscore_5mm_pct: 59.798376906557
+    hard: "left view 3.66 deg / 12.6 mm"
+    mean_ref_to_model_mm: 3.897496293440346
+    mean_model_to_ref_mm: 31.687614168457834
+    hausdorff_ref_to_model_mm: 49.966489378456565
+    mean_model_to_ref_footprint_mm: 1.9214158077315622
+    fscore_5mm_pct: 68.77158020363103
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -1042,18 +1038,18 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 14.693251463975715
-    translation_error_left_mm: 48.20470065915661
-    rotation_error_right_deg: 0.9462889292259111
-    translation_error_right_mm: 5.287814390057361
+    rotation_error_left_deg: 3.657969131905636
+    translation_error_left_mm: 12.649048091651425
+    rotation_error_right_deg: 0.8901735281767299
+    translation_error_right_mm: 5.501759925492212
   CI_003/S4/M2:
     status: "ok"
-    hard: "left view 14.69 deg / 48.2 mm"
-    mean_ref_to_model_mm: 5.272422017237885
-    mean_model_to_ref_mm: 35.18729747535175
-    hausdorff_ref_to_model_mm: 51.31656799755032
-    mean_model_to_ref_footprint_mm: 2.923271596739006
-    fscore_5mm_pct: 59.796389795865224
+    hard: "left view 3.66 deg / 12.6 mm"
+    mean_ref_to_model_mm: 3.8966143225318244
+    mean_model_to_ref_mm: 31.689175145296737
+    hausdorff_ref_to_model_mm: 49.96660972946218
+    mean_model_to_ref_footprint_mm: 1.9233616642791327
+    fscore_5mm_pct: 68.77527682701398
     jaccard_wPC_F: 0.9548227842205765
     jaccard_rPC_F: 0.8959306503772907
     jaccard_rPC_R: 0.7681727904667329
@@ -1061,10 +1057,10 @@ cells:
     pose_hit_left: true
     pose_hit_frontal: true
     pose_hit_right: true
-    rotation_error_left_deg: 14.69339075207174
-    translation_error_left_mm: 48.205255994877845
-    rotation_error_right_deg: 0.9474305879745463
-    translation_error_right_mm: 5.294695151563312
+    rotation_error_left_deg: 3.660948751296575
+    translation_error_left_mm: 12.646456286799674
+    rotation_error_right_deg: 0.8901630376511244
+    translation_error_right_mm: 5.501662356642061
   CI_003/S4/M3:
     status: "ok"
     hard: "left view 2.46 deg / 7.7 mm"

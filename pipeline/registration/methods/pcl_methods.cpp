@@ -31,6 +31,16 @@ void stop_on_stalled_cost(std::vector<ParamSpec>& params) {
   }
 }
 
+// Point-to-point ICP converges linearly along the surface: on thesis7's 42 lateral pairs M1 and
+// M2 reached the 200-iteration cap on 25 and 24 of them while still moving, and every run ended
+// on its own (the step test) before 1000, at a median of 213 iterations (docs/basins.md, "M1
+// and M2 at the cap"). The cap stays as a guard against a run that never settles.
+void allow_point_to_point_to_converge(std::vector<ParamSpec>& params) {
+  for (auto& s : params) {
+    if (s.name == "max_iterations") s.default_value = 1000;
+  }
+}
+
 }  // namespace
 
 using detail::NormalMethod;
@@ -41,6 +51,7 @@ using detail::PointT;
 MethodInfo make_info_M1() {
   using Reg = pcl::IterativeClosestPoint<PointT, PointT, double>;
   auto params = common_params();
+  allow_point_to_point_to_converge(params);
   params.push_back(reciprocal_param());
   return {"M1", "point-to-point ICP (Besl & McKay; SVD estimation), pcl::IterativeClosestPoint",
           params, [](const Params& p) -> std::unique_ptr<Method> {
@@ -56,6 +67,7 @@ MethodInfo make_info_M1() {
 MethodInfo make_info_M2() {
   using Reg = pcl::IterativeClosestPointNonLinear<PointT, PointT, double>;
   auto params = common_params();
+  allow_point_to_point_to_converge(params);
   params.push_back(reciprocal_param());
   return {"M2",
           "ICP non-linear: point-to-point with Levenberg-Marquardt estimation, "
