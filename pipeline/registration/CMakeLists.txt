@@ -4,7 +4,7 @@
 find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree features registration)
 file(GLOB TB_METHOD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/methods/*.cpp)
 add_library(tb_registration keypoints.cpp registry.cpp scoring.cpp view_registration.cpp
-            core/icp_core.cpp core/yaml_methods.cpp pair_files.cpp basins.cpp ${TB_METHOD_SOURCES})
+            core/icp_core.cpp core/chain_parts.cpp core/local_geometry.cpp core/yaml_methods.cpp pair_files.cpp basins.cpp ${TB_METHOD_SOURCES})
 add_library(torsobench::registration ALIAS tb_registration)
 target_include_directories(tb_registration PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(tb_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
