@@ -7,7 +7,7 @@ target_link_libraries(tb_scenarios PUBLIC torsobench::io torsobench::model PRIVA
 torsobench_warnings(tb_scenarios)
 
 # The sweep runner: patients x scenarios x methods into results.csv.
-add_library(tb_sweep runner.cpp merge.cpp basins_study.cpp)
+add_library(tb_sweep runner.cpp cell_columns.cpp patient_context.cpp run_folder.cpp merge.cpp basins_study.cpp)
 add_library(torsobench::sweep ALIAS tb_sweep)
 target_include_directories(tb_sweep PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tb_sweep PRIVATE TORSOBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,20 +1,14 @@
 #include "scenarios/runner.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <omp.h>
-#include <signal.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <deque>
 #include <fstream>
 #include <map>
@@ -25,26 +19,25 @@
 #include <thread>
 #include <utility>
 
-#include "eval/pose_hits.hpp"
 #include "pipeline/io/calibration.hpp"
 #include "pipeline/io/dataset.hpp"
-#include "pipeline/io/hash.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/yaml_util.hpp"
-#include "pipeline/model/clinical.hpp"
-#include "pipeline/model/color_correction.hpp"
 #include "pipeline/model/reference_eval.hpp"
-#include "pipeline/model/segmentation_eval.hpp"
 #include "pipeline/model/stage_options.hpp"
 #include "pipeline/registration/method.hpp"
-#include "pipeline/surface/surface.hpp"
 #include "reports/results.hpp"
+#include "scenarios/cell_columns.hpp"
+#include "scenarios/patient_context.hpp"
+#include "scenarios/run_folder.hpp"
 
 namespace tb::sweep {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using detail::PatientContext;
+using detail::RunLock;
 using reports::ResultRow;
 
 double ms_since(Clock::time_point t) {
@@ -56,352 +49,6 @@ std::string one_line(std::string s) {
   std::replace(s.begin(), s.end(), '\r', ' ');
   return s;
 }
-
-// What a patient's cells share: computed once by the first worker that needs it.
-struct PatientContext {
-  std::mutex mutex;
-  bool ready = false;
-  std::string error;  // non-empty: the patient cannot be run; every cell fails with it
-  std::optional<io::Patient> patient;
-  std::optional<pose::PatientPoses> poses;
-  std::optional<model::ReferenceScan> reference;
-  model::ViewCache cloud_cache;  // clouds the patient's scenarios share (S2-S4: the same wPC)
-  ResultRow base;                // the patient-level columns (site, pose hits, segmentation scores)
-  double time_poses_ms = 0.0;
-  std::string pose_note;  // for the notes column
-  int groups_left = 0;    // (patient, scenario) groups still to run; at 0 the context is freed
-};
-
-// The clinical measures (schema 6, docs/clinical.md) of a surface against the truth: each
-// breast's volume and its error (in % but for a mastectomy's, whose truth is a hollow of a few
-// mL), the nipples' errors, the asymmetry's, the inter-nipple and notch-to-nipple distances',
-// the folds' height difference's. `prefix` "reference_": the reference scan's own volume and
-// nipple errors, what the measure costs before any reconstruction.
-void set_clinical(ResultRow& row, const model::ClinicalMeasures& m, const model::BreastsTruth& t,
-                  const std::string& prefix) {
-  const model::ClinicalMeasures truth = model::truth_measures(t);
-  for (std::size_t s = 0; s < 2; ++s) {
-    const std::string side = s == 0 ? "left" : "right";
-    const double error_ml = (m.volume_mm3[s] - truth.volume_mm3[s]) / 1e3;
-    if (prefix.empty()) {
-      row.set("breast_volume_" + side + "_ml", m.volume_mm3[s] / 1e3);
-      row.set("breast_volume_error_" + side + "_ml", error_ml);
-      row.set("treatment_" + side, t.sides[s].treatment);
-    }
-    if (t.sides[s].treatment != "mastectomy" && truth.volume_mm3[s] > 0.0)
-      row.set(prefix + "breast_volume_error_" + side + "_pct",
-              100.0 * error_ml * 1e3 / truth.volume_mm3[s]);
-    if (t.sides[s].treatment != "mastectomy")
-      row.set(prefix + "nipple_error_" + side + "_mm", (m.nipple[s] - truth.nipple[s]).norm());
-    if (prefix.empty() && t.sides[s].treatment != "mastectomy")
-      row.set("notch_nipple_error_" + side + "_mm",
-              m.notch_to_nipple_mm[s] - truth.notch_to_nipple_mm[s]);
-  }
-  if (!prefix.empty()) return;
-  if (t.sides[0].treatment != "mastectomy" && t.sides[1].treatment != "mastectomy") {
-    row.set("volume_asymmetry_error_pp", m.asymmetry_pct - truth.asymmetry_pct);
-    row.set("inter_nipple_error_mm", m.inter_nipple_mm - truth.inter_nipple_mm);
-  }
-  row.set("fold_difference_error_mm", m.fold_difference_mm - truth.fold_difference_mm);
-}
-
-void fill_patient(PatientContext& c, const fs::path& dataset, const std::string& id,
-                  const model::ReconstructOptions& o, bool clinical) {
-  c.patient.emplace(io::Patient::open(dataset, id));
-  const io::Patient& p = *c.patient;
-  c.base.set("site", p.info().site);
-  const auto frames = static_cast<std::int64_t>(p.depth_frames().size());
-  c.base.set("footage_frames", std::to_string(frames));
-  const auto t = Clock::now();
-  c.poses = pose::select_patient_poses(p, o.pose, o.pairing);
-  c.time_poses_ms = ms_since(t);
-  const double sigma = c.poses->selection.sigma_frames;
-  if (sigma > 0.0) {
-    c.base.set("pose_sigma_frames", sigma);
-    if (sigma != o.pose.smoothing_sigma_frames) {
-      c.pose_note =
-          fmt::format("pose selection: sigma adapted from {:g} to {:g} frames ({} paired)",
-                      o.pose.smoothing_sigma_frames, sigma, c.poses->pairing.pairs.size());
-    }
-  }
-  const char* names[3] = {"left", "frontal", "right"};
-  const std::optional<io::PoseAnnotations> annotations =
-      p.has_pose_annotations() ? std::optional<io::PoseAnnotations>(p.read_pose_annotations())
-                               : std::nullopt;
-  if (annotations) {
-    const io::PoseAnnotations& a = *annotations;
-    for (const io::View v : io::kViews) {
-      const auto k = static_cast<std::size_t>(v);
-      const std::string n = names[k];
-      if (!c.poses->selection.ok()) {
-        c.base.set_flag("pose_hit_" + n, false);  // a failed selection misses every pose
-        continue;
-      }
-      const auto& iv = a.interval(v);
-      const eval::PoseHit h = eval::evaluate_pose(c.poses->frame_ids[k], iv.first, iv.last, frames);
-      c.base.set_flag("pose_hit_" + n, h.hit);
-      c.base.set("pose_distance_" + n + "_frames", static_cast<double>(h.distance_frames));
-      c.base.set("pose_distance_" + n + "_pct", h.distance_pct);
-    }
-  }
-  if (annotations && annotations->manual) {
-    const model::SegmentationEvaluation e = model::evaluate_segmentation(p, o.segmentation);
-    for (std::size_t k = 0; k < model::kEvaluatedSegments.size(); ++k) {
-      if (!e.scores[k]) continue;
-      const std::string s = model::kEvaluatedSegments[k];
-      c.base.set("jaccard_" + s, e.scores[k]->jaccard);
-      c.base.set("dice_" + s, e.scores[k]->dice);
-      c.base.set("missing_area_" + s + "_pct", e.scores[k]->missing_pct);
-    }
-  }
-  c.reference = model::load_reference(p);
-  if (clinical && c.reference && c.reference->breasts) {
-    try {
-      set_clinical(c.base,
-                   model::measure_breasts(c.reference->mesh.vertices, c.reference->mesh.faces,
-                                          *c.reference->breasts),
-                   *c.reference->breasts, "reference_");
-    } catch (const std::invalid_argument& e) {
-      c.pose_note += (c.pose_note.empty() ? "" : "; ") +
-                     std::string("no clinical measures on the reference: ") + e.what();
-    }
-  }
-}
-
-void set_registration(ResultRow& row, const std::string& side, const model::LateralResult& lr) {
-  const reg::ViewRegistration& v = lr.registration;
-  row.set("rotation_error_" + side + "_deg", lr.rotation_error_deg);
-  row.set("translation_error_" + side + "_mm", lr.translation_error_mm);
-  row.set("pre_rotation_error_" + side + "_deg", lr.pre_rotation_error_deg);
-  row.set("pre_translation_error_" + side + "_mm", lr.pre_translation_error_mm);
-  row.set("coarse_rotation_error_" + side + "_deg", lr.coarse_rotation_error_deg);
-  row.set("coarse_translation_error_" + side + "_mm", lr.coarse_translation_error_mm);
-  row.set_flag("converged_" + side, v.fine.converged);
-  row.set("reason_" + side, v.fine.reason);
-  row.set("iterations_" + side, std::to_string(v.fine.iterations));
-  row.set("fitness_" + side + "_mm2", v.fine.fitness);
-  row.set("inlier_rms_" + side + "_mm", v.fine.inlier_rms_mm);
-  row.set_flag("identity_flag_" + side, v.fine.identity_flag);
-  row.set_flag("iteration_cap_hit_" + side, v.fine.iteration_cap_hit);
-  row.set_flag("coarse_accepted_" + side, v.coarse_accepted);
-  row.set("coarse_turn_" + side + "_deg", v.coarse_turn_deg);
-  row.set("keypoints_" + side, std::to_string(v.keypoints_source));
-  row.set("time_registration_" + side + "_ms", v.time_ms);
-  row.set("time_fine_" + side + "_ms", v.fine.time_ms);
-}
-
-// The model's surface (schema 5): made, measured against the reference when there is one; a
-// model that cannot be meshed leaves the columns empty and says why in the notes.
-std::string set_mesh(ResultRow& row, const model::Reconstruction& r,
-                     const model::ReferenceScan* reference, const model::FrontalShare* share) {
-  surface::SurfaceStats st;
-  io::Mesh mesh;
-  try {
-    mesh = surface::reconstruct_surface(r.model.points, surface::SurfaceOptions{}, &st);
-  } catch (const std::invalid_argument& e) {
-    return std::string("no mesh: ") + e.what();
-  }
-  row.set("mesh_triangles", std::to_string(st.triangles));
-  row.set("mesh_area_mm2", st.area_mm2);
-  row.set("mesh_holes", std::to_string(st.holes));
-  row.set("mesh_hole_area_mm2", st.hole_area_mm2);
-  row.set("time_mesh_ms", st.time_ms);
-  if (!reference || mesh.faces.empty()) return "";
-  const eval::Comparison c =
-      model::compare_mesh_with_reference(*reference, mesh, r.views[1].depth_frame_id, share);
-  row.set("mean_mesh_to_ref_mm", c.model_to_reference.stats.mean);
-  if (c.model_to_reference_inside)
-    row.set("mean_mesh_to_ref_footprint_mm", c.model_to_reference_inside->mean);
-  row.set("mean_ref_to_mesh_mm", c.reference_to_model.stats.mean);
-  row.set("hausdorff_mesh_mm", c.hausdorff_mm);
-  if (!reference->breasts) return "";
-  const auto t0 = Clock::now();
-  try {
-    const std::int64_t frame = r.views[1].depth_frame_id;
-    const std::vector<Eigen::Vector3f> placed =
-        model::place_in_reference(*reference, mesh.vertices, frame, share);
-    // The nipples among the model's points: the mesh's voxels and smoothing flatten them.
-    const std::vector<Eigen::Vector3f> points =
-        model::place_in_reference(*reference, r.model.points, frame, share);
-    set_clinical(row, model::measure_breasts(placed, mesh.faces, *reference->breasts, &points),
-                 *reference->breasts, "");
-  } catch (const std::invalid_argument& e) {
-    return std::string("no clinical measures: ") + e.what();
-  }
-  row.set("time_clinical_ms", ms_since(t0));
-  return "";
-}
-
-// The breasts' nipples (in the reference's frame) in the model's.
-model::Nipples nipples_in_model_frame(const model::ReferenceScan& reference,
-                                      const model::Reconstruction& r,
-                                      const model::FrontalShare* share) {
-  const Eigen::Matrix4d T_model_reference =
-      model::reference_placement(reference, r.views[1].depth_frame_id, share).inverse();
-  model::Nipples out;
-  for (std::size_t s = 0; s < 2; ++s)
-    out[s] = (T_model_reference * reference.breasts->sides[s].nipple.homogeneous()).head<3>();
-  return out;
-}
-
-// The model's colours (scenario `color_transfer: true`; docs/color.md): scored against the
-// reference's vertex colours as the Kinect gave them, corrected with the HD photos (r.model's
-// colours change: the mesh and the saved model take the corrected ones), scored again; with
-// `color_interpolation: true` the lateral views first take the frontal one's colours. A patient
-// without HD photos or coloured reference leaves the columns empty and says why in the notes.
-std::string set_color(ResultRow& row, const io::Patient& patient, model::Reconstruction& r,
-                      const model::ReferenceScan& reference, const model::FrontalShare* share,
-                      bool interpolate) {
-  const auto t0 = Clock::now();
-  try {
-    if (r.model.rgb.size() != r.model.points.size())
-      throw std::invalid_argument("the model has no colours");
-    const model::ColorScorer scorer(reference, r, share);
-    const model::ColorScore raw = scorer.score(r.model.rgb);
-    std::optional<model::Nipples> nipples;
-    if (interpolate) {
-      if (!reference.breasts)
-        throw std::invalid_argument(
-            "color_interpolation needs ground_truth/breasts.yaml's nipples");
-      nipples = nipples_in_model_frame(reference, r, share);
-    }
-    const model::ColorCorrection done =
-        model::correct_model_colors(patient, r, nipples ? &*nipples : nullptr);
-    const model::ColorScore after = scorer.score(r.model.rgb);
-    row.set("color_de00_raw_mean", raw.mean_de00);
-    row.set("color_de00_raw_p95", raw.p95_de00);
-    row.set("color_seam_raw_de00", raw.seam_de00);
-    row.set("color_uncolored_pct", raw.uncolored_pct);
-    row.set("color_de00_mean", after.mean_de00);
-    row.set("color_de00_p95", after.p95_de00);
-    row.set("color_seam_de00", after.seam_de00);
-    row.set("color_points", std::to_string(after.points));
-    if (interpolate) {
-      row.set("color_from_frontal_points", std::to_string(done.from_frontal));
-      row.set("color_interpolated_points", std::to_string(done.interpolated));
-    }
-  } catch (const std::exception& e) {
-    return std::string("no colour transfer: ") + e.what();
-  }
-  row.set("time_color_ms", ms_since(t0));
-  return "";
-}
-
-void set_comparison(ResultRow& row, const eval::Comparison& c) {
-  for (const auto& [dir, side] :
-       {std::pair<std::string, const eval::OneSided*>{"ref_to_model", &c.reference_to_model},
-        {"model_to_ref", &c.model_to_reference}}) {
-    row.set("mean_" + dir + "_mm", side->stats.mean);
-    row.set("median_" + dir + "_mm", side->stats.median);
-    row.set("rms_" + dir + "_mm", side->stats.rms);
-    row.set("p95_" + dir + "_mm", side->stats.p95);
-    row.set("hausdorff_" + dir + "_mm", side->stats.max);
-  }
-  row.set("hausdorff_mm", c.hausdorff_mm);
-  if (const auto& in = c.model_to_reference_inside; in && in->count > 0) {
-    row.set("mean_model_to_ref_footprint_mm", in->mean);
-    row.set("median_model_to_ref_footprint_mm", in->median);
-    row.set("p95_model_to_ref_footprint_mm", in->p95);
-    row.set("hausdorff_model_to_ref_footprint_mm", in->max);
-  }
-  row.set("footprint_model_points_pct", c.inside_share_pct);
-  for (const auto& s : c.scores) {
-    const std::string tau = fmt::format("{:g}mm", s.tau_mm);
-    row.set("precision_" + tau + "_pct", s.precision_pct);
-    row.set("recall_" + tau + "_pct", s.recall_pct);
-    row.set("fscore_" + tau + "_pct", s.fscore_pct);
-  }
-}
-
-// dataset.yaml's fingerprint: shards merged into one run must have read the same dataset, which
-// may sit at another path on each machine.
-std::string dataset_hash(const fs::path& dataset) {
-  std::ifstream in(dataset / "dataset.yaml", std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return fmt::format("{:016x}", io::fnv1a64(text.data(), text.size()));
-}
-
-std::string now_text() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
-// SIGINT / SIGTERM during a sweep: the first one lets the running cells finish (their rows are
-// written) and starts no other; a second one abandons them at once (_exit). Either way every row
-// in results.csv is a whole line, and --resume continues the run.
-std::atomic<int> g_stop_signal{0};
-static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs a lock-free flag");
-
-extern "C" void on_stop_signal(int sig) {
-  if (g_stop_signal.exchange(sig) != 0) _exit(128 + sig);
-  static const char kMsg[] =
-      "\ninterrupted: finishing the running cells (interrupt again to abandon them)\n";
-  const ssize_t ignored = ::write(STDERR_FILENO, kMsg, sizeof kMsg - 1);
-  (void)ignored;
-}
-
-class StopSignals {
- public:
-  StopSignals() {
-    g_stop_signal = 0;
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    ::sigaction(SIGINT, &sa, &old_int_);
-    ::sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopSignals() {
-    ::sigaction(SIGINT, &old_int_, nullptr);
-    ::sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-
- private:
-  struct sigaction old_int_ = {};
-  struct sigaction old_term_ = {};
-};
-
-// One writer per run folder: an exclusive flock on OUT/.lock, held for the sweep's life (the
-// kernel drops it when the process ends, however it ends). A second sweep on the folder is
-// refused, naming the holder's pid, before it touches results.csv.
-class RunLock {
- public:
-  explicit RunLock(const fs::path& dir) : file_(dir / ".lock") {
-    fd_ = ::open(file_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) {
-      throw std::runtime_error(file_.string() +
-                               ": cannot open the run's lock file: " + std::strerror(errno));
-    }
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      char buf[32] = {};
-      const ssize_t n = ::pread(fd_, buf, sizeof(buf) - 1, 0);
-      ::close(fd_);
-      fd_ = -1;
-      std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
-      while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
-      throw std::runtime_error(dir.string() + ": another sweep (pid " +
-                               (holder.empty() ? std::string("unknown") : holder) +
-                               ") is writing this run folder; wait for it to end, or choose "
-                               "another --out");
-    }
-    // The pid, for the message of a refused sweep; the lock holds even if this write fails.
-    const std::string pid = std::to_string(::getpid()) + "\n";
-    [[maybe_unused]] const bool written =
-        ::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) > 0;
-  }
-  ~RunLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  RunLock(const RunLock&) = delete;
-  RunLock& operator=(const RunLock&) = delete;
-
- private:
-  fs::path file_;
-  int fd_ = -1;
-};
 
 class Runner {
  public:
@@ -452,7 +99,7 @@ class Runner {
 
 void Runner::log(const std::string& line) {
   std::lock_guard<std::mutex> lock(log_mutex_);
-  const std::string l = now_text() + " " + line;
+  const std::string l = detail::now_text() + " " + line;
   if (log_) {
     log_ << l << "\n";
     log_.flush();
@@ -472,23 +119,7 @@ void Runner::check_free_space() const {
   }
   const auto cells = static_cast<int>(c_.scenarios.size() * c_.methods.size());
   const std::uintmax_t need = estimated_patient_bytes(cells, o_.save_models, pixels);
-  std::uintmax_t free = 0;
-  if (o_.free_space) {
-    free = o_.free_space(o_.out);
-  } else {
-    std::error_code ec;
-    const fs::space_info space = fs::space(o_.out, ec);
-    if (ec) return;  // a file system that cannot say: the writes' own checks remain
-    free = space.available;
-  }
-  if (free < need) {
-    const auto mb = [](std::uintmax_t b) { return fmt::format("{:.1f} MB", b / 1e6); };
-    throw std::runtime_error(
-        o_.out.string() + ": only " + mb(free) + " free on its disk, and one patient's " +
-        (o_.save_models ? "models need" : "rows need") + " about " + mb(need) +
-        (o_.save_models ? " (free some space, choose another --out, or pass --no-models)"
-                        : " (free some space or choose another --out)"));
-  }
+  detail::require_free_space(o_.out, need, o_.save_models, o_.free_space);
 }
 
 void Runner::plan() {
@@ -606,7 +237,7 @@ std::shared_ptr<PatientContext> Runner::context(const std::string& patient) {
   if (!c->ready) {
     const auto t = Clock::now();
     try {
-      fill_patient(*c, o_.dataset, patient, o_.config.stages, c_.mesh);
+      detail::fill_patient(*c, o_.dataset, patient, o_.config.stages, c_.mesh);
     } catch (const std::exception& e) {
       c->error = one_line(e.what());
       // Only the site survives: the report reads an empty footage_frames as "the patient's
@@ -740,7 +371,8 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
     }
   }
   for (const std::size_t m : methods) {
-    if (g_stop_signal) return;  // interrupted: this cell is not started, --resume computes it
+    if (detail::stop_signal())
+      return;  // interrupted: this cell is not started, --resume computes it
     const auto t_cell = Clock::now();
     ResultRow row = ctx->base;
     const ResultRow id = row_for(patient, scenario, m);
@@ -758,14 +390,14 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
       row.set("frame_left", std::to_string(r.views[0].depth_frame_id));
       row.set("frame_frontal", std::to_string(r.views[1].depth_frame_id));
       row.set("frame_right", std::to_string(r.views[2].depth_frame_id));
-      set_registration(row, "left", r.left);
-      set_registration(row, "right", r.right);
+      detail::set_registration(row, "left", r.left);
+      detail::set_registration(row, "right", r.right);
       row.set("model_points", std::to_string(r.model.size()));
       row.set("time_registration_ms", r.time_registration_ms);
       row.set("time_model_ms", r.time_model_ms);
       const auto t_eval = Clock::now();
       if (ctx->reference && r.model.size() > 0) {
-        set_comparison(
+        detail::set_comparison(
             row, model::compare_with_reference(*ctx->reference, r.model, r.views[1].depth_frame_id,
                                                frontal_share ? &*frontal_share : nullptr));
         if (frontal_share) {
@@ -777,12 +409,13 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
       row.set("time_evaluation_ms", ms_since(t_eval) + std::exchange(share_ms, 0.0));
       std::string color_note;
       if (sc.color_transfer && r.model.size() > 0 && ctx->reference)
-        color_note = set_color(row, *ctx->patient, r, *ctx->reference,
-                               frontal_share ? &*frontal_share : nullptr, sc.color_interpolation);
+        color_note =
+            detail::set_color(row, *ctx->patient, r, *ctx->reference,
+                              frontal_share ? &*frontal_share : nullptr, sc.color_interpolation);
       std::string mesh_note;
       if (c_.mesh && r.model.size() > 0)
-        mesh_note = set_mesh(row, r, ctx->reference ? &*ctx->reference : nullptr,
-                             frontal_share ? &*frontal_share : nullptr);
+        mesh_note = detail::set_mesh(row, r, ctx->reference ? &*ctx->reference : nullptr,
+                                     frontal_share ? &*frontal_share : nullptr);
       if (o_.save_models && r.model.size() > 0) {
         const fs::path dir = o_.out / "models" / patient;
         io::Mesh mesh;
@@ -855,7 +488,7 @@ void Runner::worker() {
     Group g;
     {
       std::lock_guard<std::mutex> lock(queue_mutex_);
-      if (queue_.empty() || stopping_ || g_stop_signal) return;
+      if (queue_.empty() || stopping_ || detail::stop_signal()) return;
       g = std::move(queue_.front());
       queue_.pop_front();
     }
@@ -904,9 +537,9 @@ SweepOutcome Runner::run() {
                   "jobs: {}\nstarted: {}\ncells: {}\n{}",
                   io::yaml_quoted(c_.name), io::yaml_quoted(c_.file.string()),
                   io::yaml_quoted(fs::absolute(o_.dataset).string()),
-                  io::yaml_quoted(io::read_dataset_info(o_.dataset).name), dataset_hash(o_.dataset),
-                  hash_, io::yaml_quoted(revision_), o_.jobs, now_text(), outcome_.cells,
-                  shard_lines));
+                  io::yaml_quoted(io::read_dataset_info(o_.dataset).name),
+                  detail::dataset_hash(o_.dataset), hash_, io::yaml_quoted(revision_), o_.jobs,
+                  detail::now_text(), outcome_.cells, shard_lines));
   // The cells this run plans, for `merge`: a shard's results.csv is complete when it has them all.
   std::string cells;
   for (const auto& k : planned_) cells += k + "\n";
@@ -921,10 +554,10 @@ SweepOutcome Runner::run() {
                   outcome_.resumed, queue_.size(), o_.jobs, hash_, revision_));
   std::vector<std::thread> workers;
   {
-    const StopSignals signals;
+    const detail::StopSignals signals;
     for (int j = 0; j < std::max(1, o_.jobs); ++j) workers.emplace_back([this] { worker(); });
     for (auto& w : workers) w.join();
-    outcome_.interrupted_by = g_stop_signal;
+    outcome_.interrupted_by = detail::stop_signal();
   }
   results_.close();
   if (stopping_) throw std::runtime_error(write_error_);
@@ -955,25 +588,6 @@ SweepOutcome Runner::run() {
 }
 
 }  // namespace
-
-std::uintmax_t estimated_patient_bytes(int cells_per_patient, bool models, int frame_pixels) {
-  const double per_cell = models ? 3.0 * frame_pixels * 0.3 * 15.0 : 8192.0;
-  return static_cast<std::uintmax_t>(std::max(1, cells_per_patient) * per_cell);
-}
-
-std::string git_revision() {
-  if (const char* env = std::getenv("TORSOBENCH_GIT_REVISION")) return env;
-  const std::string cmd = std::string("git -C '") + TORSOBENCH_SOURCE_DIR +
-                          "' describe --always --dirty --exclude='*' 2>/dev/null";
-  std::string out;
-  if (FILE* f = popen(cmd.c_str(), "r")) {
-    char buf[128];
-    while (std::fgets(buf, sizeof buf, f)) out += buf;
-    pclose(f);
-  }
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out.empty() ? "unknown" : out;
-}
 
 SweepOutcome run_sweep(const SweepOptions& options) { return Runner(options).run(); }
 
