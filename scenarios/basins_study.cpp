@@ -157,14 +157,11 @@ std::map<Key, reg::BasinTrial> resumed_trials(const BasinStudyOptions& o, const 
                                 " exists: pass --resume to compute only the missing runs, or "
                                 "--fresh to start over");
   if (!o.resume) return done;
-  std::ifstream in(manifest);
-  const std::string before((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (before != text)
+  if (!fs::exists(manifest) || io::read_text_file(manifest) != text)
     throw std::invalid_argument(manifest.string() +
                                 ": made with another protocol, methods or pairs: resume it "
                                 "with the same options, or pass --fresh");
-  std::ifstream f(csv, std::ios::binary);
-  std::string body((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::string body = io::read_text_file(csv);
   if (!body.empty() && body.back() != '\n') body.erase(body.find_last_of('\n') + 1);  // torn
   for (const auto& row : reports::parse_csv(body, csv.string()).rows) {
     const reg::BasinTrial t = trial_from(row);

@@ -31,12 +31,6 @@ struct ShardRun {
   std::vector<ResultRow> rows;
 };
 
-std::string read_file(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  if (!in) throw std::runtime_error(f.string() + ": cannot be read");
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 void require_file(const fs::path& f, const std::string& what) {
   if (!fs::is_regular_file(f)) throw std::runtime_error(f.string() + ": missing: " + what);
 }
@@ -61,7 +55,7 @@ ShardRun read_shard(const fs::path& dir) {
   for (std::string line; std::getline(cells, line);)
     if (!line.empty()) s.cells.push_back(line);
   const fs::path results = dir / "results.csv";
-  const std::string text = read_file(results);
+  const std::string text = io::read_text_file(results);
   if (!text.empty() && text.back() != '\n') {
     const auto lines = std::count(text.begin(), text.end(), '\n');
     throw std::runtime_error(fmt::format(
@@ -250,6 +244,12 @@ MergeOutcome merge_runs(const MergeOptions& o) {
   for (const fs::path& s : o.shards) shards.push_back(read_shard(s));
   check_shards_agree(shards);
   const std::vector<ResultRow> rows = merged_rows(shards);
+  // The shards' plans add up to the whole sweep (each shard's run.yaml says its size).
+  const auto whole = shards.front().manifest.find("sweep_cells");
+  if (whole != shards.front().manifest.end() && whole->second != std::to_string(rows.size()))
+    throw std::runtime_error(fmt::format(
+        "the shards plan {} cells, but {} says the sweep has {}: they are not all of its shards",
+        rows.size(), (shards.front().dir / "run.yaml").string(), whole->second));
   const fs::path results = o.out / "results.csv";
   if (fs::exists(results) && !o.fresh)
     throw std::invalid_argument(results.string() +
@@ -266,12 +266,13 @@ MergeOutcome merge_runs(const MergeOptions& o) {
   for (const ShardRun& s : shards) {
     for (const auto& k : s.cells) cells += k + "\n";
     log += "# shard " + s.shard.text() + ": " + fs::absolute(s.dir).string() + "\n";
-    if (fs::exists(s.dir / "sweep.log")) log += read_file(s.dir / "sweep.log");
+    if (fs::exists(s.dir / "sweep.log")) log += io::read_text_file(s.dir / "sweep.log");
   }
   io::write_text_file(o.out / "cells.txt", cells);
   io::write_text_file(o.out / "sweep.log", log);
   if (fs::exists(shards.front().dir / "stages.yaml"))
-    io::write_text_file(o.out / "stages.yaml", read_file(shards.front().dir / "stages.yaml"));
+    io::write_text_file(o.out / "stages.yaml",
+                        io::read_text_file(shards.front().dir / "stages.yaml"));
   r.models = merge_models(shards, o.out);
   io::write_text_file(o.out / "run.yaml", merged_manifest(shards, rows.size()));
   reports::write_results(results, rows);  // last: a merged run is whole once it has results.csv

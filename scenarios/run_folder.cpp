@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "pipeline/io/hash.hpp"
+#include "pipeline/io/yaml_util.hpp"
 #include "scenarios/runner.hpp"
 
 namespace tb::sweep::detail {
@@ -88,8 +89,7 @@ std::string now_text() {
 }
 
 std::string dataset_hash(const fs::path& dataset) {
-  std::ifstream in(dataset / "dataset.yaml", std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = io::read_text_file(dataset / "dataset.yaml");
   return fmt::format("{:016x}", io::fnv1a64(text.data(), text.size()));
 }
 

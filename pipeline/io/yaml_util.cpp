@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <unordered_map>
 
 namespace tb::io {
@@ -203,6 +204,13 @@ void write_text_file(const std::filesystem::path& file, const std::string& text)
   out << text;
   out.close();
   if (!out) throw DatasetError(file, "write failed: " + errno_text());
+}
+
+std::string read_text_file(const std::filesystem::path& file) {
+  errno = 0;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw DatasetError(file, "cannot be opened: " + errno_text());
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 }  // namespace tb::io

@@ -49,6 +49,8 @@ std::string errno_text();
 // Writes text atomically enough for our use (write to file, fail loudly, with the system's
 // reason: "write failed: No space left on device").
 void write_text_file(const std::filesystem::path& file, const std::string& text);
+// The whole file as bytes; a file that cannot be opened is a DatasetError naming it.
+std::string read_text_file(const std::filesystem::path& file);
 
 // A double-quoted YAML scalar (backslash, quote and newline escaped), so that ids like 007 and
 // texts with ': ' stay text.

@@ -247,6 +247,16 @@ TEST_F(MergeTest, ATornRowIsRefusedNamingTheFileAndLine) {
       << e;
 }
 
+TEST_F(MergeTest, ShardsThatDoNotAddUpToTheSweepAreRefused) {
+  // Each shard's plan is whole, but together they are not the sweep its run.yaml describes.
+  const fs::path a = shard("a", "0/2", kA);
+  const fs::path b = shard("b", "1/2", kB);
+  std::ofstream(a / "run.yaml", std::ios::app) << "sweep_cells: 6\n";
+  const std::string e = merge_error({a, b});
+  EXPECT_NE(e.find("the shards plan 4 cells"), std::string::npos) << e;
+  EXPECT_NE(e.find((a / "run.yaml").string() + " says the sweep has 6"), std::string::npos) << e;
+}
+
 TEST_F(MergeTest, AMissingOrRepeatedShardAndAnOutInsideAShardAreRefused) {
   const fs::path a = shard("a", "0/3", kA);
   const fs::path c = shard("c", "2/3", kB);

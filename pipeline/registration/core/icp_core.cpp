@@ -303,11 +303,13 @@ RegistrationResult align(const ChainSpec& spec, const ChainParams& p,
     }
     // How much of the pair set changed since the last iteration: costs of different pair sets
     // are not comparable, so the cost stop watches only a run of stable ones.
-    partner_before.swap(partner);
-    partner.assign(src.size(), -1);
-    for (const Pair& q : pairs) partner[q.source] = static_cast<long>(q.target);
-    bool pairs_stable = false;
-    if (it > 0) {
+    bool pairs_stable = !(p.cost_max_pairs_changed < 1.0);  // 1: every iteration counts
+    if (!pairs_stable) {
+      partner_before.swap(partner);
+      partner.assign(src.size(), -1);
+      for (const Pair& q : pairs) partner[q.source] = static_cast<long>(q.target);
+    }
+    if (!pairs_stable && it > 0) {
       std::size_t changed = 0, either = 0;
       for (std::size_t k = 0; k < src.size(); ++k) {
         if (partner[k] < 0 && partner_before[k] < 0) continue;
