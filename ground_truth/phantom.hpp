@@ -104,6 +104,7 @@ class Phantom {
   Eigen::Vector3d sternal_notch() const;
 
   // Key heights (mm above the floor).
+  double height() const { return H_; }
   double y_imf() const { return y_imf_; }  // lowest point of the infra-mammary folds
   double y_armpit() const { return y_armpit_; }
   double y_neck_base() const { return y_neck_base_; }

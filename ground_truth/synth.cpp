@@ -318,6 +318,45 @@ void write_hd_photos(const io::PatientPaths& paths, const Phantom& phantom, cons
           "\ncx: " + io::shortest(hd.cx) + "\ncy: " + io::shortest(hd.cy) + "\n");
 }
 
+// The stress preset's partial references: the vertices outside the coverage dropped, with the
+// triangles that use them (in the body frame: y up from the floor, x to her left).
+void crop_reference(const Variation& v, const Phantom& phantom, BodyMesh& ref) {
+  if (v.reference == ReferenceCoverage::Full) return;
+  std::vector<std::int64_t> index(ref.vertices.size(), -1);
+  BodyMesh out;
+  for (std::size_t i = 0; i < ref.vertices.size(); ++i) {
+    const Eigen::Vector3f& p = ref.vertices[i];
+    bool keep = true;
+    switch (v.reference) {
+      case ReferenceCoverage::Full:
+        break;
+      case ReferenceCoverage::TorsoOnly:
+        keep = p.y() >= 0.53 * phantom.height() && p.y() <= phantom.y_shoulder();
+        break;
+      case ReferenceCoverage::CroppedAtFold:
+        keep = p.y() >= phantom.y_imf() - 15.0;
+        break;
+      case ReferenceCoverage::MissingSide:
+        keep = v.missing_left ? p.x() <= 40.0f : p.x() >= -40.0f;
+        break;
+    }
+    if (!keep) continue;
+    index[i] = static_cast<std::int64_t>(out.vertices.size());
+    out.vertices.push_back(p);
+    out.normals.push_back(ref.normals[i]);
+    out.albedo.push_back(ref.albedo[i]);
+    if (i < ref.labels.size()) out.labels.push_back(ref.labels[i]);
+  }
+  for (const auto& f : ref.faces) {
+    const std::int64_t a = index[static_cast<std::size_t>(f[0])],
+                       b = index[static_cast<std::size_t>(f[1])],
+                       c = index[static_cast<std::size_t>(f[2])];
+    if (a < 0 || b < 0 || c < 0) continue;
+    out.faces.emplace_back(static_cast<int>(a), static_cast<int>(b), static_cast<int>(c));
+  }
+  ref = std::move(out);
+}
+
 }  // namespace
 
 const std::vector<Preset>& presets() {
@@ -336,6 +375,12 @@ const std::vector<Preset>& presets() {
        "16 patients drawn like diverse but never the same ones: the front end's tuning set "
        "beside thesis7 (README, 'What tuning may look at')",
        true, 0x5DEECE66Dull},
+      {"stress", 24, 40, 500, "Stress", "ST_",
+       "24 patients that break the stages' assumptions: arms hanging 20-60 deg, the camera "
+       "1.1-1.5 m away with hips and thighs in view, references of partial coverage, flat and "
+       "male chests, the right side first, a third of 40-60 frames (docs/quality.md); seed 1 is "
+       "for tuning, report on others",
+       true, 0x2545F4914F6CDD1Dull, true},
   };
   return kPresets;
 }
@@ -361,10 +406,12 @@ std::vector<PatientSpec> preset_patients(const Preset& preset, std::uint64_t see
     s.id = preset.id_prefix + std::string(3 - std::min<std::size_t>(3, num.size()), '0') + num;
     s.site = preset.site;
     s.depth_frames = rng.uniform_int(preset.min_frames, preset.max_frames);
+    if (preset.stress && rng.chance(1.0 / 3.0)) s.depth_frames = rng.uniform_int(40, 60);
     s.seed = seed;
     s.seed_salt = preset.seed_salt;
     s.index = i;
     s.diverse = preset.diverse;
+    s.stress = preset.stress;
     out.push_back(s);
   }
   return out;
@@ -383,8 +430,10 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   Rng variation_rng = stream(kVariation);
   std::optional<Variation> variation;
   if (spec.diverse) {
-    variation = sample_variation(variation_rng, spec.index);
+    variation = spec.stress ? sample_stress_variation(variation_rng, spec.index)
+                            : sample_variation(variation_rng, spec.index);
     apply_body_variation(*variation, variation_rng, body);
+    apply_body_family(*variation, variation_rng, body);
   }
   BreathingParams breathing;
   breathing.chest_mm = body_rng.uniform(2.0, 8.0);
@@ -570,6 +619,7 @@ PatientSummary synthesize_patient(const fs::path& dataset_dir, const PatientSpec
   BodyMesh ref = phantom.reference_surface(motion.breathing_phase(tf), motion.state(tf).twist_deg);
   const Eigen::Matrix4d T_reference_body = random_rigid(ref_rng);
   const double noise_mm = ref_rng.uniform(0.2, 0.5);
+  if (variation) crop_reference(*variation, phantom, ref);
   io::Mesh out;
   out.faces = ref.faces;
   out.vertices.reserve(ref.vertices.size());

@@ -38,6 +38,7 @@ struct PatientSpec {
   int index = 0;                // patient index within the dataset (derives its random streams)
   bool diverse = false;         // the preset's Variation (variation.hpp)
   std::uint64_t seed_salt = 0;  // the preset's (the streams derive from seed ^ seed_salt)
+  bool stress = false;          // the Variation is sample_stress_variation's
 };
 
 struct Preset {
@@ -52,6 +53,9 @@ struct Preset {
   // Mixed into the seed, so that a preset with the same distributions as another (dev and
   // diverse) never draws the same patients.
   std::uint64_t seed_salt = 0;
+  // The stress preset's draws (sample_stress_variation); a third of its recordings are 40-60
+  // frames long.
+  bool stress = false;
 };
 
 const std::vector<Preset>& presets();

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
 
 #include "ground_truth/math_util.hpp"
 
@@ -49,6 +51,32 @@ void camera_height_rows(CameraHeight height, double& row_lo, double& row_hi) {
   }
 }
 
+const char* reference_coverage_name(ReferenceCoverage coverage) {
+  switch (coverage) {
+    case ReferenceCoverage::Full:
+      return "full";
+    case ReferenceCoverage::TorsoOnly:
+      return "torso_only";
+    case ReferenceCoverage::CroppedAtFold:
+      return "cropped_at_fold";
+    case ReferenceCoverage::MissingSide:
+      return "missing_side";
+  }
+  return "unknown";
+}
+
+const char* body_family_name(BodyFamily family) {
+  switch (family) {
+    case BodyFamily::Female:
+      return "female";
+    case BodyFamily::FlatChest:
+      return "flat_chest";
+    case BodyFamily::Male:
+      return "male";
+  }
+  return "unknown";
+}
+
 namespace {
 
 // "hanging 30 deg", "hips_elbows_back 49 deg", "hips_elbows_out": the angle the posture draws.
@@ -72,7 +100,16 @@ std::string Variation::describe() const {
                 describe_arm(arm_right).c_str(), arm_motion_deg, bmi,
                 camera_height_name(camera_height), bust_row, camera_pitch_deg, camera_distance_mm,
                 frame_margin_mm, yaw_start_deg, yaw_end_deg);
-  return buf;
+  std::string out = buf;
+  // The stress knobs, stated only when they are drawn (the other presets' files stay as they were).
+  if (reference != ReferenceCoverage::Full)
+    out += std::string("reference: ") + reference_coverage_name(reference) +
+           (reference == ReferenceCoverage::MissingSide ? (missing_left ? " (left)" : " (right)")
+                                                        : "") +
+           "\n";
+  if (body != BodyFamily::Female)
+    out += std::string("body family: ") + body_family_name(body) + "\n";
+  return out;
 }
 
 namespace {
@@ -140,6 +177,69 @@ Variation sample_variation(Rng& rng, int index) {
     end = std::copysign(rng.uniform(55.0, 70.0), end);
   }
   return v;
+}
+
+Variation sample_stress_variation(Rng& rng, int index) {
+  Variation v;
+  // Half of them in an A-pose wider than diverse's (the arm 20-60 deg from the torso), a
+  // quarter with the hands on the hips, a quarter mixed.
+  const int posture = index % 4;
+  if (posture < 2) {
+    v.family = PostureFamily::APose;
+    const double abduction = rng.uniform(20.0, 60.0);
+    v.arm_left = hanging_arm(rng, std::clamp(abduction + rng.uniform(-5.0, 5.0), 20.0, 60.0));
+    v.arm_right = hanging_arm(rng, std::clamp(abduction + rng.uniform(-5.0, 5.0), 20.0, 60.0));
+  } else if (posture == 2) {
+    v.family = PostureFamily::HipsOut;
+    v.arm_left = hips_arm(rng, false);
+    v.arm_right = hips_arm(rng, false);
+  } else {
+    v.family = PostureFamily::Mixed;
+    const bool left_hangs = rng.chance(0.5);
+    const ArmParams hips = hips_arm(rng, rng.chance(0.5));
+    const ArmParams hanging = hanging_arm(rng, rng.uniform(20.0, 60.0));
+    v.arm_left = left_hangs ? hanging : hips;
+    v.arm_right = left_hangs ? hips : hanging;
+  }
+  v.arm_motion_deg = rng.uniform(2.0, 10.0);
+  v.bmi = rng.uniform(18.0, 40.0);
+  // Far: 1.1-1.5 m with the bust line at mid-height, so the hips and thighs are in view.
+  const bool far = rng.chance(0.5);
+  v.camera_height = far ? CameraHeight::Centre : static_cast<CameraHeight>(rng.uniform_int(0, 2));
+  double lo = 0.0, hi = 0.0;
+  camera_height_rows(v.camera_height, lo, hi);
+  v.bust_row = far ? rng.uniform(150.0, 200.0) : rng.uniform(lo + 10.0, hi - 10.0);
+  v.camera_distance_mm = far ? rng.uniform(1100.0, 1500.0) : rng.uniform(800.0, 1300.0);
+  v.camera_pitch_deg = rng.uniform(-10.0, 10.0);
+  v.frame_margin_mm = rng.uniform(-10.0, 25.0);
+  v.yaw_start_deg = -rng.uniform(75.0, 100.0);
+  v.yaw_end_deg = rng.uniform(75.0, 100.0);
+  // The categorical knobs by the index, so that every value appears in every 24 patients and
+  // in more than one posture.
+  if ((index / 3) % 2 == 1) std::swap(v.yaw_start_deg, v.yaw_end_deg);  // the right side first
+  v.reference = static_cast<ReferenceCoverage>((index / 4) % 4);
+  v.missing_left = index % 2 == 0;
+  v.body = index % 6 == 4 ? BodyFamily::FlatChest
+                          : (index % 6 == 5 ? BodyFamily::Male : BodyFamily::Female);
+  return v;
+}
+
+void apply_body_family(const Variation& v, Rng& rng, BodyParams& p) {
+  if (v.body == BodyFamily::Female) return;
+  p.treatment = Treatment::None;
+  p.treated_both = false;
+  p.cup = -1;
+  p.bust_circ_mm = p.underbust_circ_mm + 112.0 - 25.0;
+  draw_breasts(rng, p);
+  for (BreastParams* b : {&p.breast_left, &p.breast_right}) b->ptosis = 0.0;
+  if (v.body == BodyFamily::Male) {
+    // No breasts at all: drawn as a bilateral mastectomy's flat chest wall, on a male build.
+    p.treatment = Treatment::Mastectomy;
+    p.treated_both = true;
+    p.height_mm = rng.uniform(1650.0, 1900.0);
+    p.shoulder_width_mm = rng.uniform(390.0, 450.0);
+    p.hip_circ_mm = std::max(p.waist_circ_mm * 1.02, p.hip_circ_mm * 0.92);
+  }
 }
 
 void apply_body_variation(const Variation& v, Rng& rng, BodyParams& p) {

@@ -31,6 +31,23 @@ const char* camera_height_name(CameraHeight height);
 // The rows of the depth image (480 rows) between which a family puts the bust line.
 void camera_height_rows(CameraHeight height, double& row_lo, double& row_hi);
 
+// The `stress` preset's reference scans: what of the torso the "3dMD" scan covers.
+enum class ReferenceCoverage {
+  Full,           // hips to shoulders, as the other presets
+  TorsoOnly,      // the rigid torso, the breasts and the abdomen: no neck, nothing below the hips
+  CroppedAtFold,  // from just below the infra-mammary fold up to the shoulders
+  MissingSide,    // one side (left or right of the midline, beyond 40 mm) cut away
+};
+const char* reference_coverage_name(ReferenceCoverage coverage);
+
+// The `stress` preset's bodies besides the female ones of the other presets.
+enum class BodyFamily {
+  Female,
+  FlatChest,  // cup AA, no ptosis: a fold too shallow to see
+  Male,       // broad shoulders, narrow hips, no breasts (a chest wall without a fold)
+};
+const char* body_family_name(BodyFamily family);
+
 struct Variation {
   PostureFamily family = PostureFamily::HipsOut;
   double bmi = 23.0;
@@ -43,11 +60,23 @@ struct Variation {
   double frame_margin_mm = 25.0;      // the operator's margin at the side borders (< 0: a hand
                                       // or an elbow may leave the frame by that much)
   double yaw_start_deg = -90.0, yaw_end_deg = 90.0;
+  // The `stress` preset's knobs (the other presets keep these defaults).
+  ReferenceCoverage reference = ReferenceCoverage::Full;
+  bool missing_left = true;  // MissingSide: which side is cut away
+  BodyFamily body = BodyFamily::Female;
   std::string describe() const;
 };
 
 // Draws the variation of one patient; `index` is the patient's index in the preset.
 Variation sample_variation(Rng& rng, int index);
+
+// The `stress` preset's draw (docs/generator.md, docs/quality.md): each of the pipeline's
+// assumptions broken by a knob drawn per patient — arms hanging 20-60 deg from the torso, the
+// camera 1.1-1.5 m away with the hips and thighs in view, references of partial coverage, flat
+// and male chests, and (by swapping the turn) the right side first.
+Variation sample_stress_variation(Rng& rng, int index);
+// A stress body's family over a body drawn by apply_body_variation.
+void apply_body_family(const Variation& v, Rng& rng, BodyParams& body);
 
 // Applies the body part of a variation (BMI, cup, arms, clothes, treatment) to a body drawn by
 // sample_body_params.
