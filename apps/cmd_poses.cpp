@@ -29,6 +29,7 @@ struct PosesArgs {
   std::string left_view_side = pose::to_string(pose::PoseParams{}.left_view_side);
   std::string criterion = pose::to_string(pose::PoseParams{}.criterion);
   std::string frontal_rule = pose::to_string(pose::PoseParams{}.frontal_rule);
+  std::string lateral_rule = pose::to_string(pose::PoseParams{}.lateral_rule);
   std::string stages;              // a YAML file with `stages:`; the options below win
   std::vector<std::string> given;  // the pose options given on the command line
 };
@@ -48,6 +49,7 @@ constexpr pose::PoseCriterion kCriteria[] = {pose::PoseCriterion::ClosestClass,
 constexpr pose::FrontalRule kFrontalRules[] = {
     pose::FrontalRule::Midpoint, pose::FrontalRule::Level, pose::FrontalRule::Symmetry,
     pose::FrontalRule::LevelSlope};
+constexpr pose::LateralRule kLateralRules[] = {pose::LateralRule::Level, pose::LateralRule::Yaw};
 
 // The option values are the enums' to_string names.
 template <class E, std::size_t N>
@@ -97,7 +99,8 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
               "curve_level",
               "smoothed_slope",
               "frontal_curve_smoothed",
-              "frontal_slope_smoothed"};
+              "frontal_slope_smoothed",
+              "yaw_estimate_deg"};
   for (std::size_t i = 0; i < r.pairing.pairs.size(); ++i) {
     const auto& p = r.pairing.pairs[i];
     std::string selected;
@@ -114,7 +117,8 @@ void write_curve(const fs::path& dir, const PatientRow& row, const io::Patient& 
                       selected, reports::fixed(r.measures[i].width_px_at_1m, 2),
                       reports::fixed(r.measures[i].depth_slope_mm_per_px, 4),
                       at(sel.smoothed, i, 2), reports::fixed(level, 2), at(sel.slope, i, 4),
-                      at(sel.frontal_smoothed, i, 2), at(sel.frontal_slope, i, 4)});
+                      at(sel.frontal_smoothed, i, 2), at(sel.frontal_slope, i, 4),
+                      at(sel.yaw_deg, i, 1)});
   }
   reports::write_csv(dir / (row.id + ".csv"), t);
   if (sel.area.empty()) return;
@@ -175,6 +179,9 @@ int run_poses(const PosesArgs& a) {
   if (given("--criterion")) args.pose.criterion = parse_option(args.criterion, kCriteria);
   if (given("--frontal-rule"))
     args.pose.frontal_rule = parse_option(args.frontal_rule, kFrontalRules);
+  if (given("--lateral-rule"))
+    args.pose.lateral_rule = parse_option(args.lateral_rule, kLateralRules);
+  if (given("--lateral-yaw")) args.pose.lateral_yaw_deg = a.pose.lateral_yaw_deg;
   args.pose.validate();
   args.pairing.validate();
   const fs::path out(args.out);
@@ -333,6 +340,16 @@ Runner add_poses_command(CLI::App& app) {
                   "silhouette_width: the lateral poses' level, a fraction of the curve's range")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 0.99));
+  cmd->add_option("--lateral-rule", args->lateral_rule,
+                  "yaw (each frame's yaw from her width by an elliptic cross-section; the frame "
+                  "nearest --lateral-yaw on each side) or level (the width curve's crossings of "
+                  "--lateral-level, or the closest-class curve's of its mean: the thesis)")
+      ->capture_default_str()
+      ->check(CLI::IsMember(option_names(kLateralRules)));
+  cmd->add_option("--lateral-yaw", args->pose.lateral_yaw_deg,
+                  "lateral rule yaw: the lateral poses' yaw (deg; the intervals are 20-50)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 89.0));
   cmd->add_option("--frontal-rule", args->frontal_rule,
                   "midpoint (the thesis), level (the midpoint of a higher level's crossings), "
                   "level_slope (between those crossings, where the depth slope is midway between "
@@ -355,9 +372,10 @@ Runner add_poses_command(CLI::App& app) {
                   "YAML file whose `stages:` map sets the pose and pairing parameters (the keys "
                   "of `torsobench stages`); the options above, when given, win");
   return [args, cmd] {
-    for (const char* o : {"--kmeans-classes", "--sigma", "--max-gap-ms", "--left-view-side",
-                          "--criterion", "--lateral-level", "--frontal-rule", "--frontal-level",
-                          "--frontal-sigma", "--out-of-frame-tolerance-pct"}) {
+    for (const char* o :
+         {"--kmeans-classes", "--sigma", "--max-gap-ms", "--left-view-side", "--criterion",
+          "--lateral-level", "--frontal-rule", "--frontal-level", "--frontal-sigma",
+          "--out-of-frame-tolerance-pct", "--lateral-rule", "--lateral-yaw"}) {
       if (cmd->count(o) > 0) args->given.emplace_back(o);
     }
     return run_poses(*args);

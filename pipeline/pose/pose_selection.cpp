@@ -36,7 +36,13 @@ void PoseParams::validate() const {
     throw std::invalid_argument("pose.frontal_sigma_frames must be in (0, 1000]");
   if (!(out_of_frame_tolerance_pct >= 0.0 && out_of_frame_tolerance_pct <= 100.0))
     throw std::invalid_argument("pose.out_of_frame_tolerance_pct must be in [0, 100]");
+  if (!(lateral_yaw_deg > 0.0 && lateral_yaw_deg < 90.0))
+    throw std::invalid_argument("pose.lateral_yaw_deg must be in (0, 90)");
+  if (!(yaw_sigma_deg >= 0.0 && yaw_sigma_deg <= 30.0))
+    throw std::invalid_argument("pose.yaw_sigma_deg must be in [0, 30]");
 }
+
+const char* to_string(LateralRule rule) { return rule == LateralRule::Yaw ? "yaw" : "level"; }
 
 namespace {
 
@@ -264,6 +270,31 @@ std::optional<std::size_t> slope_midway(const std::vector<double>& slope, std::s
   return best;
 }
 
+// LateralRule::Yaw on one side of the frontal pose: the frames from `frontal` towards `end`
+// (exclusive of neither), their yaw by the elliptic law against that side's narrowest width,
+// written into `yaw`; the frame between the frontal pose and the narrowest one whose yaw is
+// nearest `target`. nullopt when the side has no width range.
+std::optional<std::size_t> yaw_pick(const std::vector<double>& w, std::size_t frontal,
+                                    std::size_t end, double w_max, double target,
+                                    std::vector<double>& yaw) {
+  const std::size_t lo = std::min(frontal, end), hi = std::max(frontal, end);
+  std::size_t narrowest = lo;
+  for (std::size_t i = lo; i <= hi; ++i)
+    if (w[i] < w[narrowest]) narrowest = i;
+  const double w_min = w[narrowest];
+  if (!(w_max > w_min)) return std::nullopt;
+  for (std::size_t i = lo; i <= hi; ++i) {
+    const double c2 =
+        std::clamp((w[i] * w[i] - w_min * w_min) / (w_max * w_max - w_min * w_min), 0.0, 1.0);
+    yaw[i] = std::acos(std::sqrt(c2)) * 180.0 / M_PI;
+  }
+  const std::size_t a = std::min(frontal, narrowest), b = std::max(frontal, narrowest);
+  std::optional<std::size_t> best;
+  for (std::size_t i = a; i <= b; ++i)
+    if (!best || std::abs(yaw[i] - target) < std::abs(yaw[*best] - target)) best = i;
+  return best;
+}
+
 std::string fmt_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.3g", v);
@@ -359,8 +390,19 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
                  cx1 = measures[s.crossings[1]].centroid_x;
     first_is_left = (p.left_view_side == LeftViewSide::Right) ? cx0 >= cx1 : cx0 < cx1;
   }
-  s.index = {first_is_left ? s.crossings[0] : s.crossings[1], frontal,
-             first_is_left ? s.crossings[1] : s.crossings[0]};
+  std::array<std::size_t, 2> lateral = s.crossings;  // in sequence order
+  if (p.lateral_rule == LateralRule::Yaw && width) {
+    s.yaw_sigma_frames = std::max(1.0, p.yaw_sigma_deg * static_cast<double>(n) / 180.0);
+    const std::vector<double> w =
+        p.yaw_sigma_deg > 0.0 ? gaussian_smooth(s.area, s.yaw_sigma_frames) : s.area;
+    const double w_max = *std::max_element(w.begin(), w.end());
+    s.yaw_deg.assign(n, 0.0);
+    const auto before = yaw_pick(w, frontal, 0, w_max, p.lateral_yaw_deg, s.yaw_deg);
+    const auto after = yaw_pick(w, frontal, n - 1, w_max, p.lateral_yaw_deg, s.yaw_deg);
+    if (before && after && *before<frontal&& * after> frontal) lateral = {*before, *after};
+  }
+  s.index = {first_is_left ? lateral[0] : lateral[1], frontal,
+             first_is_left ? lateral[1] : lateral[0]};
   const FrameMeasure& f = measures[frontal];
   const int border = std::max(f.left_border_rows, f.right_border_rows);
   const double share = f.person_rows > 0 ? 100.0 * border / f.person_rows : 0.0;

@@ -50,6 +50,17 @@ const char* to_string(PoseCriterion criterion);
 enum class FrontalRule { Midpoint, Level, Symmetry, LevelSlope };
 const char* to_string(FrontalRule rule);
 
+// The lateral poses: Level is the SilhouetteWidth curve's crossings of `lateral_level` (or the
+// closest-class curve's of its mean, the thesis's); Yaw reads each frame's yaw off her width
+// with an elliptic cross-section's law, w(yaw)^2 = W_F^2 cos^2(yaw) + W_S^2 sin^2(yaw), where
+// W_F is her widest (facing the camera) and W_S her narrowest on that side (side-on), and takes
+// on each side of the frontal pose, between it and that side's narrowest frame, the frame whose
+// yaw is nearest `lateral_yaw_deg` (docs/stages.md). The intervals are defined by the yaw
+// (|yaw| 20-50 deg), which the width's level is not: arms hanging beside the torso and short,
+// fast turns move a level's crossing out of the interval.
+enum class LateralRule { Level, Yaw };
+const char* to_string(LateralRule rule);
+
 struct PoseParams {
   ForegroundParams foreground = [] {
     ForegroundParams f;
@@ -81,6 +92,12 @@ struct PoseParams {
   double frontal_sigma_frames = 5.0;
   // LevelSlope: chosen on thesis7 and dev seeds 1-8 (README, "What tuning may look at").
   FrontalRule frontal_rule = FrontalRule::LevelSlope;
+  // Yaw: the middle of the lateral interval, and the width's smoothing in degrees of a 180 deg
+  // turn (sigma = yaw_sigma_deg * frames / 180, at least 1 frame). Chosen on thesis7, dev and
+  // stress seed 1 (docs/tuning.md).
+  LateralRule lateral_rule = LateralRule::Yaw;
+  double lateral_yaw_deg = 35.0;
+  double yaw_sigma_deg = 3.0;
   LeftViewSide left_view_side = LeftViewSide::DepthSlope;
   // The out-of-frame check fails a frontal frame where the patient's region reaches the left or
   // right image border on more than this share of her rows (a hand or an elbow at the border
@@ -143,6 +160,10 @@ struct PoseSelection {
   double frontal_sigma_frames = 0.0;
   PoseCriterion criterion = PoseCriterion::SilhouetteWidth;  // what `area` holds
   std::vector<double> slope;  // smoothed depth slope per frame (mm/px)
+  // LateralRule::Yaw: each frame's yaw estimate (deg, unsigned; empty with Level) and the
+  // smoothing it used.
+  std::vector<double> yaw_deg;
+  double yaw_sigma_frames = 0.0;
 
   bool ok() const { return status == PoseStatus::Ok; }
 };

@@ -266,6 +266,39 @@ TEST(SelectPoses, TheSilhouetteWidthFindsThePosesWhateverTheArmsDo) {
   EXPECT_LT(yaw[ms.size() - 1 - r.index[0]], 0.0);
 }
 
+// The yaw rule on the elliptic torso: the estimate follows the true yaw (the law is the
+// width's own here; the light smoothing, 3 deg of turn, moves it by under a degree away from the
+// ends), and the lateral picks land within half a frame's turn of 35 deg, for a long uneven turn
+// and for a 50-frame one (3.6 deg a frame on average, 5.4 in its fast half).
+TEST(SelectPoses, TheYawRuleReadsTheLateralPosesOffTheWidthsLaw) {
+  for (const std::size_t n : {std::size_t{400}, std::size_t{50}}) {
+    std::vector<double> yaw;
+    const auto ms = width_turn(n, yaw);
+    const PoseSelection s = select_poses(ms, PoseParams{});
+    ASSERT_TRUE(s.ok()) << s.message;
+    ASSERT_EQ(s.yaw_deg.size(), n);
+    const double step = n == 400 ? 0.7 : 2.7;  // half a frame's turn where the pick lies
+    EXPECT_NEAR(yaw[s.index[0]], -35.0, step) << n << " frames";
+    EXPECT_NEAR(yaw[s.index[2]], 35.0, step) << n << " frames";
+    if (n == 400) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (std::abs(yaw[i]) < 80.0 && std::abs(yaw[i]) > 5.0) {
+          EXPECT_NEAR(s.yaw_deg[i], std::abs(yaw[i]), 1.0) << "frame " << i;
+        }
+      }
+    }
+    PoseParams level;
+    level.lateral_rule = LateralRule::Level;
+    const PoseSelection l = select_poses(ms, level);
+    ASSERT_TRUE(l.ok());
+    EXPECT_TRUE(l.yaw_deg.empty());
+  }
+  PoseParams bad;
+  bad.lateral_yaw_deg = 95.0;
+  std::vector<double> yaw;
+  EXPECT_THROW(select_poses(width_turn(100, yaw), bad), std::invalid_argument);
+}
+
 // The same uneven turn with an offset on the depth slope (an arm held nearer on one side): Level's
 // crossings lie at |yaw| 21.6 deg, at frames 101 and 197, and their midpoint is at 5.4 deg;
 // the slope, 0.8 sin(yaw) + 0.3, is midway between its values there (0.3: the offset cancels) at
