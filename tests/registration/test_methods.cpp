@@ -8,6 +8,7 @@
 #include "eval/transform_error.hpp"
 #include "pipeline/registration/method.hpp"
 #include "pipeline/registration/scoring.hpp"
+#include "pipeline/registration/view_registration.hpp"
 #include "tests/support/torso_cloud.hpp"
 
 namespace tb::reg {
@@ -132,6 +133,40 @@ TEST(Registry, NamesParametersAndErrors) {
   MethodConfig unknown;
   unknown.profile = "fast";
   EXPECT_THROW(make_method("M1", unknown), std::invalid_argument);
+}
+
+// The coarse stage keeps its input, and says so (coarse_accepted false), when its result does
+// not bring the lateral view nearer the frontal half than the pre-alignment did, or turns it by
+// more than max_coarse_turn_deg; from a start 6 deg off it is accepted and moves towards the
+// truth.
+TEST(CoarseStage, KeepsItsInputWhenItCannotImproveOnIt) {
+  const cloud::ViewCloud frontal = surface();
+  const cloud::ViewCloud lateral = frontal_half(frontal, true);
+  CoarseParams p;
+  PreAlignment exact;
+  exact.positive_half = true;  // T the identity: the lateral view is the half itself
+  const CoarseStart same = coarse_register(lateral, frontal, p, exact);
+  ASSERT_TRUE(same.ok);
+  EXPECT_FALSE(same.registration.coarse_accepted);
+  EXPECT_EQ(same.T_coarse, exact.T);
+  // 6 deg about the vertical through the half's centroid.
+  PreAlignment off = exact;
+  const Eigen::Vector3d c = lateral.centroid().cast<double>();
+  const Eigen::Matrix4d turn = motion(6.0, Eigen::Vector3d::UnitY(), Eigen::Vector3d::Zero());
+  Eigen::Matrix4d to_c = Eigen::Matrix4d::Identity(), from_c = Eigen::Matrix4d::Identity();
+  to_c.topRightCorner<3, 1>() = -c;
+  from_c.topRightCorner<3, 1>() = c;
+  off.T = from_c * turn * to_c;
+  const CoarseStart moved_start = coarse_register(lateral, frontal, p, off);
+  ASSERT_TRUE(moved_start.ok);
+  EXPECT_TRUE(moved_start.registration.coarse_accepted);
+  EXPECT_LT(eval::transform_error(moved_start.T_coarse, exact.T).rotation_deg, 6.0);
+  // The same start with no turn allowed: the coarse result is refused and the start kept.
+  p.max_coarse_turn_deg = 0.0;
+  const CoarseStart refused = coarse_register(lateral, frontal, p, off);
+  EXPECT_FALSE(refused.registration.coarse_accepted);
+  EXPECT_EQ(refused.T_coarse, off.T);
+  EXPECT_GT(refused.registration.coarse_turn_deg, 0.0);
 }
 
 TEST(Flags, IterationCapAndIdentity) {
