@@ -49,7 +49,8 @@ constexpr pose::PoseCriterion kCriteria[] = {pose::PoseCriterion::ClosestClass,
 constexpr pose::FrontalRule kFrontalRules[] = {
     pose::FrontalRule::Midpoint, pose::FrontalRule::Level, pose::FrontalRule::Symmetry,
     pose::FrontalRule::LevelSlope};
-constexpr pose::LateralRule kLateralRules[] = {pose::LateralRule::Level, pose::LateralRule::Yaw};
+constexpr pose::LateralRule kLateralRules[] = {pose::LateralRule::Level, pose::LateralRule::Yaw,
+                                               pose::LateralRule::LevelYaw};
 
 // The option values are the enums' to_string names.
 template <class E, std::size_t N>
@@ -341,9 +342,11 @@ Runner add_poses_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0.01, 0.99));
   cmd->add_option("--lateral-rule", args->lateral_rule,
-                  "yaw (each frame's yaw from her width by an elliptic cross-section; the frame "
-                  "nearest --lateral-yaw on each side) or level (the width curve's crossings of "
-                  "--lateral-level, or the closest-class curve's of its mean: the thesis)")
+                  "level_yaw (level's pick where its yaw estimate lies in 22-48 deg, else "
+                  "yaw's), yaw (each frame's yaw from her width by an elliptic cross-section; the "
+                  "frame nearest --lateral-yaw on each side) or level (the width curve's "
+                  "crossings of --lateral-level, or the closest-class curve's of its mean: the "
+                  "thesis)")
       ->capture_default_str()
       ->check(CLI::IsMember(option_names(kLateralRules)));
   cmd->add_option("--lateral-yaw", args->pose.lateral_yaw_deg,

@@ -149,10 +149,13 @@ std::vector<Entry> make_table() {
   t.push_back(boolean("pose.adapt_sigma", TB_FIELD(pose.adapt_sigma)));
   t.push_back(real("pose.min_adapted_sigma_frames", TB_FIELD(pose.min_adapted_sigma_frames)));
   t.push_back(real("pose.lateral_level", TB_FIELD(pose.lateral_level)));
-  t.push_back(choice("pose.lateral_rule", TB_FIELD(pose.lateral_rule),
-                     std::vector{pose::LateralRule::Level, pose::LateralRule::Yaw},
-                     [](pose::LateralRule r) { return pose::to_string(r); }));
+  t.push_back(choice(
+      "pose.lateral_rule", TB_FIELD(pose.lateral_rule),
+      std::vector{pose::LateralRule::Level, pose::LateralRule::Yaw, pose::LateralRule::LevelYaw},
+      [](pose::LateralRule r) { return pose::to_string(r); }));
   t.push_back(real("pose.lateral_yaw_deg", TB_FIELD(pose.lateral_yaw_deg)));
+  t.push_back(real("pose.lateral_yaw_min_deg", TB_FIELD(pose.lateral_yaw_min_deg)));
+  t.push_back(real("pose.lateral_yaw_max_deg", TB_FIELD(pose.lateral_yaw_max_deg)));
   t.push_back(real("pose.yaw_sigma_deg", TB_FIELD(pose.yaw_sigma_deg)));
   t.push_back(choice("pose.frontal_rule", TB_FIELD(pose.frontal_rule),
                      std::vector{pose::FrontalRule::Midpoint, pose::FrontalRule::Level,

@@ -40,9 +40,23 @@ void PoseParams::validate() const {
     throw std::invalid_argument("pose.lateral_yaw_deg must be in (0, 90)");
   if (!(yaw_sigma_deg >= 0.0 && yaw_sigma_deg <= 30.0))
     throw std::invalid_argument("pose.yaw_sigma_deg must be in [0, 30]");
+  if (!(lateral_yaw_min_deg >= 0.0 && lateral_yaw_min_deg <= lateral_yaw_max_deg &&
+        lateral_yaw_max_deg <= 90.0))
+    throw std::invalid_argument(
+        "pose.lateral_yaw_min_deg and pose.lateral_yaw_max_deg must satisfy 0 <= min <= max <= 90");
 }
 
-const char* to_string(LateralRule rule) { return rule == LateralRule::Yaw ? "yaw" : "level"; }
+const char* to_string(LateralRule rule) {
+  switch (rule) {
+    case LateralRule::Level:
+      return "level";
+    case LateralRule::Yaw:
+      return "yaw";
+    case LateralRule::LevelYaw:
+      return "level_yaw";
+  }
+  return "unknown";
+}
 
 namespace {
 
@@ -391,7 +405,7 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
     first_is_left = (p.left_view_side == LeftViewSide::Right) ? cx0 >= cx1 : cx0 < cx1;
   }
   std::array<std::size_t, 2> lateral = s.crossings;  // in sequence order
-  if (p.lateral_rule == LateralRule::Yaw && width) {
+  if (p.lateral_rule != LateralRule::Level && width) {
     s.yaw_sigma_frames = std::max(1.0, p.yaw_sigma_deg * static_cast<double>(n) / 180.0);
     const std::vector<double> w =
         p.yaw_sigma_deg > 0.0 ? gaussian_smooth(s.area, s.yaw_sigma_frames) : s.area;
@@ -399,7 +413,20 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
     s.yaw_deg.assign(n, 0.0);
     const auto before = yaw_pick(w, frontal, 0, w_max, p.lateral_yaw_deg, s.yaw_deg);
     const auto after = yaw_pick(w, frontal, n - 1, w_max, p.lateral_yaw_deg, s.yaw_deg);
-    if (before && after && *before<frontal&& * after> frontal) lateral = {*before, *after};
+    const std::array<std::optional<std::size_t>, 2> yaw_picks{before, after};
+    for (std::size_t k = 0; k < 2; ++k) {
+      const std::size_t level_pick = lateral[k];
+      const bool inside = s.yaw_deg[level_pick] >= p.lateral_yaw_min_deg &&
+                          s.yaw_deg[level_pick] <= p.lateral_yaw_max_deg;
+      const bool on_its_side =
+          yaw_picks[k].has_value() &&
+          (k == 0 ? yaw_picks[k].value() < frontal : yaw_picks[k].value() > frontal);
+      if (p.lateral_rule == LateralRule::LevelYaw && inside) {
+        ++s.level_picks_kept;
+      } else if (on_its_side) {
+        lateral[k] = yaw_picks[k].value();
+      }
+    }
   }
   s.index = {first_is_left ? lateral[0] : lateral[1], frontal,
              first_is_left ? lateral[1] : lateral[0]};

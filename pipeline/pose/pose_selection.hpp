@@ -57,8 +57,11 @@ const char* to_string(FrontalRule rule);
 // on each side of the frontal pose, between it and that side's narrowest frame, the frame whose
 // yaw is nearest `lateral_yaw_deg` (docs/stages.md). The intervals are defined by the yaw
 // (|yaw| 20-50 deg), which the width's level is not: arms hanging beside the torso and short,
-// fast turns move a level's crossing out of the interval.
-enum class LateralRule { Level, Yaw };
+// fast turns move a level's crossing out of the interval. LevelYaw keeps Level's pick where its
+// yaw estimate lies within [lateral_yaw_min_deg, lateral_yaw_max_deg] (the interval less a
+// margin for the estimate's error) and takes Yaw's elsewhere: inside the interval a larger turn
+// covers more of the torso's sides.
+enum class LateralRule { Level, Yaw, LevelYaw };
 const char* to_string(LateralRule rule);
 
 struct PoseParams {
@@ -95,8 +98,9 @@ struct PoseParams {
   // Yaw: the middle of the lateral interval, and the width's smoothing in degrees of a 180 deg
   // turn (sigma = yaw_sigma_deg * frames / 180, at least 1 frame). Chosen on thesis7, dev and
   // stress seed 1 (docs/tuning.md).
-  LateralRule lateral_rule = LateralRule::Yaw;
+  LateralRule lateral_rule = LateralRule::LevelYaw;
   double lateral_yaw_deg = 35.0;
+  double lateral_yaw_min_deg = 22.0, lateral_yaw_max_deg = 48.0;
   double yaw_sigma_deg = 3.0;
   LeftViewSide left_view_side = LeftViewSide::DepthSlope;
   // The out-of-frame check fails a frontal frame where the patient's region reaches the left or
@@ -160,10 +164,11 @@ struct PoseSelection {
   double frontal_sigma_frames = 0.0;
   PoseCriterion criterion = PoseCriterion::SilhouetteWidth;  // what `area` holds
   std::vector<double> slope;  // smoothed depth slope per frame (mm/px)
-  // LateralRule::Yaw: each frame's yaw estimate (deg, unsigned; empty with Level) and the
-  // smoothing it used.
+  // Yaw, LevelYaw: each frame's yaw estimate (deg, unsigned; empty with Level) and the
+  // smoothing it used; LevelYaw: how many of Level's two picks it kept.
   std::vector<double> yaw_deg;
   double yaw_sigma_frames = 0.0;
+  int level_picks_kept = 0;
 
   bool ok() const { return status == PoseStatus::Ok; }
 };

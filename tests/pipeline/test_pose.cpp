@@ -269,12 +269,15 @@ TEST(SelectPoses, TheSilhouetteWidthFindsThePosesWhateverTheArmsDo) {
 // The yaw rule on the elliptic torso: the estimate follows the true yaw (the law is the
 // width's own here; the light smoothing, 3 deg of turn, moves it by under a degree away from the
 // ends), and the lateral picks land within half a frame's turn of 35 deg, for a long uneven turn
-// and for a 50-frame one (3.6 deg a frame on average, 5.4 in its fast half).
+// and for a 50-frame one (3.6 deg a frame on average, 5.4 in its fast half). level_yaw keeps
+// the level's picks inside 22-48 deg and replaces those outside.
 TEST(SelectPoses, TheYawRuleReadsTheLateralPosesOffTheWidthsLaw) {
   for (const std::size_t n : {std::size_t{400}, std::size_t{50}}) {
     std::vector<double> yaw;
     const auto ms = width_turn(n, yaw);
-    const PoseSelection s = select_poses(ms, PoseParams{});
+    PoseParams yaw_rule;
+    yaw_rule.lateral_rule = LateralRule::Yaw;
+    const PoseSelection s = select_poses(ms, yaw_rule);
     ASSERT_TRUE(s.ok()) << s.message;
     ASSERT_EQ(s.yaw_deg.size(), n);
     const double step = n == 400 ? 0.7 : 2.7;  // half a frame's turn where the pick lies
@@ -293,6 +296,23 @@ TEST(SelectPoses, TheYawRuleReadsTheLateralPosesOffTheWidthsLaw) {
     ASSERT_TRUE(l.ok());
     EXPECT_TRUE(l.yaw_deg.empty());
   }
+  // level_yaw (the default) keeps the level's picks at 36.1 deg, inside 22-48; with a level
+  // of 0.95 they would lie at 14.4 deg, so it takes the yaw rule's instead.
+  std::vector<double> y;
+  const auto turn400 = width_turn(400, y);
+  const PoseSelection kept = select_poses(turn400, PoseParams{});
+  PoseParams level;
+  level.lateral_rule = LateralRule::Level;
+  EXPECT_EQ(kept.level_picks_kept, 2);
+  EXPECT_EQ(kept.index, select_poses(turn400, level).index);
+  PoseParams high;
+  high.lateral_level = 0.95;
+  level.lateral_level = 0.95;
+  EXPECT_NEAR(y[select_poses(turn400, level).index[0]], -14.4, 1.5);
+  const PoseSelection moved = select_poses(turn400, high);
+  EXPECT_EQ(moved.level_picks_kept, 0);
+  EXPECT_NEAR(y[moved.index[0]], -35.0, 0.7);
+  EXPECT_NEAR(y[moved.index[2]], 35.0, 0.7);
   PoseParams bad;
   bad.lateral_yaw_deg = 95.0;
   std::vector<double> yaw;
