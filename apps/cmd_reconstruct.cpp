@@ -157,7 +157,9 @@ int write_outputs(const ReconstructArgs& a, const std::string& method,
   std::optional<model::FrontalShare> share;
   if (ref && r.model.size() > 0)
     share = model::share_frontal(*ref, r.views[1].wpc, r.views[1].depth_frame_id);
-  if (share) {
+  if (share && share->failed()) {
+    fmt::print("  {}: no distances to the reference\n", share->failure);
+  } else if (share) {
     const eval::Comparison c =
         model::compare_with_reference(*ref, r.model, r.views[1].depth_frame_id, &*share);
     if (ref->aligned()) {
@@ -186,7 +188,7 @@ int write_outputs(const ReconstructArgs& a, const std::string& method,
         "  mesh: {} triangles on {} of {} points, {:.0f} cm², {} holes ({:.1f} cm²), {:.0f} ms\n",
         st.triangles, st.thinned_points, st.input_points, st.area_mm2 / 100.0, st.holes,
         st.hole_area_mm2 / 100.0, st.time_ms);
-    if (share) {
+    if (share && !share->failed()) {
       const eval::Comparison c =
           model::compare_mesh_with_reference(*ref, mesh, r.views[1].depth_frame_id, &*share);
       fmt::print(

@@ -1,5 +1,7 @@
 #include "pipeline/model/reference_eval.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -172,43 +174,90 @@ std::vector<double> reference_to(const ReferenceScan& reference,
 
 }  // namespace
 
+namespace {
+
+// The points that lie over the reference when moved by T: within kFootprintCropMm of it. Points
+// beyond its edge (a neck, hips or thighs the scan does not cover) would pull the refinement
+// off; the footprint's own inside test drops the edge bands too and slides the placement.
+std::vector<Eigen::Vector3f> over_reference(const ReferenceScan& reference,
+                                            const std::vector<Eigen::Vector3f>& points,
+                                            const Eigen::Matrix4d& T) {
+  std::vector<char> inside;
+  const eval::OneSided d = to_reference(reference, eval::transformed(points, T), inside);
+  std::vector<Eigen::Vector3f> out;
+  for (std::size_t k = 0; k < points.size(); ++k)
+    if (d.distances[k] <= kFootprintCropMm) out.push_back(points[k]);
+  return out;
+}
+
+// Refines a placement from T0 on the points over the reference at T0, and judges it.
+void refine_placement(const ReferenceScan& reference, const std::vector<Eigen::Vector3f>& points,
+                      const Eigen::Matrix4d& T0, const eval::AlignOptions& options,
+                      FrontalShare& s) {
+  const std::vector<Eigen::Vector3f> over = over_reference(reference, points, T0);
+  s.over_reference_pct =
+      points.empty() ? 0.0 : 100.0 * static_cast<double>(over.size()) / points.size();
+  s.T_reference_model = T0;
+  const std::string how = s.alignment;
+  if (s.over_reference_pct < kPlacementMinOverPct || over.size() < 3) {
+    s.alignment = kAlignmentFailed;
+    s.failure = fmt::format(
+        "reference placement ({}) failed: only {:.0f}% of the frontal view lies over the "
+        "reference (at least {:g}% needed)",
+        how, s.over_reference_pct, kPlacementMinOverPct);
+    return;
+  }
+  const eval::AlignResult a = eval::align_rigid(over, *reference.align_target, T0, options);
+  s.T_reference_model = a.T_target_source;
+  s.alignment_median_mm = a.median_mm;
+  if (!(a.median_mm <= kPlacementMaxMedianMm)) {
+    s.alignment = kAlignmentFailed;
+    s.failure = fmt::format(
+        "reference placement ({}) failed: the frontal view's median distance to the reference "
+        "after it is {:.1f} mm (bound {:g} mm, over {:.0f}% of the view)",
+        how, a.median_mm, kPlacementMaxMedianMm, s.over_reference_pct);
+  }
+}
+
+}  // namespace
+
 FrontalShare share_frontal(const ReferenceScan& reference, const cloud::ViewCloud& frontal_wpc,
                            std::int64_t frontal_frame) {
   FrontalShare s;
   s.frame = frontal_frame;
   s.points = frontal_wpc.points;
-  std::vector<Eigen::Vector3f> moved;
   if (reference.aligned()) {
     if (frontal_wpc.points.empty())
       throw std::invalid_argument(
           "the reference has no T_frontal_reference.txt and the frontal view is empty: nothing "
           "to align it to");
     // The landmarks' frame shares the camera; another frontal frame starts a few degrees of turn
-    // off, well inside the ICP's reach.
-    const eval::AlignResult a =
+    // off, well inside the ICP's reach. From scratch the whole view is aligned first, then
+    // refined on what lies over the reference.
+    const Eigen::Matrix4d T0 =
         reference.landmarks
-            ? eval::align_rigid(frontal_wpc.points, *reference.align_target,
-                                reference.landmarks->T_reference_camera, eval::AlignOptions{})
-            : eval::align_by_principal_axes(frontal_wpc.points, *reference.align_target);
+            ? reference.landmarks->T_reference_camera
+            : eval::align_by_principal_axes(frontal_wpc.points, *reference.align_target)
+                  .T_target_source;
     s.alignment = reference.landmarks ? kAlignmentLandmarksIcp : kAlignmentIcp;
-    s.T_reference_model = a.T_target_source;
-    s.alignment_median_mm = a.median_mm;
-    moved = eval::transformed(frontal_wpc.points, a.T_target_source);
+    refine_placement(reference, frontal_wpc.points, T0, eval::AlignOptions{}, s);
   } else if (const std::optional<Eigen::Matrix4d> T0 = chained_truth(reference, frontal_frame);
              T0 && reference.align_target && !frontal_wpc.points.empty()) {
     // From the true motion the ICP only takes up breathing and arm motion: a fifth of the points
     // the alignment from scratch ends with suffice (docs/metrics.md).
     eval::AlignOptions refine;
     refine.max_source_points = kRefineSourcePoints;
-    const eval::AlignResult a =
-        eval::align_rigid(frontal_wpc.points, *reference.align_target, *T0, refine);
     s.alignment = kAlignmentGivenIcp;
-    s.T_reference_model = a.T_target_source;
-    s.alignment_median_mm = a.median_mm;
-    moved = eval::transformed(frontal_wpc.points, a.T_target_source);
+    refine_placement(reference, frontal_wpc.points, *T0, refine, s);
   } else {
-    moved = in_reference_frame(reference, frontal_wpc.points, frontal_frame);
+    s.T_reference_model =
+        chained_truth(reference, frontal_frame).value_or(Eigen::Matrix4d::Identity());
   }
+  if (s.failed()) return s;
+  const std::vector<Eigen::Vector3f> moved =
+      s.alignment == kAlignmentGiven
+          ? in_reference_frame(reference, frontal_wpc.points, frontal_frame)
+          : eval::transformed(frontal_wpc.points, s.T_reference_model);
   s.model_to_reference = to_reference(reference, moved, s.inside).distances;
   s.reference_to_frontal = reference_to(reference, moved);
   return s;
@@ -299,6 +348,7 @@ Eigen::Matrix4d reference_placement(const ReferenceScan& reference,
         "alignment, and none was given for frame " +
         std::to_string(model_frontal_frame));
   }
+  if (refined && share->failed()) throw std::invalid_argument(share->failure);
   if (refined) return share->T_reference_model;
   return chained_truth(reference, model_frontal_frame).value_or(Eigen::Matrix4d::Identity());
 }

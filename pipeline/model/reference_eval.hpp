@@ -60,6 +60,18 @@ inline constexpr const char* kAlignmentGivenIcp = "given_icp";
 inline constexpr const char* kAlignmentIcp = "icp";  // aligned to the frontal view from scratch
 // no transform, ground_truth/landmarks.yaml: started from the landmarks, then the ICP
 inline constexpr const char* kAlignmentLandmarksIcp = "landmarks_icp";
+// a refined placement that missed its bound (below): the reference distances are not measured
+inline constexpr const char* kAlignmentFailed = "failed";
+
+// A refined placement (given_icp, icp, landmarks_icp) is refined on the frontal points that lie
+// over the reference (within kFootprintCropMm of it at the start): a reference that covers only
+// the torso does not pull the view's neck, hips and thighs onto itself. It is trusted when those
+// points end within this median distance of the reference and cover at least kPlacementMinOverPct
+// of the frontal view; else the patient's distances fail with the reason (docs/metrics.md). The
+// bound sits above the median residual that sensor noise and breathing leave on a right placement
+// (Kinect v1 at ~1 m: sigma 1.5-3 mm, median |residual| about two thirds of it).
+inline constexpr double kPlacementMaxMedianMm = 3.0;
+inline constexpr double kPlacementMinOverPct = 20.0;
 
 // Model->reference "inside the footprint" (results.csv *_model_to_ref_footprint_mm,
 // docs/metrics.md) keeps the model points whose closest reference point is not on the reference's
@@ -89,7 +101,13 @@ struct FrontalShare {
   std::string alignment = kAlignmentGiven;
   Eigen::Matrix4d T_reference_model = Eigen::Matrix4d::Identity();
   double alignment_median_mm = 0.0;
+  double over_reference_pct = 100.0;  // the frontal points the refinement used, of all
+  // kAlignmentFailed: how it was tried and why it is not trusted (one line).
+  std::string failure;
+  bool failed() const { return alignment == kAlignmentFailed; }
 };
+// A failed placement (failed()) has no distances: compare_with_reference and
+// reference_placement then throw with its failure.
 FrontalShare share_frontal(const ReferenceScan& reference, const cloud::ViewCloud& frontal_wpc,
                            std::int64_t frontal_frame);
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -14,6 +15,7 @@
 #include "pipeline/io/errors.hpp"
 #include "pipeline/io/images.hpp"
 #include "pipeline/io/patient.hpp"
+#include "pipeline/io/ply.hpp"
 #include "pipeline/io/transform_io.hpp"
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/annotate.hpp"
@@ -299,13 +301,14 @@ TEST(Stages, AnotherFrontalFrameIsPlacedByTheChainedTruthRefinedByIcp) {
   EXPECT_LT(refined.rotation_deg, 1.0);
   EXPECT_LT(refined.translation_mm, 5.0);
   // The bare reference stays in its own frame: its placement is the given one's composed with
-  // the inverse of T_frontal_reference.
+  // the inverse of T_frontal_reference, up to the points each refinement keeps over the
+  // reference at its own start (1 mm: a fifth of the sensor's noise at 1 m).
   const Eigen::Matrix4d T_frontal_reference =
       io::read_transform_txt(given.paths().T_frontal_reference_txt);
   const eval::TransformError e = eval::transform_error(
       b.T_reference_model, T_frontal_reference.inverse() * g.T_reference_model);
   EXPECT_LT(e.rotation_deg, 0.1);
-  EXPECT_LT(e.translation_mm, 0.5);
+  EXPECT_LT(e.translation_mm, 1.0);
   const eval::Comparison cg = model::compare_with_reference(*ref_given, r.model, frame, &g);
   const eval::Comparison cb = model::compare_with_reference(*ref_bare, r.model, frame, &b);
   EXPECT_NEAR(cb.model_to_reference.stats.mean, cg.model_to_reference.stats.mean, 0.1);
@@ -315,6 +318,110 @@ TEST(Stages, AnotherFrontalFrameIsPlacedByTheChainedTruthRefinedByIcp) {
   const eval::Comparison chained = model::compare_with_reference(*ref_given, r.model, frame);
   EXPECT_LE(cg.model_to_reference.stats.mean, chained.model_to_reference.stats.mean + 0.01);
   EXPECT_GT(g.alignment_median_mm, 0.0);
+}
+
+// The patient with its reference rewritten by `edit` (vertices in the manual frontal camera's
+// frame; faces with a dropped vertex go) and the model built on a frontal frame 4 frames after
+// the reference's, as S2-S4's automatic pick may be: its placement is refined (given_icp).
+struct EditedReference {
+  tb::testing::TempDir dir{"torsobench_edited_reference"};
+  model::Reconstruction r;
+  std::optional<model::ReferenceScan> ref;
+  explicit EditedReference(
+      const std::function<bool(Eigen::Vector3f&, const Eigen::Vector3f& centre)>& edit) {
+    fs::copy(patient_data().dir.path(), dir.path(), fs::copy_options::recursive);
+    const io::Patient p = io::Patient::open(dir.path(), "P_STAGES");
+    const io::PoseAnnotations original = p.read_pose_annotations();
+    io::PoseAnnotations a = original;
+    (*a.manual)[1] = p.depth_frames()[*p.depth_index((*a.manual)[1]) + 4].id;
+    const fs::path poses = dir.path() / "P_STAGES" / "annotations" / "poses.yaml";
+    io::write_pose_annotations(poses, a);
+    const Eigen::Matrix4d T = io::read_transform_txt(p.paths().T_frontal_reference_txt);
+    io::Mesh m = io::read_ply(p.paths().reference_ply);
+    Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+    for (auto& v : m.vertices) {
+      v = (T * v.cast<double>().homogeneous()).head<3>().cast<float>();
+      centre += v / static_cast<float>(m.vertices.size());
+    }
+    std::vector<int> index(m.vertices.size(), -1);
+    io::Mesh out;
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+      Eigen::Vector3f v = m.vertices[i];
+      if (!edit(v, centre)) continue;
+      index[i] = static_cast<int>(out.vertices.size());
+      out.vertices.push_back(
+          (T.inverse() * v.cast<double>().homogeneous()).head<3>().cast<float>());
+    }
+    for (const auto& f : m.faces) {
+      const Eigen::Vector3i g(index[static_cast<std::size_t>(f[0])],
+                              index[static_cast<std::size_t>(f[1])],
+                              index[static_cast<std::size_t>(f[2])]);
+      if (g.minCoeff() >= 0) out.faces.push_back(g);
+    }
+    io::write_ply(p.paths().reference_ply, out);
+    r = reconstruct_s1(io::Patient::open(dir.path(), "P_STAGES"));
+    // The reference belongs to the original manual pick.
+    io::write_pose_annotations(poses, original);
+    ref = model::load_reference(io::Patient::open(dir.path(), "P_STAGES"));
+  }
+};
+
+TEST(Stages, AReferenceCoveringHalfTheViewIsPlacedOnThatHalf) {
+  // Only the half of the reference at +x of the frontal camera: the refinement uses the frontal
+  // points over it (about half of them) and lands as near the chained truth as a whole one does
+  // (within 1 deg and 5 mm), with a median residual inside the 3 mm bound.
+  const EditedReference half(
+      [](Eigen::Vector3f& v, const Eigen::Vector3f& c) { return v.x() >= c.x(); });
+  ASSERT_EQ(half.r.status, "ok") << half.r.message;
+  ASSERT_TRUE(half.ref);
+  const model::FrontalShare s =
+      model::share_frontal(*half.ref, half.r.views[1].wpc, half.r.views[1].depth_frame_id);
+  EXPECT_EQ(s.alignment, model::kAlignmentGivenIcp) << s.failure;
+  EXPECT_GT(s.over_reference_pct, 25.0);
+  EXPECT_LT(s.over_reference_pct, 65.0);
+  EXPECT_LE(s.alignment_median_mm, model::kPlacementMaxMedianMm);
+  const auto body = [&](std::int64_t id) {
+    for (const auto& t : half.ref->truth)
+      if (t.frame_id == id) return t.T_camera_body;
+    ADD_FAILURE() << "no frames.csv row for frame " << id;
+    return Eigen::Matrix4d(Eigen::Matrix4d::Identity());
+  };
+  const Eigen::Matrix4d chained_T =
+      body(half.ref->frame_id) * body(half.r.views[1].depth_frame_id).inverse();
+  const eval::TransformError e = eval::transform_error(s.T_reference_model, chained_T);
+  EXPECT_LT(e.rotation_deg, 1.0);
+  EXPECT_LT(e.translation_mm, 5.0);
+  EXPECT_NO_THROW(
+      model::compare_with_reference(*half.ref, half.r.model, half.r.views[1].depth_frame_id, &s));
+}
+
+TEST(Stages, AReferenceThatDoesNotFitFailsItsPlacementWithTheReason) {
+  // The reference scaled by 1.12 about its centre: no rigid placement brings the view within
+  // 3 mm of it. The share says failed and why; the distances refuse to be measured.
+  const EditedReference scaled([](Eigen::Vector3f& v, const Eigen::Vector3f& c) {
+    v = c + 1.12f * (v - c);
+    return true;
+  });
+  ASSERT_EQ(scaled.r.status, "ok") << scaled.r.message;
+  const model::FrontalShare s =
+      model::share_frontal(*scaled.ref, scaled.r.views[1].wpc, scaled.r.views[1].depth_frame_id);
+  EXPECT_TRUE(s.failed());
+  EXPECT_GT(s.alignment_median_mm, model::kPlacementMaxMedianMm);
+  EXPECT_NE(s.failure.find("reference placement (given_icp) failed: the frontal view's median"),
+            std::string::npos)
+      << s.failure;
+  EXPECT_THROW(model::compare_with_reference(*scaled.ref, scaled.r.model,
+                                             scaled.r.views[1].depth_frame_id, &s),
+               std::invalid_argument);
+  // A reference beside the view (moved 0.5 m): nothing of the view lies over it.
+  const EditedReference away([](Eigen::Vector3f& v, const Eigen::Vector3f&) {
+    v.x() += 500.0f;
+    return true;
+  });
+  const model::FrontalShare a =
+      model::share_frontal(*away.ref, away.r.views[1].wpc, away.r.views[1].depth_frame_id);
+  EXPECT_TRUE(a.failed());
+  EXPECT_NE(a.failure.find("lies over the reference"), std::string::npos) << a.failure;
 }
 
 TEST(Stages, LandmarksStartTheAlignmentOfAReferenceWithoutItsTransform) {
