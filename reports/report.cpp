@@ -243,6 +243,7 @@ struct Writer {
   // the patients' ok cells; no rows when no cell has cols[0].
   CsvTable averages(const std::vector<std::string>& cols) const;
   void failed_cells();
+  void suspect_cells();
   void paired_headline();
   void convergence();
 };
@@ -476,11 +477,11 @@ int thesis_scenario(const std::string& s) {
 // are empty, and an all-empty table says why), and which references were aligned by ICP
 // because the dataset gave no T_frontal_reference.txt.
 void Writer::reference_notice() {
-  std::vector<std::string> without, aligned;
+  std::vector<std::string> without, aligned, failed;
   std::vector<double> medians;
   bool any_ok = false, by_landmarks = false;
   for (const auto& p : run.patients) {
-    bool ok = false, measured = false, icp = false;
+    bool ok = false, measured = false, icp = false, placement_failed = false;
     for (const auto& sc : run.scenarios) {
       for (const auto& m : run.methods) {
         const ResultRow* c = run.cell(p, sc, m);
@@ -488,6 +489,7 @@ void Writer::reference_notice() {
         ok = true;
         measured = measured || c->number("mean_ref_to_model_mm").has_value();
         const std::string how = c->text("reference_alignment");
+        placement_failed = placement_failed || how == "failed";
         if (how == "icp" || how == "landmarks_icp") {
           by_landmarks = by_landmarks || how == "landmarks_icp";
           icp = true;
@@ -496,7 +498,8 @@ void Writer::reference_notice() {
       }
     }
     any_ok = any_ok || ok;
-    if (ok && !measured) without.push_back(p);
+    if (placement_failed) failed.push_back(p);
+    if (ok && !measured && !placement_failed) without.push_back(p);
     if (icp) aligned.push_back(p);
   }
   const auto list = [](const std::vector<std::string>& v) {
@@ -515,6 +518,13 @@ void Writer::reference_notice() {
   } else if (!without.empty()) {
     text("No reference scan (`ground_truth/reference.ply`), so no distances, for: " +
          list(without) + ".");
+  }
+  if (!failed.empty()) {
+    text(
+        "The reference placement failed (`reference_alignment` failed: the frontal view's "
+        "median distance to the reference above its bound, or too little of the view over it; "
+        "the cells' notes say which) for some scenarios of: " +
+        list(failed) + ". Those cells have no distances rather than wrong ones.");
   }
   if (!aligned.empty()) {
     std::sort(medians.begin(), medians.end());
@@ -897,6 +907,88 @@ void Writer::failed_cells() {
         shown);
 }
 
+namespace {
+
+// Whether a row's verdict concerns one lateral view: a reason naming that side, or one about the
+// whole cell (the two turn axes).
+bool view_flagged(const ResultRow& r, const std::string& side) {
+  if (r.text("suspect") != "true") return false;
+  const std::string& reasons = r.text("suspect_reasons");
+  std::size_t start = 0;
+  while (start < reasons.size()) {
+    std::size_t end = reasons.find("; ", start);
+    if (end == std::string::npos) end = reasons.size();
+    const std::string one = reasons.substr(start, end - start);
+    const bool names_left = one.rfind("left:", 0) == 0, names_right = one.rfind("right:", 0) == 0;
+    if ((!names_left && !names_right) || one.rfind(side + ":", 0) == 0) return true;
+    start = end + 2;
+  }
+  return false;
+}
+
+}  // namespace
+
+void Writer::suspect_cells() {
+  CsvTable t;
+  t.header = {"patient", "scenario", "method", "suspect_reasons"};
+  std::size_t judged = 0;
+  for (const auto& r : run.rows) {
+    if (r.text("status") != "ok" || r.text("suspect").empty()) continue;
+    ++judged;
+    if (r.text("suspect") == "true")
+      t.rows.push_back(
+          {r.text("patient"), r.text("scenario"), r.text("method"), r.text("suspect_reasons")});
+  }
+  outcome.suspect_cells = static_cast<int>(t.rows.size());
+  write_table("suspect_cells", t);
+  heading("Suspect cells");
+  if (judged == 0) {
+    text("No verdicts: this run's results.csv predates the quality flags (schema 8).");
+    return;
+  }
+  text(fmt::format(
+      "**{} of {} finished cells are suspect** (`tables/suspect_cells.csv`): a number of theirs "
+      "may be wrong, and the reasons say where to look. The flags need no ground truth "
+      "(docs/quality.md): a lateral turn outside the poses' interval or about a tilted axis, "
+      "the two views turning about different axes, a method far from what the others agree "
+      "on, a method that gave up. Their numbers stay in the "
+      "tables below.",
+      t.rows.size(), judged));
+  // Against the truth, when the dataset has it: the flags as a detector of wrong views.
+  std::size_t bad = 0, bad_flagged = 0, good = 0, good_flagged = 0;
+  for (const auto& r : run.rows) {
+    if (r.text("status") != "ok" || r.text("suspect").empty()) continue;
+    for (const std::string side : {"left", "right"}) {
+      const Opt e = r.number("rotation_error_" + side + "_deg");
+      const Opt d = r.number("translation_error_" + side + "_mm");
+      if (!e || !d) continue;
+      const bool flagged = view_flagged(r, side);
+      if (*e > 5.0 || *d > 20.0) {
+        ++bad;
+        bad_flagged += flagged ? 1 : 0;
+      } else if (*e <= 2.0 && *d <= 10.0) {
+        ++good;
+        good_flagged += flagged ? 1 : 0;
+      }
+    }
+  }
+  if (bad + good > 0) {
+    text(fmt::format(
+        "With this dataset's truth, the flags as a detector: {} of {} lateral views beyond "
+        "5° or 20 mm are flagged (recall {}), and {} of {} views within 2° and 10 mm "
+        "(false alarms {}).",
+        bad_flagged, bad, bad > 0 ? fixed(100.0 * bad_flagged / bad, 1) + " %" : "–", good_flagged,
+        good, good > 0 ? fixed(100.0 * good_flagged / good, 1) + " %" : "–"));
+  }
+  if (t.rows.empty()) return;
+  CsvTable shown = t;
+  if (shown.rows.size() > 40) {
+    shown.rows.resize(40);
+    text(fmt::format("The first 40 of {}, in sweep order:", t.rows.size()));
+  }
+  table("", shown);
+}
+
 void Writer::paired_headline() {
   const std::string metric = "mean_ref_to_model_mm";
   if (run.methods.size() < 2) return;
@@ -1166,6 +1258,7 @@ ReportOutcome write_report(const ReportOptions& options) {
       "Δ is ours minus the thesis's. The thesis measured real patients; a synthetic dataset "
       "is not those patients, so the differences say how our data and pipeline compare with "
       "its recordings, not whether either is right.");
+  w.suspect_cells();  // first: what of the rest may be wrong
   const CsvTable head = headline(run, w.ref_dir);
   w.heading("Headline");
   w.table(

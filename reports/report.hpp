@@ -28,6 +28,7 @@ struct ReportOutcome {
   std::filesystem::path markdown, html;
   int tables = 0, figures = 0;
   int failed_cells = 0;
+  int suspect_cells = 0;
   std::string headline;  // a Markdown table: mean distance reference->model per scenario x method
 };
 

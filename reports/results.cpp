@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "pipeline/io/yaml_util.hpp"
+#include "reports/consensus.hpp"
 
 namespace tb::reports {
 namespace {
@@ -97,6 +98,24 @@ std::vector<std::string> make_columns() {
   // first two steps recoloured from the frontal view (closest point; on the nipple's spheres).
   c.push_back("color_from_frontal_points");
   c.push_back("color_interpolated_points");
+  // Schema 8: quality flags without truth (docs/quality.md): each lateral view's overlap with the
+  // frontal half, the turn and its axis' tilt from the vertical; the verdict and its reasons.
+  for (const char* side : {"left", "right"}) {
+    const std::string s = side;
+    for (const std::string& n :
+         {"overlap_" + s + "_pct", "turn_" + s + "_deg", "axis_tilt_" + s + "_deg"})
+      c.push_back(n);
+  }
+  // and the final estimates ("qw qx qy qz tx ty tz", T_frontal_lateral) with each method's
+  // deviation from its group's consensus (reports/consensus.hpp).
+  for (const char* side : {"left", "right"}) {
+    const std::string s = side;
+    for (const std::string& n : {"estimate_" + s, "method_deviation_" + s + "_deg",
+                                 "method_deviation_" + s + "_mm", "methods_agree_" + s})
+      c.push_back(n);
+  }
+  c.push_back("suspect");
+  c.push_back("suspect_reasons");
   return c;
 }
 
@@ -248,6 +267,7 @@ const ResultRow* RunResults::patient_row(const std::string& patient) const {
 RunResults load_run_results(const std::filesystem::path& run_dir) {
   RunResults run;
   run.rows = read_results(run_dir / "results.csv");
+  apply_method_consensus(run.rows);  // an interrupted run's rows have no consensus yet
   const auto add_unique = [](std::vector<std::string>& v, const std::string& s) {
     if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
   };

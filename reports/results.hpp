@@ -21,14 +21,15 @@ namespace tb::reports {
 // 2 appended pose_sigma_frames and notes to version 1's columns; 3 the footprint-restricted
 // model->reference distances and the precision / recall / F-scores; 4 the reference's
 // alignment; 5 the mesh's columns; 6 the clinical measures and the colours' scores; 7 the
-// colour interpolation's counts.
-inline constexpr int kResultsSchemaVersion = 7;
+// colour interpolation's counts; 8 the quality flags and the suspect verdict.
+inline constexpr int kResultsSchemaVersion = 8;
 inline constexpr std::size_t kResultsSchemaV1Columns = 88;
 inline constexpr std::size_t kResultsSchemaV2Columns = 90;
 inline constexpr std::size_t kResultsSchemaV3Columns = 106;
 inline constexpr std::size_t kResultsSchemaV4Columns = 108;
 inline constexpr std::size_t kResultsSchemaV5Columns = 117;
 inline constexpr std::size_t kResultsSchemaV6Columns = 146;
+inline constexpr std::size_t kResultsSchemaV7Columns = 148;
 
 // Every column of results.csv, in file order.
 const std::vector<std::string>& results_columns();

@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "pipeline/model/color_correction.hpp"
+#include "pipeline/model/quality.hpp"
 #include "pipeline/surface/surface.hpp"
+#include "reports/consensus.hpp"
 
 namespace tb::sweep::detail {
 namespace {
@@ -85,6 +87,13 @@ void set_registration(ResultRow& row, const std::string& side, const model::Late
   row.set_flag("coarse_accepted_" + side, v.coarse_accepted);
   row.set("coarse_turn_" + side + "_deg", v.coarse_turn_deg);
   row.set("keypoints_" + side, std::to_string(v.keypoints_source));
+  const model::ViewQuality q = model::view_quality(v);
+  if (q.registered) {
+    row.set("overlap_" + side + "_pct", q.overlap_pct);
+    row.set("turn_" + side + "_deg", q.turn_deg);
+    row.set("axis_tilt_" + side + "_deg", q.axis_tilt_deg);
+    row.set("estimate_" + side, reports::format_estimate(v.T_frontal_lateral));
+  }
   row.set("time_registration_" + side + "_ms", v.time_ms);
   row.set("time_fine_" + side + "_ms", v.fine.time_ms);
 }

@@ -23,9 +23,11 @@
 #include "pipeline/io/dataset.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/yaml_util.hpp"
+#include "pipeline/model/quality.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "pipeline/model/stage_options.hpp"
 #include "pipeline/registration/method.hpp"
+#include "reports/consensus.hpp"
 #include "reports/results.hpp"
 #include "scenarios/cell_columns.hpp"
 #include "scenarios/patient_context.hpp"
@@ -396,26 +398,29 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
       row.set("time_registration_ms", r.time_registration_ms);
       row.set("time_model_ms", r.time_model_ms);
       const auto t_eval = Clock::now();
-      if (ctx->reference && r.model.size() > 0) {
-        detail::set_comparison(
-            row, model::compare_with_reference(*ctx->reference, r.model, r.views[1].depth_frame_id,
-                                               frontal_share ? &*frontal_share : nullptr));
-        if (frontal_share) {
-          row.set("reference_alignment", frontal_share->alignment);
-          if (frontal_share->alignment != model::kAlignmentGiven)
-            row.set("reference_alignment_median_mm", frontal_share->alignment_median_mm);
-        }
+      // A placement that missed its bound measures nothing against the reference: the row says
+      // why, and its distances, surface distances, clinical and colour columns stay empty.
+      const bool placed = !(frontal_share && frontal_share->failed());
+      const model::ReferenceScan* reference = placed && ctx->reference ? &*ctx->reference : nullptr;
+      if (frontal_share) {
+        row.set("reference_alignment", frontal_share->alignment);
+        if (frontal_share->alignment != model::kAlignmentGiven)
+          row.set("reference_alignment_median_mm", frontal_share->alignment_median_mm);
       }
+      if (reference && r.model.size() > 0)
+        detail::set_comparison(
+            row, model::compare_with_reference(*reference, r.model, r.views[1].depth_frame_id,
+                                               frontal_share ? &*frontal_share : nullptr));
       row.set("time_evaluation_ms", ms_since(t_eval) + std::exchange(share_ms, 0.0));
       std::string color_note;
-      if (sc.color_transfer && r.model.size() > 0 && ctx->reference)
+      if (sc.color_transfer && r.model.size() > 0 && reference)
         color_note =
-            detail::set_color(row, *ctx->patient, r, *ctx->reference,
+            detail::set_color(row, *ctx->patient, r, *reference,
                               frontal_share ? &*frontal_share : nullptr, sc.color_interpolation);
       std::string mesh_note;
       if (c_.mesh && r.model.size() > 0)
-        mesh_note = detail::set_mesh(row, r, ctx->reference ? &*ctx->reference : nullptr,
-                                     frontal_share ? &*frontal_share : nullptr);
+        mesh_note = detail::set_mesh(row, r, reference, frontal_share ? &*frontal_share : nullptr);
+      if (!placed) mesh_note = frontal_share->failure + (mesh_note.empty() ? "" : "; " + mesh_note);
       if (o_.save_models && r.model.size() > 0) {
         const fs::path dir = o_.out / "models" / patient;
         io::Mesh mesh;
@@ -433,6 +438,9 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
           return;
         }
       }
+      const model::Verdict verdict = model::assess(r, model::QualityBounds{});
+      row.set_flag("suspect", verdict.suspect);
+      row.set("suspect_reasons", verdict.text());
       if (r.status != "ok") {
         row.set("status", r.status);
         row.set("message", one_line(r.message));
@@ -579,6 +587,7 @@ SweepOutcome Runner::run() {
   std::stable_sort(rows.begin(), rows.end(), [&](const ResultRow& a, const ResultRow& b) {
     return order[a.key()] < order[b.key()];
   });
+  reports::apply_method_consensus(rows);  // a shard holds whole groups: merge keeps it
   reports::write_results(results_file_, rows);
   outcome_.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
   log(fmt::format("sweep {} finished: {} cells ({} computed, {} resumed), {} failed, {:.1f} s",

@@ -63,6 +63,7 @@ torsobench_test(test_pipeline
   pipeline/test_color_transfer.cpp
   pipeline/test_pairing.cpp
   pipeline/test_pose.cpp
+  pipeline/test_quality.cpp
   pipeline/test_segmentation.cpp
   pipeline/test_stage_options.cpp
   pipeline/test_stages_on_a_synthetic_patient.cpp
@@ -93,7 +94,7 @@ target_link_libraries(test_registration PRIVATE ${PCL_LIBRARIES})
 torsobench_test(test_surface surface/test_surface.cpp)
 target_link_libraries(test_surface PRIVATE torsobench::surface)
 
-torsobench_test(test_reports reports/test_results_and_check.cpp reports/test_compare.cpp)
+torsobench_test(test_reports reports/test_results_and_check.cpp reports/test_compare.cpp reports/test_consensus.cpp)
 target_link_libraries(test_reports PRIVATE torsobench::reports)
 
 torsobench_test(test_sweep scenarios/test_sweep.cpp scenarios/test_shard_merge.cpp scenarios/test_basins_study.cpp)

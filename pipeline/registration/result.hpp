@@ -18,7 +18,9 @@ struct RegistrationResult {
       std::numeric_limits<double>::quiet_NaN();  // PCL's fitness: mean squared NN distance, mm²
   double inlier_rms_mm =
       std::numeric_limits<double>::quiet_NaN();  // RMS NN distance within kScoreDistanceMm
-  // (fitness and inlier RMS are set by the stage that calls the method: reg::score_result)
+  // The share of source points within kScoreDistanceMm of the target, in %.
+  double overlap_pct = std::numeric_limits<double>::quiet_NaN();
+  // (fitness, inlier RMS and overlap are set by the stage that calls the method: score_result)
   double time_ms = 0.0;
   std::string status = "ok";  // ok | failed
   std::string message;

@@ -26,6 +26,7 @@ void score_result(const cloud::ViewCloud& source, const cloud::ViewCloud& target
     }
   }
   r.fitness = n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+  r.overlap_pct = 100.0 * static_cast<double>(n) / static_cast<double>(count);
   r.inlier_rms_mm =
       n > 0 ? std::sqrt(sum / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
 }

@@ -122,7 +122,10 @@ TEST(Results, AVersion1FileReadsWithTheAppendedColumnsEmpty) {
   // Schema 7 appended after version 6's last column.
   EXPECT_EQ(c[kResultsSchemaV6Columns - 1], "time_color_ms");
   EXPECT_EQ(c[kResultsSchemaV6Columns], "color_from_frontal_points");
-  EXPECT_EQ(c.back(), "color_interpolated_points");
+  // Schema 8 appended after version 7's last column.
+  EXPECT_EQ(c[kResultsSchemaV7Columns - 1], "color_interpolated_points");
+  EXPECT_EQ(c[kResultsSchemaV7Columns], "overlap_left_pct");
+  EXPECT_EQ(c.back(), "suspect_reasons");
   std::string header, row;
   for (std::size_t i = 0; i < kResultsSchemaV1Columns; ++i) {
     header += (i ? "," : "") + c[i];
