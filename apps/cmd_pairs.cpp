@@ -78,7 +78,7 @@ int run_export(const ExportArgs& a) {
       }
       const auto pre =
           reg::choose_pre_alignments(r.views[0].rpc, r.views[2].rpc, r.views[1].rpc,
-                                     options.coarse.pre_rotation_deg, options.coarse.sides);
+                                     model::pre_rotations(r, options.coarse), options.coarse.sides);
       const auto truth = model::true_lateral_motions(patient, r);
       for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
         const cloud::ViewCloud& lateral = r.views[k].rpc;

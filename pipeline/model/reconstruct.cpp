@@ -145,6 +145,10 @@ Reconstruction prepare_views(const io::Patient& patient, const Scenario& sc,
       return fail(std::string("pose selection: ") + pose::to_string(p.selection.status) + ": " +
                   p.selection.message);
     index = p.depth_index;
+    if (!p.selection.yaw_deg.empty()) {
+      for (const std::size_t k : {std::size_t{0}, std::size_t{2}})
+        r.views[k].yaw_estimate_deg = p.selection.yaw_deg[p.selection.index[k]];
+    }
   }
   r.time_poses_ms = ms_since(t);
 
@@ -261,11 +265,19 @@ std::array<std::optional<Eigen::Matrix4d>, 2> true_lateral_motions(const io::Pat
   return out;
 }
 
+std::array<double, 2> pre_rotations(const Reconstruction& r, const reg::CoarseParams& c) {
+  std::array<double, 2> out{c.pre_rotation_deg, c.pre_rotation_deg};
+  if (!c.pre_rotation_from_yaw) return out;
+  for (const std::size_t k : {std::size_t{0}, std::size_t{2}})
+    if (r.views[k].yaw_estimate_deg) out[k / 2] = *r.views[k].yaw_estimate_deg;
+  return out;
+}
+
 RegistrationStart start_registration(const Reconstruction& r, const ReconstructOptions& o) {
   const auto t = Clock::now();
   RegistrationStart s;
   const auto pre = reg::choose_pre_alignments(r.views[0].rpc, r.views[2].rpc, r.views[1].rpc,
-                                              o.coarse.pre_rotation_deg, o.coarse.sides);
+                                              pre_rotations(r, o.coarse), o.coarse.sides);
   s.sides[0] = reg::coarse_register(r.views[0].rpc, r.views[1].rpc, o.coarse, pre[0]);
   s.sides[1] = reg::coarse_register(r.views[2].rpc, r.views[1].rpc, o.coarse, pre[1]);
   s.time_ms = ms_since(t);

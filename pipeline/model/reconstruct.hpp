@@ -41,6 +41,8 @@ struct View {
   std::int64_t color_frame_id = -1;  // -1: no color frame within the pairing gap
   cv::Mat rpc_mask, wpc_mask;        // CV_8UC1 at depth size
   cloud::ViewCloud rpc, wpc;         // in the view's depth camera frame
+  // Automatic poses with a yaw rule (pose::LateralRule Yaw, LevelYaw): the pose's yaw estimate.
+  std::optional<double> yaw_estimate_deg;
 };
 
 struct LateralResult {
@@ -107,6 +109,9 @@ struct RegistrationStart {
 };
 RegistrationStart start_registration(const Reconstruction& views,
                                      const ReconstructOptions& options);
+// The lateral views' pre-rotations, {left, right}: coarse.pre_rotation_deg, or with
+// coarse.pre_rotation_from_yaw each view's yaw estimate where its pose has one.
+std::array<double, 2> pre_rotations(const Reconstruction& views, const reg::CoarseParams& coarse);
 // `start`: start_registration(views, options), shared by the callers that register the same
 // views with several methods; none: computed here. Each cell's time_registration_ms counts it.
 Reconstruction register_and_merge(const io::Patient& patient, Reconstruction views,

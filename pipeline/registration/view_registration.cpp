@@ -128,9 +128,10 @@ double depth_slope_along_x(const cloud::ViewCloud& c) {
 std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left,
                                                   const cloud::ViewCloud& right,
                                                   const cloud::ViewCloud& frontal,
-                                                  double pre_rotation_deg, LateralSides sides) {
-  const auto l = pre_alignments(left, frontal, pre_rotation_deg);
-  const auto r = pre_alignments(right, frontal, pre_rotation_deg);
+                                                  const std::array<double, 2>& pre_rotation_deg,
+                                                  LateralSides sides) {
+  const auto l = pre_alignments(left, frontal, pre_rotation_deg[0]);
+  const auto r = pre_alignments(right, frontal, pre_rotation_deg[1]);
   // pre_alignments' order: {+x half, +rot}, {+x, -rot}, {-x, +rot}, {-x, -rot}.
   if (sides == LateralSides::LeftAtPositiveX) return {l[1], r[2]};
   if (sides == LateralSides::LeftAtNegativeX) return {l[2], r[1]};
@@ -153,7 +154,8 @@ std::array<PreAlignment, 2> choose_pre_alignments(const cloud::ViewCloud& left,
   double best_sum = INFINITY;
   for (const auto& a : l) {
     for (const auto& b : r) {
-      if (a.positive_half == b.positive_half || a.rotation_deg == b.rotation_deg) continue;
+      if (a.positive_half == b.positive_half || (a.rotation_deg < 0.0) == (b.rotation_deg < 0.0))
+        continue;
       if (a.rms_mm + b.rms_mm < best_sum) {
         best_sum = a.rms_mm + b.rms_mm;
         best = {a, b};

@@ -32,6 +32,11 @@ struct CoarseParams {
   // average rotation difference between lateral and frontal poses"), then the lateral centroid
   // onto the centroid of the frontal half (the previous framework's centre-of-mass pre-alignment).
   double pre_rotation_deg = 25.0;
+  // With automatic poses whose rule estimates each frame's yaw (pose.lateral_rule yaw,
+  // level_yaw), each lateral view is pre-rotated by its own pose's yaw estimate instead: the
+  // intervals span 30 deg, so a fixed 25 deg can leave 25 deg for the ICPs. Off by default: the
+  // estimate's bias depends on the arms (docs/tuning.md).
+  bool pre_rotation_from_yaw = false;
   // Coarse ICP on the keypoints: point-to-point (M1) with a wide correspondence limit, as the
   // pre-alignment can be several centimetres off.
   std::string method = "M1";
@@ -73,14 +78,16 @@ std::array<PreAlignment, 4> pre_alignments(const cloud::ViewCloud& lateral,
                                            const cloud::ViewCloud& frontal,
                                            double pre_rotation_deg);
 
-// The pre-alignment of each lateral view, {left, right}. With LateralSides::Geometry: each
+// The pre-alignment of each lateral view, {left, right}, pre-rotated by pre_rotation_deg's
+// {left, right} magnitudes. With LateralSides::Geometry: each
 // lateral view's side turned towards the camera is nearer in depth, so that side's half of the
 // frontal view is its match and the pre-rotation turns that side away; when both views point
 // the same way, of the joint choices with opposite halves and directions the one with the
 // smaller summed nearest-neighbour RMS is taken.
 std::array<PreAlignment, 2> choose_pre_alignments(
     const cloud::ViewCloud& left, const cloud::ViewCloud& right, const cloud::ViewCloud& frontal,
-    double pre_rotation_deg, LateralSides sides = LateralSides::LeftAtPositiveX);
+    const std::array<double, 2>& pre_rotation_deg,
+    LateralSides sides = LateralSides::LeftAtPositiveX);
 
 // The pre-alignment and the coarse stage of register_lateral: the fine method starts from
 // T_coarse against `half` (the frontal half facing the lateral view). ok is false, and the

@@ -169,6 +169,24 @@ TEST(CoarseStage, KeepsItsInputWhenItCannotImproveOnIt) {
   EXPECT_GT(refused.registration.coarse_turn_deg, 0.0);
 }
 
+// Each lateral view is pre-rotated by its own angle (a pose's yaw estimate): the left view by
+// -32 deg towards the +x half, the right by +41 deg towards the -x half (LeftAtPositiveX), about
+// the vertical, each view's centroid onto its half's.
+TEST(PreAlignment, EachViewTurnsByItsOwnAngle) {
+  const cloud::ViewCloud frontal = surface();
+  const cloud::ViewCloud left = frontal_half(frontal, true), right = frontal_half(frontal, false);
+  const auto pre = choose_pre_alignments(left, right, frontal, {32.0, 41.0});
+  EXPECT_DOUBLE_EQ(pre[0].rotation_deg, -32.0);
+  EXPECT_TRUE(pre[0].positive_half);
+  EXPECT_DOUBLE_EQ(pre[1].rotation_deg, 41.0);
+  EXPECT_FALSE(pre[1].positive_half);
+  for (const auto& [a, deg] : {std::pair{pre[0], 32.0}, std::pair{pre[1], 41.0}}) {
+    const Eigen::AngleAxisd aa(Eigen::Matrix3d(a.T.topLeftCorner<3, 3>()));
+    EXPECT_NEAR(aa.angle() * 180.0 / M_PI, deg, 1e-9);
+    EXPECT_NEAR(std::abs(aa.axis().y()), 1.0, 1e-12);
+  }
+}
+
 TEST(Flags, IterationCapAndIdentity) {
   const cloud::ViewCloud target = surface();
   const cloud::ViewCloud source = moved(target, motion(4.0, {0, 1, 0}, {6, 0, 0}));
