@@ -71,8 +71,9 @@ Runner add_check_command(CLI::App& app) {
   cmd->add_option("--run", a->run, "run folder (holds results.csv)")->required();
   cmd->add_option("--baseline", a->baseline, "baseline file, e.g. reports/baselines/ci.yaml")
       ->required();
-  cmd->add_flag("--update", a->update,
-                "rewrite the baseline from this run (deliberately: see the README)");
+  cmd->add_flag(
+      "--update", a->update,
+      "rewrite the baseline from this run (deliberately: docs/cli.md, \"Updating the baseline\")");
   return [a] { return run_check(*a); };
 }
 

@@ -246,8 +246,8 @@ int update_baseline(const fs::path& run_dir, const fs::path& baseline_file) {
       "# The CI accuracy baseline: `torsobench check --run RUN --baseline THIS` fails when a cell\n"
       "# newly fails or goes missing, or a metric gets worse than below by more than its\n"
       "# tolerance. Rewrite it only on purpose: `torsobench check --run RUN --baseline THIS\n"
-      "# --update` (README, \"Updating the baseline\"). A cell marked `hard` missed a pose or has\n"
-      "# a lateral view beyond 2 deg / 10 mm: kept on purpose, gated all the same.\n"
+      "# --update` (docs/cli.md, \"Updating the baseline\"). A cell marked `hard` missed a\n"
+      "# pose or has a lateral view beyond 2 deg / 10 mm: kept on purpose, gated all the same.\n"
       "format: torsobench-baseline/1\n";
   o += "sweep: " + io::yaml_quoted(sweep) + "\n";
   o += "config_hash: " + io::yaml_quoted(rows.front().text("config_hash")) + "\n";

@@ -1,8 +1,8 @@
 # The CI accuracy baseline: `torsobench check --run RUN --baseline THIS` fails when a cell
 # newly fails or goes missing, or a metric gets worse than below by more than its
 # tolerance. Rewrite it only on purpose: `torsobench check --run RUN --baseline THIS
-# --update` (README, "Updating the baseline"). A cell marked `hard` missed a pose or has
-# a lateral view beyond 2 deg / 10 mm: kept on purpose, gated all the same.
+# --update` (docs/cli.md, "Updating the baseline"). A cell marked `hard` missed a
+# pose or has a lateral view beyond 2 deg / 10 mm: kept on purpose, gated all the same.
 format: torsobench-baseline/1
 sweep: "ci"
 config_hash: "4e57a6af5dab132e"

@@ -2,7 +2,7 @@
 
 // Methods as data: a registration method declared in YAML, one file per method in the methods
 // folder (pipeline/registration/methods/<NAME>.yaml beside the C++ methods), built on the core
-// (icp_core.hpp). README "How to add a method" has a worked example.
+// (icp_core.hpp). docs/adding_a_method.md has a worked example.
 
 #include <filesystem>
 #include <vector>
