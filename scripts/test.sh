@@ -16,6 +16,9 @@ if command -v clang-format >/dev/null 2>&1 && git -C "$root" rev-parse --git-dir
     { echo "test: files differ from .clang-format (clang-format -i them)" >&2; exit 1; }
 fi
 ctest --test-dir "$build_dir" --output-on-failure --parallel "$(nproc)"
+# Sizes a reader can hold (functions over 80 lines, files over 600 outside tests/): a report,
+# not a gate (docs/known_limits.md, "Sizes").
+if command -v python3 >/dev/null 2>&1; then python3 "$root/scripts/sizes.py" || true; fi
 
 # The ci dataset, made again when the generator changed.
 dataset="$build_dir/ci-dataset"
