@@ -16,6 +16,7 @@
 #include "ground_truth/synth.hpp"
 #include "pipeline/io/calibration.hpp"
 #include "pipeline/io/dataset.hpp"
+#include "pipeline/io/yaml_util.hpp"
 #include "pipeline/model/stage_options.hpp"
 #include "reports/csv.hpp"
 #include "reports/report.hpp"
@@ -213,6 +214,21 @@ TEST_F(SweepFile, ACorruptPatientFailsAloneAndAResumedRunEqualsAnUninterruptedOn
   // (where it counts as a miss), with the loader's message.
   const reports::ReportOutcome rep = reports::write_report({dir / "full", {}, {}, "auto"});
   EXPECT_EQ(rep.failed_cells, 2);
+  // Every finished cell carries a verdict; the suspect ones are listed before the headline.
+  int suspect = 0;
+  for (const auto& r : rows) {
+    if (r.text("status") != "ok") continue;
+    EXPECT_TRUE(r.text("suspect") == "true" || r.text("suspect") == "false") << r.key();
+    suspect += r.text("suspect") == "true" ? 1 : 0;
+  }
+  EXPECT_EQ(rep.suspect_cells, suspect);
+  const reports::CsvTable sus = reports::read_csv(dir / "full" / "tables" / "suspect_cells.csv");
+  EXPECT_EQ(sus.header,
+            (std::vector<std::string>{"patient", "scenario", "method", "suspect_reasons"}));
+  EXPECT_EQ(sus.rows.size(), static_cast<std::size_t>(suspect));
+  const std::string md = io::read_text_file(dir / "full" / "report.md");
+  ASSERT_NE(md.find("Suspect cells"), std::string::npos);
+  EXPECT_LT(md.find("Suspect cells"), md.find("Headline"));
   EXPECT_TRUE(fs::exists(dir / "full" / "tables" / "convergence.csv"));
   EXPECT_TRUE(fs::exists(dir / "full" / "tables" / "headline_paired.csv"));
   const reports::CsvTable b1 = reports::read_csv(dir / "full" / "tables" / "table_B_1.csv");
