@@ -280,6 +280,19 @@ RegistrationStart start_registration(const Reconstruction& r, const ReconstructO
                                               pre_rotations(r, o.coarse), o.coarse.sides);
   s.sides[0] = reg::coarse_register(r.views[0].rpc, r.views[1].rpc, o.coarse, pre[0]);
   s.sides[1] = reg::coarse_register(r.views[2].rpc, r.views[1].rpc, o.coarse, pre[1]);
+  if (o.coarse.best_of_pre_rotations && r.views[0].yaw_estimate_deg &&
+      r.views[2].yaw_estimate_deg) {
+    // The other start: the yaw estimate when the first used the fixed angle, and back.
+    reg::CoarseParams other = o.coarse;
+    other.pre_rotation_from_yaw = !o.coarse.pre_rotation_from_yaw;
+    const auto pre2 = reg::choose_pre_alignments(r.views[0].rpc, r.views[2].rpc, r.views[1].rpc,
+                                                 pre_rotations(r, other), o.coarse.sides);
+    for (const std::size_t k : {std::size_t{0}, std::size_t{1}}) {
+      reg::CoarseStart c =
+          reg::coarse_register(r.views[2 * k].rpc, r.views[1].rpc, o.coarse, pre2[k]);
+      if (c.ok && c.fit_rms_mm < s.sides[k].fit_rms_mm) s.sides[k] = std::move(c);
+    }
+  }
   s.time_ms = ms_since(t);
   return s;
 }

@@ -212,6 +212,7 @@ std::vector<Entry> make_table() {
 
   t.push_back(real("coarse.pre_rotation_deg", TB_FIELD(coarse.pre_rotation_deg)));
   t.push_back(boolean("coarse.pre_rotation_from_yaw", TB_FIELD(coarse.pre_rotation_from_yaw)));
+  t.push_back(boolean("coarse.best_of_pre_rotations", TB_FIELD(coarse.best_of_pre_rotations)));
   t.push_back(text("coarse.method", TB_FIELD(coarse.method)));
   t.push_back(real("coarse.max_correspondence_mm", TB_FIELD(coarse.max_correspondence_mm)));
   t.push_back(boolean("coarse.keypoints", TB_FIELD(coarse.keypoints)));

@@ -203,15 +203,19 @@ CoarseStart coarse_register(const cloud::ViewCloud& lateral, const cloud::ViewCl
   // The coarse result is kept only when it brings the whole lateral cloud nearer to the frontal
   // half than the pre-alignment did: on sparse hull keypoints ICP can also make things worse.
   c.T_coarse = v.T_pre;
+  const eval::NearestNeighbors nn(best_half.points);
+  const double pre_rms = alignment_rms(transformed(lateral, v.T_pre), nn);
+  c.fit_rms_mm = pre_rms;
   if (v.coarse.ok()) {
-    const eval::NearestNeighbors nn(best_half.points);
     const Eigen::Matrix3d dR =
         v.coarse.T_target_source.topLeftCorner<3, 3>() * v.T_pre.topLeftCorner<3, 3>().transpose();
     v.coarse_turn_deg = Eigen::AngleAxisd(dR).angle() * 180.0 / M_PI;
-    v.coarse_accepted = v.coarse_turn_deg <= p.max_coarse_turn_deg &&
-                        alignment_rms(transformed(lateral, v.coarse.T_target_source), nn) <
-                            alignment_rms(transformed(lateral, v.T_pre), nn);
-    if (v.coarse_accepted) c.T_coarse = v.coarse.T_target_source;
+    const double coarse_rms = alignment_rms(transformed(lateral, v.coarse.T_target_source), nn);
+    v.coarse_accepted = v.coarse_turn_deg <= p.max_coarse_turn_deg && coarse_rms < pre_rms;
+    if (v.coarse_accepted) {
+      c.T_coarse = v.coarse.T_target_source;
+      c.fit_rms_mm = coarse_rms;
+    }
   }
   c.ok = true;
   c.time_ms =

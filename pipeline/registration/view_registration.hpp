@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <string>
 
 #include "pipeline/cloud/point_cloud.hpp"
@@ -37,6 +38,10 @@ struct CoarseParams {
   // intervals span 30 deg, so a fixed 25 deg can leave 25 deg for the ICPs. Off by default: the
   // estimate's bias depends on the arms (docs/tuning.md).
   bool pre_rotation_from_yaw = false;
+  // With a yaw estimate: the coarse stage runs from both pre-rotations (pre_rotation_deg and the
+  // estimate) and keeps the start whose coarse result fits the frontal half better by its own
+  // measure (the capped nearest-neighbour RMS of the whole lateral cloud).
+  bool best_of_pre_rotations = false;
   // Coarse ICP on the keypoints: point-to-point (M1) with a wide correspondence limit, as the
   // pre-alignment can be several centimetres off.
   std::string method = "M1";
@@ -96,6 +101,9 @@ struct CoarseStart {
   ViewRegistration registration;  // pre-alignment and coarse fields set
   cloud::ViewCloud half;
   Eigen::Matrix4d T_coarse = Eigen::Matrix4d::Identity();
+  // The whole lateral cloud's nearest-neighbour RMS to the half at T_coarse, each distance
+  // capped at 50 mm: the stage's own measure of its result.
+  double fit_rms_mm = INFINITY;
   bool ok = false;
   double time_ms = 0.0;  // this stage's
 };

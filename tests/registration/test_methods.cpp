@@ -167,6 +167,11 @@ TEST(CoarseStage, KeepsItsInputWhenItCannotImproveOnIt) {
   EXPECT_FALSE(refused.registration.coarse_accepted);
   EXPECT_EQ(refused.T_coarse, off.T);
   EXPECT_GT(refused.registration.coarse_turn_deg, 0.0);
+  // The stage's own measure of what it keeps (best_of_pre_rotations compares starts by it): zero
+  // on the half itself, larger 6 deg off, and no larger once the accepted result moved closer.
+  EXPECT_LT(same.fit_rms_mm, 1e-3);
+  EXPECT_GT(refused.fit_rms_mm, same.fit_rms_mm + 1.0);
+  EXPECT_LE(moved_start.fit_rms_mm, refused.fit_rms_mm);
 }
 
 // Each lateral view is pre-rotated by its own angle (a pose's yaw estimate): the left view by
