@@ -209,4 +209,36 @@ void set_comparison(ResultRow& row, const eval::Comparison& c) {
   }
 }
 
+std::string set_measures(reports::ResultRow& row, const io::Patient& patient,
+                         model::Reconstruction& r, const model::ReferenceScan* reference,
+                         const model::FrontalShare* share, const scenarios::Scenario& sc, bool mesh,
+                         double share_ms) {
+  const auto t_eval = Clock::now();
+  // A placement that missed its bound measures nothing against the reference: the row says why,
+  // and its distances, surface distances, clinical and colour columns stay empty.
+  const bool placed = !(share && share->failed());
+  if (!placed) reference = nullptr;
+  if (share) {
+    row.set("reference_alignment", share->alignment);
+    if (share->alignment != model::kAlignmentGiven)
+      row.set("reference_alignment_median_mm", share->alignment_median_mm);
+  }
+  const bool has_model = r.model.size() > 0;
+  if (reference && has_model)
+    set_comparison(
+        row, model::compare_with_reference(*reference, r.model, r.views[1].depth_frame_id, share));
+  row.set("time_evaluation_ms", ms_since(t_eval) + share_ms);
+  std::string color_note, mesh_note;
+  if (sc.color_transfer && has_model && reference)
+    color_note = set_color(row, patient, r, *reference, share, sc.color_interpolation);
+  if (mesh && has_model) mesh_note = set_mesh(row, r, reference, share);
+  const model::Verdict verdict = model::assess(r, model::QualityBounds{});
+  row.set_flag("suspect", verdict.suspect);
+  row.set("suspect_reasons", verdict.text());
+  std::string notes = placed ? "" : share->failure;
+  for (const std::string* n : {&mesh_note, &color_note})
+    if (!n->empty()) notes += (notes.empty() ? "" : "; ") + *n;
+  return notes;
+}
+
 }  // namespace tb::sweep::detail

@@ -11,6 +11,7 @@
 #include "pipeline/model/reconstruct.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "reports/results.hpp"
+#include "scenarios/scenario.hpp"
 
 namespace tb::sweep::detail {
 
@@ -42,5 +43,16 @@ std::string set_color(reports::ResultRow& row, const io::Patient& patient, model
                       bool interpolate);
 
 void set_comparison(reports::ResultRow& row, const eval::Comparison& c);
+
+// What a registered cell measures beside its registration: the reference placement it stands
+// on, the distances to the reference (none when that placement failed), the colour and mesh
+// columns (mesh: the sweep file's `mesh: true`) and the quality verdict. `share`: the group's
+// frontal share, or null; `reference`: the patient's scan, or null. Returns the notes these add,
+// a failed placement's reason first. `share_ms`: the group's shared frontal work, charged to this
+// cell's evaluation time.
+std::string set_measures(reports::ResultRow& row, const io::Patient& patient,
+                         model::Reconstruction& r, const model::ReferenceScan* reference,
+                         const model::FrontalShare* share, const scenarios::Scenario& sc, bool mesh,
+                         double share_ms);
 
 }  // namespace tb::sweep::detail

@@ -23,7 +23,6 @@
 #include "pipeline/io/dataset.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/yaml_util.hpp"
-#include "pipeline/model/quality.hpp"
 #include "pipeline/model/reference_eval.hpp"
 #include "pipeline/model/stage_options.hpp"
 #include "pipeline/registration/method.hpp"
@@ -397,30 +396,9 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
       row.set("model_points", std::to_string(r.model.size()));
       row.set("time_registration_ms", r.time_registration_ms);
       row.set("time_model_ms", r.time_model_ms);
-      const auto t_eval = Clock::now();
-      // A placement that missed its bound measures nothing against the reference: the row says
-      // why, and its distances, surface distances, clinical and colour columns stay empty.
-      const bool placed = !(frontal_share && frontal_share->failed());
-      const model::ReferenceScan* reference = placed && ctx->reference ? &*ctx->reference : nullptr;
-      if (frontal_share) {
-        row.set("reference_alignment", frontal_share->alignment);
-        if (frontal_share->alignment != model::kAlignmentGiven)
-          row.set("reference_alignment_median_mm", frontal_share->alignment_median_mm);
-      }
-      if (reference && r.model.size() > 0)
-        detail::set_comparison(
-            row, model::compare_with_reference(*reference, r.model, r.views[1].depth_frame_id,
-                                               frontal_share ? &*frontal_share : nullptr));
-      row.set("time_evaluation_ms", ms_since(t_eval) + std::exchange(share_ms, 0.0));
-      std::string color_note;
-      if (sc.color_transfer && r.model.size() > 0 && reference)
-        color_note =
-            detail::set_color(row, *ctx->patient, r, *reference,
-                              frontal_share ? &*frontal_share : nullptr, sc.color_interpolation);
-      std::string mesh_note;
-      if (c_.mesh && r.model.size() > 0)
-        mesh_note = detail::set_mesh(row, r, reference, frontal_share ? &*frontal_share : nullptr);
-      if (!placed) mesh_note = frontal_share->failure + (mesh_note.empty() ? "" : "; " + mesh_note);
+      const std::string measures_note = detail::set_measures(
+          row, p, r, ctx->reference ? &*ctx->reference : nullptr,
+          frontal_share ? &*frontal_share : nullptr, sc, c_.mesh, std::exchange(share_ms, 0.0));
       if (o_.save_models && r.model.size() > 0) {
         const fs::path dir = o_.out / "models" / patient;
         io::Mesh mesh;
@@ -438,17 +416,13 @@ void Runner::run_group(const std::string& patient, std::size_t scenario,
           return;
         }
       }
-      const model::Verdict verdict = model::assess(r, model::QualityBounds{});
-      row.set_flag("suspect", verdict.suspect);
-      row.set("suspect_reasons", verdict.text());
       if (r.status != "ok") {
         row.set("status", r.status);
         row.set("message", one_line(r.message));
       }
       std::string notes = ctx->pose_note;
       if (!views.notes.empty()) notes += (notes.empty() ? "" : "; ") + views.notes;
-      if (!mesh_note.empty()) notes += (notes.empty() ? "" : "; ") + mesh_note;
-      if (!color_note.empty()) notes += (notes.empty() ? "" : "; ") + color_note;
+      if (!measures_note.empty()) notes += (notes.empty() ? "" : "; ") + measures_note;
       if (!notes.empty()) row.set("notes", one_line(notes));
     } catch (const std::exception& e) {
       row.set("status", std::string("failed"));
