@@ -22,20 +22,25 @@ double rotation_distance_deg(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b)
 // The row's own reasons: the consensus' removed, so that applying it again adds them once.
 std::vector<std::string> own_reasons(const std::string& text) {
   std::vector<std::string> out;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find("; ", start);
-    if (end == std::string::npos) end = text.size();
-    const std::string r = text.substr(start, end - start);
-    if (!r.empty() && r.find(kDisagree) == std::string::npos &&
-        r.find(kNoConsensus) == std::string::npos)
-      out.push_back(r);
-    start = end + 2;
-  }
+  for (std::string& r : split_reasons(text))
+    if (r.find(kDisagree) == std::string::npos && r.find(kNoConsensus) == std::string::npos)
+      out.push_back(std::move(r));
   return out;
 }
 
 }  // namespace
+
+std::vector<std::string> split_reasons(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find("; ", start);
+    if (end == std::string::npos) end = text.size();
+    if (end > start) out.push_back(text.substr(start, end - start));
+    start = end + 2;
+  }
+  return out;
+}
 
 std::string format_estimate(const Eigen::Matrix4d& T) {
   const Eigen::Quaterniond q(Eigen::Matrix3d(T.topLeftCorner<3, 3>()));

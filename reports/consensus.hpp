@@ -26,6 +26,9 @@ struct ConsensusBounds {
   double probe_depth_mm = 1000.0;
 };
 
+// suspect_reasons' reasons ("; "-separated), empty ones dropped.
+std::vector<std::string> split_reasons(const std::string& text);
+
 // "qw qx qy qz tx ty tz" (results.csv's estimate_<side>), and back; nullopt on malformed text.
 std::string format_estimate(const Eigen::Matrix4d& T);
 std::optional<Eigen::Matrix4d> parse_estimate(const std::string& text);

@@ -11,6 +11,7 @@
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/registration/method.hpp"
 #include "reports/compare.hpp"
+#include "reports/consensus.hpp"
 #include "reports/plot.hpp"
 #include "reports/pose_summary.hpp"
 #include "reports/report_writer.hpp"
@@ -186,15 +187,9 @@ namespace {
 // whole cell (the two turn axes).
 bool view_flagged(const ResultRow& r, const std::string& side) {
   if (r.text("suspect") != "true") return false;
-  const std::string& reasons = r.text("suspect_reasons");
-  std::size_t start = 0;
-  while (start < reasons.size()) {
-    std::size_t end = reasons.find("; ", start);
-    if (end == std::string::npos) end = reasons.size();
-    const std::string one = reasons.substr(start, end - start);
+  for (const std::string& one : split_reasons(r.text("suspect_reasons"))) {
     const bool names_left = one.rfind("left:", 0) == 0, names_right = one.rfind("right:", 0) == 0;
     if ((!names_left && !names_right) || one.rfind(side + ":", 0) == 0) return true;
-    start = end + 2;
   }
   return false;
 }
