@@ -22,6 +22,7 @@ torsobench_fuzz(fuzz_yaml fuzz_yaml.cpp
   ${PROJECT_SOURCE_DIR}/pipeline/model/clinical.cpp
   ${PROJECT_SOURCE_DIR}/reports/check.cpp
   ${PROJECT_SOURCE_DIR}/reports/results.cpp
+  ${PROJECT_SOURCE_DIR}/reports/consensus.cpp
   ${PROJECT_SOURCE_DIR}/reports/csv.cpp)
 target_link_libraries(fuzz_yaml PRIVATE torsobench::eval yaml-cpp fmt::fmt)
 target_compile_definitions(fuzz_yaml PRIVATE TORSOBENCH_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
