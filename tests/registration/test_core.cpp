@@ -8,6 +8,7 @@
 #include <fstream>
 #include <random>
 
+#include "eval/nearest.hpp"
 #include "eval/transform_error.hpp"
 #include "pipeline/io/errors.hpp"
 #include "pipeline/registration/core/icp_core.hpp"
@@ -220,6 +221,59 @@ TEST(Basin, TheCoresGicpConvergesFromUpToFortyDegreesOffOnAPartialView) {
   }
 }
 
+TEST(Basin, AShrinkingCorrespondenceLimitReachesAStartBeyondTheFixedOne) {
+  // The lateral-like part of a front, started 10 deg and 80 mm off the answer: no point lies
+  // within a fixed 20 mm limit of the front, a failed run (too few pairs). A limit that starts
+  // at 150 mm and shrinks by 0.8 a step down to the same 20 mm finds the answer from there.
+  // A lateral view and the front overlap only between x = mid + 20 and mid + 100 mm.
+  const Eigen::Matrix4d T = tb::testing::known_torso_motion();
+  const float mid = target().centroid().x();
+  cloud::ViewCloud part, whole;
+  for (const auto& q : target().points) {
+    if (q.x() > mid + 20.0f) part.points.push_back(q);
+    if (q.x() < mid + 100.0f) whole.points.push_back(q);
+  }
+  const Case c{tb::testing::moved_cloud(part, T), T.inverse()};
+  const Eigen::Vector3d centre = c.source.centroid().cast<double>();
+  // 80 mm toward the camera, in the front's frame: off the surface, not along it.
+  Eigen::Matrix4d toward = Eigen::Matrix4d::Identity();
+  toward(2, 3) = -80.0;
+  const Eigen::Matrix4d start =
+      toward * c.T_true *
+      tb::testing::motion_about(centre, 10.0, Eigen::Vector3d(1, 2, 0.5), Eigen::Vector3d::Zero());
+  {  // the premise: the nearest pair at the start is beyond the fixed limit
+    const eval::NearestNeighbors front(whole.points);
+    const Eigen::Matrix3f R = start.topLeftCorner<3, 3>().cast<float>();
+    const Eigen::Vector3f t = start.topRightCorner<3, 1>().cast<float>();
+    float nearest_d2 = INFINITY;
+    for (const auto& q : c.source.points) {
+      float d2 = 0.0f;
+      front.nearest(R * q + t, d2);
+      nearest_d2 = std::min(nearest_d2, d2);
+    }
+    ASSERT_GT(std::sqrt(nearest_d2), 20.0f);
+  }
+  ChainSpec spec;
+  spec.residual = Residual::PointToPlane;
+  spec.kernel = Kernel::Tukey;
+  ChainParams fixed;
+  fixed.max_correspondence_mm = 20.0;
+  fixed.kernel_scale_mm = 0.0;
+  fixed.trim_fraction = 0.9;
+  fixed.max_step_rotation_deg = 10.0;
+  fixed.cost_max_pairs_changed = 0.05;
+  ChainParams shrinking = fixed;
+  shrinking.max_correspondence_start_mm = 150.0;
+  shrinking.correspondence_decay = 0.8;
+  const RegistrationResult a = core::align(spec, fixed, c.source, whole, start);
+  const RegistrationResult b = core::align(spec, shrinking, c.source, whole, start);
+  EXPECT_EQ(a.status, "failed");
+  EXPECT_EQ(a.reason, "no_correspondences");
+  ASSERT_TRUE(b.ok()) << b.message;
+  EXPECT_LT(error_of(b, c.T_true).rotation_deg, 0.05) << b.reason << " after " << b.iterations;
+  EXPECT_LT(error_of(b, c.T_true).translation_mm, 0.3);
+}
+
 TEST(Rejectors, MutualAndTrimmedStillRecoverTheMotion) {
   const Case c = known_case();
   ChainSpec mutual;
@@ -345,13 +399,17 @@ TEST(ProjectiveAssociation, RecoversAKnownMotionWithEveryPlaneResidual) {
       }
     }
   }
-  // The shipped YAML methods do the same.
-  for (const char* name : {"P2L_PROJ", "SYM_PROJ", "P2L_PROJ_TUKEY"}) {
+  // The shipped projective YAML methods do the same.
+  std::size_t projective_methods = 0;
+  for (const MethodInfo& info : registered_methods()) {
+    if (info.definition.find("projective association") == std::string::npos) continue;
+    ++projective_methods;
     const RegistrationResult y =
-        make_method(name, MethodConfig{})->align(source, t, Eigen::Matrix4d::Identity());
-    ASSERT_TRUE(y.ok()) << name << ": " << y.message;
-    EXPECT_LT(error_of(y, T.inverse()).rotation_deg, 0.05) << name;
+        make_method(info.name, MethodConfig{})->align(source, t, Eigen::Matrix4d::Identity());
+    ASSERT_TRUE(y.ok()) << info.name << ": " << y.message;
+    EXPECT_LT(error_of(y, T.inverse()).rotation_deg, 0.05) << info.name;
   }
+  EXPECT_GE(projective_methods, 3u);
   // A target moved out of its camera's frame has no grid to project into: a failed run that
   // says so, not a wrong answer.
   ChainSpec spec;
@@ -453,8 +511,15 @@ TEST(PlaneAtCentroid, AveragesOutBothViewsDepthNoise) {
 }
 
 TEST(YamlMethods, TheShippedOnesAreRegisteredAndRecoverTheMotion) {
+  // Every YAML method found, so that a new method file is tested by adding it.
   const Case c = known_case();
-  for (const char* name : {"P2P", "P2L", "P2L_TUKEY", "SYM_CORE", "GICP"}) {
+  std::size_t yaml_methods = 0;
+  for (const MethodInfo& info : registered_methods()) {
+    if (info.definition.empty()) continue;  // a C++ method (test_methods.cpp)
+    // Projective ones need a depth grid (ProjectiveAssociation.RecoversAKnownMotion...).
+    if (info.definition.find("projective association") != std::string::npos) continue;
+    ++yaml_methods;
+    const std::string& name = info.name;
     const RegistrationResult r =
         make_method(name, MethodConfig{})->align(c.source, target(), Eigen::Matrix4d::Identity());
     ASSERT_TRUE(r.ok()) << name << ": " << r.message;
@@ -462,8 +527,9 @@ TEST(YamlMethods, TheShippedOnesAreRegisteredAndRecoverTheMotion) {
     RegistrationResult scored = r;  // the stage scores every method alike
     score_result(c.source, target(), kScoreDistanceMm, scored);
     EXPECT_LT(scored.inlier_rms_mm, 0.5) << name;
-    EXPECT_FALSE(method_info(name).definition.empty());
   }
+  EXPECT_GE(yaml_methods, 5u)
+      << "the shipped k-d tree method files (pipeline/registration/methods/*.yaml)";
   // A parameter of the core is overridable like a C++ method's, and checked against its bounds.
   MethodConfig two;
   two.overrides["max_iterations"] = 2;

@@ -11,4 +11,4 @@ solver: gauss_newton
 # The cost stop counts only iterations whose pairs held still (at most 5 % changed), and a
 # step turns at most 10 deg: from starts 10-45 deg off, the first ended runs far from the
 # solution and the second overshot until no pair was left (docs/basins.md, "Fixes it showed").
-params: {cost_max_pairs_changed: 0.05, max_step_rotation_deg: 10, kernel_scale_mm: 0, source_stride: 16, grid_normal_radius_px: 2, trim_fraction: 0.9, plane_at_centroid: 1}
+params: {cost_max_pairs_changed: 0.05, max_correspondence_start_mm: 40, correspondence_decay: 0.8, max_step_rotation_deg: 10, kernel_scale_mm: 0, source_stride: 16, grid_normal_radius_px: 2, trim_fraction: 0.9, plane_at_centroid: 1}
