@@ -163,6 +163,7 @@ std::vector<Entry> make_table() {
                      [](pose::FrontalRule r) { return pose::to_string(r); }));
   t.push_back(real("pose.frontal_level", TB_FIELD(pose.frontal_level)));
   t.push_back(real("pose.frontal_sigma_frames", TB_FIELD(pose.frontal_sigma_frames)));
+  t.push_back(real("pose.frontal_sigma_max_deg", TB_FIELD(pose.frontal_sigma_max_deg)));
   t.push_back(choice("pose.left_view_side", TB_FIELD(pose.left_view_side),
                      std::vector{pose::LeftViewSide::Right, pose::LeftViewSide::Left,
                                  pose::LeftViewSide::DepthSlope},

@@ -34,6 +34,8 @@ void PoseParams::validate() const {
     throw std::invalid_argument("pose.frontal_level must be in (0, 1)");
   if (!(frontal_sigma_frames > 0.0) || frontal_sigma_frames > 1000.0)
     throw std::invalid_argument("pose.frontal_sigma_frames must be in (0, 1000]");
+  if (!(frontal_sigma_max_deg >= 0.0 && frontal_sigma_max_deg <= 180.0))
+    throw std::invalid_argument("pose.frontal_sigma_max_deg must be in [0, 180]");
   if (!(out_of_frame_tolerance_pct >= 0.0 && out_of_frame_tolerance_pct <= 100.0))
     throw std::invalid_argument("pose.out_of_frame_tolerance_pct must be in [0, 100]");
   if (!(lateral_yaw_deg > 0.0 && lateral_yaw_deg < 90.0))
@@ -372,6 +374,11 @@ PoseSelection select_poses(const std::vector<FrameMeasure>& measures, const Pose
   if ((p.frontal_rule == FrontalRule::Level || p.frontal_rule == FrontalRule::LevelSlope) &&
       width) {
     s.frontal_sigma_frames = std::min(p.frontal_sigma_frames, s.sigma_frames);
+    if (p.frontal_sigma_max_deg > 0.0) {
+      s.frontal_sigma_frames =
+          std::min(s.frontal_sigma_frames,
+                   std::max(0.5, p.frontal_sigma_max_deg * static_cast<double>(n) / 180.0));
+    }
     s.frontal_smoothed = s.frontal_sigma_frames == s.sigma_frames
                              ? s.smoothed
                              : gaussian_smooth(s.area, s.frontal_sigma_frames);

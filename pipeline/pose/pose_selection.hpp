@@ -93,6 +93,10 @@ struct PoseParams {
   // with this sigma (at most the curve's own): the lateral poses' sigma, 10, widens and shifts
   // the frontal plateau of a short or uneven turn (chosen on thesis7 and dev draws, README).
   double frontal_sigma_frames = 5.0;
+  // ... and at most this many degrees of a 180 deg turn (sigma <= this x frames / 180, at least
+  // half a frame; 0: off): on a 40-60-frame turn 5 frames are 15-20 deg, and the sequence's ends
+  // pull the depth slope's midway frame out of the frontal interval (docs/tuning.md).
+  double frontal_sigma_max_deg = 8.0;
   // LevelSlope: chosen on thesis7 and dev seeds 1-8 (README, "What tuning may look at").
   FrontalRule frontal_rule = FrontalRule::LevelSlope;
   // Yaw: the middle of the lateral interval, and the width's smoothing in degrees of a 180 deg

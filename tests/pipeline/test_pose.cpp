@@ -357,6 +357,7 @@ TEST(SelectPoses, TheFrontalLevelHasItsOwnNarrowerSmoothing) {
   const auto ms = width_turn(70, yaw);
   PoseParams level;
   level.frontal_rule = FrontalRule::Level;
+  level.frontal_sigma_max_deg = 0.0;  // the 5 frames themselves (the cap: the next test)
   const PoseSelection s = select_poses(ms, level);
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_DOUBLE_EQ(s.sigma_frames, 10.0);
@@ -374,6 +375,34 @@ TEST(SelectPoses, TheFrontalLevelHasItsOwnNarrowerSmoothing) {
   EXPECT_EQ(w.index[2], s.index[2]);
   PoseParams bad;
   bad.frontal_sigma_frames = 0.0;
+  EXPECT_THROW(select_poses(ms, bad), std::invalid_argument);
+}
+
+// A 45-frame uneven turn (6 deg a frame in its fast third, 3 in the rest): the frontal rule's
+// 5 frames of smoothing span 15-30 deg of it, and the fast side's large slopes pull the midway
+// frame off yaw 0. Capped at 8 deg of a 180 deg turn (2 frames here) the pick comes nearer;
+// on a 400-frame turn the cap (17.8 frames) does not bind and nothing changes.
+TEST(SelectPoses, TheFrontalSmoothingSpansAtMostItsDegreesOfTheTurn) {
+  std::vector<double> yaw;
+  const auto ms = width_turn(45, yaw);
+  PoseParams frames_only;
+  frames_only.frontal_sigma_max_deg = 0.0;
+  const PoseSelection a = select_poses(ms, frames_only);
+  const PoseSelection b = select_poses(ms, PoseParams{});
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+  EXPECT_DOUBLE_EQ(a.frontal_sigma_frames, 5.0);
+  EXPECT_DOUBLE_EQ(b.frontal_sigma_frames, 8.0 * 45.0 / 180.0);
+  // 6.2 deg uncapped, 3.1 deg capped: one frame of the slow side (3 deg) apart.
+  EXPECT_GT(std::abs(yaw[a.index[1]]), 5.0);
+  EXPECT_LT(std::abs(yaw[b.index[1]]), 4.0);
+  std::vector<double> long_yaw;
+  const auto long_turn = width_turn(400, long_yaw);
+  const PoseSelection c = select_poses(long_turn, frames_only);
+  const PoseSelection d = select_poses(long_turn, PoseParams{});
+  EXPECT_DOUBLE_EQ(d.frontal_sigma_frames, 5.0);
+  EXPECT_EQ(c.index, d.index);
+  PoseParams bad;
+  bad.frontal_sigma_max_deg = -1.0;
   EXPECT_THROW(select_poses(ms, bad), std::invalid_argument);
 }
 
