@@ -108,6 +108,12 @@ void set_verdicts(std::vector<CompareRow>& family, double alpha) {
 }
 
 std::string g(Opt v, int decimals = 3) { return v ? fmt::format("{:.{}f}", *v, decimals) : "–"; }
+// Characters, not bytes: the titles hold a '·'.
+double utf8_length(const std::string& text) {
+  double n = 0;
+  for (const unsigned char c : text) n += (c & 0xC0) != 0x80 ? 1 : 0;
+  return n;
+}
 std::string p_text(double p) {
   return p < 1e-4 ? fmt::format("{:.1e}", p) : fmt::format("{:.4f}", p);
 }
@@ -116,18 +122,36 @@ std::string p_text(double p) {
 
 void write_cd_diagram(const fs::path& file, const FriedmanRow& f) {
   const std::size_t k = f.methods.size();
-  const double width = 640, left = 120, right = 520, axis_y = 70;
-  const double row_h = 22;
-  const double top = axis_y + 28;
-  const auto x_of = [&](double rank) {
-    return left +
-           (rank - 1.0) / std::max<double>(1.0, static_cast<double>(k) - 1.0) * (right - left);
-  };
   std::vector<std::size_t> order(k);
   for (std::size_t i = 0; i < k; ++i) order[i] = i;
   std::sort(order.begin(), order.end(),
             [&](std::size_t a, std::size_t b) { return f.average_ranks[a] < f.average_ranks[b]; });
   const std::size_t half = (k + 1) / 2;
+  const auto label = [&](std::size_t i) {
+    return fmt::format("{} ({:.2f})", f.methods[order[i]], f.average_ranks[order[i]]);
+  };
+  // Text widths at 0.6 em a character (generous for a sans-serif face): the margins hold the
+  // longest label of each side and the figure the longer title line, so no viewer clips them.
+  const auto text_px = [](const std::string& text, double font_px) {
+    return 0.6 * font_px * utf8_length(text);
+  };
+  double left_label = 0.0, right_label = 0.0;
+  for (std::size_t i = 0; i < k; ++i)
+    (i < half ? left_label : right_label) =
+        std::max(i < half ? left_label : right_label, text_px(label(i), 13.0));
+  const std::string title = fmt::format("{} · {}", f.scenario, f.metric);
+  const std::string subtitle =
+      fmt::format("average ranks over {} {} (1 = best); Friedman p = {}", f.blocks,
+                  f.scenario == "all" ? "blocks" : "patients", p_text(f.p_value));
+  const double left = std::max(120.0, 20.0 + left_label + 14.0), right = left + 400.0;
+  const double width = std::max({right + 14.0 + right_label + 20.0, 40.0 + text_px(title, 14.0),
+                                 40.0 + text_px(subtitle, 12.0)});
+  const double axis_y = 86, row_h = 22;
+  const double top = axis_y + 28;
+  const auto x_of = [&](double rank) {
+    return left +
+           (rank - 1.0) / std::max<double>(1.0, static_cast<double>(k) - 1.0) * (right - left);
+  };
   const double height = top + row_h * static_cast<double>(half) + 50;
   std::string s = fmt::format(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" "
@@ -135,11 +159,9 @@ void write_cd_diagram(const fs::path& file, const FriedmanRow& f) {
       "fill=\"white\"/>\n",
       width, height);
   s += fmt::format(
-      "<text x=\"{:.0f}\" y=\"16\" font-size=\"14\">{}</text>\n", left - 100,
-      xml_escape(fmt::format("{} · {}: average ranks over {} {} (1 = best); "
-                             "Friedman p = {}",
-                             f.scenario, f.metric, f.blocks,
-                             f.scenario == "all" ? "blocks" : "patients", p_text(f.p_value))));
+      "<text x=\"20\" y=\"16\" font-size=\"14\">{}</text>\n<text x=\"20\" y=\"33\" "
+      "font-size=\"12\">{}</text>\n",
+      xml_escape(title), xml_escape(subtitle));
   s += fmt::format(
       "<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" "
       "stroke=\"black\"/>\n",
@@ -155,8 +177,8 @@ void write_cd_diagram(const fs::path& file, const FriedmanRow& f) {
   if (f.critical_difference) {
     const double x0 = left, x1 = std::min(x_of(1.0 + *f.critical_difference), width - 80);
     s += fmt::format(
-        "<line x1=\"{:.1f}\" y1=\"36\" x2=\"{:.1f}\" y2=\"36\" stroke=\"#c03030\" "
-        "stroke-width=\"2\"/><text x=\"{:.1f}\" y=\"40\" fill=\"#c03030\">CD "
+        "<line x1=\"{:.1f}\" y1=\"52\" x2=\"{:.1f}\" y2=\"52\" stroke=\"#c03030\" "
+        "stroke-width=\"2\"/><text x=\"{:.1f}\" y=\"56\" fill=\"#c03030\">CD "
         "{:.2f}</text>\n",
         x0, x1, x1 + 6, *f.critical_difference);
   }
@@ -170,9 +192,9 @@ void write_cd_diagram(const fs::path& file, const FriedmanRow& f) {
         "<polyline points=\"{:.1f},{:.1f} {:.1f},{:.1f} {:.1f},{:.1f}\" "
         "fill=\"none\" stroke=\"#333\"/>\n",
         x, axis_y, x, y, end, y);
-    s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"{}\">{} ({:.2f})</text>\n",
+    s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"{}\">{}</text>\n",
                      on_left ? end - 4 : end + 4, y + 4, on_left ? "end" : "start",
-                     xml_escape(f.methods[m]), f.average_ranks[m]);
+                     xml_escape(label(i)));
   }
   if (f.critical_difference) {
     // Maximal groups: from each method, the furthest one within the CD, unless an earlier group

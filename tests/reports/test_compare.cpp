@@ -164,5 +164,37 @@ TEST(Compare, DirectionsAndTolerances) {
   EXPECT_DOUBLE_EQ(default_tie_tolerance("dice_rPC_L"), 1e-3);
 }
 
+// The diagram's title states its p-value whole, the figure is as wide as its longest title line
+// at 0.6 em a character, and a long method name on the left fits in front of the axis: Chromium
+// clipped a 640-px figure's one-line title after "Friedman p = 0." and a 120-px margin's
+// "P2L_PROJ_TUKEY (2.04)".
+TEST(CdDiagram, TheTitleIsNotClipped) {
+  FriedmanRow f;
+  f.scenario = "S2";
+  f.metric = "rotation_error_left_deg_with_a_long_metric_name";
+  f.blocks = 24;
+  f.methods = {"P2L_PROJ_TUKEY", "M2", "M3"};
+  f.average_ranks = {1.5, 2.0, 2.5};
+  f.p_value = 0.0282;
+  f.critical_difference = 0.68;
+  tb::testing::TempDir dir;
+  write_cd_diagram(dir / "cd.svg", f);
+  std::ifstream in(dir / "cd.svg");
+  const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(svg.find("Friedman p = 0.0282</text>"), std::string::npos) << svg;
+  const std::string subtitle = "average ranks over 24 patients (1 = best); Friedman p = 0.0282";
+  const auto at = svg.find("width=\"");
+  ASSERT_NE(at, std::string::npos);
+  const double width = std::stod(svg.substr(at + 7));
+  EXPECT_GE(width, 40.0 + 0.6 * 12.0 * static_cast<double>(subtitle.size()));
+  EXPECT_GE(width, 40.0 + 0.6 * 14.0 * static_cast<double>(("S2 · " + f.metric).size() - 1));
+  const std::string label = "text-anchor=\"end\">P2L_PROJ_TUKEY (1.50)</text>";
+  const auto end = svg.find(label);
+  ASSERT_NE(end, std::string::npos) << svg;
+  const auto x_at = svg.rfind("<text x=\"", end);
+  const double x = std::stod(svg.substr(x_at + 9));
+  EXPECT_GE(x, 0.6 * 13.0 * static_cast<double>(std::string("P2L_PROJ_TUKEY (1.50)").size()));
+}
+
 }  // namespace
 }  // namespace tb::reports
