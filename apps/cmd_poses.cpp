@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "eval/pose_hits.hpp"
 #include "pipeline/io/dataset.hpp"
+#include "pipeline/io/enum_names.hpp"
 #include "pipeline/model/stage_options.hpp"
 #include "pipeline/pose/patient_poses.hpp"
 #include "reports/csv.hpp"
@@ -42,28 +43,10 @@ struct PatientRow {
   std::array<std::optional<eval::PoseHit>, 3> hits;
 };
 
-constexpr pose::LeftViewSide kLeftViewSides[] = {
-    pose::LeftViewSide::Right, pose::LeftViewSide::Left, pose::LeftViewSide::DepthSlope};
-constexpr pose::PoseCriterion kCriteria[] = {pose::PoseCriterion::ClosestClass,
-                                             pose::PoseCriterion::SilhouetteWidth};
-constexpr pose::FrontalRule kFrontalRules[] = {
-    pose::FrontalRule::Midpoint, pose::FrontalRule::Level, pose::FrontalRule::Symmetry,
-    pose::FrontalRule::LevelSlope};
-constexpr pose::LateralRule kLateralRules[] = {pose::LateralRule::Level, pose::LateralRule::Yaw,
-                                               pose::LateralRule::LevelYaw};
-
-// The option values are the enums' to_string names.
+// The option values are the enums' names (pose_selection.hpp's tables).
 template <class E, std::size_t N>
-std::vector<std::string> option_names(const E (&values)[N]) {
-  std::vector<std::string> out;
-  for (const E v : values) out.emplace_back(pose::to_string(v));
-  return out;
-}
-template <class E, std::size_t N>
-E parse_option(const std::string& name, const E (&values)[N]) {
-  for (const E v : values) {
-    if (name == pose::to_string(v)) return v;
-  }
+E parse_option(const std::string& name, const io::EnumName<E> (&table)[N]) {
+  if (const std::optional<E> v = io::value_of(table, name)) return *v;
   throw std::invalid_argument("unknown option value '" + name + "'");  // CLI11 checked it
 }
 
@@ -176,12 +159,13 @@ int run_poses(const PosesArgs& a) {
   if (given("--out-of-frame-tolerance-pct"))
     args.pose.out_of_frame_tolerance_pct = a.pose.out_of_frame_tolerance_pct;
   if (given("--left-view-side"))
-    args.pose.left_view_side = parse_option(args.left_view_side, kLeftViewSides);
-  if (given("--criterion")) args.pose.criterion = parse_option(args.criterion, kCriteria);
+    args.pose.left_view_side = parse_option(args.left_view_side, pose::kLeftViewSideNames);
+  if (given("--criterion"))
+    args.pose.criterion = parse_option(args.criterion, pose::kPoseCriterionNames);
   if (given("--frontal-rule"))
-    args.pose.frontal_rule = parse_option(args.frontal_rule, kFrontalRules);
+    args.pose.frontal_rule = parse_option(args.frontal_rule, pose::kFrontalRuleNames);
   if (given("--lateral-rule"))
-    args.pose.lateral_rule = parse_option(args.lateral_rule, kLateralRules);
+    args.pose.lateral_rule = parse_option(args.lateral_rule, pose::kLateralRuleNames);
   if (given("--lateral-yaw")) args.pose.lateral_yaw_deg = a.pose.lateral_yaw_deg;
   args.pose.validate();
   args.pairing.validate();
@@ -331,12 +315,12 @@ Runner add_poses_command(CLI::App& app) {
                   "border is Left (the thesis: right); depth_slope: the view whose depth falls "
                   "towards the image's right is Left")
       ->capture_default_str()
-      ->check(CLI::IsMember(option_names(kLeftViewSides)));
+      ->check(CLI::IsMember(io::names_of(pose::kLeftViewSideNames)));
   cmd->add_option("--criterion", args->criterion,
                   "the per-frame curve: closest_class (the thesis's k-means area) or "
                   "silhouette_width")
       ->capture_default_str()
-      ->check(CLI::IsMember(option_names(kCriteria)));
+      ->check(CLI::IsMember(io::names_of(pose::kPoseCriterionNames)));
   cmd->add_option("--lateral-level", args->pose.lateral_level,
                   "silhouette_width: the lateral poses' level, a fraction of the curve's range")
       ->capture_default_str()
@@ -348,7 +332,7 @@ Runner add_poses_command(CLI::App& app) {
                   "crossings of --lateral-level, or the closest-class curve's of its mean: the "
                   "thesis)")
       ->capture_default_str()
-      ->check(CLI::IsMember(option_names(kLateralRules)));
+      ->check(CLI::IsMember(io::names_of(pose::kLateralRuleNames)));
   cmd->add_option("--lateral-yaw", args->pose.lateral_yaw_deg,
                   "lateral rule yaw: the lateral poses' yaw (deg; the intervals are 20-50)")
       ->capture_default_str()
@@ -358,7 +342,7 @@ Runner add_poses_command(CLI::App& app) {
                   "level_slope (between those crossings, where the depth slope is midway between "
                   "its values at them) or symmetry (the depth slope's sign change)")
       ->capture_default_str()
-      ->check(CLI::IsMember(option_names(kFrontalRules)));
+      ->check(CLI::IsMember(io::names_of(pose::kFrontalRuleNames)));
   cmd->add_option("--frontal-level", args->pose.frontal_level,
                   "frontal rule level: its level, a fraction of the curve's range")
       ->capture_default_str()

@@ -2,8 +2,10 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
+#include "pipeline/io/enum_names.hpp"
 #include "pipeline/io/yaml_util.hpp"
 
 namespace tb::model {
@@ -60,44 +62,32 @@ Entry text(std::string key, Ref ref) {
           [ref](const ReconstructOptions& o) { return std::string(ref(o)); }};
 }
 
-// An enum whose values are named by `name`.
-template <class E, class Ref, class Name>
-Entry choice(std::string key, Ref ref, std::vector<E> values, Name name) {
-  std::string type;
-  for (const E v : values) type += (type.empty() ? "" : "|") + std::string(name(v));
+// An enum whose values are named by its table (pipeline/io/enum_names.hpp).
+template <class E, std::size_t N, class Ref>
+Entry choice(std::string key, Ref ref, const io::EnumName<E> (&names)[N]) {
+  const std::string type = io::joined_names(names, "|");
   return {std::move(key), type,
-          [ref, values, name, type](ReconstructOptions& o, const YAML::Node& n,
-                                    const std::string& k, const fs::path& f) {
+          [ref, &names, type](ReconstructOptions& o, const YAML::Node& n, const std::string& k,
+                              const fs::path& f) {
             const std::string v = io::as_string(n, k, f);
-            for (const E e : values) {
-              if (v == name(e)) {
-                ref(o) = e;
-                return;
-              }
-            }
-            throw io::DatasetError(f, k + ": '" + v + "' is not one of " + type);
+            const std::optional<E> e = io::value_of(names, v);
+            if (!e) throw io::DatasetError(f, k + ": '" + v + "' is not one of " + type);
+            ref(o) = *e;
           },
-          [ref, name](const ReconstructOptions& o) { return std::string(name(ref(o))); }};
+          [ref, &names](const ReconstructOptions& o) {
+            return std::string(io::name_of(names, ref(o)));
+          }};
 }
+
+constexpr io::EnumName<cloud::OutlierParams::Mode> kOutlierModeNames[] = {
+    {cloud::OutlierParams::Mode::Thesis, "thesis"}, {cloud::OutlierParams::Mode::Pcl, "pcl"}};
+constexpr io::EnumName<reg::LateralSides> kLateralSidesNames[] = {
+    {reg::LateralSides::LeftAtPositiveX, "left_at_positive_x"},
+    {reg::LateralSides::LeftAtNegativeX, "left_at_negative_x"},
+    {reg::LateralSides::Geometry, "geometry"}};
 
 #define TB_FIELD(path) \
   [](auto& o) -> auto& { return o.path; }
-
-const char* outlier_mode_name(cloud::OutlierParams::Mode m) {
-  return m == cloud::OutlierParams::Mode::Thesis ? "thesis" : "pcl";
-}
-
-const char* lateral_sides_name(reg::LateralSides s) {
-  switch (s) {
-    case reg::LateralSides::LeftAtPositiveX:
-      return "left_at_positive_x";
-    case reg::LateralSides::LeftAtNegativeX:
-      return "left_at_negative_x";
-    case reg::LateralSides::Geometry:
-      return "geometry";
-  }
-  return "unknown";
-}
 
 void add_foreground(std::vector<Entry>& t, const std::string& p, bool pose) {
   // The two stages keep foreground settings of their own (pose selection measures every frame,
@@ -124,9 +114,7 @@ void add_outliers(std::vector<Entry>& t, const std::string& p, bool whole) {
   t.push_back(integer(
       p + "k", [pick](auto& o) -> auto& { return pick(o).k; }));
   t.push_back(choice(
-      p + "mode", [pick](auto& o) -> auto& { return pick(o).mode; },
-      std::vector{cloud::OutlierParams::Mode::Thesis, cloud::OutlierParams::Mode::Pcl},
-      outlier_mode_name));
+      p + "mode", [pick](auto& o) -> auto& { return pick(o).mode; }, kOutlierModeNames));
   t.push_back(real(
       p + "normalized_threshold", [pick](auto& o) -> auto& {
         return pick(o).normalized_threshold;
@@ -140,34 +128,23 @@ std::vector<Entry> make_table() {
   t.push_back(real("pairing.max_gap_ms", TB_FIELD(pairing.max_gap_ms)));
   t.push_back(boolean("pairing.drop_repeats", TB_FIELD(pairing.drop_repeats)));
 
-  t.push_back(
-      choice("pose.criterion", TB_FIELD(pose.criterion),
-             std::vector{pose::PoseCriterion::ClosestClass, pose::PoseCriterion::SilhouetteWidth},
-             [](pose::PoseCriterion c) { return pose::to_string(c); }));
+  t.push_back(choice("pose.criterion", TB_FIELD(pose.criterion), pose::kPoseCriterionNames));
   t.push_back(integer("pose.kmeans_classes", TB_FIELD(pose.kmeans_classes)));
   t.push_back(real("pose.smoothing_sigma_frames", TB_FIELD(pose.smoothing_sigma_frames)));
   t.push_back(boolean("pose.adapt_sigma", TB_FIELD(pose.adapt_sigma)));
   t.push_back(real("pose.min_adapted_sigma_frames", TB_FIELD(pose.min_adapted_sigma_frames)));
   t.push_back(real("pose.lateral_level", TB_FIELD(pose.lateral_level)));
-  t.push_back(choice(
-      "pose.lateral_rule", TB_FIELD(pose.lateral_rule),
-      std::vector{pose::LateralRule::Level, pose::LateralRule::Yaw, pose::LateralRule::LevelYaw},
-      [](pose::LateralRule r) { return pose::to_string(r); }));
+  t.push_back(choice("pose.lateral_rule", TB_FIELD(pose.lateral_rule), pose::kLateralRuleNames));
   t.push_back(real("pose.lateral_yaw_deg", TB_FIELD(pose.lateral_yaw_deg)));
   t.push_back(real("pose.lateral_yaw_min_deg", TB_FIELD(pose.lateral_yaw_min_deg)));
   t.push_back(real("pose.lateral_yaw_max_deg", TB_FIELD(pose.lateral_yaw_max_deg)));
   t.push_back(real("pose.yaw_sigma_deg", TB_FIELD(pose.yaw_sigma_deg)));
-  t.push_back(choice("pose.frontal_rule", TB_FIELD(pose.frontal_rule),
-                     std::vector{pose::FrontalRule::Midpoint, pose::FrontalRule::Level,
-                                 pose::FrontalRule::Symmetry, pose::FrontalRule::LevelSlope},
-                     [](pose::FrontalRule r) { return pose::to_string(r); }));
+  t.push_back(choice("pose.frontal_rule", TB_FIELD(pose.frontal_rule), pose::kFrontalRuleNames));
   t.push_back(real("pose.frontal_level", TB_FIELD(pose.frontal_level)));
   t.push_back(real("pose.frontal_sigma_frames", TB_FIELD(pose.frontal_sigma_frames)));
   t.push_back(real("pose.frontal_sigma_max_deg", TB_FIELD(pose.frontal_sigma_max_deg)));
-  t.push_back(choice("pose.left_view_side", TB_FIELD(pose.left_view_side),
-                     std::vector{pose::LeftViewSide::Right, pose::LeftViewSide::Left,
-                                 pose::LeftViewSide::DepthSlope},
-                     [](pose::LeftViewSide s) { return pose::to_string(s); }));
+  t.push_back(
+      choice("pose.left_view_side", TB_FIELD(pose.left_view_side), pose::kLeftViewSideNames));
   t.push_back(real("pose.out_of_frame_tolerance_pct", TB_FIELD(pose.out_of_frame_tolerance_pct)));
   t.push_back(real("pose.person_depth_span_mm", TB_FIELD(pose.person_depth_span_mm)));
   t.push_back(real("pose.width_percentile", TB_FIELD(pose.width_percentile)));
@@ -196,10 +173,8 @@ std::vector<Entry> make_table() {
   t.push_back(boolean("segmentation.oblique_cut", TB_FIELD(segmentation.oblique_cut)));
   t.push_back(
       boolean("segmentation.lateral_oblique_cut", TB_FIELD(segmentation.lateral_oblique_cut)));
-  t.push_back(choice(
-      "segmentation.lateral_arm_side", TB_FIELD(segmentation.lateral_arm_side),
-      std::vector{seg::SegmentationParams::ArmSide::View, seg::SegmentationParams::ArmSide::Nearer},
-      [](seg::SegmentationParams::ArmSide s) { return seg::to_string(s); }));
+  t.push_back(choice("segmentation.lateral_arm_side", TB_FIELD(segmentation.lateral_arm_side),
+                     seg::kArmSideNames));
 
   t.push_back(integer("bilateral.half_window_px", TB_FIELD(bilateral.half_window_px)));
   t.push_back(real("bilateral.spatial_sigma_px", TB_FIELD(bilateral.spatial_sigma_px)));
@@ -218,10 +193,7 @@ std::vector<Entry> make_table() {
   t.push_back(real("coarse.max_correspondence_mm", TB_FIELD(coarse.max_correspondence_mm)));
   t.push_back(boolean("coarse.keypoints", TB_FIELD(coarse.keypoints)));
   t.push_back(real("coarse.max_coarse_turn_deg", TB_FIELD(coarse.max_coarse_turn_deg)));
-  t.push_back(choice("coarse.sides", TB_FIELD(coarse.sides),
-                     std::vector{reg::LateralSides::LeftAtPositiveX,
-                                 reg::LateralSides::LeftAtNegativeX, reg::LateralSides::Geometry},
-                     lateral_sides_name));
+  t.push_back(choice("coarse.sides", TB_FIELD(coarse.sides), kLateralSidesNames));
   return t;
 }
 

@@ -48,17 +48,7 @@ void PoseParams::validate() const {
         "pose.lateral_yaw_min_deg and pose.lateral_yaw_max_deg must satisfy 0 <= min <= max <= 90");
 }
 
-const char* to_string(LateralRule rule) {
-  switch (rule) {
-    case LateralRule::Level:
-      return "level";
-    case LateralRule::Yaw:
-      return "yaw";
-    case LateralRule::LevelYaw:
-      return "level_yaw";
-  }
-  return "unknown";
-}
+const char* to_string(LateralRule rule) { return io::name_of(kLateralRuleNames, rule); }
 
 namespace {
 
@@ -80,41 +70,13 @@ double PoseParams::sigma_for(std::size_t frames) const {
                   std::floor(static_cast<double>(frames - 1) / 2.0) / 3.0);
 }
 
-const char* to_string(LeftViewSide side) {
-  switch (side) {
-    case LeftViewSide::Right:
-      return "right";
-    case LeftViewSide::Left:
-      return "left";
-    case LeftViewSide::DepthSlope:
-      return "depth_slope";
-  }
-  return "unknown";
-}
+const char* to_string(LeftViewSide side) { return io::name_of(kLeftViewSideNames, side); }
 
 const char* to_string(PoseCriterion criterion) {
-  switch (criterion) {
-    case PoseCriterion::ClosestClass:
-      return "closest_class";
-    case PoseCriterion::SilhouetteWidth:
-      return "silhouette_width";
-  }
-  return "unknown";
+  return io::name_of(kPoseCriterionNames, criterion);
 }
 
-const char* to_string(FrontalRule rule) {
-  switch (rule) {
-    case FrontalRule::Midpoint:
-      return "midpoint";
-    case FrontalRule::Level:
-      return "level";
-    case FrontalRule::Symmetry:
-      return "symmetry";
-    case FrontalRule::LevelSlope:
-      return "level_slope";
-  }
-  return "unknown";
-}
+const char* to_string(FrontalRule rule) { return io::name_of(kFrontalRuleNames, rule); }
 
 namespace {
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/io/enum_names.hpp"
 #include "pipeline/pose/foreground.hpp"
 
 namespace tb::pose {
@@ -22,6 +23,10 @@ namespace tb::pose {
 // turned with her left side towards the camera, her left (the image's right side) is nearer, so
 // the patient's depth falls from the image's left to its right in the Left view.
 enum class LeftViewSide { Right, Left, DepthSlope };
+inline constexpr io::EnumName<LeftViewSide> kLeftViewSideNames[] = {
+    {LeftViewSide::Right, "right"},
+    {LeftViewSide::Left, "left"},
+    {LeftViewSide::DepthSlope, "depth_slope"}};
 const char* to_string(LeftViewSide side);
 
 // The per-frame curve the poses are read from. ClosestClass is the thesis's (§4.2.1-4.2.2): the
@@ -32,6 +37,9 @@ const char* to_string(LeftViewSide side);
 // largest facing the camera and smallest side-on whatever she does with her arms; its lateral
 // poses are where the smoothed curve crosses a level between its extremes (`lateral_level`).
 enum class PoseCriterion { ClosestClass, SilhouetteWidth };
+inline constexpr io::EnumName<PoseCriterion> kPoseCriterionNames[] = {
+    {PoseCriterion::ClosestClass, "closest_class"},
+    {PoseCriterion::SilhouetteWidth, "silhouette_width"}};
 const char* to_string(PoseCriterion criterion);
 
 // The frontal pose: midway (in frames) between the two lateral ones, as the thesis; Level:
@@ -48,6 +56,11 @@ const char* to_string(PoseCriterion criterion);
 // (facing the camera, her depth is symmetric). Level, LevelSlope and Symmetry fall back to the
 // midpoint when their curve has no such crossing.
 enum class FrontalRule { Midpoint, Level, Symmetry, LevelSlope };
+inline constexpr io::EnumName<FrontalRule> kFrontalRuleNames[] = {
+    {FrontalRule::Midpoint, "midpoint"},
+    {FrontalRule::Level, "level"},
+    {FrontalRule::Symmetry, "symmetry"},
+    {FrontalRule::LevelSlope, "level_slope"}};
 const char* to_string(FrontalRule rule);
 
 // The lateral poses: Level is the SilhouetteWidth curve's crossings of `lateral_level` (or the
@@ -62,6 +75,8 @@ const char* to_string(FrontalRule rule);
 // margin for the estimate's error) and takes Yaw's elsewhere: inside the interval a larger turn
 // covers more of the torso's sides.
 enum class LateralRule { Level, Yaw, LevelYaw };
+inline constexpr io::EnumName<LateralRule> kLateralRuleNames[] = {
+    {LateralRule::Level, "level"}, {LateralRule::Yaw, "yaw"}, {LateralRule::LevelYaw, "level_yaw"}};
 const char* to_string(LateralRule rule);
 
 struct PoseParams {

@@ -107,9 +107,7 @@ FrontalSegmentation segment_frontal(const cv::Mat& depth, double focal_px,
   return s;
 }
 
-const char* to_string(SegmentationParams::ArmSide s) {
-  return s == SegmentationParams::ArmSide::View ? "view" : "nearer";
-}
+const char* to_string(SegmentationParams::ArmSide s) { return io::name_of(kArmSideNames, s); }
 
 LateralSegmentation segment_lateral(const cv::Mat& depth, LateralView view, int top, int bottom,
                                     const SegmentationParams& p) {

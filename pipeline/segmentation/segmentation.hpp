@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "pipeline/io/enum_names.hpp"
 #include "pipeline/pose/foreground.hpp"
 #include "pipeline/segmentation/arms.hpp"
 #include "pipeline/segmentation/torso_limits.hpp"
@@ -56,6 +57,8 @@ struct LateralSegmentation {
 };
 
 enum class LateralView { Left, Right };  // the patient's left / right side towards the camera
+inline constexpr io::EnumName<SegmentationParams::ArmSide> kArmSideNames[] = {
+    {SegmentationParams::ArmSide::View, "view"}, {SegmentationParams::ArmSide::Nearer, "nearer"}};
 const char* to_string(SegmentationParams::ArmSide s);
 
 // `top` / `bottom`: the frontal view's TL and BL.

@@ -1,5 +1,5 @@
 #include <cmath>
-#include <initializer_list>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -9,67 +9,25 @@
 namespace tb::reg::core {
 namespace {
 
-template <class E>
-E parse(const std::string& text, std::initializer_list<E> all, const char* what) {
-  std::string names;
-  for (const E e : all) {
-    if (text == to_string(e)) return e;
-    names += (names.empty() ? "" : ", ") + std::string(to_string(e));
-  }
-  throw std::invalid_argument(std::string(what) + " '" + text + "' (known: " + names + ")");
+template <class E, std::size_t N>
+E parse(const std::string& text, const io::EnumName<E> (&table)[N], const char* what) {
+  if (const std::optional<E> e = io::value_of(table, text)) return *e;
+  throw std::invalid_argument(std::string(what) + " '" + text +
+                              "' (known: " + io::joined_names(table, ", ") + ")");
 }
 
 }  // namespace
 
-const char* to_string(Residual r) {
-  switch (r) {
-    case Residual::PointToPoint:
-      return "point_to_point";
-    case Residual::PointToPlane:
-      return "point_to_plane";
-    case Residual::Symmetric:
-      return "symmetric";
-    case Residual::PlaneToPlane:
-      return "plane_to_plane";
-  }
-  return "?";
-}
-const char* to_string(Kernel k) {
-  switch (k) {
-    case Kernel::None:
-      return "none";
-    case Kernel::Huber:
-      return "huber";
-    case Kernel::Cauchy:
-      return "cauchy";
-    case Kernel::Tukey:
-      return "tukey";
-    case Kernel::GemanMcClure:
-      return "geman_mcclure";
-  }
-  return "?";
-}
-const char* to_string(Solver s) {
-  return s == Solver::GaussNewton ? "gauss_newton" : "levenberg_marquardt";
-}
-const char* to_string(Association a) { return a == Association::KdTree ? "kd_tree" : "projective"; }
+const char* to_string(Residual r) { return io::name_of(kResidualNames, r); }
+const char* to_string(Kernel k) { return io::name_of(kKernelNames, k); }
+const char* to_string(Solver s) { return io::name_of(kSolverNames, s); }
+const char* to_string(Association a) { return io::name_of(kAssociationNames, a); }
 Association association_from(const std::string& t) {
-  return parse(t, {Association::KdTree, Association::Projective}, "association");
+  return parse(t, kAssociationNames, "association");
 }
-Residual residual_from(const std::string& t) {
-  return parse(
-      t,
-      {Residual::PointToPoint, Residual::PointToPlane, Residual::Symmetric, Residual::PlaneToPlane},
-      "residual");
-}
-Kernel kernel_from(const std::string& t) {
-  return parse(t,
-               {Kernel::None, Kernel::Huber, Kernel::Cauchy, Kernel::Tukey, Kernel::GemanMcClure},
-               "kernel");
-}
-Solver solver_from(const std::string& t) {
-  return parse(t, {Solver::GaussNewton, Solver::LevenbergMarquardt}, "solver");
-}
+Residual residual_from(const std::string& t) { return parse(t, kResidualNames, "residual"); }
+Kernel kernel_from(const std::string& t) { return parse(t, kKernelNames, "kernel"); }
+Solver solver_from(const std::string& t) { return parse(t, kSolverNames, "solver"); }
 
 double kernel_weight(Kernel k, double u) {
   const double a = std::abs(u), u2 = u * u;

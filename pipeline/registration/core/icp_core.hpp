@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pipeline/cloud/point_cloud.hpp"
+#include "pipeline/io/enum_names.hpp"
 #include "pipeline/registration/result.hpp"
 
 namespace tb::reg::core {
@@ -23,6 +24,21 @@ enum class Solver { GaussNewton, LevenbergMarquardt };
 // where it lands; the target must keep its grid, cloud::ViewCloud::has_grid), where the normals
 // come from the grid's neighbours too.
 enum class Association { KdTree, Projective };
+
+inline constexpr io::EnumName<Residual> kResidualNames[] = {
+    {Residual::PointToPoint, "point_to_point"},
+    {Residual::PointToPlane, "point_to_plane"},
+    {Residual::Symmetric, "symmetric"},
+    {Residual::PlaneToPlane, "plane_to_plane"}};
+inline constexpr io::EnumName<Kernel> kKernelNames[] = {{Kernel::None, "none"},
+                                                        {Kernel::Huber, "huber"},
+                                                        {Kernel::Cauchy, "cauchy"},
+                                                        {Kernel::Tukey, "tukey"},
+                                                        {Kernel::GemanMcClure, "geman_mcclure"}};
+inline constexpr io::EnumName<Solver> kSolverNames[] = {
+    {Solver::GaussNewton, "gauss_newton"}, {Solver::LevenbergMarquardt, "levenberg_marquardt"}};
+inline constexpr io::EnumName<Association> kAssociationNames[] = {
+    {Association::KdTree, "kd_tree"}, {Association::Projective, "projective"}};
 
 const char* to_string(Residual r);
 const char* to_string(Kernel k);
