@@ -108,6 +108,22 @@ void set_verdicts(std::vector<CompareRow>& family, double alpha) {
 }
 
 std::string g(Opt v, int decimals = 3) { return v ? fmt::format("{:.{}f}", *v, decimals) : "–"; }
+// The CD diagram's maximal groups, as first and last positions in `order` (ranks ascending): from
+// each method, the furthest one within the CD, unless an earlier group already reaches as far.
+std::vector<std::pair<std::size_t, std::size_t>> cd_groups(const std::vector<double>& ranks,
+                                                           const std::vector<std::size_t>& order,
+                                                           double cd) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  std::size_t reach = 0;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    std::size_t j = i;
+    while (j + 1 < order.size() && ranks[order[j + 1]] - ranks[order[i]] <= cd) ++j;
+    if (j > i && (i == 0 || j > reach)) out.emplace_back(i, j);
+    reach = std::max(reach, j);
+  }
+  return out;
+}
+
 // Characters, not bytes: the titles hold a '·'.
 double utf8_length(const std::string& text) {
   double n = 0;
@@ -118,35 +134,50 @@ std::string p_text(double p) {
   return p < 1e-4 ? fmt::format("{:.1e}", p) : fmt::format("{:.4f}", p);
 }
 
-}  // namespace
-
-void write_cd_diagram(const fs::path& file, const FriedmanRow& f) {
+// The diagram's texts and widths. Text widths at 0.6 em a character (generous for a sans-serif
+// face): the margins hold the longest label of each side and the figure the longer title line,
+// so no viewer clips them.
+struct CdLayout {
+  std::vector<std::size_t> order;   // methods by average rank, best first
+  std::vector<std::string> labels;  // in that order
+  std::string title, subtitle;
+  double left = 0.0, right = 0.0, width = 0.0;  // the axis's ends and the figure's width (px)
+};
+CdLayout cd_layout(const FriedmanRow& f) {
+  CdLayout L;
   const std::size_t k = f.methods.size();
-  std::vector<std::size_t> order(k);
-  for (std::size_t i = 0; i < k; ++i) order[i] = i;
-  std::sort(order.begin(), order.end(),
+  L.order.resize(k);
+  for (std::size_t i = 0; i < k; ++i) L.order[i] = i;
+  std::sort(L.order.begin(), L.order.end(),
             [&](std::size_t a, std::size_t b) { return f.average_ranks[a] < f.average_ranks[b]; });
-  const std::size_t half = (k + 1) / 2;
-  const auto label = [&](std::size_t i) {
-    return fmt::format("{} ({:.2f})", f.methods[order[i]], f.average_ranks[order[i]]);
-  };
-  // Text widths at 0.6 em a character (generous for a sans-serif face): the margins hold the
-  // longest label of each side and the figure the longer title line, so no viewer clips them.
   const auto text_px = [](const std::string& text, double font_px) {
     return 0.6 * font_px * utf8_length(text);
   };
   double left_label = 0.0, right_label = 0.0;
-  for (std::size_t i = 0; i < k; ++i)
-    (i < half ? left_label : right_label) =
-        std::max(i < half ? left_label : right_label, text_px(label(i), 13.0));
-  const std::string title = fmt::format("{} · {}", f.scenario, f.metric);
-  const std::string subtitle =
-      fmt::format("average ranks over {} {} (1 = best); Friedman p = {}", f.blocks,
-                  f.scenario == "all" ? "blocks" : "patients", p_text(f.p_value));
-  const double left = std::max(120.0, 20.0 + left_label + 14.0), right = left + 400.0;
-  const double width = std::max({right + 14.0 + right_label + 20.0, 40.0 + text_px(title, 14.0),
-                                 40.0 + text_px(subtitle, 12.0)});
-  const double axis_y = 86, row_h = 22;
+  for (std::size_t i = 0; i < k; ++i) {
+    L.labels.push_back(
+        fmt::format("{} ({:.2f})", f.methods[L.order[i]], f.average_ranks[L.order[i]]));
+    double& side = i < (k + 1) / 2 ? left_label : right_label;
+    side = std::max(side, text_px(L.labels.back(), 13.0));
+  }
+  L.title = fmt::format("{} · {}", f.scenario, f.metric);
+  L.subtitle = fmt::format("average ranks over {} {} (1 = best); Friedman p = {}", f.blocks,
+                           f.scenario == "all" ? "blocks" : "patients", p_text(f.p_value));
+  L.left = std::max(120.0, 20.0 + left_label + 14.0);
+  L.right = L.left + 400.0;
+  L.width = std::max({L.right + 14.0 + right_label + 20.0, 40.0 + text_px(L.title, 14.0),
+                      40.0 + text_px(L.subtitle, 12.0)});
+  return L;
+}
+
+}  // namespace
+
+void write_cd_diagram(const fs::path& file, const FriedmanRow& f) {
+  const std::size_t k = f.methods.size();
+  const CdLayout L = cd_layout(f);
+  const std::vector<std::size_t>& order = L.order;
+  const std::size_t half = (k + 1) / 2;
+  const double left = L.left, right = L.right, width = L.width, axis_y = 86, row_h = 22;
   const double top = axis_y + 28;
   const auto x_of = [&](double rank) {
     return left +
@@ -161,7 +192,7 @@ void write_cd_diagram(const fs::path& file, const FriedmanRow& f) {
   s += fmt::format(
       "<text x=\"20\" y=\"16\" font-size=\"14\">{}</text>\n<text x=\"20\" y=\"33\" "
       "font-size=\"12\">{}</text>\n",
-      xml_escape(title), xml_escape(subtitle));
+      xml_escape(L.title), xml_escape(L.subtitle));
   s += fmt::format(
       "<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" "
       "stroke=\"black\"/>\n",
@@ -194,25 +225,16 @@ void write_cd_diagram(const fs::path& file, const FriedmanRow& f) {
         x, axis_y, x, y, end, y);
     s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"{}\">{}</text>\n",
                      on_left ? end - 4 : end + 4, y + 4, on_left ? "end" : "start",
-                     xml_escape(label(i)));
+                     xml_escape(L.labels[i]));
   }
   if (f.critical_difference) {
-    // Maximal groups: from each method, the furthest one within the CD, unless an earlier group
-    // already reaches as far.
-    std::size_t reach = 0, bar = 0;
-    for (std::size_t i = 0; i < k; ++i) {
-      std::size_t j = i;
-      while (j + 1 < k &&
-             f.average_ranks[order[j + 1]] - f.average_ranks[order[i]] <= *f.critical_difference)
-        ++j;
-      if (j > i && (i == 0 || j > reach)) {
-        const double y = axis_y + 8 + 5 * static_cast<double>(bar++);
-        s += fmt::format(
-            "<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" "
-            "stroke=\"black\" stroke-width=\"3\"/>\n",
-            x_of(f.average_ranks[order[i]]) - 3, y, x_of(f.average_ranks[order[j]]) + 3, y);
-      }
-      reach = std::max(reach, j);
+    std::size_t bar = 0;
+    for (const auto& [i, j] : cd_groups(f.average_ranks, order, *f.critical_difference)) {
+      const double y = axis_y + 8 + 5 * static_cast<double>(bar++);
+      s += fmt::format(
+          "<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" "
+          "stroke=\"black\" stroke-width=\"3\"/>\n",
+          x_of(f.average_ranks[order[i]]) - 3, y, x_of(f.average_ranks[order[j]]) + 3, y);
     }
   }
   s += "</svg>\n";
