@@ -1,6 +1,6 @@
 #pragma once
 
-// `torsobench report`: everything derived from a run's results.csv alone (DESIGN.md "Results"):
+// `torsobench report`: everything derived from a run's results.csv alone (docs/cli.md):
 // the thesis-layout tables (5.1, 5.2 or 5.4, 5.5 for an independent set, B.1-B.24) as CSV,
 // figures like thesis 5.1-5.4 (PNG and SVG), the tables of metrics the thesis did not have
 // (transform errors, distance percentiles, failed cells) and a report in Markdown and HTML that

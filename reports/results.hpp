@@ -1,6 +1,6 @@
 #pragma once
 
-// results.csv, the run's long-format table (DESIGN.md "Results"): one row per patient x scenario
+// results.csv, the run's long-format table (docs/cli.md): one row per patient x scenario
 // x method with every metric. Every other table and figure is derived from it. This header is
 // its schema: the column names, in order, and a row type keyed by them.
 //

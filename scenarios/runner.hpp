@@ -2,9 +2,10 @@
 
 // The sweep runner: patients x scenarios x methods, each cell a row of results.csv.
 //
-// Work is shared as DESIGN.md says: per patient, pose selection, the segmentation evaluation and
-// the reference scan once; per (patient, scenario) the views and their clouds once; per cell the
-// registration, the model and its evaluation. Groups run in parallel on `jobs` workers.
+// Work is shared as docs/architecture.md ("One cell, start to finish") says: per patient, pose
+// selection, the segmentation evaluation and the reference scan once; per (patient, scenario) the
+// views and their clouds once; per cell the registration, the model and its evaluation. Groups run
+// in parallel on `jobs` workers.
 //
 // Nothing finished is lost: every finished cell is appended to OUT/results.csv as one line and
 // flushed at once, so a killed sweep keeps every cell it finished, and `resume` computes only the

@@ -1,7 +1,7 @@
 #pragma once
 
-// The registration seam (DESIGN.md): a method is built by name from the registry with its
-// parameters, and aligns a source cloud to a target cloud from an initial guess.
+// The registration seam (docs/adding_a_method.md): a method is built by name from the registry with
+// its parameters, and aligns a source cloud to a target cloud from an initial guess.
 //
 // Adding a method: write one .cpp under methods/ that defines a `MethodInfo make_info_<name>()`
 // (name, one-line description, its parameters, a factory) and add one line `TB_METHOD(<name>)` to

@@ -1,6 +1,7 @@
 #pragma once
 
-// The value every registration returns (DESIGN.md: a failure is a status, not an exception).
+// The value every registration returns (a failure is a status, not an exception:
+// docs/architecture.md).
 
 #include <Eigen/Core>
 #include <limits>
