@@ -14,6 +14,7 @@
 #include "eval/nearest.hpp"
 #include "eval/transform_error.hpp"
 #include "method_config.hpp"
+#include "options.hpp"
 #include "patient_loop.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/transform_io.hpp"
@@ -291,19 +292,6 @@ int run_basins(const BasinArgs& a) {
   return 0;
 }
 
-// --method (repeatable, required), --profile and --param, as bench-pairs and basins take them.
-void add_method_options(CLI::App* cmd, std::vector<std::string>& methods, std::string& profile,
-                        std::vector<std::string>& params) {
-  cmd->add_option("--method", methods, "method (repeatable; any of `torsobench methods`)")
-      ->required();
-  cmd->add_option("--profile", profile, "parameter profile")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"default", "thesis"}));
-  cmd->add_option("--param", params,
-                  "override a parameter, NAME=NUMBER for each method that takes it, "
-                  "METHOD:NAME=NUMBER for one method (repeatable)");
-}
-
 }  // namespace
 
 Runner add_basins_command(CLI::App& app) {
@@ -315,7 +303,8 @@ Runner add_basins_command(CLI::App& app) {
       "Wilson's interval, error quantiles and the basin radius (docs/basins.md)");
   cmd->add_option("--pairs", a->pairs, "folder written by export-pairs");
   cmd->add_option("--dataset", a->dataset, "a dataset: its S1-S3 pairs are exported to OUT/pairs");
-  add_method_options(cmd, a->methods, a->profile, a->params);
+  add_method_options(cmd, a->methods, a->profile, a->params,
+                     "method (repeatable; any of `torsobench methods`)", true);
   cmd->add_option("--levels", a->levels,
                   "rotation magnitudes in degrees, ascending, comma-separated")
       ->capture_default_str();
@@ -346,7 +335,7 @@ Runner add_export_pairs_command(CLI::App& app) {
   cmd->add_option("--scenario-dir", a->scenario_dir,
                   "folder of the scenario files (default: the repository's scenarios/)");
   cmd->add_option("--patient", a->patients, "patient id (repeatable; default: every patient)");
-  cmd->add_option("--stages", a->stages, "YAML file whose `stages:` map sets the stages");
+  add_stages_option(cmd, a->stages, "the stages' parameters");
   cmd->add_option("--out", a->out, "output folder (created)")->required();
   return [a] { return run_export(*a); };
 }
@@ -359,7 +348,8 @@ Runner add_bench_pairs_command(CLI::App& app) {
       "runs every method on every pair, in a rotated order; one CSV row per run, with the errors "
       "against the true motion and the kNN lower bound");
   cmd->add_option("--pairs", a->pairs, "folder written by export-pairs")->required();
-  add_method_options(cmd, a->methods, a->profile, a->params);
+  add_method_options(cmd, a->methods, a->profile, a->params,
+                     "method (repeatable; any of `torsobench methods`)", true);
   cmd->add_option("--repeats", a->repeats, "repeats")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));

@@ -9,6 +9,7 @@
 #include "apps/patient_loop.hpp"
 #include "commands.hpp"
 #include "eval/pose_hits.hpp"
+#include "options.hpp"
 #include "pipeline/io/dataset.hpp"
 #include "pipeline/io/enum_names.hpp"
 #include "pipeline/model/stage_options.hpp"
@@ -355,9 +356,8 @@ Runner add_poses_command(CLI::App& app) {
                   "share of the patient's rows that may reach a side border in the frontal frame")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
-  cmd->add_option("--stages", args->stages,
-                  "YAML file whose `stages:` map sets the pose and pairing parameters (the keys "
-                  "of `torsobench stages`); the options above, when given, win");
+  add_stages_option(cmd, args->stages, "the pose and pairing parameters",
+                    "the options above, when given, win");
   return [args, cmd] {
     for (const char* o :
          {"--kmeans-classes", "--sigma", "--max-gap-ms", "--left-view-side", "--criterion",

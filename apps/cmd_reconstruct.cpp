@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "eval/distances.hpp"
 #include "method_config.hpp"
+#include "options.hpp"
 #include "pipeline/io/ply.hpp"
 #include "pipeline/io/transform_io.hpp"
 #include "pipeline/io/yaml_util.hpp"
@@ -209,9 +210,10 @@ int run_reconstruct(const ReconstructArgs& a) {
       a.scenario,
       a.scenario_dir.empty() ? scenarios::default_scenario_dir() : fs::path(a.scenario_dir)));
   const reg::MethodConfig config = method_config(a.profile, a.params);
+  require_params_taken(a.methods, config);
   std::vector<std::unique_ptr<reg::Method>> methods;
   for (const auto& m : a.methods)
-    methods.push_back(reg::make_method(m, config));  // all checked before any work
+    methods.push_back(reg::make_method(m, config_for(m, config)));  // all checked before any work
   const io::Patient patient = io::Patient::open(a.dataset, a.patient);
   const model::ReconstructOptions options =
       a.stages.empty() ? model::ReconstructOptions{} : model::load_stages_file(a.stages);
@@ -277,15 +279,10 @@ Runner add_reconstruct_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--scenario-dir", a->scenario_dir,
                   "folder of the scenario files (default: the repository's scenarios/)");
-  cmd->add_option("--method", a->methods,
-                  "registration method (see `torsobench methods`); repeat it to register the same "
-                  "clouds with several, "
-                  "each into OUT/<method>/")
-      ->capture_default_str();
-  cmd->add_option("--profile", a->profile, "parameter profile")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"default", "thesis"}));
-  cmd->add_option("--param", a->params, "override a method parameter, NAME=NUMBER (repeatable)");
+  add_method_options(cmd, a->methods, a->profile, a->params,
+                     "registration method (see `torsobench methods`); repeat it to register the "
+                     "same clouds with several, each into OUT/<method>/",
+                     false);
   cmd->add_option("--out", a->out, "output folder (created)")->required();
   cmd->add_flag("--mesh", a->mesh,
                 "also mesh the model (CGAL's advancing front on a 3 mm voxel grid) into "
@@ -304,9 +301,7 @@ Runner add_reconstruct_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--save-clouds", a->save_clouds,
                 "also write the per-view clouds (clouds/rPC_*.ply, clouds/wPC_*.ply)");
-  cmd->add_option("--stages", a->stages,
-                  "YAML file whose `stages:` map sets the stages' parameters (the keys of "
-                  "`torsobench stages`)");
+  add_stages_option(cmd, a->stages, "the stages' parameters");
   return [a] { return run_reconstruct(*a); };
 }
 

@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "eval/masks.hpp"
 #include "eval/summary.hpp"
+#include "options.hpp"
 #include "pipeline/io/errors.hpp"
 #include "pipeline/model/annotate.hpp"
 #include "pipeline/model/segmentation_eval.hpp"
@@ -201,9 +202,7 @@ Runner add_segment_command(CLI::App& app) {
   cmd->add_option("--patient", args->patients, "only these patients (repeatable)");
   cmd->add_flag("--debug-images", args->debug_images,
                 "write the masks drawn over the depth maps (out/debug/)");
-  cmd->add_option("--stages", args->stages,
-                  "YAML file whose `stages:` map sets the segmentation parameters (the keys of "
-                  "`torsobench stages`)");
+  add_stages_option(cmd, args->stages, "the segmentation parameters");
   return [args] { return run_segment(*args); };
 }
 
@@ -338,8 +337,7 @@ Runner add_annotate_command(CLI::App& app) {
       "also write annotations/review/annotate.html: a page (opened from disk) to pick the "
       "frames and paint the masks, starting from the annotations there; with annotations "
       "already there and no --overwrite, only the page is written");
-  cmd->add_option("--stages", a->stages,
-                  "YAML file whose `stages:` map sets the pose and segmentation parameters");
+  add_stages_option(cmd, a->stages, "the pose and segmentation parameters");
   return [a] { return run_annotate(*a); };
 }
 

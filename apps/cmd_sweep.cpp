@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "pipeline/model/stage_options.hpp"
 #include "scenarios/runner.hpp"
 
@@ -93,9 +94,8 @@ Runner add_sweep_command(CLI::App& app) {
                                "keep the finished cells of OUT/results.csv, compute the rest");
   cmd->add_flag("--fresh", a->fresh, "replace an existing OUT/results.csv")->excludes(resume);
   cmd->add_flag("--no-models", a->no_models, "do not write OUT/models/<patient>/*.ply");
-  cmd->add_option("--stages", a->stages,
-                  "YAML file whose `stages:` map sets stage parameters on top of the sweep "
-                  "file's own `stages:` (the keys of `torsobench stages`; in the config hash)");
+  add_stages_option(cmd, a->stages, "stage parameters on top of the sweep file's own `stages:`",
+                    "in the config hash");
   cmd->add_option("--shard", a->shard,
                   "run only shard I of N (0-based, e.g. 0/4) of the sweep's (patient, scenario) "
                   "groups; without it SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set. "
