@@ -453,11 +453,10 @@ BodyMesh Phantom::arm(int side, const BodyState& s) const {
   if (ap.posture == ArmPosture::Hanging) return hanging_arm(side, shoulder, ap, swing_deg);
   // Two-bone IK: the elbow on the circle of solutions, on the side of the pole: out to the side
   // and 12-26° back (more lateral the further the elbow stands out), as hands on hips hold it.
-  // The pole used to point 29-56° back; the elbows then hid behind the torso as she turned, the
-  // closest depth class stayed on the chest until ~50° of yaw, and the automatic lateral poses
-  // came out at |yaw| 46-60° (thesis7 lateral hits 29 / 43 %). With the arm ahead of the chest
-  // from ~25° on, as the thesis describes ("for a lateral view, the closest body part will
-  // usually be the arm"), they are at 44-47° (hits 100 / 100 %).
+  // Pointed further back, the elbows hide behind the torso as she turns and the closest depth
+  // class stays on the chest; with the arm ahead of the chest from ~25° on, as the thesis
+  // describes ("for a lateral view, the closest body part will usually be the arm"), the
+  // thesis's pose rule works (docs/tuning.md, "Choices the code cites").
   Eigen::Vector3d d = hand - shoulder;
   double dist = std::min(d.norm(), 0.98 * (l1 + l2));
   const Eigen::Vector3d dir = d.normalized();

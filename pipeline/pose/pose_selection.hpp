@@ -86,11 +86,10 @@ struct PoseParams {
     return f;
   }();
   // Number of k-means depth classes of the foreground. The thesis tuned it "experimentally", so
-  // that the major body parts stay separate (its figure 4.6). Measured on the thesis7 set (seed
-  // 1; success frontal / right / left, `torsobench poses --kmeans-classes K`): 3 classes
-  // 100 / 28.6 / 42.9 %, 4: 85.7 / 28.6 / 42.9, 5: 71.4 / 28.6 / 14.3. With more classes the
-  // torso front itself is split (the breasts become a class of their own) and the frontal
-  // plateau of the curve gets a dip; 3 keeps chest, breasts and abdomen together.
+  // that the major body parts stay separate (its figure 4.6). With more classes the torso front
+  // itself is split (the breasts become a class of their own) and the frontal plateau of the
+  // curve gets a dip; 3 keeps chest, breasts and abdomen together (docs/tuning.md, "Choices the
+  // code cites").
   int kmeans_classes = 3;
   double smoothing_sigma_frames = 10.0;  // thesis §4.2.2
   // A recording shorter than the smoothing's +-3 sigma kernel is smoothed with the largest

@@ -49,9 +49,9 @@ struct CoarseParams {
   bool keypoints = true;  // false: coarse ICP on the whole clouds
   // The coarse result is rejected when it turns the view by more than this away from the
   // pre-alignment: the pre-rotation (25°) and the lateral poses (20-50° from frontal) leave at most
-  // ~30° to correct, and on the filtered clouds of S3/S4 the sparse hull keypoints let ICP slide
-  // 30-45° further (thesis7: pre-alignment 20-30° off, coarse result 57-66° off, "improving" the
-  // capped RMS all the same).
+  // ~30° to correct, and on the filtered clouds of S3/S4 the sparse hull keypoints can let ICP
+  // slide far beyond it while its capped RMS still "improves" (docs/tuning.md, "Choices the code
+  // cites").
   double max_coarse_turn_deg = 30.0;
   LateralSides sides = LateralSides::LeftAtPositiveX;
 

@@ -10,31 +10,29 @@ namespace tb::reg {
 namespace {
 
 // Pairs between partly overlapping views: with one-way nearest neighbours the lateral view's
-// points beyond the frontal half all pull towards its border. Point-to-point ICP then stalls
-// 5-12° off (measured on thesis7, S2). Point-to-plane slides less along the surface but is biased
-// the same way: M3 on thesis7 S2 had a mean rotation error over the 14 lateral views of 1.14°
-// one-way and 0.84° mutual, with 12 and 13 views within 2°. Mutual nearest neighbours only (PCL's
-// reciprocal correspondences) leave those points out. The default profile uses them for M1, M2,
-// M3 and M5; the thesis profile keeps PCL's default (one-way). GICP (M4) has no such switch.
+// points beyond the frontal half all pull towards its border, and point-to-point ICP stalls
+// several degrees off (point-to-plane less, but biased the same way). Mutual nearest neighbours
+// only (PCL's reciprocal correspondences) leave those points out. The default profile uses them
+// for M1, M2, M3 and M5; the thesis profile keeps PCL's default (one-way). GICP (M4) has no such
+// switch. The measurements: docs/tuning.md, "Choices the code cites".
 ParamSpec reciprocal_param() {
   return {"reciprocal", "0/1", "1: only mutual nearest neighbours are pairs", 1, 0, 0, 1};
 }
 
 // The stalled-cost stop, on in the default profile for the point-to-plane methods (M3, M5): their
-// pair sets flicker once converged, and 13 and 7 of thesis7's 42 lateral runs went to the
-// 200-iteration cap. Chosen on thesis7 S1-S3 (window 10; 1e-5 to 1e-3 gave the same views).
+// pair sets flicker once converged, so the step test alone runs them to the iteration cap.
 // Point-to-point ICP (M1, M2) is still moving at the cap, along a shallow valley where the mean
-// squared distance of the mutual pairs hardly falls: the rule stopped it 2-5° short there.
+// squared distance of the mutual pairs hardly falls: the rule would stop it short there
+// (docs/tuning.md, "Choices the code cites").
 void stop_on_stalled_cost(std::vector<ParamSpec>& params) {
   for (auto& s : params) {
     if (s.name == "cost_relative_change") s.default_value = 1e-4;
   }
 }
 
-// Point-to-point ICP converges linearly along the surface: on thesis7's 42 lateral pairs M1 and
-// M2 reached the 200-iteration cap on 25 and 24 of them while still moving, and every run ended
-// on its own (the step test) before 1000, at a median of 213 iterations (docs/basins.md, "M1
-// and M2 at the cap"). The cap stays as a guard against a run that never settles.
+// Point-to-point ICP converges linearly along the surface, so a 200-iteration cap ends most of
+// its runs while they still move; at 1000 they end on the step test (docs/basins.md, "M1 and M2
+// at the cap"). The cap stays as a guard against a run that never settles.
 void allow_point_to_point_to_converge(std::vector<ParamSpec>& params) {
   for (auto& s : params) {
     if (s.name == "max_iterations") s.default_value = 1000;
@@ -105,8 +103,8 @@ MethodInfo make_info_M4() {
     // PCL's GICP constructor sets a 5 (mm here) correspondence distance: the thesis profile keeps
     // it, as it keeps PCL's defaults wherever the thesis is silent.
     if (s.name == "max_correspondence_mm") s.thesis_value = 5.0;
-    // GICP runs its own loop, which stops on the step itself (never on the cap on thesis7); the
-    // looser step of the ICP methods stopped it 6.5 deg off on one view (T7_003 S2 left).
+    // GICP runs its own loop, which stops on the step itself; the looser step of the ICP
+    // methods stops it early on some views (docs/tuning.md, "Choices the code cites").
     if (s.name == "transformation_epsilon_mm2") s.default_value = 1e-6;
     if (s.name == "rotation_epsilon_deg") s.default_value = 1e-4;
   }
