@@ -10,6 +10,7 @@ add_library(tb_io
   images.cpp
   inspect.cpp
   landmarks.cpp
+  foreign_files.cpp
   layouts.cpp
   patient.cpp
   ply.cpp
