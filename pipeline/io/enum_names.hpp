@@ -2,7 +2,7 @@
 
 // One table of names per enum, beside the enum: its to_string, its parser, the choices a YAML key
 // or a command-line option lists, and the values a stage key takes all read the same table, so
-// a new value is one line (docs/architecture.md, "Names of things").
+// a new value is one line (docs/architecture.md, "Where to add").
 //
 //   inline constexpr io::EnumName<Kernel> kKernelNames[] = {{Kernel::None, "none"}, ...};
 //   const char* to_string(Kernel k) { return io::name_of(kKernelNames, k); }
