@@ -196,4 +196,26 @@ FriedmanTest friedman(const std::vector<std::vector<double>>& table, bool lower_
   return f;
 }
 
+std::optional<BlandAltman> bland_altman(const std::vector<double>& a,
+                                        const std::vector<double>& b) {
+  if (a.size() != b.size())
+    throw std::invalid_argument("bland_altman: " + std::to_string(a.size()) + " and " +
+                                std::to_string(b.size()) + " measurements do not pair");
+  if (a.size() < 2) return std::nullopt;
+  BlandAltman out;
+  out.n = a.size();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    out.differences.push_back(a[i] - b[i]);
+    out.means.push_back(0.5 * (a[i] + b[i]));
+  }
+  out.bias = std::accumulate(out.differences.begin(), out.differences.end(), 0.0) /
+             static_cast<double>(out.n);
+  double ss = 0.0;
+  for (const double d : out.differences) ss += (d - out.bias) * (d - out.bias);
+  out.sd = std::sqrt(ss / static_cast<double>(out.n - 1));
+  out.lower = out.bias - 1.96 * out.sd;
+  out.upper = out.bias + 1.96 * out.sd;
+  return out;
+}
+
 }  // namespace tb::eval

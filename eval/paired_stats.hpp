@@ -56,6 +56,18 @@ struct FriedmanTest {
 // Throws std::invalid_argument when blocks have different lengths or k < 2.
 FriedmanTest friedman(const std::vector<std::vector<double>>& table, bool lower_is_better = true);
 
+// Bland and Altman's agreement of two measurements of the same subjects (Lancet 1986): the
+// differences a - b, their mean (the bias) and sample standard deviation, and the 95 % limits of
+// agreement bias +- 1.96 SD; with each pair's mean (a + b) / 2, the plot's x. nullopt for fewer
+// than two pairs; sizes that differ are std::invalid_argument.
+struct BlandAltman {
+  std::size_t n = 0;
+  double bias = 0.0, sd = 0.0;
+  double lower = 0.0, upper = 0.0;  // the limits of agreement
+  std::vector<double> means, differences;
+};
+std::optional<BlandAltman> bland_altman(const std::vector<double>& a, const std::vector<double>& b);
+
 // The upper tail of the chi-square distribution with `dof` degrees of freedom at `x`.
 double chi_square_upper_tail(double x, double dof);
 

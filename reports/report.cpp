@@ -151,6 +151,7 @@ ReportOutcome write_report(const ReportOptions& options) {
   w.extra_tables();
   w.surface();
   w.clinical();
+  w.agreement();
   w.color();
   w.convergence();
   w.outcome.headline = render_markdown({Block{Block::Table, 0, "", head}});

@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "eval/paired_stats.hpp"
 #include "eval/pose_hits.hpp"
 #include "pipeline/io/yaml_util.hpp"
 #include "pipeline/registration/method.hpp"
@@ -455,6 +456,63 @@ void Writer::convergence() {
            "logarithmic): lower left is better and faster",
            900, 460);
   }
+}
+
+// Bland-Altman agreement of the model's breast volumes with the truth, per scenario and method,
+// over the breasts that are not mastectomies (a mastectomy's truth is a hollow of a few mL): what
+// the clinical literature reports against MRI or a reference scanner, where a median hides the
+// spread (docs/clinical.md).
+void Writer::agreement() {
+  CsvTable t;
+  t.header = {"scenario", "method", "breasts", "bias_ml", "sd_ml", "loa_lower_ml", "loa_upper_ml"};
+  std::string data, plot;
+  int block = 0;
+  for (const auto& sc : run.scenarios) {
+    for (const auto& m : run.methods) {
+      std::vector<double> model, truth;
+      for (const auto& p : run.patients) {
+        const ResultRow* c = run.cell(p, sc, m);
+        if (!c || c->text("status") != "ok") continue;
+        for (const std::string side : {"left", "right"}) {
+          const Opt v = c->number("breast_volume_" + side + "_ml");
+          const Opt e = c->number("breast_volume_error_" + side + "_ml");
+          if (!v || !e || c->text("treatment_" + side) == "mastectomy") continue;
+          model.push_back(*v);
+          truth.push_back(*v - *e);
+        }
+      }
+      const std::optional<eval::BlandAltman> ba = eval::bland_altman(model, truth);
+      if (!ba) continue;
+      t.rows.push_back({sc, m, std::to_string(ba->n), fixed(ba->bias, 1), fixed(ba->sd, 1),
+                        fixed(ba->lower, 1), fixed(ba->upper, 1)});
+      data += fmt::format("$b{} << EOD\n", block);
+      for (std::size_t i = 0; i < ba->n; ++i)
+        data += fmt::format("{:.6g} {:.6g}\n", ba->means[i], ba->differences[i]);
+      data += "EOD\n";
+      plot += fmt::format("{}$b{} using 1:2 with points pt 7 ps 0.8 title \"{} {}\"",
+                          plot.empty() ? "plot " : ", \\\n     ", block, gnuplot_quote(sc),
+                          gnuplot_quote(m));
+      ++block;
+    }
+  }
+  if (t.rows.empty()) return;
+  write_table("bland_altman", t);
+  table(
+      "Agreement of the model's breast volumes with the truth (Bland and Altman; "
+      "`tables/bland_altman.csv`): per scenario and method, over the breasts that are not "
+      "mastectomies, the bias (mean of model − truth), the standard deviation of the differences "
+      "and the 95 % limits of agreement, bias ± 1.96 SD, in mL.",
+      t);
+  figure("bland_altman",
+         data +
+             "set title \"Breast volume: model − truth against their mean\"\n"
+             "set xlabel \"mean of model and truth (mL)\"\nset ylabel \"model − truth (mL)\"\n"
+             "set grid xtics ytics lc rgb \"#dddddd\"\nset key outside right\n"
+             "set xzeroaxis lt -1\n" +
+             plot + "\n",
+         "Each breast's volume difference against its mean, per scenario and method (the "
+         "Bland-Altman plot; the limits are in the table above)",
+         960, 480);
 }
 
 }  // namespace tb::reports::report_detail

@@ -126,6 +126,7 @@ struct Writer {
   void extra_tables();
   void surface();
   void clinical();
+  void agreement();
   void color();
   // Per scenario x method: the cells measured (those with cols[0]) and each column's mean over
   // the patients' ok cells; no rows when no cell has cols[0].

@@ -158,5 +158,21 @@ TEST(Friedman, TextbookExampleWithTies) {
   EXPECT_LT(f.average_ranks[2], f.average_ranks[1]);
 }
 
+// A table worked by hand: differences -1, 1, 2, -1; bias 0.25; SD sqrt(6.75 / 3) = 1.5 (n - 1);
+// limits 0.25 -+ 1.96 x 1.5 = -2.69 and 3.19; the means 10.5, 11.5, 14, 20.5.
+TEST(BlandAltman, AHandComputedTable) {
+  const auto r = bland_altman({10, 12, 15, 20}, {11, 11, 13, 21});
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->n, 4u);
+  EXPECT_DOUBLE_EQ(r->bias, 0.25);
+  EXPECT_DOUBLE_EQ(r->sd, 1.5);
+  EXPECT_NEAR(r->lower, -2.69, 1e-12);
+  EXPECT_NEAR(r->upper, 3.19, 1e-12);
+  EXPECT_EQ(r->means, (std::vector<double>{10.5, 11.5, 14.0, 20.5}));
+  EXPECT_EQ(r->differences, (std::vector<double>{-1, 1, 2, -1}));
+  EXPECT_FALSE(bland_altman({1}, {2}));  // one pair has no spread
+  EXPECT_THROW(bland_altman({1, 2}, {1}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace tb::eval
