@@ -218,4 +218,25 @@ std::optional<BlandAltman> bland_altman(const std::vector<double>& a,
   return out;
 }
 
+std::optional<Repeatability> repeatability(const std::vector<std::vector<double>>& groups) {
+  Repeatability out;
+  double ss = 0.0, sum = 0.0;
+  std::size_t dof = 0;
+  for (const std::vector<double>& g : groups) {
+    if (g.size() < 2) continue;
+    const double mean = std::accumulate(g.begin(), g.end(), 0.0) / static_cast<double>(g.size());
+    for (const double v : g) ss += (v - mean) * (v - mean);
+    dof += g.size() - 1;
+    sum += std::accumulate(g.begin(), g.end(), 0.0);
+    ++out.subjects;
+    out.values += g.size();
+  }
+  if (out.subjects == 0) return std::nullopt;
+  out.sem = std::sqrt(ss / static_cast<double>(dof));
+  out.sdc = 1.96 * std::sqrt(2.0) * out.sem;
+  const double grand = sum / static_cast<double>(out.values);
+  out.sem_pct = grand != 0.0 ? 100.0 * out.sem / std::abs(grand) : 0.0;
+  return out;
+}
+
 }  // namespace tb::eval

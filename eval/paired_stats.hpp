@@ -68,6 +68,18 @@ struct BlandAltman {
 };
 std::optional<BlandAltman> bland_altman(const std::vector<double>& a, const std::vector<double>& b);
 
+// Repeatability of a measure over repeated measurements of each subject (`groups[subject]`): the
+// standard error of measurement SEM = sqrt(pooled within-subject variance), the variance of each
+// subject's values about its own mean (n - 1) pooled over the subjects with at least two, and the
+// smallest detectable change SDC = 1.96 sqrt(2) SEM (a change between two measurements larger
+// than it is real at 95 %). SEM % is SEM over the mean of every value. nullopt when no subject
+// has two values.
+struct Repeatability {
+  std::size_t subjects = 0, values = 0;  // those that count
+  double sem = 0.0, sem_pct = 0.0, sdc = 0.0;
+};
+std::optional<Repeatability> repeatability(const std::vector<std::vector<double>>& groups);
+
 // The upper tail of the chi-square distribution with `dof` degrees of freedom at `x`.
 double chi_square_upper_tail(double x, double dof);
 

@@ -503,6 +503,7 @@ void Writer::agreement() {
       "mastectomies, the bias (mean of model − truth), the standard deviation of the differences "
       "and the 95 % limits of agreement, bias ± 1.96 SD, in mL.",
       t);
+  repeatability();
   figure("bland_altman",
          data +
              "set title \"Breast volume: model − truth against their mean\"\n"
@@ -513,6 +514,49 @@ void Writer::agreement() {
          "Each breast's volume difference against its mean, per scenario and method (the "
          "Bland-Altman plot; the limits are in the table above)",
          960, 480);
+}
+
+// The repeatability of the model's breast volumes within each breast, over the cells that
+// measured it: across every scenario and method, across the scenarios of each method, and across
+// the methods of each scenario (SEM, SEM %, smallest detectable change).
+void Writer::repeatability() {
+  const auto groups = [&](const std::vector<std::string>& scenarios,
+                          const std::vector<std::string>& methods) {
+    std::vector<std::vector<double>> out;
+    for (const auto& p : run.patients) {
+      for (const std::string side : {"left", "right"}) {
+        std::vector<double> g;
+        for (const auto& sc : scenarios) {
+          for (const auto& m : methods) {
+            const ResultRow* c = run.cell(p, sc, m);
+            if (!c || c->text("status") != "ok" || c->text("treatment_" + side) == "mastectomy")
+              continue;
+            if (const Opt v = c->number("breast_volume_" + side + "_ml")) g.push_back(*v);
+          }
+        }
+        out.push_back(std::move(g));
+      }
+    }
+    return out;
+  };
+  CsvTable t;
+  t.header = {"over", "breasts", "values", "sem_ml", "sem_pct", "sdc_ml"};
+  const auto add = [&](const std::string& over, const std::vector<std::vector<double>>& g) {
+    if (const auto r = eval::repeatability(g))
+      t.rows.push_back({over, std::to_string(r->subjects), std::to_string(r->values),
+                        fixed(r->sem, 1), fixed(r->sem_pct, 1), fixed(r->sdc, 1)});
+  };
+  add("every scenario and method", groups(run.scenarios, run.methods));
+  for (const auto& m : run.methods) add(m + " across the scenarios", groups(run.scenarios, {m}));
+  for (const auto& sc : run.scenarios) add(sc + " across the methods", groups({sc}, run.methods));
+  if (t.rows.empty()) return;
+  write_table("volume_repeatability", t);
+  table(
+      "Repeatability of the breast volumes within each breast (`tables/volume_repeatability.csv`): "
+      "the standard error of measurement (the pooled within-breast SD of the model's volumes over "
+      "the cells named), as a share of the mean volume, and the smallest detectable change, "
+      "1.96 √2 SEM: a change between two reconstructions larger than it is real at 95 %.",
+      t);
 }
 
 }  // namespace tb::reports::report_detail

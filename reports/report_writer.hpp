@@ -127,6 +127,7 @@ struct Writer {
   void surface();
   void clinical();
   void agreement();
+  void repeatability();
   void color();
   // Per scenario x method: the cells measured (those with cols[0]) and each column's mean over
   // the patients' ok cells; no rows when no cell has cols[0].

@@ -174,5 +174,20 @@ TEST(BlandAltman, AHandComputedTable) {
   EXPECT_THROW(bland_altman({1, 2}, {1}), std::invalid_argument);
 }
 
+// Two subjects measured three and two times, by hand: {10, 12, 14} about 12 gives 8, {20, 22}
+// about 21 gives 2; pooled over 2 + 1 degrees of freedom, 10 / 3, SEM = 1.826; SDC = 1.96 x
+// sqrt(2) x SEM = 5.06; the mean of the five values 15.6, SEM % = 11.7. A subject measured once
+// does not count.
+TEST(Repeatability, AHandComputedTable) {
+  const auto r = repeatability({{10, 12, 14}, {20, 22}, {99}});
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->subjects, 2u);
+  EXPECT_EQ(r->values, 5u);
+  EXPECT_NEAR(r->sem, std::sqrt(10.0 / 3.0), 1e-12);
+  EXPECT_NEAR(r->sdc, 1.96 * std::sqrt(2.0) * std::sqrt(10.0 / 3.0), 1e-12);
+  EXPECT_NEAR(r->sem_pct, 100.0 * std::sqrt(10.0 / 3.0) / 15.6, 1e-9);
+  EXPECT_FALSE(repeatability({{1}, {2}}));
+}
+
 }  // namespace
 }  // namespace tb::eval
