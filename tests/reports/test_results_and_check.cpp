@@ -1,7 +1,9 @@
 // results.csv (schema, torn tails), the CSV reader, the thesis reference tables and the CI gate.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <fstream>
+#include <map>
 
 #include "reports/check.hpp"
 #include "reports/csv.hpp"
@@ -262,6 +264,50 @@ TEST(Report, SaysWhyDistancesAreMissingAndWhichReferencesWereAligned) {
   const std::string md2((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>());
   EXPECT_NE(md2.find("No distances: no patient's dataset has `ground_truth/reference.ply`"),
             std::string::npos);
+}
+
+// Two patients x S1, S2 x M3 with known volumes: the report's Bland-Altman rows are the
+// differences' mean, SD and limits, a mastectomy is left out, and the repeatability rows pool
+// each breast's spread over the cells named.
+TEST(Report, BreastVolumeAgreementAndRepeatability) {
+  tb::testing::TempDir run;
+  std::vector<ResultRow> rows;
+  // Per patient and scenario, left and right: (model, error) in mL; P2's right is a mastectomy.
+  const std::map<std::string, std::array<std::array<double, 2>, 2>> cells = {
+      {"P1/S1", {{{410, 10}, {390, -10}}}},
+      {"P1/S2", {{{420, 20}, {400, 0}}}},
+      {"P2/S1", {{{310, 30}, {60, 50}}}},
+      {"P2/S2", {{{300, 20}, {62, 52}}}}};
+  for (const auto& [key, sides] : cells) {
+    ResultRow r;
+    r.set("patient", key.substr(0, 2));
+    r.set("scenario", key.substr(3));
+    r.set("method", "M3");
+    r.set("status", "ok");
+    for (std::size_t s = 0; s < 2; ++s) {
+      const std::string side = s == 0 ? "left" : "right";
+      r.set("breast_volume_" + side + "_ml", sides[s][0]);
+      r.set("breast_volume_error_" + side + "_ml", sides[s][1]);
+      r.set("treatment_" + side, std::string(key[1] == '2' && s == 1 ? "mastectomy" : "none"));
+    }
+    rows.push_back(r);
+  }
+  write_results(run / "results.csv", rows);
+  write_report(ReportOptions{run.path(), run.path(), {}, "main"});
+  const CsvTable ba = read_csv(run / "tables" / "bland_altman.csv");
+  ASSERT_EQ(ba.rows.size(), 2u);
+  // S1: differences 10, -10, 30: bias 10, SD 20, limits 10 -+ 39.2.
+  EXPECT_EQ(ba.rows[0],
+            (std::vector<std::string>{"S1", "M3", "3", "10.0", "20.0", "-29.2", "49.2"}));
+  // S2: differences 20, 0, 20: bias 13.3, SD 11.5.
+  EXPECT_EQ(ba.rows[1][3], "13.3");
+  EXPECT_EQ(ba.rows[1][4], "11.5");
+  const CsvTable rep = read_csv(run / "tables" / "volume_repeatability.csv");
+  ASSERT_FALSE(rep.rows.empty());
+  // Each breast's two values: {410, 420}, {390, 400}, {310, 300}: each 50 about its mean, pooled
+  // over 3 degrees of freedom, SEM sqrt(50) = 7.1; SDC 1.96 sqrt(2) SEM = 19.6.
+  EXPECT_EQ(rep.rows[0], (std::vector<std::string>{"every scenario and method", "3", "6", "7.1",
+                                                   "1.9", "19.6"}));
 }
 
 }  // namespace
