@@ -4,7 +4,9 @@ add_library(tb_ground_truth
   color_model.cpp
   kinect_model.cpp
   motion.cpp
+  body_mesh_util.cpp
   phantom.cpp
+  phantom_limbs.cpp
   preview.cpp
   render.cpp
   synth.cpp
