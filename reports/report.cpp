@@ -35,13 +35,7 @@ CsvTable headline(const RunResults& run, const fs::path& ref_dir) {
       }
     }
     for (const auto& m : run.methods) {
-      std::vector<double> v;
-      for (const auto& p : run.patients) {
-        const ResultRow* c = run.cell(p, sc, m);
-        if (c && c->text("status") == "ok") {
-          if (const Opt d = c->number("mean_ref_to_model_mm")) v.push_back(*d);
-        }
-      }
+      const std::vector<double> v = run.ok_values(sc, m, "mean_ref_to_model_mm");
       const Opt thesis = ref ? ref->number("Average", ref->column(m)) : Opt();
       row.push_back(f2(mean_of(v)) + (thesis ? " (" + f2(thesis) + ")" : ""));
     }

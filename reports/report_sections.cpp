@@ -70,9 +70,8 @@ void Writer::clinical() {
     for (const auto& m : run.methods) {
       std::map<std::string, std::vector<double>> volume, asymmetry;
       std::vector<double> nipple, inter, reference, time;
-      for (const auto& p : run.patients) {
-        const ResultRow* c = run.cell(p, sc, m);
-        if (!c || c->text("status") != "ok" || !c->number("breast_volume_left_ml")) continue;
+      for (const ResultRow* c : run.ok_cells(sc, m)) {
+        if (!c->number("breast_volume_left_ml")) continue;
         std::set<std::string> treatments;
         for (const std::string side : {"left", "right"}) {
           const std::string treatment = c->text("treatment_" + side);
@@ -280,13 +279,7 @@ void Writer::paired_headline() {
               "verdict"};
   for (const auto& sc : run.scenarios) {
     for (const auto& m : run.methods) {
-      std::vector<double> v;
-      for (const auto& p : run.patients) {
-        const ResultRow* cell = run.cell(p, sc, m);
-        if (cell && cell->text("status") == "ok") {
-          if (const Opt d = cell->number(metric)) v.push_back(*d);
-        }
-      }
+      std::vector<double> v = run.ok_values(sc, m, metric);
       CsvRow row = {sc, m, std::to_string(v.size())};
       if (v.empty()) {
         row.insert(row.end(), 9, "–");
@@ -351,9 +344,7 @@ void Writer::convergence() {
       std::vector<double> it;
       int cap = 0, converged = 0;
       std::map<std::string, int> reasons;
-      for (const auto& p : run.patients) {
-        const ResultRow* c = run.cell(p, sc, m);
-        if (!c || c->text("status") != "ok") continue;
+      for (const ResultRow* c : run.ok_cells(sc, m)) {
         for (const char* side : {"left", "right"}) {
           const std::string s = side;
           const Opt n = c->number("iterations_" + s);
@@ -470,9 +461,7 @@ void Writer::agreement() {
   for (const auto& sc : run.scenarios) {
     for (const auto& m : run.methods) {
       std::vector<double> model, truth;
-      for (const auto& p : run.patients) {
-        const ResultRow* c = run.cell(p, sc, m);
-        if (!c || c->text("status") != "ok") continue;
+      for (const ResultRow* c : run.ok_cells(sc, m)) {
         for (const std::string side : {"left", "right"}) {
           const Opt v = c->number("breast_volume_" + side + "_ml");
           const Opt e = c->number("breast_volume_error_" + side + "_ml");
@@ -522,7 +511,7 @@ void Writer::agreement() {
 void Writer::repeatability() {
   const auto groups = [&](const std::vector<std::string>& scenarios,
                           const std::vector<std::string>& methods) {
-    std::vector<std::vector<double>> out;
+    std::vector<std::vector<double>> breasts;
     for (const auto& p : run.patients) {
       for (const std::string side : {"left", "right"}) {
         std::vector<double> g;
@@ -534,10 +523,10 @@ void Writer::repeatability() {
             if (const Opt v = c->number("breast_volume_" + side + "_ml")) g.push_back(*v);
           }
         }
-        out.push_back(std::move(g));
+        breasts.push_back(std::move(g));
       }
     }
-    return out;
+    return breasts;
   };
   CsvTable t;
   t.header = {"over", "breasts", "values", "sem_ml", "sem_pct", "sdc_ml"};

@@ -415,9 +415,7 @@ void Writer::extra_tables() {
       std::vector<double> rot, tr;
       int within = 0;
       std::map<std::string, std::vector<double>> d;
-      for (const auto& p : run.patients) {
-        const ResultRow* c = run.cell(p, sc, m);
-        if (!c || c->text("status") != "ok") continue;
+      for (const ResultRow* c : run.ok_cells(sc, m)) {
         for (const char* side : {"left", "right"}) {
           const Opt r = c->number(std::string("rotation_error_") + side + "_deg");
           const Opt t = c->number(std::string("translation_error_") + side + "_mm");
@@ -489,9 +487,7 @@ CsvTable Writer::averages(const std::vector<std::string>& cols) const {
   for (const auto& sc : run.scenarios) {
     for (const auto& m : run.methods) {
       std::vector<std::vector<double>> v(cols.size());
-      for (const auto& p : run.patients) {
-        const ResultRow* c = run.cell(p, sc, m);
-        if (!c || c->text("status") != "ok") continue;
+      for (const ResultRow* c : run.ok_cells(sc, m)) {
         for (std::size_t i = 0; i < cols.size(); ++i) {
           if (const Opt x = c->number(cols[i])) v[i].push_back(*x);
         }

@@ -254,6 +254,24 @@ const ResultRow* RunResults::cell(const std::string& patient, const std::string&
   return it == by_key.end() ? nullptr : &rows[it->second];
 }
 
+std::vector<const ResultRow*> RunResults::ok_cells(const std::string& scenario,
+                                                   const std::string& method) const {
+  std::vector<const ResultRow*> out;
+  for (const auto& p : patients) {
+    const ResultRow* c = cell(p, scenario, method);
+    if (c && c->text("status") == "ok") out.push_back(c);
+  }
+  return out;
+}
+
+std::vector<double> RunResults::ok_values(const std::string& scenario, const std::string& method,
+                                          const std::string& column) const {
+  std::vector<double> out;
+  for (const ResultRow* c : ok_cells(scenario, method))
+    if (const std::optional<double> v = c->number(column)) out.push_back(*v);
+  return out;
+}
+
 const ResultRow* RunResults::patient_row(const std::string& patient) const {
   const ResultRow* first = nullptr;
   for (const auto& r : rows) {

@@ -75,6 +75,12 @@ struct RunResults {
   // nullptr when the run has no such cell.
   const ResultRow* cell(const std::string& patient, const std::string& scenario,
                         const std::string& method) const;
+  // The cells of `scenario` x `method` whose status is ok, in patient order; and one numeric
+  // column of them (the cells without a value left out).
+  std::vector<const ResultRow*> ok_cells(const std::string& scenario,
+                                         const std::string& method) const;
+  std::vector<double> ok_values(const std::string& scenario, const std::string& method,
+                                const std::string& column) const;
   // The patient-level columns (poses, segmentation) are the same in every row of a patient;
   // a row that has them, else the first one.
   const ResultRow* patient_row(const std::string& patient) const;
