@@ -146,6 +146,7 @@ ReportOutcome write_report(const ReportOptions& options) {
   w.surface();
   w.clinical();
   w.agreement();
+  w.repeatability();
   w.color();
   w.convergence();
   w.outcome.headline = render_markdown({Block{Block::Table, 0, "", head}});

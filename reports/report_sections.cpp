@@ -492,7 +492,6 @@ void Writer::agreement() {
       "mastectomies, the bias (mean of model − truth), the standard deviation of the differences "
       "and the 95 % limits of agreement, bias ± 1.96 SD, in mL.",
       t);
-  repeatability();
   figure("bland_altman",
          data +
              "set title \"Breast volume: model − truth against their mean\"\n"

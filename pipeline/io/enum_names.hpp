@@ -38,13 +38,6 @@ std::optional<E> value_of(const EnumName<E> (&table)[N], std::string_view text) 
 }
 
 template <class E, std::size_t N>
-std::vector<E> values_of(const EnumName<E> (&table)[N]) {
-  std::vector<E> out;
-  for (const EnumName<E>& e : table) out.push_back(e.value);
-  return out;
-}
-
-template <class E, std::size_t N>
 std::vector<std::string> names_of(const EnumName<E> (&table)[N]) {
   std::vector<std::string> out;
   for (const EnumName<E>& e : table) out.emplace_back(e.name);
