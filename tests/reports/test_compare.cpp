@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "pipeline/io/yaml_util.hpp"
 #include "reports/compare.hpp"
 #include "reports/csv.hpp"
 #include "reports/results.hpp"
@@ -179,8 +180,7 @@ TEST(CdDiagram, TheTitleIsNotClipped) {
   f.critical_difference = 0.68;
   tb::testing::TempDir dir;
   write_cd_diagram(dir / "cd.svg", f);
-  std::ifstream in(dir / "cd.svg");
-  const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string svg = io::read_text_file(dir / "cd.svg");
   EXPECT_NE(svg.find("Friedman p = 0.0282</text>"), std::string::npos) << svg;
   const std::string subtitle = "average ranks over 24 patients (1 = best); Friedman p = 0.0282";
   const auto at = svg.find("width=\"");
